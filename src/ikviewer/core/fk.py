@@ -1,0 +1,60 @@
+"""Forward kinematics: world rotation, start and end point of every bone.
+
+Formulas (``docs/conventions.md``): the root has ``G = M_root @ O`` and start = end =
+``position + t``; bone i with parent p has ``G_i = G_p @ C_p^-1 @ C_i @ M_i``, start
+``s_i = e_p`` (plus ``G_p @ C_p^-1 @ C_i @ t`` for translation dofs) and end
+``e_i = s_i + G_i @ (C_i^-1 @ d_i) * length_i``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._kernels import fk_frames, pack_skeleton
+from .skeleton import Skeleton
+
+
+@dataclass
+class FKResult:
+    """Result of :func:`forward_kinematics`, for one pose or a batch.
+
+    - ``rotations``: (B, 3, 3) or (F, B, 3, 3) float64 world rotation ``G`` of each bone
+    - ``starts``: (B, 3) or (F, B, 3) float64, file length units
+    - ``ends``: (B, 3) or (F, B, 3) float64, file length units
+    """
+
+    rotations: np.ndarray
+    starts: np.ndarray
+    ends: np.ndarray
+
+
+def kernel_data(skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The skeleton packed for the compiled kernels, cached on the skeleton."""
+    if skeleton._kernel_data is None:
+        skeleton._kernel_data = pack_skeleton(skeleton)
+    return skeleton._kernel_data
+
+
+def forward_kinematics(skeleton: Skeleton, pose) -> FKResult:
+    """FK of one pose (D,) or of many frames (F, D) in one call (the whole clip at once).
+
+    Rotations in radians, translations in file length units; returns an :class:`FKResult`
+    whose arrays have a leading frame axis exactly when ``pose`` has one.
+    """
+    values = skeleton.check_pose(pose)
+    single = values.ndim == 1
+    v2 = np.ascontiguousarray(values.reshape(-1, skeleton.n_dofs))
+    if not np.all(np.isfinite(v2)):
+        from ..errors import InputError
+
+        raise InputError("pose holds NaN or infinite values")
+    ip, fp, kind = kernel_data(skeleton)
+    nf, b = v2.shape[0], skeleton.n_bones
+    rot = np.empty((nf, b, 3, 3))
+    pos = np.empty((nf, b, 2, 3))
+    fk_frames(v2, ip, fp, kind, rot, pos)
+    if single:
+        return FKResult(rot[0], pos[0, :, 0], pos[0, :, 1])
+    return FKResult(rot, pos[:, :, 0], pos[:, :, 1])
