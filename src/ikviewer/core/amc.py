@@ -1,0 +1,208 @@
+"""Reading and writing Acclaim AMC motion files (conventions: ``docs/conventions.md``)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import AmcError
+from .files import write_atomic
+from .lexer import parse_float, read_text
+from .skeleton import Motion, Skeleton, to_file_units
+
+
+def parse_amc(text: str, skeleton: Skeleton, path: str | Path | None = None,
+              frame_rate: float = 120.0,
+              progress: Callable[[float], None] | None = None) -> Motion:
+    """Parse AMC text for ``skeleton``. ``path`` only names the source in messages;
+    ``progress`` (optional) is called with the fraction of lines read so far."""
+    where = str(path) if path is not None else None
+
+    def error(line: int, msg: str) -> AmcError:
+        return AmcError(msg, where, line)
+
+    lines = text.splitlines()
+    warnings: list[str] = []
+    header: list[str] = []
+    angle_unit = skeleton.angle_unit
+    i = 0
+    # header: comment and ':' keyword lines, in any number
+    while i < len(lines):
+        s = lines[i].strip()
+        if not s or s.startswith("#"):
+            if s:
+                header.append(s)
+            i += 1
+            continue
+        if s.startswith(":"):
+            key = s.split()[0].upper()
+            if key == ":DEGREES":
+                angle_unit = "deg"
+            elif key == ":RADIANS":
+                angle_unit = "rad"
+            elif key != ":FULLY-SPECIFIED":
+                warnings.append(f"{where or '<input>'}:{i + 1}: unknown header keyword "
+                                f"{s.split()[0]!r} ignored")
+            header.append(s)
+            i += 1
+            continue
+        break
+    if i >= len(lines):
+        if not any(line.strip() for line in lines):
+            raise error(1, "empty file: expected an AMC header and frames")
+        raise error(len(lines), "expected a frame number after the header, found end of file")
+
+    nb = skeleton.n_bones
+    counts = [int(c) for c in skeleton.dof_count]
+    starts = [int(s) for s in skeleton.dof_start]
+    exact = {n: k for k, n in enumerate(skeleton.names)}
+    lower = skeleton._index
+    expected = sum(1 for c in counts if c)
+    n_dofs = skeleton.n_dofs
+    stamp = [-1] * nb
+    tokens: list[str] = []
+    dest: list[int] = []
+    ncount: list[int] = []
+    entry_line: list[int] = []
+    frame_numbers: list[int] = []
+    frame_lines: list[int] = []
+    in_frame = 0
+    cur = -1
+    total = len(lines)
+    step = max(total // 50, 1)
+
+    def close_frame(end_of_file: bool) -> None:
+        if cur >= 0 and in_frame != expected:
+            missing = [skeleton.names[b] for b in range(nb) if counts[b] and stamp[b] != cur]
+            more = " (truncated file?)" if end_of_file else ""
+            raise error(frame_lines[-1], f"frame {frame_numbers[-1]}: expected values for "
+                                         f"{expected} bones, found {in_frame}; missing "
+                                         f"{', '.join(missing[:6])}"
+                        + ("..." if len(missing) > 6 else "") + more)
+
+    for ln in range(i, total):
+        line = lines[ln]
+        if "#" in line:
+            line = line.split("#", 1)[0]
+        toks = line.split()
+        if not toks:
+            continue
+        t0 = toks[0]
+        if len(toks) == 1 and (t0.isdigit() or (t0[0] in "+-" and t0[1:].isdigit())):
+            close_frame(False)
+            cur += 1
+            in_frame = 0
+            frame_numbers.append(int(t0))
+            frame_lines.append(ln + 1)
+            if progress is not None and ln % step == 0:
+                progress(ln / total)
+            continue
+        b = exact.get(t0)
+        if b is None:
+            b = lower.get(t0.lower())
+            if b is None:
+                if t0.startswith(":"):
+                    warnings.append(f"{where or '<input>'}:{ln + 1}: keyword {t0!r} after "
+                                    "the header ignored")
+                    continue
+                if parse_float(t0) is not None and len(toks) == 1:
+                    raise error(ln + 1, f"expected an integer frame number, found {t0!r}")
+                raise error(ln + 1, f"unknown bone {t0!r} (not in the skeleton"
+                                    f"{' ' + skeleton.path if skeleton.path else ''})")
+        if cur < 0:
+            raise error(ln + 1, f"expected a frame number before bone data, found {t0!r}")
+        n = len(toks) - 1
+        if n != counts[b]:
+            dofs = " ".join(skeleton.dofs[b]) or "none"
+            raise error(ln + 1, f"bone {skeleton.names[b]!r}: expected {counts[b]} values "
+                                f"(dof {dofs}), found {n}")
+        if stamp[b] == cur:
+            raise error(ln + 1, f"bone {skeleton.names[b]!r} appears twice in frame "
+                                f"{frame_numbers[-1]}")
+        stamp[b] = cur
+        if n:
+            in_frame += 1
+            tokens.extend(toks[1:])
+            dest.append(cur * n_dofs + starts[b])
+            ncount.append(n)
+            entry_line.append(ln + 1)
+    if cur < 0:
+        raise error(total, "expected at least one frame, found none")
+    close_frame(True)
+
+    try:
+        flat = np.array(tokens, dtype=np.float64)
+        bad = np.isnan(flat)
+    except ValueError:
+        bad = None
+    if bad is None or bad.any():
+        _raise_bad_number(tokens, ncount, entry_line, error)
+    nf = cur + 1
+    values = np.zeros(nf * n_dofs)
+    if flat.size:
+        cnt = np.asarray(ncount, dtype=np.int64)
+        offsets = np.repeat(np.asarray(dest, dtype=np.int64) - np.cumsum(cnt) + cnt, cnt)
+        values[offsets + np.arange(flat.size)] = flat
+    values = values.reshape(nf, n_dofs)
+    if angle_unit == "deg":
+        values[:, skeleton.rotation_mask] *= math.pi / 180.0
+    nums = np.asarray(frame_numbers, dtype=np.int64)
+    if nf > 1 and not np.all(np.diff(nums) == 1):
+        warnings.append(f"{where or '<input>'}: frame numbers are not consecutive")
+    if progress is not None:
+        progress(1.0)
+    return Motion(skeleton=skeleton, values=values, frame_numbers=nums, frame_rate=frame_rate,
+                  angle_unit=angle_unit, header=header, warnings=warnings, path=where)
+
+
+def _raise_bad_number(tokens, ncount, entry_line, error) -> None:
+    k = 0
+    for n, ln in zip(ncount, entry_line, strict=True):
+        for t in tokens[k:k + n]:
+            v = parse_float(t)
+            if v is None:
+                raise error(ln, f"expected a number, found {t!r}")
+        k += n
+    raise error(entry_line[-1] if entry_line else 1, "bad number")  # pragma: no cover
+
+
+def load_motion(path: str | Path, skeleton: Skeleton, frame_rate: float = 120.0,
+                progress: Callable[[float], None] | None = None) -> Motion:
+    """Read an AMC file for ``skeleton``. Raises :class:`AmcError` (file:line: message)
+    on bad input; odd but legal content loads, with messages in ``motion.warnings``."""
+    try:
+        text = read_text(path)
+    except OSError as exc:
+        raise AmcError(f"cannot read file: {exc.strerror or exc}", path) from None
+    return parse_amc(text, skeleton, path, frame_rate, progress)
+
+
+def _num(v: float) -> str:
+    s = format(v, ".10g")
+    return "0" if s == "-0" else s
+
+
+def format_amc(motion: Motion, angle_unit: str | None = None) -> str:
+    """AMC text of a motion (LF line ends), rotations in ``angle_unit`` ("deg" or "rad";
+    default: the unit the motion was read in). Bones in ASF order."""
+    sk = motion.skeleton
+    unit = angle_unit or motion.angle_unit
+    vals = to_file_units(sk, motion.values, unit)
+    bones = [i for i in sk.file_order if sk.dof_count[i]]
+    slices = [(sk.names[i], sk.dof_slice(i)) for i in bones]
+    out = ["# AMC written by ikviewer", ":FULLY-SPECIFIED",
+           ":DEGREES" if unit == "deg" else ":RADIANS"]
+    for num, row in zip(motion.frame_numbers, vals, strict=True):
+        out.append(str(int(num)))
+        txt = [_num(v) for v in row.tolist()]
+        for name, sl in slices:
+            out.append(name + " " + " ".join(txt[sl]))
+    return "\n".join(out) + "\n"
+
+
+def save_motion(motion: Motion, path: str | Path, angle_unit: str | None = None) -> None:
+    """Write ``motion`` to ``path`` as AMC, atomically."""
+    write_atomic(path, format_amc(motion, angle_unit))
