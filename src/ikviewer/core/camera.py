@@ -101,9 +101,7 @@ class OrbitCamera:
     def back(self) -> np.ndarray:
         """(3,) unit vector from the pivot toward the eye."""
         cp = math.cos(self.pitch)
-        return np.array(
-            [cp * math.sin(self.yaw), math.sin(self.pitch), cp * math.cos(self.yaw)]
-        )
+        return np.array([cp * math.sin(self.yaw), math.sin(self.pitch), cp * math.cos(self.yaw)])
 
     @property
     def eye(self) -> np.ndarray:
