@@ -150,6 +150,45 @@ def cmd_convert(args) -> int:
     return 0
 
 
+# ----- solve --------------------------------------------------------------------------
+def cmd_solve(args) -> int:
+    from .core.amc import save_motion
+    from .core.ik import IKSolver
+    from .core.skeleton import Motion
+
+    sk, mo = _load(args.skeleton, args.motion)
+    _print_warnings(sk, mo)
+    if mo is not None:
+        if not 0 <= args.frame < mo.n_frames:
+            raise InputError(f"--frame {args.frame} out of range 0..{mo.n_frames - 1}")
+        pose = mo.pose(args.frame)
+        unit = mo.angle_unit
+    else:
+        pose, unit = sk.rest_pose(), sk.angle_unit
+    solver = IKSolver(sk, args.start, args.end, include_root=args.include_root)
+    res = solver.solve(pose, args.target, step=args.step, epsilon=args.epsilon,
+                       max_iterations=args.max_iterations, method=args.method,
+                       damping=args.damping, use_limits=not args.no_limits)
+    if args.out:
+        save_motion(Motion(skeleton=sk, values=res.pose[None], angle_unit=unit), args.out)
+    if args.json:
+        doc = {"status": res.status, "iterations": res.iterations, "error": res.error,
+               "end_position": res.end_position.tolist(), "chain": list(solver.chain_names),
+               "pose": sk.pose_to_dict(res.pose, unit)}
+        json.dump(doc, sys.stdout)
+        sys.stdout.write("\n")
+    else:
+        p = res.end_position
+        print(f"status: {res.status}  iterations: {res.iterations}  error: {res.error:.6g}")
+        print(f"end position: {p[0]:.6g} {p[1]:.6g} {p[2]:.6g}")
+        print(f"chain: {' -> '.join(solver.chain_names)}")
+        for name, vals in sk.pose_to_dict(res.pose, unit).items():
+            print(f"  {name} {' '.join(f'{v:.6g}' for v in vals)}")
+        if args.out:
+            print(f"wrote {args.out}")
+    return 0
+
+
 # ----- parser -------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ikviewer", description=(
@@ -182,12 +221,26 @@ def build_parser() -> argparse.ArgumentParser:
                     help="angle unit to write (default: as read)")
     sp.set_defaults(func=cmd_convert)
 
-    try:
-        from .core import ik_cli
-    except ImportError:  # pragma: no cover - during development
-        ik_cli = None
-    if ik_cli is not None:
-        ik_cli.add_solve_parser(sub)
+    sp = sub.add_parser("solve", help="solve IK for a chain and a target")
+    sp.add_argument("skeleton", help="ASF skeleton file")
+    sp.add_argument("--motion", help="AMC file whose frame is the start pose")
+    sp.add_argument("--frame", type=int, default=0, help="0-based frame index (default 0)")
+    sp.add_argument("--frame-rate", type=float, default=120.0, help=argparse.SUPPRESS)
+    sp.add_argument("--start", required=True, help="start bone (the last bone that moves)")
+    sp.add_argument("--end", required=True, help="end bone (its end point reaches the target)")
+    sp.add_argument("--target", required=True, type=float, nargs=3, metavar=("X", "Y", "Z"),
+                    help="target, in the file's length units")
+    sp.add_argument("--step", type=float, default=1.0)
+    sp.add_argument("--epsilon", type=float, default=1e-3)
+    sp.add_argument("--max-iterations", type=int, default=100)
+    sp.add_argument("--method", choices=["pinv", "dls", "dls-adaptive"], default="pinv")
+    sp.add_argument("--damping", type=float, default=0.05,
+                    help="damped least squares: lambda as a fraction of the chain length")
+    sp.add_argument("--include-root", action="store_true", help="let the root rotate too")
+    sp.add_argument("--no-limits", action="store_true", help="ignore the ASF joint limits")
+    sp.add_argument("--json", action="store_true", help="print JSON")
+    sp.add_argument("--out", help="write the solved pose as a one-frame AMC")
+    sp.set_defaults(func=cmd_solve)
     try:
         from .app import commands as app_commands
     except ImportError:

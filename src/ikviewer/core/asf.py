@@ -153,8 +153,7 @@ class _Reader:
         first = self.raw[start - 1].split(":documentation", 1)
         if len(first) == 2 and first[1].strip():
             lines.append(first[1].strip())
-        for ln, _, _ in self.section_lines():
-            pass
+        self.skip_section()
         end = self.lines[self.pos][0] if self.pos < len(self.lines) else len(self.raw) + 1
         for raw in self.raw[start:end - 1]:
             if raw.strip():

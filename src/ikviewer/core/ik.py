@@ -1,20 +1,69 @@
-"""Jacobian IK (placeholder interface; the real solver lands next)."""
+"""Jacobian inverse kinematics for a chain of an Acclaim skeleton.
+
+The loop (``docs/ik.md`` explains it): FK, error ``e = target - p``; stop when
+``|e| < epsilon``; Jacobian ``J`` (3 x K, one column per rotational dof of the chain,
+``a_k x (p - r_k)`` with ``a_k`` the world axis of that rotation at its place in the
+bone's Euler sequence); solve ``J dq = e`` in the least-squares, minimum-norm sense
+(SVD pseudo-inverse with a singular-value cut-off, or damped least squares);
+``q += step * dq``, clamped into the joint limits; repeat.
+
+Two safeguards make it calm where the homework's loop flails: a step that does not
+reduce the error is halved (down to 1/1024, then the solve stops as ``unreachable``
+at the closest pose found), and a dof that hits a limit leaves the Jacobian for the
+rest of the solve so the other dofs take up the slack.
+
+Everything is in the skeleton's units: target and error in file length units, poses
+in radians.
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .fk import forward_kinematics
+from ..errors import InputError
+from ._ik_kernel import (
+    METHOD_DLS,
+    METHOD_DLS_ADAPTIVE,
+    METHOD_PINV,
+    P_CUTOFF,
+    P_DAMP,
+    P_EPS,
+    P_LIMITS,
+    P_MAXIT,
+    P_METHOD,
+    P_SIGMA0,
+    P_SIZE,
+    P_STEP,
+    STATUS_CONVERGED,
+    STATUS_MAX_ITERATIONS,
+    STATUS_UNREACHABLE,
+    ik_solve,
+)
+from .fk import kernel_data
 from .skeleton import Skeleton
+
+METHODS = {"pinv": METHOD_PINV, "dls": METHOD_DLS, "dls-adaptive": METHOD_DLS_ADAPTIVE}
+STATUS_NAMES = {STATUS_CONVERGED: "converged", STATUS_UNREACHABLE: "unreachable",
+                STATUS_MAX_ITERATIONS: "max_iterations"}
 
 
 @dataclass
 class IKResult:
-    """pose (D,) radians; status 'converged' | 'unreachable' | 'max_iterations';
-    error in file length units; history (iterations + 1,) error before each iteration
-    and after the last; end_position (3,)."""
+    """What a solve returns.
+
+    - ``pose``: (D,) float64, the whole pose (radians), within the limits of every dof
+      the solver moved (when limits are on)
+    - ``status``: ``"converged"`` (error < epsilon), ``"unreachable"`` (no step reduces
+      the error any more: the target is out of reach or out of the limits; the pose is
+      the closest one found) or ``"max_iterations"`` (still improving when the budget ran out)
+    - ``iterations``: accepted steps taken
+    - ``error``: final ``|target - end point|``, file length units
+    - ``end_position``: (3,) float64, the end bone's end point, file length units
+    - ``history``: (iterations + 1,) float64, the error before each step and after the last
+    """
 
     pose: np.ndarray
     status: str
@@ -23,34 +72,152 @@ class IKResult:
     end_position: np.ndarray
     history: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
+    @property
+    def converged(self) -> bool:
+        return self.status == "converged"
+
 
 class IKSolver:
-    """Solver for one chain of one skeleton; set-up is cached, call :meth:`solve`
-    every frame."""
+    """The solver for one chain of one skeleton.
+
+    The chain runs from ``end`` up through its ancestors to ``start`` (both included).
+    When ``start`` is not an ancestor of ``end``, it runs from ``end`` up to their
+    common ancestor and down to ``start``; only the bones above ``end`` can move its end
+    point, so the bones on the way down to ``start`` are part of the chain (drawn as
+    such) but hold still. The root's rotations take part only with ``include_root``;
+    translation and length dofs never do. Set-up that depends only on the skeleton and
+    chain is done once here; call :meth:`solve` every frame.
+    """
 
     def __init__(self, skeleton: Skeleton, start: str | int, end: str | int,
                  include_root: bool = False):
-        self.skeleton = skeleton
-        self.start = skeleton.bone_index(start)
-        self.end = skeleton.bone_index(end)
-        self.include_root = include_root
-        self.chain = tuple(skeleton.ancestors(self.end))
+        sk = skeleton
+        self.skeleton = sk
+        self.start = sk.bone_index(start)
+        self.end = sk.bone_index(end)
+        if self.start == self.end:
+            raise InputError(f"start and end bone are the same ({sk.names[self.end]!r}); "
+                             "a chain needs two different bones")
+        self.include_root = bool(include_root)
+        up = sk.ancestors(self.end)
+        start_up = sk.ancestors(self.start)
+        if self.start in up:
+            moving = up[: up.index(self.start) + 1]
+            chain = list(moving)
+        else:
+            common = next(b for b in up if b in start_up)
+            moving = up[: up.index(common) + 1]
+            down = start_up[: start_up.index(common)]
+            chain = list(moving) + list(reversed(down))
+        self.chain: tuple[int, ...] = tuple(chain)
+        self.moving: tuple[int, ...] = tuple(b for b in moving if b != 0 or self.include_root)
+        cols = [d for b in sorted(self.moving)
+                for d in range(int(sk.dof_start[b]), int(sk.dof_start[b] + sk.dof_count[b]))
+                if sk.dof_kind[d] < 3]
+        self.columns = np.array(cols, dtype=np.int64)
+        self._col_of_dof = np.full(sk.n_dofs, -1, dtype=np.int64)
+        self._col_of_dof[self.columns] = np.arange(len(cols))
+        self._path = np.array(list(reversed(up)), dtype=np.int64)
+        self._lo = np.ascontiguousarray(sk.limits[self.columns, 0])
+        self._hi = np.ascontiguousarray(sk.limits[self.columns, 1])
+        self._free_lo = np.full(len(cols), -np.inf)
+        self._free_hi = np.full(len(cols), np.inf)
+        self._packed = kernel_data(sk)
+        self.reach = float(sum(sk.lengths[b] for b in up[: up.index(self.moving[-1]) + 1])
+                           if self.moving else 0.0)
+        self._params = np.zeros(P_SIZE)
+        self._pout = np.zeros(3)
+        self._hist = np.zeros(1)
 
     @property
     def chain_names(self) -> tuple[str, ...]:
+        """Bone names of the chain, from the end bone to the start bone."""
         return tuple(self.skeleton.names[i] for i in self.chain)
 
+    @property
+    def n_columns(self) -> int:
+        """Number of dofs the solver moves (Jacobian columns)."""
+        return int(self.columns.size)
+
     def solve(self, pose, target, *, step: float = 1.0, epsilon: float = 1e-3,
-              max_iterations: int = 100, method: str = "pinv", damping: float = 0.1,
-              use_limits: bool = True) -> IKResult:
-        pose = np.array(pose, dtype=np.float64)
-        fk = forward_kinematics(self.skeleton, pose)
-        p = fk.ends[self.end]
-        err = float(np.linalg.norm(np.asarray(target) - p))
-        return IKResult(pose, "max_iterations", 0, err, p.copy(), np.array([err]))
+              max_iterations: int = 100, method: str = "pinv", damping: float = 0.05,
+              cutoff: float = 1e-4, use_limits: bool = True) -> IKResult:
+        """Bend the chain so the end bone's end point reaches ``target``.
+
+        - ``pose``: (D,) start pose, radians (not modified; a warm start from the last
+          result is the intended use)
+        - ``target``: (3,) file length units
+        - ``step``: fraction of the Gauss-Newton step taken per iteration, in (0, 1]
+          is the useful range (1 converges fastest)
+        - ``epsilon``: stop when the error is below this, file length units (>= 0)
+        - ``max_iterations``: iteration budget of this call (>= 0)
+        - ``method``: ``"pinv"`` (SVD pseudo-inverse, singular values below
+          ``cutoff`` x the largest are ignored), ``"dls"`` (damped least squares,
+          lambda = ``damping`` x chain length) or ``"dls-adaptive"`` (damping only
+          near singular poses)
+        - ``use_limits``: respect the ASF limits of the dofs the solver moves. A value
+          that starts outside its limits is first clamped into them (only the moving
+          dofs; the rest of the pose is returned as given)
+        """
+        sk = self.skeleton
+        q = np.array(pose, dtype=np.float64)
+        if q.shape != (sk.n_dofs,):
+            raise InputError(f"pose must have shape ({sk.n_dofs},), got {q.shape}")
+        if not np.isfinite(q).all():
+            raise InputError("pose holds NaN or infinite values")
+        t = np.asarray(target, dtype=np.float64)
+        if t.shape != (3,):
+            raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
+        if not (math.isfinite(t[0]) and math.isfinite(t[1]) and math.isfinite(t[2])):
+            raise InputError(f"target must be finite, got {t.tolist()}")
+        if not (step > 0 and math.isfinite(step)):
+            raise InputError(f"step must be a positive number, got {step}")
+        if not (epsilon >= 0 and math.isfinite(epsilon)):
+            raise InputError(f"epsilon must be a number >= 0, got {epsilon}")
+        if not (damping >= 0 and math.isfinite(damping)):
+            raise InputError(f"damping must be a number >= 0, got {damping}")
+        if not 0 <= cutoff < 1:
+            raise InputError(f"cutoff must be in [0, 1), got {cutoff}")
+        if int(max_iterations) != max_iterations or max_iterations < 0:
+            raise InputError(f"max_iterations must be an integer >= 0, got {max_iterations}")
+        code = METHODS.get(method)
+        if code is None:
+            raise InputError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+        maxit = int(max_iterations)
+        if self._hist.size < maxit + 1:
+            self._hist = np.zeros(maxit + 1)
+        prm = self._params
+        prm[P_STEP] = step
+        prm[P_EPS] = epsilon
+        prm[P_DAMP] = damping * max(self.reach, 1e-12)
+        prm[P_CUTOFF] = cutoff
+        prm[P_METHOD] = code
+        prm[P_MAXIT] = maxit
+        prm[P_LIMITS] = 1.0 if use_limits else 0.0
+        prm[P_SIGMA0] = 0.1 * max(self.reach, 1e-12)
+        ip, fp, kind = self._packed
+        if self.columns.size == 0:
+            status, it, err = self._no_dofs(q, t, epsilon)
+        else:
+            lo, hi = (self._lo, self._hi) if use_limits else (self._free_lo, self._free_hi)
+            status, it, err = ik_solve(q, t, self._path, ip, fp, kind, self._col_of_dof,
+                                       self.columns, lo, hi, prm, self._hist, self._pout)
+        return IKResult(q, STATUS_NAMES[status], int(it), float(err), self._pout.copy(),
+                        self._hist[: it + 1].copy())
+
+    def _no_dofs(self, q, t, epsilon):
+        from .fk import forward_kinematics
+
+        p = forward_kinematics(self.skeleton, q).ends[self.end]
+        self._pout[:] = p
+        err = float(np.linalg.norm(t - p))
+        self._hist[0] = err
+        return (STATUS_CONVERGED if err < epsilon else STATUS_UNREACHABLE), 0, err
 
 
-def solve_ik(skeleton: Skeleton, pose, start, end, target, **kw) -> IKResult:
-    """One-shot solve; see :meth:`IKSolver.solve` for the keyword arguments."""
-    return IKSolver(skeleton, start, end, include_root=kw.pop("include_root", False)).solve(
-        pose, target, **kw)
+def solve_ik(skeleton: Skeleton, pose, start: str | int, end: str | int, target, *,
+             include_root: bool = False, **options) -> IKResult:
+    """One-shot solve (builds an :class:`IKSolver`); keyword options as in
+    :meth:`IKSolver.solve`."""
+    return IKSolver(skeleton, start, end, include_root=include_root).solve(
+        pose, target, **options)

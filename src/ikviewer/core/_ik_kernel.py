@@ -1,0 +1,336 @@
+"""The compiled IK loop (numba). See ``ik.py`` for the method and its parameters."""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ._kernels import bone_step, rotate_left
+
+STATUS_CONVERGED = 0
+STATUS_UNREACHABLE = 1
+STATUS_MAX_ITERATIONS = 2
+
+# indices into the float parameter vector
+P_STEP, P_EPS, P_DAMP, P_CUTOFF, P_METHOD, P_MAXIT, P_LIMITS, P_SIGMA0 = range(8)
+METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = 0, 1, 2
+P_SIZE = 8
+
+
+@nb.njit(cache=True)
+def sym3_eig(a, w, v):
+    """Eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations.
+
+    ``a`` (3, 3) is overwritten; eigenvalues go to ``w`` (3,), eigenvectors to the
+    columns of ``v`` (3, 3).
+    """
+    for r in range(3):
+        for c in range(3):
+            v[r, c] = 1.0 if r == c else 0.0
+    for _ in range(32):
+        off = a[0, 1] * a[0, 1] + a[0, 2] * a[0, 2] + a[1, 2] * a[1, 2]
+        scale = a[0, 0] * a[0, 0] + a[1, 1] * a[1, 1] + a[2, 2] * a[2, 2]
+        if off <= 1e-32 * scale or off == 0.0:
+            break
+        for pq in range(3):
+            if pq == 0:
+                p, q = 0, 1
+            elif pq == 1:
+                p, q = 0, 2
+            else:
+                p, q = 1, 2
+            apq = a[p, q]
+            if apq == 0.0:
+                continue
+            theta = (a[q, q] - a[p, p]) / (2.0 * apq)
+            t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+            if theta < 0.0:
+                t = -t
+            c = 1.0 / math.sqrt(t * t + 1.0)
+            s = t * c
+            for k in range(3):
+                akp = a[k, p]
+                akq = a[k, q]
+                a[k, p] = c * akp - s * akq
+                a[k, q] = s * akp + c * akq
+            for k in range(3):
+                apk = a[p, k]
+                aqk = a[q, k]
+                a[p, k] = c * apk - s * aqk
+                a[q, k] = s * apk + c * aqk
+            for k in range(3):
+                vkp = v[k, p]
+                vkq = v[k, q]
+                v[k, p] = c * vkp - s * vkq
+                v[k, q] = s * vkp + c * vkq
+    for k in range(3):
+        w[k] = a[k, k]
+
+
+@nb.njit(cache=True)
+def chain_fk(q, path, ip, fp, kind, A, G, S, E, m):
+    """FK along ``path`` (root ... end bone); fills A, G (P, 3, 3) and S, E (P, 3)."""
+    for j in range(path.shape[0]):
+        i = path[j]
+        jp = j - 1 if j > 0 else 0
+        bone_step(i, q, ip, fp, kind, G[jp], E[jp], m, A[j], G[j], S[j], E[j])
+
+
+@nb.njit(cache=True)
+def jacobian(q, path, ip, kind, col_of_dof, A, S, p, J, t):
+    """Columns of J (3, K): the world axis of each rotation at its place in the bone's
+    Euler sequence, crossed with (p - joint position)."""
+    for j in range(path.shape[0]):
+        i = path[j]
+        k0 = ip[i, 1]
+        n = ip[i, 2]
+        # T = product of the rotations applied after the current one, built backwards
+        for r in range(3):
+            for c in range(3):
+                t[r, c] = 1.0 if r == c else 0.0
+        for kk in range(k0 + n - 1, k0 - 1, -1):
+            code = kind[kk]
+            if code >= 3:
+                continue
+            col = col_of_dof[kk]
+            if col >= 0:
+                # axis = A_j @ T @ e_code (root: T @ e_code)
+                ax0 = t[0, code]
+                ax1 = t[1, code]
+                ax2 = t[2, code]
+                if i != 0:
+                    b0 = A[j, 0, 0] * ax0 + A[j, 0, 1] * ax1 + A[j, 0, 2] * ax2
+                    b1 = A[j, 1, 0] * ax0 + A[j, 1, 1] * ax1 + A[j, 1, 2] * ax2
+                    b2 = A[j, 2, 0] * ax0 + A[j, 2, 1] * ax1 + A[j, 2, 2] * ax2
+                    ax0, ax1, ax2 = b0, b1, b2
+                r0 = p[0] - S[j, 0]
+                r1 = p[1] - S[j, 1]
+                r2 = p[2] - S[j, 2]
+                J[0, col] = ax1 * r2 - ax2 * r1
+                J[1, col] = ax2 * r0 - ax0 * r2
+                J[2, col] = ax0 * r1 - ax1 * r0
+            # t <- t @ R_code(q): rotate columns (right multiplication)
+            cth = math.cos(q[kk])
+            sth = math.sin(q[kk])
+            if code == 0:
+                a_, b_ = 1, 2
+            elif code == 1:
+                a_, b_ = 2, 0
+            else:
+                a_, b_ = 0, 1
+            for r in range(3):
+                x = t[r, a_]
+                y = t[r, b_]
+                t[r, a_] = cth * x + sth * y
+                t[r, b_] = -sth * x + cth * y
+
+
+@nb.njit(cache=True)
+def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
+    """Least-squares, minimum-norm dq with J dq = e (pinv: singular values below
+    cutoff * sigma_max ignored; dls: (J J^T + damp2 I)^-1)."""
+    k = J.shape[1]
+    for r in range(3):
+        for c in range(3):
+            s = 0.0
+            for col in range(k):
+                if active[col]:
+                    s += J[r, col] * J[c, col]
+            a[r, c] = s
+    sym3_eig(a, w, v)
+    lmax = max(w[0], max(w[1], w[2]))
+    if lmax <= 0.0:
+        for col in range(k):
+            dq[col] = 0.0
+        return
+    d2 = damp2
+    if method == METHOD_DLS_ADAPTIVE:
+        smin = math.sqrt(max(min(w[0], min(w[1], w[2])), 0.0))
+        if smin < sigma0:
+            ratio = smin / sigma0
+            d2 = damp2 * (1.0 - ratio * ratio)
+        else:
+            d2 = 0.0
+    y0 = 0.0
+    y1 = 0.0
+    y2 = 0.0
+    for r in range(3):
+        y0 += v[r, 0] * e[r]
+        y1 += v[r, 1] * e[r]
+        y2 += v[r, 2] * e[r]
+    lcut = cutoff * cutoff * lmax
+    ys = (y0, y1, y2)
+    z0 = 0.0
+    z1 = 0.0
+    z2 = 0.0
+    for i in range(3):
+        lam = w[i]
+        if method == METHOD_PINV:
+            inv = 1.0 / lam if lam > lcut and lam > 0.0 else 0.0
+        else:
+            den = max(lam, 0.0) + d2
+            inv = 1.0 / den if den > 1e-300 else 0.0
+        yi = ys[i] * inv
+        z0 += v[0, i] * yi
+        z1 += v[1, i] * yi
+        z2 += v[2, i] * yi
+    for col in range(k):
+        if active[col]:
+            dq[col] = J[0, col] * z0 + J[1, col] * z1 + J[2, col] * z2
+        else:
+            dq[col] = 0.0
+
+
+@nb.njit(cache=True)
+def ik_solve(q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params, hist, pout):
+    """Run the IK loop in place on ``q`` (D,). Returns (status, iterations, error).
+
+    ``col_dof`` (K,) the pose index of each Jacobian column; ``lo``/``hi`` (K,) limits;
+    ``hist`` (max_iterations + 1,) receives the error before each iteration and after
+    the last; ``pout`` (3,) the final end position.
+    """
+    npath = path.shape[0]
+    k = col_dof.shape[0]
+    step = params[P_STEP]
+    eps = params[P_EPS]
+    damp2 = params[P_DAMP] * params[P_DAMP]
+    cutoff = params[P_CUTOFF]
+    method = int(params[P_METHOD])
+    maxit = int(params[P_MAXIT])
+    limits = params[P_LIMITS] > 0.0
+    sigma0 = params[P_SIGMA0]
+    A = np.empty((npath, 3, 3))
+    G = np.empty((npath, 3, 3))
+    S = np.empty((npath, 3))
+    E = np.empty((npath, 3))
+    A2 = np.empty((npath, 3, 3))
+    G2 = np.empty((npath, 3, 3))
+    S2 = np.empty((npath, 3))
+    E2 = np.empty((npath, 3))
+    m = np.empty((3, 3))
+    J = np.zeros((3, k))
+    dq = np.empty(k)
+    qt = q.copy()
+    active = np.ones(k, dtype=np.bool_)
+    a3 = np.empty((3, 3))
+    w3 = np.empty(3)
+    v3 = np.empty((3, 3))
+    t3 = np.empty((3, 3))
+    e = np.empty(3)
+    if limits:
+        for c in range(k):
+            d = col_dof[c]
+            if q[d] < lo[c]:
+                q[d] = lo[c]
+            elif q[d] > hi[c]:
+                q[d] = hi[c]
+    chain_fk(q, path, ip, fp, kind, A, G, S, E, m)
+    for r in range(3):
+        e[r] = target[r] - E[npath - 1, r]
+    err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+    hist[0] = err
+    it = 0
+    status = STATUS_MAX_ITERATIONS
+    scale = 1.0
+    while True:
+        if err < eps:
+            status = STATUS_CONVERGED
+            break
+        if it >= maxit:
+            status = STATUS_MAX_ITERATIONS
+            break
+        p = E[npath - 1]
+        jacobian(q, path, ip, kind, col_of_dof, A, S, p, J, t3)
+        # active set: a dof at a limit takes part only while it would move inward
+        for c in range(k):
+            active[c] = True
+            if limits:
+                d = col_dof[c]
+                if q[d] <= lo[c] or q[d] >= hi[c]:
+                    g = J[0, c] * e[0] + J[1, c] * e[1] + J[2, c] * e[2]
+                    if (q[d] <= lo[c] and g < 0.0) or (q[d] >= hi[c] and g > 0.0):
+                        active[c] = False
+        for _round in range(4):
+            solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a3, w3, v3)
+            if not limits:
+                break
+            changed = False
+            for c in range(k):
+                if active[c]:
+                    d = col_dof[c]
+                    if (q[d] <= lo[c] and dq[c] < 0.0) or (q[d] >= hi[c] and dq[c] > 0.0):
+                        active[c] = False
+                        changed = True
+            if not changed:
+                break
+        accepted = False
+        while True:
+            s = step * scale
+            for c in range(k):
+                d = col_dof[c]
+                v = q[d] + s * dq[c]
+                if limits:
+                    if v < lo[c]:
+                        v = lo[c]
+                    elif v > hi[c]:
+                        v = hi[c]
+                qt[d] = v
+            chain_fk(qt, path, ip, fp, kind, A2, G2, S2, E2, m)
+            e0 = target[0] - E2[npath - 1, 0]
+            e1 = target[1] - E2[npath - 1, 1]
+            e2 = target[2] - E2[npath - 1, 2]
+            errt = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+            if errt < err * (1.0 - 1e-12) and math.isfinite(errt):
+                accepted = True
+                break
+            scale *= 0.5
+            if scale < 1.0 / 1024.0:
+                break
+        if not accepted:
+            for c in range(k):
+                qt[col_dof[c]] = q[col_dof[c]]
+            status = STATUS_UNREACHABLE
+            break
+        for c in range(k):
+            d = col_dof[c]
+            q[d] = qt[d]
+        A, A2 = A2, A
+        G, G2 = G2, G
+        S, S2 = S2, S
+        E, E2 = E2, E
+        e[0] = e0
+        e[1] = e1
+        e[2] = e2
+        err = errt
+        it += 1
+        hist[it] = err
+        if scale < 1.0:
+            scale = min(1.0, scale * 2.0)
+    for r in range(3):
+        pout[r] = E[npath - 1, r]
+    return status, it, err
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) the kernels with a tiny problem."""
+    from ._kernels import fk_frames
+
+    ip = np.array([[-1, 0, 3], [0, 3, 3]], dtype=np.int64)
+    fp = np.zeros((2, 16))
+    fp[:, 0] = fp[:, 4] = fp[:, 8] = 1.0
+    fp[1, 9] = 1.0
+    fp[1, 12] = 1.0
+    kind = np.array([0, 1, 2, 0, 1, 2], dtype=np.int64)
+    q = np.zeros(6)
+    rot = np.empty((1, 2, 3, 3))
+    pos = np.empty((1, 2, 2, 3))
+    fk_frames(q[None], ip, fp, kind, rot, pos)
+    params = np.array([1.0, 1e-6, 0.1, 1e-4, 0, 5, 1, 0.1])
+    ik_solve(q, np.array([0.0, 1.0, 0.0]), np.array([0, 1], dtype=np.int64), ip, fp, kind,
+             np.array([-1, -1, -1, 0, 1, 2], dtype=np.int64), np.array([3, 4, 5], dtype=np.int64),
+             np.full(3, -np.inf), np.full(3, np.inf), params, np.zeros(6), np.zeros(3))
+
+
+_ = rotate_left  # re-exported for tests of the kernels
