@@ -205,6 +205,22 @@ class IKSolver:
         return IKResult(q, STATUS_NAMES[status], int(it), float(err), self._pout.copy(),
                         self._hist[: it + 1].copy())
 
+    def jacobian(self, pose) -> np.ndarray:
+        """(3, K) float64: d(end point)/d(dof) for the solver's dofs (``columns``) at
+        ``pose`` (D,), file length units per radian."""
+        from ._ik_kernel import chain_fk, jacobian
+
+        q = self.skeleton.check_pose(pose)
+        n = self._path.size
+        a, g = np.empty((n, 3, 3)), np.empty((n, 3, 3))
+        s, e = np.empty((n, 3)), np.empty((n, 3))
+        ip, fp, kind = self._packed
+        chain_fk(q, self._path, ip, fp, kind, a, g, s, e, np.empty((3, 3)))
+        jac = np.zeros((3, self.columns.size))
+        jacobian(q, self._path, ip, kind, self._col_of_dof, a, s, e[-1].copy(), jac,
+                 np.empty((3, 3)))
+        return jac
+
     def _no_dofs(self, q, t, epsilon):
         from .fk import forward_kinematics
 
