@@ -14,9 +14,11 @@ STATUS_UNREACHABLE = 1
 STATUS_MAX_ITERATIONS = 2
 
 # indices into the float parameter vector
-P_STEP, P_EPS, P_DAMP, P_CUTOFF, P_METHOD, P_MAXIT, P_LIMITS, P_SIGMA0 = range(8)
+P_STEP, P_EPS, P_DAMP, P_CUTOFF, P_METHOD, P_MAXIT, P_LIMITS, P_SIGMA0, P_TOP, P_REACH = range(10)
 METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = 0, 1, 2
-P_SIZE = 8
+P_SIZE = 10
+#: a step that lowers the error by less than this fraction counts as no progress
+STALL = 1e-6
 
 
 @nb.njit(cache=True)
@@ -184,6 +186,37 @@ def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
 
 
 @nb.njit(cache=True)
+def line_search(q, qt, dq, step, scale, err, target, path, ip, fp, kind, col_dof, lo, hi,
+                limits, A2, G2, S2, E2, m):
+    """Try q + step * scale * dq (clamped), halving scale until the error drops.
+
+    Returns (accepted, scale, error); the trial pose is in qt and its FK in A2..E2."""
+    k = col_dof.shape[0]
+    npath = path.shape[0]
+    while True:
+        s = step * scale
+        for c in range(k):
+            d = col_dof[c]
+            v = q[d] + s * dq[c]
+            if limits:
+                if v < lo[c]:
+                    v = lo[c]
+                elif v > hi[c]:
+                    v = hi[c]
+            qt[d] = v
+        chain_fk(qt, path, ip, fp, kind, A2, G2, S2, E2, m)
+        e0 = target[0] - E2[npath - 1, 0]
+        e1 = target[1] - E2[npath - 1, 1]
+        e2 = target[2] - E2[npath - 1, 2]
+        errt = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+        if errt < err * (1.0 - 1e-12) and math.isfinite(errt):
+            return True, scale, errt
+        scale *= 0.5
+        if scale < 1.0 / 1024.0:
+            return False, scale, errt
+
+
+@nb.njit(cache=True)
 def ik_solve(q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params, hist, pout):
     """Run the IK loop in place on ``q`` (D,). Returns (status, iterations, error).
 
@@ -212,6 +245,12 @@ def ik_solve(q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
     m = np.empty((3, 3))
     J = np.zeros((3, k))
     dq = np.empty(k)
+    dq2 = np.empty(k)
+    qkeep = np.empty(k)
+    A3 = np.empty((npath, 3, 3))
+    G3 = np.empty((npath, 3, 3))
+    S3 = np.empty((npath, 3))
+    E3 = np.empty((npath, 3))
     qt = q.copy()
     active = np.ones(k, dtype=np.bool_)
     a3 = np.empty((3, 3))
@@ -265,30 +304,53 @@ def ik_solve(q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
                         changed = True
             if not changed:
                 break
-        accepted = False
-        while True:
-            s = step * scale
+        accepted, scale, errt = line_search(q, qt, dq, step, scale, err, target, path, ip,
+                                            fp, kind, col_dof, lo, hi, limits, A2, G2, S2,
+                                            E2, m)
+        if not accepted or errt > err * (1.0 - STALL):
+            # the Gauss-Newton direction failed or barely helps (near a singular pose or
+            # a limit): try the steepest-descent (Cauchy) step as well, keep the better
+            gg = 0.0
             for c in range(k):
-                d = col_dof[c]
-                v = q[d] + s * dq[c]
-                if limits:
-                    if v < lo[c]:
-                        v = lo[c]
-                    elif v > hi[c]:
-                        v = hi[c]
-                qt[d] = v
-            chain_fk(qt, path, ip, fp, kind, A2, G2, S2, E2, m)
-            e0 = target[0] - E2[npath - 1, 0]
-            e1 = target[1] - E2[npath - 1, 1]
-            e2 = target[2] - E2[npath - 1, 2]
-            errt = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
-            if errt < err * (1.0 - 1e-12) and math.isfinite(errt):
-                accepted = True
-                break
-            scale *= 0.5
-            if scale < 1.0 / 1024.0:
-                break
-        if not accepted:
+                if active[c]:
+                    dq2[c] = J[0, c] * e[0] + J[1, c] * e[1] + J[2, c] * e[2]
+                else:
+                    dq2[c] = 0.0
+                gg += dq2[c] * dq2[c]
+            jg0 = 0.0
+            jg1 = 0.0
+            jg2 = 0.0
+            for c in range(k):
+                jg0 += J[0, c] * dq2[c]
+                jg1 += J[1, c] * dq2[c]
+                jg2 += J[2, c] * dq2[c]
+            jj = jg0 * jg0 + jg1 * jg1 + jg2 * jg2
+            if gg > 0.0 and jj > 0.0:
+                alpha = gg / jj
+                for c in range(k):
+                    dq2[c] *= alpha
+                if accepted:
+                    # keep the Gauss-Newton trial in case the gradient does worse
+                    for c in range(k):
+                        qkeep[c] = qt[col_dof[c]]
+                ok2, _sc, err2 = line_search(q, qt, dq2, 1.0, 1.0, err, target, path, ip, fp,
+                                             kind, col_dof, lo, hi, limits, A3, G3, S3, E3,
+                                             m)
+                if ok2 and (not accepted or err2 < errt):
+                    accepted = True
+                    errt = err2
+                    A2, A3 = A3, A2
+                    G2, G3 = G3, G2
+                    S2, S3 = S3, S2
+                    E2, E3 = E3, E2
+                elif accepted:
+                    for c in range(k):
+                        qt[col_dof[c]] = qkeep[c]
+        e0 = target[0] - E2[npath - 1, 0]
+        e1 = target[1] - E2[npath - 1, 1]
+        e2 = target[2] - E2[npath - 1, 2]
+        if not accepted or errt > err * (1.0 - STALL):
+            # no step makes real progress: the closest pose (within the limits) is found
             for c in range(k):
                 qt[col_dof[c]] = q[col_dof[c]]
             status = STATUS_UNREACHABLE
@@ -308,6 +370,14 @@ def ik_solve(q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
         hist[it] = err
         if scale < 1.0:
             scale = min(1.0, scale * 2.0)
+    if status == STATUS_MAX_ITERATIONS:
+        # the end point stays within `reach` of the top moving joint, which is fixed
+        jt = int(params[P_TOP])
+        d0 = target[0] - S[jt, 0]
+        d1 = target[1] - S[jt, 1]
+        d2 = target[2] - S[jt, 2]
+        if math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) > params[P_REACH] + eps:
+            status = STATUS_UNREACHABLE
     for r in range(3):
         pout[r] = E[npath - 1, r]
     return status, it, err

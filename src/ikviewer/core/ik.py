@@ -36,7 +36,9 @@ from ._ik_kernel import (
     P_METHOD,
     P_SIGMA0,
     P_SIZE,
+    P_REACH,
     P_STEP,
+    P_TOP,
     STATUS_CONVERGED,
     STATUS_MAX_ITERATIONS,
     STATUS_UNREACHABLE,
@@ -125,6 +127,8 @@ class IKSolver:
         self._packed = kernel_data(sk)
         self.reach = float(sum(sk.lengths[b] for b in up[: up.index(self.moving[-1]) + 1])
                            if self.moving else 0.0)
+        # path position of the top moving bone: its joint stays fixed during a solve
+        self._top = int(np.nonzero(self._path == self.moving[-1])[0][0]) if self.moving else 0
         self._params = np.zeros(P_SIZE)
         self._pout = np.zeros(3)
         self._hist = np.zeros(1)
@@ -195,6 +199,8 @@ class IKSolver:
         prm[P_MAXIT] = maxit
         prm[P_LIMITS] = 1.0 if use_limits else 0.0
         prm[P_SIGMA0] = 0.1 * max(self.reach, 1e-12)
+        prm[P_TOP] = self._top
+        prm[P_REACH] = self.reach
         ip, fp, kind = self._packed
         if self.columns.size == 0:
             status, it, err = self._no_dofs(q, t, epsilon)
