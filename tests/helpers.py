@@ -17,12 +17,19 @@ PAIRS = [
 SKELETONS = ["01.asf", "11.asf", "HDM_dg.asf", "skeleton.asf"]
 
 
-def asf_text(bones: str, hierarchy: str, root: str | None = None, units: str = "angle deg",
-             head: str = ":version 1.10\n:name test\n") -> str:
+def asf_text(
+    bones: str,
+    hierarchy: str,
+    root: str | None = None,
+    units: str = "angle deg",
+    head: str = ":version 1.10\n:name test\n",
+) -> str:
     """A small ASF file from its parts."""
     root = root or "order TX TY TZ RX RY RZ\naxis XYZ\nposition 0 0 0\norientation 0 0 0"
-    return (f"{head}:units\n{units}\n:root\n{root}\n:bonedata\n{bones}\n"
-            f":hierarchy\nbegin\n{hierarchy}\nend\n")
+    return (
+        f"{head}:units\n{units}\n:root\n{root}\n:bonedata\n{bones}\n"
+        f":hierarchy\nbegin\n{hierarchy}\nend\n"
+    )
 
 
 TWO_BONES = """begin

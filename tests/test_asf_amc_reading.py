@@ -29,8 +29,14 @@ def test_every_real_skeleton_loads_without_warnings(data_file, asf):
 def test_every_real_motion_loads_with_all_frames(data_file, asf, amc):
     sk = ik.load_skeleton(data_file(asf))
     mo = ik.load_motion(data_file(amc), sk)
-    expected = {"01_01.amc": 2751, "11_01.amc": 597, "HDM_dg_06-03_03_120.amc": 202,
-                "IK.amc": 1, "walk.amc": 173, "running.amc": 148}[amc]
+    expected = {
+        "01_01.amc": 2751,
+        "11_01.amc": 597,
+        "HDM_dg_06-03_03_120.amc": 202,
+        "IK.amc": 1,
+        "walk.amc": 173,
+        "running.amc": 148,
+    }[amc]
     assert mo.n_frames == expected
     assert mo.values.shape == (expected, 62)
     assert mo.frame_numbers[0] == 1 and mo.frame_numbers[-1] == expected
@@ -42,8 +48,9 @@ def test_amc_values_follow_the_asf_dof_order_and_become_radians(data_file):
     sk = ik.load_skeleton(data_file("01.asf"))
     mo = ik.load_motion(data_file("01_01.amc"), sk)
     # first frame of the file: "rhumerus -29.5133 -11.7797 -80.4307", "lfoot -16.1868 6.57726"
-    assert np.allclose(mo.values[0, sk.dof_slice("rhumerus")],
-                       np.radians([-29.5133, -11.7797, -80.4307]))
+    assert np.allclose(
+        mo.values[0, sk.dof_slice("rhumerus")], np.radians([-29.5133, -11.7797, -80.4307])
+    )
     assert np.allclose(mo.values[0, sk.dof_slice("lfoot")], np.radians([-16.1868, 6.57726]))
     # root translations stay in file units, rotations become radians
     root = mo.values[0, sk.dof_slice("root")]
@@ -85,7 +92,9 @@ def test_crlf_and_lf_give_the_same_skeleton(data_file):
 
 # ----- synthetic conventions ------------------------------------------------------------
 def test_radians_units_and_inf_limits_on_one_line():
-    bones = TWO_BONES.replace("limits (-90 90) (-90 90) (-90 90)", "limits (-1.5 1.5) (-inf inf) (0 0)")
+    bones = TWO_BONES.replace(
+        "limits (-90 90) (-90 90) (-90 90)", "limits (-1.5 1.5) (-inf inf) (0 0)"
+    )
     sk = ik.parse_asf(asf_text(bones, TWO_BONES_HIER, units="mass 1\nlength 1\nangle rad"))
     assert sk.angle_unit == "rad"
     lim = sk.limits[sk.dof_slice("a")]
@@ -94,7 +103,8 @@ def test_radians_units_and_inf_limits_on_one_line():
 
 def test_dof_subsets_in_any_order_and_translation_and_length_dofs():
     bones = TWO_BONES.replace("dof rx ry rz", "dof rz tx rx l").replace(
-        "limits (-90 90) (-90 90) (-90 90)", "limits (-10 10) (-1 1) (-20 20) (0 3)")
+        "limits (-90 90) (-90 90) (-90 90)", "limits (-10 10) (-1 1) (-20 20) (0 3)"
+    )
     sk = ik.parse_asf(asf_text(bones, TWO_BONES_HIER))
     assert sk.dofs[sk.bone_index("a")] == ("rz", "tx", "rx", "l")
     lim = sk.limits[sk.dof_slice("a")]
@@ -112,8 +122,10 @@ def test_amc_radians_header_overrides_the_asf_unit_and_bone_order_is_free():
 
 def test_any_number_of_header_lines_and_comments():
     sk = ik.parse_asf(asf_text(TWO_BONES, TWO_BONES_HIER))
-    amc = ("# one\n#two\n# three\n:FULLY-SPECIFIED\n\n:DEGREES\n1\nroot 0 0 0 0 0 0\n"
-           "a 1 2 3 # trailing comment\nb 4\n2\nroot 0 0 0 0 0 0\na 1 2 3\nb 5\n")
+    amc = (
+        "# one\n#two\n# three\n:FULLY-SPECIFIED\n\n:DEGREES\n1\nroot 0 0 0 0 0 0\n"
+        "a 1 2 3 # trailing comment\nb 4\n2\nroot 0 0 0 0 0 0\na 1 2 3\nb 5\n"
+    )
     mo = ik.parse_amc(amc, sk)
     assert mo.n_frames == 2 and np.isclose(mo.values[1, -1], math.radians(5))
 
@@ -139,21 +151,30 @@ def _line_of(text: str, needle: str) -> int:
     return next(n for n, line in enumerate(text.splitlines(), 1) if needle in line)
 
 
-@pytest.mark.parametrize("mutate,needle,words", [
-    (lambda t: t.replace("direction 1 0 0", "direction 1 0"), "direction 1 0", "3 numbers"),
-    (lambda t: t.replace("length 2", "length two"), "length two", "number"),
-    (lambda t: t.replace("dof rx\n", "dof rx rw\n"), "dof rx rw", "rw"),
-    (lambda t: t.replace("name b", "name a"), "name a\ndirection 1", "duplicate"),
-    (lambda t: t.replace("a b\nend", "a c\nend"), "a c", "unknown bone 'c'"),
-    (lambda t: t.replace("limits (-inf inf)", "limits (-inf inf) (0 1)"), "limits (-inf inf)",
-     "pairs"),
-])
+@pytest.mark.parametrize(
+    "mutate,needle,words",
+    [
+        (lambda t: t.replace("direction 1 0 0", "direction 1 0"), "direction 1 0", "3 numbers"),
+        (lambda t: t.replace("length 2", "length two"), "length two", "number"),
+        (lambda t: t.replace("dof rx\n", "dof rx rw\n"), "dof rx rw", "rw"),
+        (lambda t: t.replace("name b", "name a"), "name a\ndirection 1", "duplicate"),
+        (lambda t: t.replace("a b\nend", "a c\nend"), "a c", "unknown bone 'c'"),
+        (
+            lambda t: t.replace("limits (-inf inf)", "limits (-inf inf) (0 1)"),
+            "limits (-inf inf)",
+            "pairs",
+        ),
+    ],
+)
 def test_bad_asf_names_the_line_and_the_problem(mutate, needle, words):
     text = mutate(asf_text(TWO_BONES, TWO_BONES_HIER))
     err = _asf_error(text)
     first = needle.split("\n")[0]
-    lines = [n for n, line in enumerate(text.splitlines(), 1) if line.strip() == first.strip()
-             or first in line]
+    lines = [
+        n
+        for n, line in enumerate(text.splitlines(), 1)
+        if line.strip() == first.strip() or first in line
+    ]
     assert err.path == "bad.asf"
     assert err.line in lines
     assert words in err.message
@@ -192,16 +213,22 @@ def _amc_error(text: str, sk) -> AmcError:
     return info.value
 
 
-GOOD_AMC = ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\na 1 2 3\nb 4\n2\nroot 0 0 0 0 0 0\na 1 2 3\nb 4\n"
+GOOD_AMC = (
+    ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\na 1 2 3\nb 4\n"
+    "2\nroot 0 0 0 0 0 0\na 1 2 3\nb 4\n"
+)
 
 
-@pytest.mark.parametrize("old,new,line,words", [
-    ("b 4\n2", "c 4\n2", 6, "unknown bone 'c'"),
-    ("a 1 2 3\nb 4\n2", "a 1 2\nb 4\n2", 5, "expected 3 values"),
-    ("b 4\n2", "b four\n2", 6, "expected a number"),
-    ("1\nroot", "root 0 0 0 0 0 0\n1\nroot", 3, "frame number before"),
-    ("b 4\n2", "b 4\na 1 2 3\n2", 7, "twice"),
-])
+@pytest.mark.parametrize(
+    "old,new,line,words",
+    [
+        ("b 4\n2", "c 4\n2", 6, "unknown bone 'c'"),
+        ("a 1 2 3\nb 4\n2", "a 1 2\nb 4\n2", 5, "expected 3 values"),
+        ("b 4\n2", "b four\n2", 6, "expected a number"),
+        ("1\nroot", "root 0 0 0 0 0 0\n1\nroot", 3, "frame number before"),
+        ("b 4\n2", "b 4\na 1 2 3\n2", 7, "twice"),
+    ],
+)
 def test_bad_amc_names_the_line_and_the_problem(old, new, line, words):
     sk = ik.parse_asf(asf_text(TWO_BONES, TWO_BONES_HIER))
     err = _amc_error(GOOD_AMC.replace(old, new, 1), sk)

@@ -36,27 +36,33 @@ def test_single_rotation_about_x_turns_the_bone_by_hand():
 def test_rotation_happens_about_the_bone_axis_frame():
     # axis frame rotated 90 deg about Y: local x is world -z... the rotation about the
     # local x axis is a rotation about world (0, 0, -1)
-    sk = ik.parse_asf(asf_text(
-        "begin\nname b\ndirection 1 0 0\nlength 1\naxis 0 90 0 XYZ\ndof rx\nend", "root b"))
+    sk = ik.parse_asf(
+        asf_text("begin\nname b\ndirection 1 0 0\nlength 1\naxis 0 90 0 XYZ\ndof rx\nend", "root b")
+    )
     pose = sk.pose_from_dict({"b": [90.0]})
     end = ik.forward_kinematics(sk, pose).ends[1]
     # a rotation of +90 about world -Z maps +X to -Y
     assert np.allclose(end, [0, -1, 0], atol=1e-12)
 
 
-@pytest.mark.parametrize("dof,values,expected", [
-    # first listed acts first: M = R2 @ R1
-    ("rx ry", (90, 90), "ry(90) @ rx(90)"),
-    ("ry rx", (90, 90), "rx(90) @ ry(90)"),
-    ("rz rx", (30, 60), "rx(60) @ rz(30)"),
-    ("rx ry rz", (10, 20, 30), "rz(30) @ ry(20) @ rx(10)"),
-])
+@pytest.mark.parametrize(
+    "dof,values,expected",
+    [
+        # first listed acts first: M = R2 @ R1
+        ("rx ry", (90, 90), "ry(90) @ rx(90)"),
+        ("ry rx", (90, 90), "rx(90) @ ry(90)"),
+        ("rz rx", (30, 60), "rx(60) @ rz(30)"),
+        ("rx ry rz", (10, 20, 30), "rz(30) @ ry(20) @ rx(10)"),
+    ],
+)
 def test_every_rotation_order_applies_the_first_listed_first(dof, values, expected):
     sk = _one_bone("0 0 0 XYZ", dof)
     pose = sk.pose_from_dict({"b": list(values)})
-    r = {"rx": lambda a: ik.core.rotations.axis_rotation(0, math.radians(a)),
-         "ry": lambda a: ik.core.rotations.axis_rotation(1, math.radians(a)),
-         "rz": lambda a: ik.core.rotations.axis_rotation(2, math.radians(a))}
+    r = {
+        "rx": lambda a: ik.core.rotations.axis_rotation(0, math.radians(a)),
+        "ry": lambda a: ik.core.rotations.axis_rotation(1, math.radians(a)),
+        "rz": lambda a: ik.core.rotations.axis_rotation(2, math.radians(a)),
+    }
     m = np.eye(3)
     for term in expected.split(" @ "):
         name, ang = term[:2], float(term[3:-1])

@@ -9,8 +9,13 @@ from helpers import SKELETONS
 import ikviewer as ik
 from ikviewer import IkViewerError, InputError
 
-CHAINS = [("lowerback", "rfingers"), ("lowerback", "lhand"), ("lfemur", "ltoes"),
-          ("thorax", "head"), ("rclavicle", "rthumb")]
+CHAINS = [
+    ("lowerback", "rfingers"),
+    ("lowerback", "lhand"),
+    ("lfemur", "ltoes"),
+    ("thorax", "head"),
+    ("rclavicle", "rthumb"),
+]
 
 
 def _random_pose(sk, rng, columns, scale=0.6):
@@ -42,8 +47,10 @@ def test_jacobian_matches_central_finite_differences(data_file, asf):
                     qp, qm = pose.copy(), pose.copy()
                     qp[d] += h
                     qm[d] -= h
-                    fd = (ik.forward_kinematics(sk, qp).ends[solver.end]
-                          - ik.forward_kinematics(sk, qm).ends[solver.end]) / (2 * h)
+                    fd = (
+                        ik.forward_kinematics(sk, qp).ends[solver.end]
+                        - ik.forward_kinematics(sk, qm).ends[solver.end]
+                    ) / (2 * h)
                     scale = max(np.linalg.norm(fd), 1e-3 * solver.reach)
                     assert np.linalg.norm(jac[:, c] - fd) / scale < 1e-6, (start, end, d)
 
@@ -58,8 +65,9 @@ def test_jacobian_is_not_the_final_rotation_columns(data_file):
     b = sk.bone_index("rhumerus")
     r = fk.ends[solver.end] - fk.starts[b]
     naive = np.stack([np.cross(fk.rotations[b][:, k], r) for k in range(3)], axis=1)
-    cols = [list(solver.columns).index(d) for d in range(sk.dof_slice(b).start,
-                                                          sk.dof_slice(b).stop)]
+    cols = [
+        list(solver.columns).index(d) for d in range(sk.dof_slice(b).start, sk.dof_slice(b).stop)
+    ]
     exact = solver.jacobian(pose)[:, cols]
     # rx acts first, so G's x column is its true axis; ry and rz are wrong in the seed
     assert np.allclose(exact[:, 0], naive[:, 0])
@@ -79,8 +87,13 @@ def test_reachable_targets_converge_within_limits(data_file, asf, method):
         for _ in range(8):
             goal_pose = _random_pose(sk, rng, solver.columns)
             target = ik.forward_kinematics(sk, goal_pose).ends[solver.end]
-            res = solver.solve(sk.rest_pose(), target, epsilon=1e-4 * solver.reach,
-                               max_iterations=200, method=method)
+            res = solver.solve(
+                sk.rest_pose(),
+                target,
+                epsilon=1e-4 * solver.reach,
+                max_iterations=200,
+                method=method,
+            )
             q = res.pose[solver.columns]
             assert np.all(q >= lim[:, 0]) and np.all(q <= lim[:, 1])
             end_pos = ik.forward_kinematics(sk, res.pose).ends[solver.end]
@@ -101,8 +114,7 @@ def test_unlimited_arm_converges_in_few_iterations(data_file):
         goal = sk.rest_pose()
         goal[solver.columns] = rng.uniform(-1, 1, solver.n_columns)
         target = ik.forward_kinematics(sk, goal).ends[solver.end]
-        res = solver.solve(sk.rest_pose(), target, epsilon=1e-6 * solver.reach,
-                           use_limits=False)
+        res = solver.solve(sk.rest_pose(), target, epsilon=1e-6 * solver.reach, use_limits=False)
         assert res.status == "converged"
         its.append(res.iterations)
     assert np.median(its) <= 8
@@ -160,8 +172,7 @@ def test_out_of_reach_target_is_reported_and_the_chain_points_at_it(data_file, m
     assert np.all(np.diff(res.history) <= 0)  # never worse than before: no flailing
     reach_dir = (res.end_position - shoulder) / np.linalg.norm(res.end_position - shoulder)
     assert reach_dir @ direction > 0.999
-    assert res.error == pytest.approx(np.linalg.norm(target - shoulder) - solver.reach,
-                                      rel=1e-3)
+    assert res.error == pytest.approx(np.linalg.norm(target - shoulder) - solver.reach, rel=1e-3)
     # calling again with the same target does not move the pose
     again = solver.solve(res.pose, target, method=method, use_limits=False)
     assert np.allclose(again.pose, res.pose, atol=1e-6)
@@ -208,16 +219,19 @@ def test_dofless_bones_give_no_columns_and_root_only_when_asked(data_file):
     assert np.allclose(res.pose[:3], 0)
 
 
-@pytest.mark.parametrize("kwargs,words", [
-    ({"target": [np.nan, 0, 0]}, "finite"),
-    ({"target": [np.inf, 0, 0]}, "finite"),
-    ({"target": [1, 2]}, "3 numbers"),
-    ({"epsilon": -1.0}, "epsilon"),
-    ({"step": 0.0}, "step"),
-    ({"step": -0.5}, "step"),
-    ({"method": "newton"}, "method"),
-    ({"max_iterations": -1}, "max_iterations"),
-])
+@pytest.mark.parametrize(
+    "kwargs,words",
+    [
+        ({"target": [np.nan, 0, 0]}, "finite"),
+        ({"target": [np.inf, 0, 0]}, "finite"),
+        ({"target": [1, 2]}, "3 numbers"),
+        ({"epsilon": -1.0}, "epsilon"),
+        ({"step": 0.0}, "step"),
+        ({"step": -0.5}, "step"),
+        ({"method": "newton"}, "method"),
+        ({"max_iterations": -1}, "max_iterations"),
+    ],
+)
 def test_bad_solver_arguments_are_clear_value_errors(data_file, kwargs, words):
     sk = ik.load_skeleton(data_file("01.asf"))
     solver = ik.IKSolver(sk, "lowerback", "rhand")

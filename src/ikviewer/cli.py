@@ -45,11 +45,15 @@ def cmd_info(args) -> int:
     print(f"skeleton: {args.skeleton}")
     print(f"  name: {sk.name or '-'}   version: {sk.version}")
     print(f"  units: mass {sk.mass_unit:g}, length {sk.length_unit:g}, angle {sk.angle_unit}")
-    print(f"  bones: {sk.n_bones} (root included), dofs: {sk.n_dofs}, "
-          f"rest height: {sk.height():.4g} file units")
-    print(f"  root: order {' '.join(t.upper() for t in sk.dofs[0])}, axis "
-          f"{sk.root_axis_order}, position {' '.join(f'{v:g}' for v in sk.root_position)}, "
-          f"orientation {' '.join(f'{np.degrees(v):g}' for v in sk.root_orientation)} deg")
+    print(
+        f"  bones: {sk.n_bones} (root included), dofs: {sk.n_dofs}, "
+        f"rest height: {sk.height():.4g} file units"
+    )
+    print(
+        f"  root: order {' '.join(t.upper() for t in sk.dofs[0])}, axis "
+        f"{sk.root_axis_order}, position {' '.join(f'{v:g}' for v in sk.root_position)}, "
+        f"orientation {' '.join(f'{np.degrees(v):g}' for v in sk.root_orientation)} deg"
+    )
     width = max(len(n) for n in sk.names)
     print(f"  {'bone':<{width}}  {'parent':<{width}}  {'length':>9}  dofs (limits, deg)")
     for i in sk.file_order:
@@ -63,13 +67,17 @@ def cmd_info(args) -> int:
                 dofs.append(f"{t} [{_deg(lo)}, {_deg(hi)}]")
             else:
                 dofs.append(f"{t} [{lo:g}, {hi:g}]")
-        print(f"  {sk.names[i]:<{width}}  {parent:<{width}}  {sk.lengths[i]:>9.4g}  "
-              f"{', '.join(dofs) or '-'}")
+        print(
+            f"  {sk.names[i]:<{width}}  {parent:<{width}}  {sk.lengths[i]:>9.4g}  "
+            f"{', '.join(dofs) or '-'}"
+        )
     if mo is not None:
         print(f"motion: {args.motion}")
-        print(f"  frames: {mo.n_frames} (numbers {mo.frame_numbers[0]}..{mo.frame_numbers[-1]})"
-              f", frame rate: {mo.frame_rate:g} Hz, duration: {mo.duration:.3f} s, "
-              f"angles in file: {mo.angle_unit}")
+        print(
+            f"  frames: {mo.n_frames} (numbers {mo.frame_numbers[0]}..{mo.frame_numbers[-1]})"
+            f", frame rate: {mo.frame_rate:g} Hz, duration: {mo.duration:.3f} s, "
+            f"angles in file: {mo.angle_unit}"
+        )
     return 0
 
 
@@ -89,8 +97,9 @@ def _parse_frames(spec: str | None, n: int) -> list[int]:
             else:
                 out.append(int(part))
         except ValueError:
-            raise InputError(f"--frames: expected indices like 0,10,99 or 5-20, found {part!r}"
-                             ) from None
+            raise InputError(
+                f"--frames: expected indices like 0,10,99 or 5-20, found {part!r}"
+            ) from None
     for f in out:
         if not 0 <= f < n:
             raise InputError(f"--frames: index {f} out of range 0..{n - 1}")
@@ -111,10 +120,18 @@ def cmd_fk(args) -> int:
     fk = forward_kinematics(sk, values)
     order = list(sk.file_order)
     if args.json:
-        doc = {"bones": [sk.names[i] for i in order], "frames": [
-            {"index": int(f), "number": int(num),
-             "start": fk.starts[k][order].tolist(), "end": fk.ends[k][order].tolist()}
-            for k, (f, num) in enumerate(zip(frames, numbers, strict=True))]}
+        doc = {
+            "bones": [sk.names[i] for i in order],
+            "frames": [
+                {
+                    "index": int(f),
+                    "number": int(num),
+                    "start": fk.starts[k][order].tolist(),
+                    "end": fk.ends[k][order].tolist(),
+                }
+                for k, (f, num) in enumerate(zip(frames, numbers, strict=True))
+            ],
+        }
         json.dump(doc, sys.stdout)
         sys.stdout.write("\n")
         return 0
@@ -123,8 +140,10 @@ def cmd_fk(args) -> int:
         print(f"frame index {f} (number {num})")
         for i in order:
             s, e = fk.starts[k][i], fk.ends[k][i]
-            print(f"  {sk.names[i]:<{width}}  start {s[0]:10.4f} {s[1]:10.4f} {s[2]:10.4f}"
-                  f"   end {e[0]:10.4f} {e[1]:10.4f} {e[2]:10.4f}")
+            print(
+                f"  {sk.names[i]:<{width}}  start {s[0]:10.4f} {s[1]:10.4f} {s[2]:10.4f}"
+                f"   end {e[0]:10.4f} {e[1]:10.4f} {e[2]:10.4f}"
+            )
     return 0
 
 
@@ -166,15 +185,27 @@ def cmd_solve(args) -> int:
     else:
         pose, unit = sk.rest_pose(), sk.angle_unit
     solver = IKSolver(sk, args.start, args.end, include_root=args.include_root)
-    res = solver.solve(pose, args.target, step=args.step, epsilon=args.epsilon,
-                       max_iterations=args.max_iterations, method=args.method,
-                       damping=args.damping, use_limits=not args.no_limits)
+    res = solver.solve(
+        pose,
+        args.target,
+        step=args.step,
+        epsilon=args.epsilon,
+        max_iterations=args.max_iterations,
+        method=args.method,
+        damping=args.damping,
+        use_limits=not args.no_limits,
+    )
     if args.out:
         save_motion(Motion(skeleton=sk, values=res.pose[None], angle_unit=unit), args.out)
     if args.json:
-        doc = {"status": res.status, "iterations": res.iterations, "error": res.error,
-               "end_position": res.end_position.tolist(), "chain": list(solver.chain_names),
-               "pose": sk.pose_to_dict(res.pose, unit)}
+        doc = {
+            "status": res.status,
+            "iterations": res.iterations,
+            "error": res.error,
+            "end_position": res.end_position.tolist(),
+            "chain": list(solver.chain_names),
+            "pose": sk.pose_to_dict(res.pose, unit),
+        }
         json.dump(doc, sys.stdout)
         sys.stdout.write("\n")
     else:
@@ -191,17 +222,25 @@ def cmd_solve(args) -> int:
 
 # ----- parser -------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="ikviewer", description=(
-        "Interactive inverse kinematics on Acclaim ASF/AMC skeletons. "
-        "With no subcommand, opens the viewer on the built-in skeleton."))
+    p = argparse.ArgumentParser(
+        prog="ikviewer",
+        description=(
+            "Interactive inverse kinematics on Acclaim ASF/AMC skeletons. "
+            "With no subcommand, opens the viewer on the built-in skeleton."
+        ),
+    )
     sub = p.add_subparsers(dest="command")
 
     def files(sp, motion=True):
         sp.add_argument("skeleton", help="ASF skeleton file")
         if motion:
             sp.add_argument("motion", nargs="?", help="AMC motion file")
-        sp.add_argument("--frame-rate", type=float, default=120.0,
-                        help="frames per second of the motion (AMC stores none; default 120)")
+        sp.add_argument(
+            "--frame-rate",
+            type=float,
+            default=120.0,
+            help="frames per second of the motion (AMC stores none; default 120)",
+        )
 
     sp = sub.add_parser("info", help="bones, dofs, limits, units, frames, frame rate")
     files(sp)
@@ -217,8 +256,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("input", help="ASF or AMC file")
     sp.add_argument("output", help="file to write (atomically)")
     sp.add_argument("--skeleton", help="the ASF an AMC input belongs to")
-    sp.add_argument("--angles", choices=["degrees", "radians"],
-                    help="angle unit to write (default: as read)")
+    sp.add_argument(
+        "--angles", choices=["degrees", "radians"], help="angle unit to write (default: as read)"
+    )
     sp.set_defaults(func=cmd_convert)
 
     sp = sub.add_parser("solve", help="solve IK for a chain and a target")
@@ -228,14 +268,24 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--frame-rate", type=float, default=120.0, help=argparse.SUPPRESS)
     sp.add_argument("--start", required=True, help="start bone (the last bone that moves)")
     sp.add_argument("--end", required=True, help="end bone (its end point reaches the target)")
-    sp.add_argument("--target", required=True, type=float, nargs=3, metavar=("X", "Y", "Z"),
-                    help="target, in the file's length units")
+    sp.add_argument(
+        "--target",
+        required=True,
+        type=float,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="target, in the file's length units",
+    )
     sp.add_argument("--step", type=float, default=1.0)
     sp.add_argument("--epsilon", type=float, default=1e-3)
     sp.add_argument("--max-iterations", type=int, default=100)
     sp.add_argument("--method", choices=["pinv", "dls", "dls-adaptive"], default="pinv")
-    sp.add_argument("--damping", type=float, default=0.05,
-                    help="damped least squares: lambda as a fraction of the chain length")
+    sp.add_argument(
+        "--damping",
+        type=float,
+        default=0.05,
+        help="damped least squares: lambda as a fraction of the chain length",
+    )
     sp.add_argument("--include-root", action="store_true", help="let the root rotate too")
     sp.add_argument("--no-limits", action="store_true", help="ignore the ASF joint limits")
     sp.add_argument("--json", action="store_true", help="print JSON")

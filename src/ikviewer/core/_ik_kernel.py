@@ -186,8 +186,28 @@ def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
 
 
 @nb.njit(cache=True)
-def line_search(q, qt, dq, step, scale, err, target, path, ip, fp, kind, col_dof, lo, hi,
-                limits, A2, G2, S2, E2, m):
+def line_search(
+    q,
+    qt,
+    dq,
+    step,
+    scale,
+    err,
+    target,
+    path,
+    ip,
+    fp,
+    kind,
+    col_dof,
+    lo,
+    hi,
+    limits,
+    A2,
+    G2,
+    S2,
+    E2,
+    m,
+):
     """Try q + step * scale * dq (clamped), halving scale until the error drops.
 
     Returns (accepted, scale, error); the trial pose is in qt and its FK in A2..E2."""
@@ -304,9 +324,28 @@ def ik_solve(q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
                         changed = True
             if not changed:
                 break
-        accepted, scale, errt = line_search(q, qt, dq, step, scale, err, target, path, ip,
-                                            fp, kind, col_dof, lo, hi, limits, A2, G2, S2,
-                                            E2, m)
+        accepted, scale, errt = line_search(
+            q,
+            qt,
+            dq,
+            step,
+            scale,
+            err,
+            target,
+            path,
+            ip,
+            fp,
+            kind,
+            col_dof,
+            lo,
+            hi,
+            limits,
+            A2,
+            G2,
+            S2,
+            E2,
+            m,
+        )
         if not accepted or errt > err * (1.0 - STALL):
             # the Gauss-Newton direction failed or barely helps (near a singular pose or
             # a limit): try the steepest-descent (Cauchy) step as well, keep the better
@@ -333,9 +372,28 @@ def ik_solve(q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
                     # keep the Gauss-Newton trial in case the gradient does worse
                     for c in range(k):
                         qkeep[c] = qt[col_dof[c]]
-                ok2, _sc, err2 = line_search(q, qt, dq2, 1.0, 1.0, err, target, path, ip, fp,
-                                             kind, col_dof, lo, hi, limits, A3, G3, S3, E3,
-                                             m)
+                ok2, _sc, err2 = line_search(
+                    q,
+                    qt,
+                    dq2,
+                    1.0,
+                    1.0,
+                    err,
+                    target,
+                    path,
+                    ip,
+                    fp,
+                    kind,
+                    col_dof,
+                    lo,
+                    hi,
+                    limits,
+                    A3,
+                    G3,
+                    S3,
+                    E3,
+                    m,
+                )
                 if ok2 and (not accepted or err2 < errt):
                     accepted = True
                     errt = err2
@@ -398,9 +456,21 @@ def warm_up() -> None:
     pos = np.empty((1, 2, 2, 3))
     fk_frames(q[None], ip, fp, kind, rot, pos)
     params = np.array([1.0, 1e-6, 0.1, 1e-4, 0, 5, 1, 0.1])
-    ik_solve(q, np.array([0.0, 1.0, 0.0]), np.array([0, 1], dtype=np.int64), ip, fp, kind,
-             np.array([-1, -1, -1, 0, 1, 2], dtype=np.int64), np.array([3, 4, 5], dtype=np.int64),
-             np.full(3, -np.inf), np.full(3, np.inf), params, np.zeros(6), np.zeros(3))
+    ik_solve(
+        q,
+        np.array([0.0, 1.0, 0.0]),
+        np.array([0, 1], dtype=np.int64),
+        ip,
+        fp,
+        kind,
+        np.array([-1, -1, -1, 0, 1, 2], dtype=np.int64),
+        np.array([3, 4, 5], dtype=np.int64),
+        np.full(3, -np.inf),
+        np.full(3, np.inf),
+        params,
+        np.zeros(6),
+        np.zeros(3),
+    )
 
 
 _ = rotate_left  # re-exported for tests of the kernels

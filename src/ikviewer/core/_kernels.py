@@ -122,8 +122,20 @@ def fk_frames(values, ip, fp, kind, rot, pos):
             p = ip[i, 0]
             if p < 0:
                 p = 0
-            bone_step(i, q, ip, fp, kind, rot[fr, p], pos[fr, p, 1], m, a,
-                      rot[fr, i], pos[fr, i, 0], pos[fr, i, 1])
+            bone_step(
+                i,
+                q,
+                ip,
+                fp,
+                kind,
+                rot[fr, p],
+                pos[fr, p, 1],
+                m,
+                a,
+                rot[fr, i],
+                pos[fr, i, 0],
+                pos[fr, i, 1],
+            )
 
 
 def pack_skeleton(sk) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

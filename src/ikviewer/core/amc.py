@@ -14,9 +14,13 @@ from .lexer import parse_float, read_text
 from .skeleton import Motion, Skeleton, to_file_units
 
 
-def parse_amc(text: str, skeleton: Skeleton, path: str | Path | None = None,
-              frame_rate: float = 120.0,
-              progress: Callable[[float], None] | None = None) -> Motion:
+def parse_amc(
+    text: str,
+    skeleton: Skeleton,
+    path: str | Path | None = None,
+    frame_rate: float = 120.0,
+    progress: Callable[[float], None] | None = None,
+) -> Motion:
     """Parse AMC text for ``skeleton``. ``path`` only names the source in messages;
     ``progress`` (optional) is called with the fraction of lines read so far."""
     where = str(path) if path is not None else None
@@ -44,8 +48,9 @@ def parse_amc(text: str, skeleton: Skeleton, path: str | Path | None = None,
             elif key == ":RADIANS":
                 angle_unit = "rad"
             elif key != ":FULLY-SPECIFIED":
-                warnings.append(f"{where or '<input>'}:{i + 1}: unknown header keyword "
-                                f"{s.split()[0]!r} ignored")
+                warnings.append(
+                    f"{where or '<input>'}:{i + 1}: unknown header keyword {s.split()[0]!r} ignored"
+                )
             header.append(s)
             i += 1
             continue
@@ -78,10 +83,12 @@ def parse_amc(text: str, skeleton: Skeleton, path: str | Path | None = None,
         if cur >= 0 and in_frame != expected:
             missing = [skeleton.names[b] for b in range(nb) if counts[b] and stamp[b] != cur]
             more = " (truncated file?)" if end_of_file else ""
-            raise error(frame_lines[-1], f"frame {frame_numbers[-1]}: expected values for "
-                                         f"{expected} bones, found {in_frame}; missing "
-                                         f"{', '.join(missing[:6])}"
-                        + ("..." if len(missing) > 6 else "") + more)
+            raise error(
+                frame_lines[-1],
+                f"frame {frame_numbers[-1]}: expected values for "
+                f"{expected} bones, found {in_frame}; missing "
+                f"{', '.join(missing[:6])}" + ("..." if len(missing) > 6 else "") + more,
+            )
 
     for ln in range(i, total):
         line = lines[ln]
@@ -105,23 +112,30 @@ def parse_amc(text: str, skeleton: Skeleton, path: str | Path | None = None,
             b = lower.get(t0.lower())
             if b is None:
                 if t0.startswith(":"):
-                    warnings.append(f"{where or '<input>'}:{ln + 1}: keyword {t0!r} after "
-                                    "the header ignored")
+                    warnings.append(
+                        f"{where or '<input>'}:{ln + 1}: keyword {t0!r} after the header ignored"
+                    )
                     continue
                 if parse_float(t0) is not None and len(toks) == 1:
                     raise error(ln + 1, f"expected an integer frame number, found {t0!r}")
-                raise error(ln + 1, f"unknown bone {t0!r} (not in the skeleton"
-                                    f"{' ' + skeleton.path if skeleton.path else ''})")
+                raise error(
+                    ln + 1,
+                    f"unknown bone {t0!r} (not in the skeleton"
+                    f"{' ' + skeleton.path if skeleton.path else ''})",
+                )
         if cur < 0:
             raise error(ln + 1, f"expected a frame number before bone data, found {t0!r}")
         n = len(toks) - 1
         if n != counts[b]:
             dofs = " ".join(skeleton.dofs[b]) or "none"
-            raise error(ln + 1, f"bone {skeleton.names[b]!r}: expected {counts[b]} values "
-                                f"(dof {dofs}), found {n}")
+            raise error(
+                ln + 1,
+                f"bone {skeleton.names[b]!r}: expected {counts[b]} values (dof {dofs}), found {n}",
+            )
         if stamp[b] == cur:
-            raise error(ln + 1, f"bone {skeleton.names[b]!r} appears twice in frame "
-                                f"{frame_numbers[-1]}")
+            raise error(
+                ln + 1, f"bone {skeleton.names[b]!r} appears twice in frame {frame_numbers[-1]}"
+            )
         stamp[b] = cur
         if n:
             in_frame += 1
@@ -154,14 +168,22 @@ def parse_amc(text: str, skeleton: Skeleton, path: str | Path | None = None,
         warnings.append(f"{where or '<input>'}: frame numbers are not consecutive")
     if progress is not None:
         progress(1.0)
-    return Motion(skeleton=skeleton, values=values, frame_numbers=nums, frame_rate=frame_rate,
-                  angle_unit=angle_unit, header=header, warnings=warnings, path=where)
+    return Motion(
+        skeleton=skeleton,
+        values=values,
+        frame_numbers=nums,
+        frame_rate=frame_rate,
+        angle_unit=angle_unit,
+        header=header,
+        warnings=warnings,
+        path=where,
+    )
 
 
 def _raise_bad_number(tokens, ncount, entry_line, error) -> None:
     k = 0
     for n, ln in zip(ncount, entry_line, strict=True):
-        for t in tokens[k:k + n]:
+        for t in tokens[k : k + n]:
             v = parse_float(t)
             if v is None:
                 raise error(ln, f"expected a number, found {t!r}")
@@ -169,8 +191,12 @@ def _raise_bad_number(tokens, ncount, entry_line, error) -> None:
     raise error(entry_line[-1] if entry_line else 1, "bad number")  # pragma: no cover
 
 
-def load_motion(path: str | Path, skeleton: Skeleton, frame_rate: float = 120.0,
-                progress: Callable[[float], None] | None = None) -> Motion:
+def load_motion(
+    path: str | Path,
+    skeleton: Skeleton,
+    frame_rate: float = 120.0,
+    progress: Callable[[float], None] | None = None,
+) -> Motion:
     """Read an AMC file for ``skeleton``. Raises :class:`AmcError` (file:line: message)
     on bad input; odd but legal content loads, with messages in ``motion.warnings``."""
     try:
@@ -193,8 +219,11 @@ def format_amc(motion: Motion, angle_unit: str | None = None) -> str:
     vals = to_file_units(sk, motion.values, unit)
     bones = [i for i in sk.file_order if sk.dof_count[i]]
     slices = [(sk.names[i], sk.dof_slice(i)) for i in bones]
-    out = ["# AMC written by ikviewer", ":FULLY-SPECIFIED",
-           ":DEGREES" if unit == "deg" else ":RADIANS"]
+    out = [
+        "# AMC written by ikviewer",
+        ":FULLY-SPECIFIED",
+        ":DEGREES" if unit == "deg" else ":RADIANS",
+    ]
     for num, row in zip(motion.frame_numbers, vals, strict=True):
         out.append(str(int(num)))
         txt = [_num(v) for v in row.tolist()]

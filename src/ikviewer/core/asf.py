@@ -13,8 +13,14 @@ from ..errors import AsfError
 from .lexer import parse_float, read_text, token_lines
 from .skeleton import DOF_CODE, Skeleton
 
-_ANGLE_UNITS = {"deg": "deg", "degree": "deg", "degrees": "deg",
-                "rad": "rad", "radian": "rad", "radians": "rad"}
+_ANGLE_UNITS = {
+    "deg": "deg",
+    "degree": "deg",
+    "degrees": "deg",
+    "rad": "rad",
+    "radian": "rad",
+    "radians": "rad",
+}
 _ROOT_TOKENS = {"tx", "ty", "tz", "rx", "ry", "rz"}
 
 
@@ -51,8 +57,11 @@ class _Reader:
 
     def numbers(self, line: int, toks: list[str], count: int, what: str) -> list[float]:
         if len(toks) != count:
-            raise self.error(line, f"{what}: expected {count} numbers, found {len(toks)}"
-                                   + (f" ({' '.join(toks)})" if toks else ""))
+            raise self.error(
+                line,
+                f"{what}: expected {count} numbers, found {len(toks)}"
+                + (f" ({' '.join(toks)})" if toks else ""),
+            )
         out = []
         for t in toks:
             v = parse_float(t)
@@ -67,8 +76,11 @@ class _Reader:
     # sections --------------------------------------------------------------------------
     def parse(self) -> Skeleton:
         if not self.lines:
-            raise self.error(1, "empty file: expected an ASF skeleton "
-                                "(:version, :units, :root, :bonedata, :hierarchy)")
+            raise self.error(
+                1,
+                "empty file: expected an ASF skeleton "
+                "(:version, :units, :root, :bonedata, :hierarchy)",
+            )
         self.units = {"mass": 1.0, "length": 1.0, "angle": "deg"}
         self.version = "1.10"
         self.name = ""
@@ -84,8 +96,10 @@ class _Reader:
             key = toks[0].lower()
             if not key.startswith(":"):
                 if not seen_any:
-                    raise self.error(n, f"expected an ASF keyword such as ':version' or "
-                                        f"':root', found {toks[0]!r}")
+                    raise self.error(
+                        n,
+                        f"expected an ASF keyword such as ':version' or ':root', found {toks[0]!r}",
+                    )
                 raise self.error(n, f"expected a ':' section keyword, found {toks[0]!r}")
             seen_any = True
             self.pos += 1
@@ -133,14 +147,16 @@ class _Reader:
                 if key == "angle":
                     unit = _ANGLE_UNITS.get(val.lower())
                     if unit is None:
-                        raise self.error(ln, f":units angle: expected 'deg' or 'rad', "
-                                             f"found {val!r}")
+                        raise self.error(
+                            ln, f":units angle: expected 'deg' or 'rad', found {val!r}"
+                        )
                     self.units["angle"] = unit
                 elif key in ("mass", "length"):
                     v = parse_float(val)
                     if v is None or not math.isfinite(v) or v <= 0:
-                        raise self.error(ln, f":units {key}: expected a positive number, "
-                                             f"found {val!r}")
+                        raise self.error(
+                            ln, f":units {key}: expected a positive number, found {val!r}"
+                        )
                     self.units[key] = v
                 else:
                     self.warn(ln, f":units: unknown unit {toks[i]!r} ignored")
@@ -155,7 +171,7 @@ class _Reader:
             lines.append(first[1].strip())
         self.skip_section()
         end = self.lines[self.pos][0] if self.pos < len(self.lines) else len(self.raw) + 1
-        for raw in self.raw[start:end - 1]:
+        for raw in self.raw[start : end - 1]:
             if raw.strip():
                 lines.append(raw.strip())
         self.doc = lines
@@ -167,15 +183,17 @@ class _Reader:
                 order = [t.lower() for t in toks[1:]]
                 for t in order:
                     if t not in _ROOT_TOKENS:
-                        raise self.error(ln, f"root order: expected TX TY TZ RX RY RZ, "
-                                             f"found {t!r}")
+                        raise self.error(ln, f"root order: expected TX TY TZ RX RY RZ, found {t!r}")
                 if len(set(order)) != len(order):
                     raise self.error(ln, "root order: a dof is listed twice")
                 self.root["order"] = order
             elif key == "axis":
                 if len(toks) != 2 or not _is_axis_order(toks[1]):
-                    raise self.error(ln, "root axis: expected an order such as XYZ, found "
-                                         f"{' '.join(toks[1:]) or 'nothing'!r}")
+                    raise self.error(
+                        ln,
+                        "root axis: expected an order such as XYZ, found "
+                        f"{' '.join(toks[1:]) or 'nothing'!r}",
+                    )
                 self.root["axis"] = toks[1].upper()
             elif key == "position":
                 self.root["position"] = self.numbers(ln, toks[1:], 3, "root position")
@@ -200,8 +218,9 @@ class _Reader:
                 bone = None
                 continue
             if key == "begin":
-                raise self.error(ln, f"expected 'end' for the bone begun at line {bone.line}, "
-                                     "found 'begin'")
+                raise self.error(
+                    ln, f"expected 'end' for the bone begun at line {bone.line}, found 'begin'"
+                )
             if parse_float(toks[0]) is not None and last_key == "limits":
                 bone.limits += self.limit_values(ln, toks, bone.name)
                 continue
@@ -223,8 +242,11 @@ class _Reader:
                 bone.length = v
             elif key == "axis":
                 if len(toks) != 5 or not _is_axis_order(toks[4]):
-                    raise self.error(ln, "axis: expected three angles and an order such as "
-                                         f"XYZ, found {' '.join(toks[1:])!r}")
+                    raise self.error(
+                        ln,
+                        "axis: expected three angles and an order such as "
+                        f"XYZ, found {' '.join(toks[1:])!r}",
+                    )
                 bone.axis = self.numbers(ln, toks[1:4], 3, "axis")
                 bone.axis_order = toks[4].upper()
             elif key == "dof":
@@ -241,16 +263,20 @@ class _Reader:
             else:
                 self.warn(ln, f"bone {bone.name or '?'}: unknown keyword {toks[0]!r} ignored")
         if bone is not None:
-            raise self.error(self.last_line(), f"expected 'end' for the bone begun at line "
-                                               f"{bone.line}, found end of file (truncated?)")
+            raise self.error(
+                self.last_line(),
+                f"expected 'end' for the bone begun at line "
+                f"{bone.line}, found end of file (truncated?)",
+            )
 
     def limit_values(self, ln: int, toks: list[str], name: str | None) -> list[float]:
         out = []
         for t in toks:
             v = parse_float(t)
             if v is None:
-                raise self.error(ln, f"limits of bone {name or '?'}: expected a number or inf, "
-                                     f"found {t!r}")
+                raise self.error(
+                    ln, f"limits of bone {name or '?'}: expected a number or inf, found {t!r}"
+                )
             out.append(v)
         return out
 
@@ -265,15 +291,20 @@ class _Reader:
             if not b.dofs:
                 raise self.error(b.limits_line, f"bone {b.name!r} has limits but no 'dof'")
             if len(b.limits) != 2 * len(b.dofs):
-                raise self.error(b.limits_line,
-                                 f"limits of bone {b.name!r}: expected {len(b.dofs)} (min max) "
-                                 f"pairs for dof {' '.join(b.dofs)}, found {len(b.limits)} "
-                                 "numbers")
+                raise self.error(
+                    b.limits_line,
+                    f"limits of bone {b.name!r}: expected {len(b.dofs)} (min max) "
+                    f"pairs for dof {' '.join(b.dofs)}, found {len(b.limits)} "
+                    "numbers",
+                )
             for k in range(len(b.dofs)):
                 lo, hi = b.limits[2 * k], b.limits[2 * k + 1]
                 if lo > hi:
-                    raise self.error(b.limits_line, f"limits of bone {b.name!r}: min {lo} is "
-                                                    f"greater than max {hi} for {b.dofs[k]}")
+                    raise self.error(
+                        b.limits_line,
+                        f"limits of bone {b.name!r}: min {lo} is "
+                        f"greater than max {hi} for {b.dofs[k]}",
+                    )
         return b
 
     def parse_hierarchy(self, n: int) -> None:
@@ -292,12 +323,16 @@ class _Reader:
                 return
             rows.append((ln, toks))
         if not started:
-            raise self.error(n, ":hierarchy: expected 'begin', found "
-                                + ("the next section" if self.pos < len(self.lines)
-                                   else "end of file"))
-        raise self.error(self.last_line(), "expected 'end' closing :hierarchy, found "
-                                           + ("the next section" if self.pos < len(self.lines)
-                                              else "end of file (truncated?)"))
+            raise self.error(
+                n,
+                ":hierarchy: expected 'begin', found "
+                + ("the next section" if self.pos < len(self.lines) else "end of file"),
+            )
+        raise self.error(
+            self.last_line(),
+            "expected 'end' closing :hierarchy, found "
+            + ("the next section" if self.pos < len(self.lines) else "end of file (truncated?)"),
+        )
 
     # assembling the skeleton -----------------------------------------------------------
     def build(self) -> Skeleton:
@@ -310,10 +345,10 @@ class _Reader:
         for i, b in enumerate(self.bones):
             k = b.name.lower()
             if k == "root" or k in by_name:
-                first = (self.root_line if k == "root"
-                         else self.bones[by_name[k]].name_line)
-                raise self.error(b.name_line, f"duplicate bone name {b.name!r} "
-                                              f"(first defined at line {first})")
+                first = self.root_line if k == "root" else self.bones[by_name[k]].name_line
+                raise self.error(
+                    b.name_line, f"duplicate bone name {b.name!r} (first defined at line {first})"
+                )
             by_name[k] = i
         # parent links; index -1 stands for the root
         parent: dict[int, int] = {}
@@ -334,17 +369,21 @@ class _Reader:
                     raise self.error(ln, ":hierarchy: the root cannot be a child")
                 if c in parent:
                     old = "root" if parent[c] < 0 else self.bones[parent[c]].name
-                    raise self.error(ln, f":hierarchy: bone {self.bones[c].name!r} already has "
-                                         f"parent {old!r}")
+                    raise self.error(
+                        ln, f":hierarchy: bone {self.bones[c].name!r} already has parent {old!r}"
+                    )
                 if c == p:
-                    raise self.error(ln, f":hierarchy: bone {self.bones[c].name!r} is its own "
-                                         "parent")
+                    raise self.error(
+                        ln, f":hierarchy: bone {self.bones[c].name!r} is its own parent"
+                    )
                 parent[c] = p
                 kids.setdefault(p, []).append(c)
         for i, b in enumerate(self.bones):
             if i not in parent:
-                raise self.error(b.name_line, f"bone {b.name!r} has no parent in :hierarchy "
-                                              f"(line {self.hier_line})")
+                raise self.error(
+                    b.name_line,
+                    f"bone {b.name!r} has no parent in :hierarchy (line {self.hier_line})",
+                )
         # breadth-first order from the root
         order = [-1]
         queue = deque([-1])
@@ -356,8 +395,10 @@ class _Reader:
         if len(order) != len(self.bones) + 1:
             lost = sorted(set(range(len(self.bones))) - set(order))
             names = ", ".join(self.bones[i].name for i in lost)
-            raise self.error(self.hier_line, f":hierarchy has a cycle: bones {names} are not "
-                                             "connected to the root")
+            raise self.error(
+                self.hier_line,
+                f":hierarchy has a cycle: bones {names} are not connected to the root",
+            )
         return self.assemble(order)
 
     def assemble(self, order: list[int]) -> Skeleton:
@@ -409,14 +450,27 @@ class _Reader:
         pos = self.root.get("position", [0.0, 0.0, 0.0])
         ori = [a * ang for a in self.root.get("orientation", [0.0, 0.0, 0.0])]
         return Skeleton(
-            names=tuple(names), parents=np.array(parents), directions=np.array(dirs),
-            lengths=np.array(lens), axis_angles=np.array(axes), axis_orders=tuple(axis_orders),
-            dofs=tuple(dofs), limits=np.array(limits, dtype=np.float64).reshape(-1, 2),
-            root_position=np.array(pos), root_orientation=np.array(ori),
-            root_axis_order=self.root.get("axis", "XYZ"), length_unit=self.units["length"],
-            mass_unit=self.units["mass"], angle_unit=self.units["angle"], name=self.name,
-            version=self.version, documentation="\n".join(self.doc), file_order=file_order,
-            bone_ids=tuple(ids), warnings=self.warnings, path=self.path,
+            names=tuple(names),
+            parents=np.array(parents),
+            directions=np.array(dirs),
+            lengths=np.array(lens),
+            axis_angles=np.array(axes),
+            axis_orders=tuple(axis_orders),
+            dofs=tuple(dofs),
+            limits=np.array(limits, dtype=np.float64).reshape(-1, 2),
+            root_position=np.array(pos),
+            root_orientation=np.array(ori),
+            root_axis_order=self.root.get("axis", "XYZ"),
+            length_unit=self.units["length"],
+            mass_unit=self.units["mass"],
+            angle_unit=self.units["angle"],
+            name=self.name,
+            version=self.version,
+            documentation="\n".join(self.doc),
+            file_order=file_order,
+            bone_ids=tuple(ids),
+            warnings=self.warnings,
+            path=self.path,
         )
 
     def _parent_map(self) -> dict[int, int]:
@@ -463,24 +517,34 @@ def format_asf(sk: Skeleton, angle_unit: str | None = None) -> str:
     out = ["# ASF written by ikviewer", f":version {sk.version or '1.10'}"]
     if sk.name:
         out.append(f":name {sk.name}")
-    out += [":units", f"  mass {_num(sk.mass_unit)}", f"  length {_num(sk.length_unit)}",
-            f"  angle {unit}"]
+    out += [
+        ":units",
+        f"  mass {_num(sk.mass_unit)}",
+        f"  length {_num(sk.length_unit)}",
+        f"  angle {unit}",
+    ]
     if sk.documentation:
         out.append(":documentation")
         out += [f"  {line}" for line in sk.documentation.splitlines()]
-    out += [":root", "  order " + " ".join(t.upper() for t in sk.dofs[0]),
-            f"  axis {sk.root_axis_order}",
-            "  position " + " ".join(_num(v) for v in sk.root_position),
-            "  orientation " + " ".join(_num(v * ang) for v in sk.root_orientation),
-            ":bonedata"]
+    out += [
+        ":root",
+        "  order " + " ".join(t.upper() for t in sk.dofs[0]),
+        f"  axis {sk.root_axis_order}",
+        "  position " + " ".join(_num(v) for v in sk.root_position),
+        "  orientation " + " ".join(_num(v * ang) for v in sk.root_orientation),
+        ":bonedata",
+    ]
     for n, i in enumerate(sk.file_order[1:], start=1):
         out.append("  begin")
         out.append(f"    id {sk.bone_ids[i] or n}")
         out.append(f"    name {sk.names[i]}")
         out.append("    direction " + " ".join(_num(v) for v in sk.directions[i]))
         out.append(f"    length {_num(sk.lengths[i])}")
-        out.append("    axis " + " ".join(_num(v * ang) for v in sk.axis_angles[i])
-                   + f" {sk.axis_orders[i]}")
+        out.append(
+            "    axis "
+            + " ".join(_num(v * ang) for v in sk.axis_angles[i])
+            + f" {sk.axis_orders[i]}"
+        )
         if sk.dofs[i]:
             out.append("    dof " + " ".join(sk.dofs[i]))
             lims = sk.limits[sk.dof_slice(i)]

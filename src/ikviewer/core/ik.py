@@ -34,9 +34,9 @@ from ._ik_kernel import (
     P_LIMITS,
     P_MAXIT,
     P_METHOD,
+    P_REACH,
     P_SIGMA0,
     P_SIZE,
-    P_REACH,
     P_STEP,
     P_TOP,
     STATUS_CONVERGED,
@@ -48,8 +48,11 @@ from .fk import kernel_data
 from .skeleton import Skeleton
 
 METHODS = {"pinv": METHOD_PINV, "dls": METHOD_DLS, "dls-adaptive": METHOD_DLS_ADAPTIVE}
-STATUS_NAMES = {STATUS_CONVERGED: "converged", STATUS_UNREACHABLE: "unreachable",
-                STATUS_MAX_ITERATIONS: "max_iterations"}
+STATUS_NAMES = {
+    STATUS_CONVERGED: "converged",
+    STATUS_UNREACHABLE: "unreachable",
+    STATUS_MAX_ITERATIONS: "max_iterations",
+}
 
 
 @dataclass
@@ -91,15 +94,18 @@ class IKSolver:
     chain is done once here; call :meth:`solve` every frame.
     """
 
-    def __init__(self, skeleton: Skeleton, start: str | int, end: str | int,
-                 include_root: bool = False):
+    def __init__(
+        self, skeleton: Skeleton, start: str | int, end: str | int, include_root: bool = False
+    ):
         sk = skeleton
         self.skeleton = sk
         self.start = sk.bone_index(start)
         self.end = sk.bone_index(end)
         if self.start == self.end:
-            raise InputError(f"start and end bone are the same ({sk.names[self.end]!r}); "
-                             "a chain needs two different bones")
+            raise InputError(
+                f"start and end bone are the same ({sk.names[self.end]!r}); "
+                "a chain needs two different bones"
+            )
         self.include_root = bool(include_root)
         up = sk.ancestors(self.end)
         start_up = sk.ancestors(self.start)
@@ -113,9 +119,12 @@ class IKSolver:
             chain = list(moving) + list(reversed(down))
         self.chain: tuple[int, ...] = tuple(chain)
         self.moving: tuple[int, ...] = tuple(b for b in moving if b != 0 or self.include_root)
-        cols = [d for b in sorted(self.moving)
-                for d in range(int(sk.dof_start[b]), int(sk.dof_start[b] + sk.dof_count[b]))
-                if sk.dof_kind[d] < 3]
+        cols = [
+            d
+            for b in sorted(self.moving)
+            for d in range(int(sk.dof_start[b]), int(sk.dof_start[b] + sk.dof_count[b]))
+            if sk.dof_kind[d] < 3
+        ]
         self.columns = np.array(cols, dtype=np.int64)
         self._col_of_dof = np.full(sk.n_dofs, -1, dtype=np.int64)
         self._col_of_dof[self.columns] = np.arange(len(cols))
@@ -125,8 +134,9 @@ class IKSolver:
         self._free_lo = np.full(len(cols), -np.inf)
         self._free_hi = np.full(len(cols), np.inf)
         self._packed = kernel_data(sk)
-        self.reach = float(sum(sk.lengths[b] for b in up[: up.index(self.moving[-1]) + 1])
-                           if self.moving else 0.0)
+        self.reach = float(
+            sum(sk.lengths[b] for b in up[: up.index(self.moving[-1]) + 1]) if self.moving else 0.0
+        )
         # path position of the top moving bone: its joint stays fixed during a solve
         self._top = int(np.nonzero(self._path == self.moving[-1])[0][0]) if self.moving else 0
         self._params = np.zeros(P_SIZE)
@@ -143,9 +153,19 @@ class IKSolver:
         """Number of dofs the solver moves (Jacobian columns)."""
         return int(self.columns.size)
 
-    def solve(self, pose, target, *, step: float = 1.0, epsilon: float = 1e-3,
-              max_iterations: int = 100, method: str = "pinv", damping: float = 0.05,
-              cutoff: float = 1e-4, use_limits: bool = True) -> IKResult:
+    def solve(
+        self,
+        pose,
+        target,
+        *,
+        step: float = 1.0,
+        epsilon: float = 1e-3,
+        max_iterations: int = 100,
+        method: str = "pinv",
+        damping: float = 0.05,
+        cutoff: float = 1e-4,
+        use_limits: bool = True,
+    ) -> IKResult:
         """Bend the chain so the end bone's end point reaches ``target``.
 
         - ``pose``: (D,) start pose, radians (not modified; a warm start from the last
@@ -206,10 +226,29 @@ class IKSolver:
             status, it, err = self._no_dofs(q, t, epsilon)
         else:
             lo, hi = (self._lo, self._hi) if use_limits else (self._free_lo, self._free_hi)
-            status, it, err = ik_solve(q, t, self._path, ip, fp, kind, self._col_of_dof,
-                                       self.columns, lo, hi, prm, self._hist, self._pout)
-        return IKResult(q, STATUS_NAMES[status], int(it), float(err), self._pout.copy(),
-                        self._hist[: it + 1].copy())
+            status, it, err = ik_solve(
+                q,
+                t,
+                self._path,
+                ip,
+                fp,
+                kind,
+                self._col_of_dof,
+                self.columns,
+                lo,
+                hi,
+                prm,
+                self._hist,
+                self._pout,
+            )
+        return IKResult(
+            q,
+            STATUS_NAMES[status],
+            int(it),
+            float(err),
+            self._pout.copy(),
+            self._hist[: it + 1].copy(),
+        )
 
     def jacobian(self, pose) -> np.ndarray:
         """(3, K) float64: d(end point)/d(dof) for the solver's dofs (``columns``) at
@@ -223,8 +262,9 @@ class IKSolver:
         ip, fp, kind = self._packed
         chain_fk(q, self._path, ip, fp, kind, a, g, s, e, np.empty((3, 3)))
         jac = np.zeros((3, self.columns.size))
-        jacobian(q, self._path, ip, kind, self._col_of_dof, a, s, e[-1].copy(), jac,
-                 np.empty((3, 3)))
+        jacobian(
+            q, self._path, ip, kind, self._col_of_dof, a, s, e[-1].copy(), jac, np.empty((3, 3))
+        )
         return jac
 
     def _no_dofs(self, q, t, epsilon):
@@ -237,9 +277,16 @@ class IKSolver:
         return (STATUS_CONVERGED if err < epsilon else STATUS_UNREACHABLE), 0, err
 
 
-def solve_ik(skeleton: Skeleton, pose, start: str | int, end: str | int, target, *,
-             include_root: bool = False, **options) -> IKResult:
+def solve_ik(
+    skeleton: Skeleton,
+    pose,
+    start: str | int,
+    end: str | int,
+    target,
+    *,
+    include_root: bool = False,
+    **options,
+) -> IKResult:
     """One-shot solve (builds an :class:`IKSolver`); keyword options as in
     :meth:`IKSolver.solve`."""
-    return IKSolver(skeleton, start, end, include_root=include_root).solve(
-        pose, target, **options)
+    return IKSolver(skeleton, start, end, include_root=include_root).solve(pose, target, **options)

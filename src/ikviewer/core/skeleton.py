@@ -112,9 +112,7 @@ class Skeleton:
             raise InputError(f"bone index {name} out of range 0..{self.n_bones - 1}")
         i = self._index.get(str(name).lower())
         if i is None:
-            raise InputError(
-                f"unknown bone {name!r}; bones are: {', '.join(self.names)}"
-            )
+            raise InputError(f"unknown bone {name!r}; bones are: {', '.join(self.names)}")
         return i
 
     def ancestors(self, bone: str | int) -> list[int]:
@@ -165,8 +163,9 @@ class Skeleton:
             if self.dof_count[i]
         }
 
-    def pose_from_dict(self, values: Mapping[str, Sequence[float]], angle_unit: str = "deg",
-                       base=None) -> np.ndarray:
+    def pose_from_dict(
+        self, values: Mapping[str, Sequence[float]], angle_unit: str = "deg", base=None
+    ) -> np.ndarray:
         """A (D,) pose from {bone name: values in dof order}; bones not given keep
         ``base`` (default: the rest pose)."""
         pose = self.rest_pose() if base is None else self.check_pose(base).copy()
