@@ -110,10 +110,14 @@ def fk_frames(values, ip, fp, kind, rot, pos):
     """Forward kinematics of every frame.
 
     values (F, D); writes rot (F, B, 3, 3) world rotations and pos (F, B, 2, 3) start
-    and end points.
+    and end points. Returns False (and writes nothing) if a value is NaN or infinite.
     """
     nf = values.shape[0]
     nb_ = ip.shape[0]
+    for fr in range(nf):
+        for k in range(values.shape[1]):
+            if not math.isfinite(values[fr, k]):
+                return False
     m = np.empty((3, 3))
     a = np.empty((3, 3))
     for fr in range(nf):
@@ -136,6 +140,7 @@ def fk_frames(values, ip, fp, kind, rot, pos):
                 pos[fr, i, 0],
                 pos[fr, i, 1],
             )
+    return True
 
 
 def pack_skeleton(sk) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ._kernels import fk_frames, pack_skeleton
 from .skeleton import Skeleton
 
@@ -43,18 +44,24 @@ def forward_kinematics(skeleton: Skeleton, pose) -> FKResult:
     Rotations in radians, translations in file length units; returns an :class:`FKResult`
     whose arrays have a leading frame axis exactly when ``pose`` has one.
     """
-    values = skeleton.check_pose(pose)
+    n = skeleton.n_dofs
+    if (
+        type(pose) is np.ndarray
+        and pose.dtype == np.float64
+        and pose.shape == (n,)
+        and pose.flags.c_contiguous
+    ):
+        values = pose  # the per-frame fast path: no conversion
+    else:
+        values = np.ascontiguousarray(skeleton.check_pose(pose))
     single = values.ndim == 1
-    v2 = np.ascontiguousarray(values.reshape(-1, skeleton.n_dofs))
-    if not np.all(np.isfinite(v2)):
-        from ..errors import InputError
-
-        raise InputError("pose holds NaN or infinite values")
+    v2 = values.reshape(-1, n)
     ip, fp, kind = kernel_data(skeleton)
     nf, b = v2.shape[0], skeleton.n_bones
     rot = np.empty((nf, b, 3, 3))
     pos = np.empty((nf, b, 2, 3))
-    fk_frames(v2, ip, fp, kind, rot, pos)
+    if not fk_frames(v2, ip, fp, kind, rot, pos):
+        raise InputError("pose holds NaN or infinite values")
     if single:
         return FKResult(rot[0], pos[0, :, 0], pos[0, :, 1])
     return FKResult(rot, pos[:, :, 0], pos[:, :, 1])
