@@ -1,0 +1,332 @@
+"""The moderngl scene renderer: bones, joints, target, effector ring, ground grid.
+
+Static meshes are uploaded once; a frame writes one small instance buffer and issues at
+most six draw calls: the gradient backdrop, the contact shadow, the ray-cast
+bones/joints/target (one instanced call), the grid lines (rebuilt only when the grid
+moves by a major cell), the effector-target link line and the effector ring.
+"""
+
+from __future__ import annotations
+
+import math
+
+import moderngl
+import numpy as np
+
+from ..core.camera import OrbitCamera
+from .meshes import grid_lines, unit_cube, unit_quad
+from .resources import load_program
+from .scene import EFFECTOR_SCALE, JOINT_SCALE, TAPER, TARGET_SCALE, Scene
+
+# key light direction in camera space (x right, y up, z toward the viewer)
+_KEY_CAM = np.array([-0.42, 0.55, 1.0]) / np.linalg.norm([-0.42, 0.55, 1.0])
+_SKY = (0.30, 0.33, 0.38)
+_GROUND = (0.09, 0.085, 0.08)
+_KEY = (0.95, 0.93, 0.88)
+
+
+def nice_step(x: float) -> float:
+    """The 1-2-5 series number (..., 0.1, 0.2, 0.5, 1, 2, 5, 10, ...) nearest ``x`` > 0
+    in log scale: grid spacings that read well at any skeleton size."""
+    e = math.floor(math.log10(x))
+    m = x / 10.0**e
+    best = min((1.0, 2.0, 5.0, 10.0), key=lambda c: abs(math.log(m / c)))
+    return best * 10.0**e
+
+
+def _mat(m: np.ndarray) -> bytes:
+    """(4, 4) numpy matrix to the column-major float32 bytes GLSL expects."""
+    return np.ascontiguousarray(m.T, dtype=np.float32).tobytes()
+
+
+class SceneRenderer:
+    """Draws a :class:`Scene` seen by an :class:`OrbitCamera` with moderngl.
+
+    ``ctx`` is any moderngl context (a window's or a standalone EGL one); the renderer
+    owns its programs and buffers and frees them in :meth:`release`. Bones, joints and
+    the target are ray-cast impostors (exact round surfaces, 12 proxy triangles each)
+    drawn in one instanced call; the instance buffer is the only per-frame upload.
+    """
+
+    def __init__(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self.programs = {
+            "bg": load_program(ctx, "background.vert", "background.frag"),
+            "shape": load_program(ctx, "impostor.vert", "impostor.frag"),
+            "ring": load_program(ctx, "ring.vert", "ring.frag"),
+            "line": load_program(ctx, "line.vert", "line.frag"),
+            "grid": load_program(ctx, "grid.vert", "grid.frag"),
+            "shadow": load_program(ctx, "shadow.vert", "shadow.frag"),
+        }
+        prog = self.programs
+        cube_v, cube_i = unit_cube()
+        self._cube_vbo = ctx.buffer(cube_v.tobytes())
+        self._cube_ibo = ctx.buffer(cube_i.tobytes())
+        self._quad_vbo = ctx.buffer(unit_quad().tobytes())
+        self._line_vbo = ctx.buffer(reserve=2 * 4 * 4, dynamic=True)
+        self._inst = None
+        self._shape_vao = None
+        self._capacity = 0
+        self._count = 0
+        self._grow(128)
+        self._bg_vao = ctx.vertex_array(prog["bg"], [])
+        self._ring_vao = ctx.vertex_array(prog["ring"], [(self._quad_vbo, "2f", "in_pos")])
+        self._shadow_vao = ctx.vertex_array(prog["shadow"], [(self._quad_vbo, "2f", "in_pos")])
+        self._grid_key = None
+        self._grid_vbo = None
+        self._grid_vao = None
+        self._grid_count = 0
+        self._line_vao = ctx.vertex_array(
+            prog["line"], [(self._line_vbo, "3f 1f", "in_pos", "in_along")]
+        )
+
+    def _grow(self, rows: int) -> None:
+        if self._inst is not None:
+            self._shape_vao.release()
+            self._inst.release()
+        self._capacity = rows
+        self._inst = self.ctx.buffer(reserve=rows * 12 * 4, dynamic=True)
+        self._shape_vao = self.ctx.vertex_array(
+            self.programs["shape"],
+            [
+                (self._cube_vbo, "3f", "in_pos"),
+                (self._inst, "3f 3f 2f 4f/i", "i_a", "i_b", "i_radius", "i_color"),
+            ],
+            index_buffer=self._cube_ibo,
+            index_element_size=4,
+        )
+
+    # ------------------------------------------------------------ instances
+    def instances(self, scene: Scene) -> np.ndarray:
+        """The per-frame instance rows (N, 12) float32 for ``scene``: segment start (3),
+        end (3), radii at start and end (2), sRGB colour (3), emissive (1); bones first,
+        then one joint sphere per distinct end point, then the target ball."""
+        pal = scene.palette
+        b = scene.starts.shape[0]
+        r = scene.radius()
+        # highlight priority: 0 plain, 1 chain, 2 hovered, 3 selected
+        prio = scene.chain_mask.astype(np.int8)
+        if scene.hovered is not None:
+            prio[scene.hovered] = 2
+        if scene.selected is not None:
+            prio[scene.selected] = 3
+        emissive = np.where(prio >= 2, 0.22, 0.0)
+
+        lengths = np.sqrt(((scene.ends - scene.starts) ** 2).sum(axis=1))
+        real = np.flatnonzero(lengths > 1e-6 * r)  # zero-length bones: only a joint
+        nb = real.size
+
+        # joint spheres at bone end points, one per distinct position, coloured by the
+        # highest-priority bone touching it
+        pts = np.concatenate([scene.starts, scene.ends])
+        jp = np.concatenate([prio, prio])
+        order = np.argsort(-jp, kind="stable")
+        key = np.round(pts[order] / (0.05 * r)).astype(np.int64)
+        _, first = np.unique(key, axis=0, return_index=True)
+        keep = order[first]
+        nj = keep.size
+        n = nb + nj + (scene.target is not None)
+        rows = np.empty((n, 12), dtype=np.float32)
+
+        bone_rgb = np.empty((b, 3))
+        joint_rgb = np.empty((2 * b, 3))
+        if scene.bone_colors is not None:
+            bone_rgb[:] = scene.bone_colors
+            joint_rgb[:] = np.concatenate([scene.bone_colors, scene.bone_colors])
+        else:
+            bone_rgb[:] = pal["bone"]
+            bone_rgb[prio == 1] = pal["chain"]
+            joint_rgb[:] = pal["joint"]
+            joint_rgb[jp == 1] = pal["chain_joint"]
+        for level, name in ((2, "hovered"), (3, "selected")):
+            bone_rgb[prio == level] = pal[name]
+            joint_rgb[jp == level] = pal[name]
+
+        rows[:nb, 0:3] = scene.starts[real]
+        rows[:nb, 3:6] = scene.ends[real]
+        rows[:nb, 6] = r
+        rows[:nb, 7] = r * TAPER
+        rows[:nb, 8:11] = bone_rgb[real]
+        rows[:nb, 11] = emissive[real]
+
+        j = slice(nb, nb + nj)
+        rows[j, 0:3] = pts[keep]
+        rows[j, 3:6] = pts[keep]
+        rows[j, 6:8] = r * JOINT_SCALE
+        rows[j, 8:11] = joint_rgb[keep]
+        rows[j, 11] = np.where(jp[keep] >= 2, 0.22, 0.0)
+        if scene.target is not None:
+            rows[-1, 0:3] = scene.target
+            rows[-1, 3:6] = scene.target
+            rows[-1, 6:8] = r * TARGET_SCALE
+            rows[-1, 8:11] = pal["target"]
+            rows[-1, 11] = 0.45
+        return rows
+
+    # ---------------------------------------------------------------- frame
+    def render(
+        self,
+        scene: Scene,
+        camera: OrbitCamera,
+        viewport: tuple[int, int, int, int] | None = None,
+        framebuffer: moderngl.Framebuffer | None = None,
+        clear: bool = True,
+    ) -> None:
+        """Draw ``scene`` into ``framebuffer`` (default: the one bound now) inside
+        ``viewport`` = (x, y, width, height) in framebuffer pixels, origin bottom-left
+        (default: the framebuffer's whole viewport). The projection uses the viewport's
+        aspect. With ``clear`` the viewport is cleared and the gradient drawn first."""
+        ctx = self.ctx
+        fbo = framebuffer if framebuffer is not None else ctx.fbo
+        fbo.use()
+        if viewport is None:
+            viewport = tuple(fbo.viewport)
+        x, y, w, h = (int(v) for v in viewport)
+        if w <= 0 or h <= 0:
+            return
+        ctx.viewport = (x, y, w, h)
+        pal = scene.palette
+        vp_bytes = _mat(camera.view_projection(w / h))
+        right, up, fwd = camera.basis()
+        eye = tuple(float(v) for v in camera.eye)
+        prog = self.programs
+
+        if clear:
+            fbo.clear(depth=1.0, viewport=(x, y, w, h))
+            ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+            bg = prog["bg"]
+            bg["u_top"].value = pal["background_top"]
+            bg["u_bottom"].value = pal["background_bottom"]
+            self._bg_vao.render(moderngl.TRIANGLES, vertices=3)
+        grid = self._grid_params(scene) if scene.show_grid else None
+        if grid is not None:
+            self._draw_shadow(grid, vp_bytes)
+
+        # opaque ray-cast shapes: one draw call
+        rows = self.instances(scene)
+        if rows.shape[0] > self._capacity:
+            self._grow(max(rows.shape[0], 2 * self._capacity))
+        self._inst.write(rows.tobytes())
+        light = _KEY_CAM[0] * right + _KEY_CAM[1] * up - _KEY_CAM[2] * fwd
+        p = prog["shape"]
+        p["u_view_proj"].write(vp_bytes)
+        p["u_eye"].value = eye
+        p["u_light_dir"].value = tuple(float(v) for v in light)
+        p["u_sky"].value = _SKY
+        p["u_ground"].value = _GROUND
+        p["u_key"].value = _KEY
+        ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        ctx.disable(moderngl.BLEND)
+        ctx.front_face = "ccw"
+        ctx.cull_face = "back"
+        ctx.depth_func = "<"
+        self._shape_vao.render(moderngl.TRIANGLES, instances=rows.shape[0])
+        ctx.disable(moderngl.CULL_FACE)
+
+        # blended overlays: grid lines, link line, effector ring (no depth writes)
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        ctx.depth_mask = False
+        if grid is not None:
+            self._draw_grid(grid, camera, h, vp_bytes, pal["grid"])
+        r = scene.radius()
+        if scene.end_effector is not None and scene.target is not None:
+            a = scene.ends[scene.end_effector]
+            b = scene.target
+            length = float(np.linalg.norm(b - a))
+            self._line_vbo.write(np.array([*a, 0.0, *b, length], dtype=np.float32).tobytes())
+            p = prog["line"]
+            p["u_view_proj"].write(vp_bytes)
+            p["u_color"].value = (*pal["link"], 0.8)
+            p["u_dash"].value = max(r * 1.6, 1e-9)
+            self._line_vao.render(moderngl.LINES, vertices=2)
+        if scene.end_effector is not None:
+            p = prog["ring"]
+            p["u_view_proj"].write(vp_bytes)
+            p["u_cam_right"].value = tuple(float(v) for v in right)
+            p["u_cam_up"].value = tuple(float(v) for v in up)
+            p["u_center"].value = tuple(float(v) for v in scene.ends[scene.end_effector])
+            p["u_radius"].value = r * EFFECTOR_SCALE
+            p["u_inner"].value = 0.74
+            p["u_color"].value = (*pal["effector"], 1.0)
+            self._ring_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+        ctx.depth_mask = True
+        ctx.disable(moderngl.BLEND)
+
+    def _grid_params(self, scene: Scene) -> dict:
+        """Ground grid layout: plane height, centre and fade radius around the skeleton,
+        line spacing a power of 10 tied to the skeleton size (file units)."""
+        size = scene.size()
+        if scene.starts.shape[0]:
+            pts = np.concatenate([scene.starts, scene.ends])
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            center = 0.5 * (lo + hi)
+            foot = max(float(hi[0] - lo[0]), float(hi[2] - lo[2]))
+        else:
+            center, foot = np.zeros(3), size
+        minor = nice_step(size / 6.0)
+        major = 5.0 * minor
+        return {
+            "height": scene.ground_height(),
+            "center": (float(center[0]), float(center[2])),
+            "extent": major * math.ceil(2.6 * size / major),
+            "minor": minor,
+            "major": major,
+            "shadow_radius": max(0.45 * foot, 0.16 * size),
+        }
+
+    def _draw_shadow(self, g: dict, vp_bytes: bytes) -> None:
+        ctx = self.ctx
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        p = self.programs["shadow"]
+        p["u_view_proj"].write(vp_bytes)
+        p["u_center"].value = g["center"]
+        p["u_radius"].value = g["shadow_radius"]
+        p["u_height"].value = g["height"]
+        p["u_strength"].value = 0.38
+        self._shadow_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+        ctx.disable(moderngl.BLEND)
+
+    def _draw_grid(
+        self, g: dict, camera: OrbitCamera, height_px: int, vp_bytes: bytes, color
+    ) -> None:
+        # the line geometry only changes when the grid moves by a major cell or rescales
+        major = g["major"]
+        snap = (round(g["center"][0] / major), round(g["center"][1] / major))
+        key = (snap, g["extent"], g["minor"])
+        if key != self._grid_key:
+            lines = grid_lines((snap[0] * major, snap[1] * major), g["extent"] + major, g["minor"])
+            if self._grid_vbo is not None:
+                self._grid_vao.release()
+                self._grid_vbo.release()
+            self._grid_vbo = self.ctx.buffer(lines.tobytes())
+            self._grid_vao = self.ctx.vertex_array(
+                self.programs["grid"], [(self._grid_vbo, "3f 1f", "in_pos", "in_kind")]
+            )
+            self._grid_count = lines.shape[0]
+            self._grid_key = key
+        p = self.programs["grid"]
+        p["u_view_proj"].write(vp_bytes)
+        p["u_height"].value = g["height"]
+        p["u_color"].value = color
+        p["u_center"].value = g["center"]
+        p["u_extent"].value = g["extent"]
+        p["u_eye"].value = tuple(float(v) for v in camera.eye)
+        p["u_forward"].value = tuple(float(v) for v in camera.basis()[2])
+        p["u_px_per_unit"].value = height_px / (2.0 * math.tan(camera.fov_y / 2.0))
+        p["u_minor"].value = g["minor"]
+        self._grid_vao.render(moderngl.LINES, vertices=self._grid_count)
+
+    def release(self) -> None:
+        """Free the GL objects (the context itself is not touched)."""
+        vaos = (self._shape_vao, self._bg_vao, self._ring_vao, self._line_vao, self._shadow_vao)
+        for vao in vaos:
+            vao.release()
+        for obj in (self._inst, self._cube_vbo, self._cube_ibo, self._quad_vbo, self._line_vbo):
+            obj.release()
+        if self._grid_vbo is not None:
+            self._grid_vao.release()
+            self._grid_vbo.release()
+        for p in self.programs.values():
+            p.release()

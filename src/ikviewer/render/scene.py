@@ -1,0 +1,171 @@
+"""What the renderer draws: bone segments plus IK state, in file units."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+
+#: Default palette, sRGB in [0, 1]. Keys accepted by ``Scene.colors``.
+DEFAULT_COLORS: dict[str, tuple[float, float, float]] = {
+    "bone": (0.70, 0.73, 0.78),
+    "joint": (0.80, 0.82, 0.86),
+    "chain": (0.22, 0.62, 0.98),
+    "chain_joint": (0.45, 0.76, 1.00),
+    "selected": (1.00, 0.80, 0.22),
+    "hovered": (0.92, 0.95, 1.00),
+    "target": (1.00, 0.42, 0.08),
+    "effector": (0.25, 0.95, 0.55),
+    "link": (1.00, 0.62, 0.30),
+    "background_top": (0.235, 0.265, 0.315),
+    "background_bottom": (0.085, 0.095, 0.115),
+    "grid": (0.60, 0.64, 0.70),
+}
+
+
+def _points(value, name: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise InputError(f"{name} must have shape (B, 3), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} holds NaN or infinite values")
+    return arr
+
+
+@dataclass
+class Scene:
+    """One frame to draw.
+
+    - ``starts``, ``ends``: (B, 3) float64 bone start / end points, file units
+    - ``chain_mask``: (B,) bool, bones of the IK chain (drawn in the chain colour)
+    - ``end_effector``: bone index whose *end* point gets the effector ring, or None
+    - ``target``: (3,) IK target position (the ball), or None
+    - ``selected``, ``hovered``: bone indices to highlight, or None
+    - ``bone_radius``: capsule radius in file units; None derives 2.2 % of the size
+    - ``ground_y``: height of the ground grid; None puts it under the lowest joint
+    - ``colors``: overrides of :data:`DEFAULT_COLORS` entries (sRGB triples)
+    - ``bone_colors``: (B, 3) per-bone sRGB colours replacing ``bone`` / ``chain``
+    - ``show_grid``: draw the ground grid
+    """
+
+    starts: np.ndarray
+    ends: np.ndarray
+    chain_mask: np.ndarray | None = None
+    end_effector: int | None = None
+    target: np.ndarray | None = None
+    selected: int | None = None
+    hovered: int | None = None
+    bone_radius: float | None = None
+    ground_y: float | None = None
+    colors: Mapping[str, tuple[float, float, float]] | None = None
+    bone_colors: np.ndarray | None = None
+    show_grid: bool = True
+    _palette: dict = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        self.starts = _points(self.starts, "starts")
+        self.ends = _points(self.ends, "ends")
+        b = self.starts.shape[0]
+        if self.ends.shape != self.starts.shape:
+            raise InputError(f"ends shape {self.ends.shape} != starts shape {self.starts.shape}")
+        if self.chain_mask is None:
+            self.chain_mask = np.zeros(b, dtype=bool)
+        self.chain_mask = np.asarray(self.chain_mask, dtype=bool)
+        if self.chain_mask.shape != (b,):
+            raise InputError(f"chain_mask must have shape ({b},), got {self.chain_mask.shape}")
+        for name in ("end_effector", "selected", "hovered"):
+            v = getattr(self, name)
+            if v is not None:
+                if not (0 <= int(v) < b):
+                    raise InputError(f"{name} {v} out of range for {b} bones")
+                setattr(self, name, int(v))
+        if self.target is not None:
+            t = np.asarray(self.target, dtype=np.float64)
+            if t.shape != (3,) or not np.all(np.isfinite(t)):
+                raise InputError(f"target must be 3 finite numbers, got {self.target!r}")
+            self.target = t
+        if self.bone_radius is not None and not (self.bone_radius > 0):
+            raise InputError(f"bone_radius must be positive, got {self.bone_radius!r}")
+        if self.bone_colors is not None:
+            bc = np.asarray(self.bone_colors, dtype=np.float64)
+            if bc.shape != (b, 3):
+                raise InputError(f"bone_colors must have shape ({b}, 3), got {bc.shape}")
+            self.bone_colors = bc
+        pal = dict(DEFAULT_COLORS)
+        for k, v in (self.colors or {}).items():
+            if k not in DEFAULT_COLORS:
+                raise InputError(f"unknown colour key {k!r}; known: {sorted(DEFAULT_COLORS)}")
+            c = tuple(float(x) for x in v)
+            if len(c) != 3:
+                raise InputError(f"colour {k!r} must be an RGB triple, got {v!r}")
+            pal[k] = c
+        self._palette = pal
+
+    @classmethod
+    def from_positions(
+        cls,
+        starts,
+        ends,
+        chain: Iterable[int] | np.ndarray | None = None,
+        **kwargs,
+    ) -> Scene:
+        """Build a scene from array-likes: ``starts``/``ends`` (B, 3); ``chain`` is either
+        a (B,) bool mask or an iterable of bone indices; other keywords as the fields."""
+        s = _points(starts, "starts")
+        mask = np.zeros(s.shape[0], dtype=bool)
+        if chain is not None:
+            c = np.asarray(list(chain) if not isinstance(chain, np.ndarray) else chain)
+            if c.dtype == bool:
+                mask = c
+            elif c.size:
+                c = c.astype(int)
+                if c.min() < 0 or c.max() >= s.shape[0]:
+                    raise InputError(f"chain bone index out of range for {s.shape[0]} bones")
+                mask[c] = True
+        return cls(s, ends, chain_mask=mask, **kwargs)
+
+    # ------------------------------------------------------------- derived
+    @property
+    def palette(self) -> dict[str, tuple[float, float, float]]:
+        """The colours in use: :data:`DEFAULT_COLORS` updated by ``colors``."""
+        return self._palette
+
+    def points(self) -> np.ndarray:
+        """(2B (+1), 3) all bone end points (and the target), e.g. for framing."""
+        pts = [self.starts, self.ends]
+        if self.target is not None:
+            pts.append(self.target[None])
+        return np.concatenate(pts, axis=0)
+
+    def size(self) -> float:
+        """Largest extent of the skeleton's bounding box, file units (1.0 if empty or
+        degenerate)."""
+        if self.starts.shape[0] == 0:
+            return 1.0
+        p = np.concatenate([self.starts, self.ends])
+        ext = float((p.max(axis=0) - p.min(axis=0)).max())
+        return ext if ext > 0 else 1.0
+
+    def radius(self) -> float:
+        """The bone radius in use, file units (also the right radius for picking)."""
+        return float(self.bone_radius) if self.bone_radius is not None else 0.022 * self.size()
+
+    def ground_height(self) -> float:
+        """Y of the ground grid: ``ground_y`` or the bottom of the lowest joint sphere."""
+        if self.ground_y is not None:
+            return float(self.ground_y)
+        if self.starts.shape[0] == 0:
+            return 0.0
+        low = min(float(self.starts[:, 1].min()), float(self.ends[:, 1].min()))
+        return low - JOINT_SCALE * self.radius()
+
+
+#: Joint spheres are this many bone radii; bones taper from 1.0 to ``TAPER``.
+JOINT_SCALE = 1.25
+TAPER = 0.62
+#: Target ball and effector ring radii in bone radii.
+TARGET_SCALE = 2.1
+EFFECTOR_SCALE = 2.6
