@@ -49,6 +49,7 @@ void main() {
     }
     vec3 hit = u_eye + t * d;
     vec4 clip = u_view_proj * vec4(hit, 1.0);
+    if (clip.z < -clip.w) discard;  // nearer than the near plane: clipped like a mesh
     gl_FragDepth = 0.5 * (clip.z / clip.w) + 0.5;
     f_color = vec4(shade(n, -d, v_color.rgb, v_color.a), 1.0);
 }

@@ -32,12 +32,19 @@ def unit_quad() -> np.ndarray:
 
 
 def grid_lines(
-    center_xz: tuple[float, float], radius: float, minor: float, major_every: int = 5
+    center_xz: tuple[float, float],
+    radius: float,
+    minor: float,
+    major_every: int = 5,
+    minor_radius: float | None = None,
 ) -> np.ndarray:
     """Ground grid line segments in the plane y = 0, clipped to the disc of ``radius``
     around ``center_xz`` (file units): (2N, 4) float32 rows ``x, 0, z, kind`` (pairs of
-    rows are GL_LINES), kind 0 minor line, 1 major line (every 10th), 2 the world X axis
-    (z = 0), 3 the world Z axis (x = 0). Lines lie on multiples of ``minor``."""
+    rows are GL_LINES), kind 0 minor line, 1 major line (every ``major_every``-th), 2 the
+    world X axis (z = 0), 3 the world Z axis (x = 0). Lines lie on multiples of
+    ``minor``; minor lines are clipped to the smaller disc of ``minor_radius`` (default
+    ``radius``) since they fade out sooner (on software GL, line pixels cost)."""
+    r_minor = radius if minor_radius is None else min(minor_radius, radius)
     rows = []
     cx, cz = center_xz
     for axis in (0, 1):  # 0: lines of constant x (parallel to Z); 1: constant z
@@ -46,10 +53,12 @@ def grid_lines(
         k1 = int(np.floor((c_along + radius) / minor))
         k = np.arange(k0, k1 + 1)
         pos = k * minor
-        half = np.sqrt(np.maximum(radius**2 - (pos - c_along) ** 2, 0.0))
+        is_major = k % major_every == 0
+        r = np.where(is_major, radius, r_minor)
+        half = np.sqrt(np.maximum(r**2 - (pos - c_along) ** 2, 0.0))
         keep = half > 0
-        k, pos, half = k[keep], pos[keep], half[keep]
-        kind = np.where(k % major_every == 0, 1.0, 0.0)
+        k, pos, half, is_major = k[keep], pos[keep], half[keep], is_major[keep]
+        kind = np.where(is_major, 1.0, 0.0)
         kind = np.where(k == 0, 3.0 if axis == 0 else 2.0, kind)
         seg = np.zeros((k.size, 2, 4))
         if axis == 0:

@@ -25,6 +25,10 @@ _GROUND = (0.09, 0.085, 0.08)
 _KEY = (0.95, 0.93, 0.88)
 
 
+#: Minor grid lines fade out by this fraction of the grid radius (major lines by 1).
+MINOR_FADE = 0.6
+
+
 def nice_step(x: float) -> float:
     """The 1-2-5 series number (..., 0.1, 0.2, 0.5, 1, 2, 5, 10, ...) nearest ``x`` > 0
     in log scale: grid spacings that read well at any skeleton size."""
@@ -296,7 +300,12 @@ class SceneRenderer:
         snap = (round(g["center"][0] / major), round(g["center"][1] / major))
         key = (snap, g["extent"], g["minor"])
         if key != self._grid_key:
-            lines = grid_lines((snap[0] * major, snap[1] * major), g["extent"] + major, g["minor"])
+            lines = grid_lines(
+                (snap[0] * major, snap[1] * major),
+                g["extent"] + major,
+                g["minor"],
+                minor_radius=MINOR_FADE * g["extent"] + major,
+            )
             if self._grid_vbo is not None:
                 self._grid_vao.release()
                 self._grid_vbo.release()
@@ -316,6 +325,7 @@ class SceneRenderer:
         p["u_forward"].value = tuple(float(v) for v in camera.basis()[2])
         p["u_px_per_unit"].value = height_px / (2.0 * math.tan(camera.fov_y / 2.0))
         p["u_minor"].value = g["minor"]
+        p["u_minor_fade"].value = MINOR_FADE
         self._grid_vao.render(moderngl.LINES, vertices=self._grid_count)
 
     def release(self) -> None:

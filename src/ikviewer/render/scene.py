@@ -16,11 +16,11 @@ DEFAULT_COLORS: dict[str, tuple[float, float, float]] = {
     "chain": (0.22, 0.62, 0.98),
     "chain_joint": (0.45, 0.76, 1.00),
     "selected": (1.00, 0.80, 0.22),
-    "hovered": (0.92, 0.95, 1.00),
+    "hovered": (1.00, 0.93, 0.70),
     "target": (1.00, 0.42, 0.08),
     "effector": (0.25, 0.95, 0.55),
     "link": (1.00, 0.62, 0.30),
-    "background_top": (0.235, 0.265, 0.315),
+    "background_top": (0.245, 0.275, 0.330),
     "background_bottom": (0.085, 0.095, 0.115),
     "grid": (0.60, 0.64, 0.70),
 }
