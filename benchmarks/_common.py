@@ -48,7 +48,9 @@ def median_time(fn, repeats: int) -> float:
 
 
 def pct(values, q: float) -> float:
-    return float(np.percentile(np.asarray(values, dtype=np.float64), q)) if len(values) else float("nan")
+    if not len(values):
+        return float("nan")
+    return float(np.percentile(np.asarray(values, dtype=np.float64), q))
 
 
 def table(headers: list[str], rows: list[list]) -> str:
@@ -85,5 +87,16 @@ def machine() -> str:
 
             dist = {"pinocchio": "pin"}.get(mod, mod)
             vers.append(f"{label} {version(dist)}")
+    rev = "unknown revision"
+    with contextlib.suppress(Exception):
+        import subprocess
+
+        git = ["git", "-C", str(REPO)]
+        rev = subprocess.run(git + ["rev-parse", "--short", "HEAD"], capture_output=True,
+                             text=True, check=True).stdout.strip()
+        dirty = subprocess.run(git + ["status", "--porcelain", "--", "src"],
+                               capture_output=True, text=True, check=True).stdout.strip()
+        rev = f"ikviewer at {rev}" + (" + uncommitted changes in src/" if dirty else "")
     return (f"{time.strftime('%Y-%m-%d %H:%M')}; {cpu}; nproc {os.cpu_count()}; "
-            f"{platform.machine()}; Python {platform.python_version()}; " + ", ".join(vers))
+            f"{platform.machine()}; Python {platform.python_version()}; " + ", ".join(vers)
+            + f"; {rev}")

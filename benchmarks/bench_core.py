@@ -17,7 +17,7 @@ import io
 import time
 
 import numpy as np
-from _common import data_dir, fmt, machine, median_time, optional, table
+from _common import data_dir, machine, median_time, optional, table
 
 import ikviewer
 from ikviewer.core.rotations import axis_rotation

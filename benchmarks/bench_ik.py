@@ -352,6 +352,52 @@ def run_ikpy(case: Case, n: int, ikpy_chain) -> Run:
     return run
 
 
+# ----- where the time of one solve goes ---------------------------------------------------
+def overhead_rows(case: Case, n: int) -> list:
+    """Split an ikviewer solve into the Python wrapper, the compiled call's fixed cost and
+    the cost per iteration (uses the solver's internals: skipped if they change)."""
+    from ikviewer.core import _ik_kernel as K
+
+    s = ikviewer.IKSolver(case.sk, case.start, case.end)
+    eps = TOL * case.length
+    s.solve(case.start_pose, case.targets[0], epsilon=eps)
+    ip, fp, kind = s._packed
+    prm = s._params.copy()
+    hist = np.zeros(MAXIT + 1)
+
+    def bare(t, maxit):
+        prm[K.P_MAXIT] = maxit
+        return K.ik_solve(case.start_pose.copy(), t, s._path, ip, fp, kind, s._col_of_dof,
+                          s.columns, s._lo, s._hi, prm, hist, s._pout)
+
+    def per_call(fn, reps=200):
+        fn()
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            fn()
+        return (time.perf_counter() - t0) / reps * 1e6
+
+    t_wrap0 = per_call(lambda: s.solve(case.start_pose, case.targets[0], epsilon=eps,
+                                       max_iterations=0), 2000)
+    t_bare0 = per_call(lambda: bare(case.targets[0], 0), 2000)
+    m = min(n, 50)
+    t_full = np.array([per_call(lambda t=t: s.solve(case.start_pose, t, epsilon=eps), 20)
+                       for t in case.targets[:m]])
+    t_bare = np.array([per_call(lambda t=t: bare(t, MAXIT), 20) for t in case.targets[:m]])
+    its = np.array([bare(t, MAXIT)[1] for t in case.targets[:m]])
+    marg = np.median((t_bare - t_bare0) / np.maximum(its, 1))
+    return [
+        ["solve(), max_iterations=0 (checks, one FK, result)", fmt(t_wrap0)],
+        ["compiled ik_solve alone, max_iterations=0 (dispatch of 13 arguments + one FK)",
+         fmt(t_bare0)],
+        ["Python wrapper alone (difference)", fmt(t_wrap0 - t_bare0)],
+        [f"solve() to 1e-6 x length, median over {m} targets", fmt(np.median(t_full))],
+        [f"compiled ik_solve alone, same targets (median {np.median(its):.0f} iterations)",
+         fmt(np.median(t_bare))],
+        ["compiled cost per iteration (marginal)", fmt(marg)],
+    ]
+
+
 # ----- compile time ----------------------------------------------------------------------
 _COLD = r"""
 import json, sys, time
@@ -404,6 +450,9 @@ def main(argv=None):
     for case in cases(n):
         rows = []
         runs = [run_ikviewer(case, n)]
+        loose = run_ikviewer(case, n, epsilon=SUCCESS * case.length)
+        loose.solver = "ikviewer, stopping at 1e-3 x length"
+        runs.append(loose)
         if pin is not None:
             runs.append(run_pinocchio(case, n, pin))
         if pb is not None:
@@ -423,7 +472,12 @@ def main(argv=None):
         print(table(HEAD, rows))
         ikv = runs[0]
         med = np.median(ikv.times)
-        ratios = [f"{r.solver}: {np.median(r.times) / med:.1f}x" for r in runs[1:]]
+        def label(r):
+            tag = (" [with limits]" if "null-space" in r.note
+                   else " [limits ignored]" if "limits ignored" in r.note else "")
+            return r.solver + tag
+
+        ratios = [f"{label(r)}: {np.median(r.times) / med:.1f}x" for r in runs[2:]]
         if ratios:
             print("\nikviewer speed-up (peer median / ikviewer median): " + "; ".join(ratios))
         print()
@@ -442,6 +496,13 @@ def main(argv=None):
           "\n")
     print(table(["step", "epsilon", "iterations med", "solve us med", "success at epsilon"],
                 rows))
+
+    try:
+        rows = overhead_rows(arm, n)
+        print("\n### Where an ikviewer solve's time goes (arm15, us per call)\n")
+        print(table(["part", "us"], rows))
+    except Exception as exc:  # internals changed: not worth failing the run
+        print(f"\nSKIP time breakdown: solver internals changed ({type(exc).__name__}: {exc})")
 
     print("\n### ikviewer numba compile (subprocess; skeleton.asf lowerback->rfingers)\n")
     print(table(["cache", "import ikviewer s", "first solve s", "second solve us"],
