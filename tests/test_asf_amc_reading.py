@@ -274,3 +274,16 @@ def test_reader_never_leaks_python_errors(data_file, tmp_path):
 def test_missing_file_is_a_package_error(tmp_path):
     with pytest.raises(AsfError, match="cannot read"):
         ik.load_skeleton(tmp_path / "nope.asf")
+
+
+@pytest.mark.parametrize("asf,amc", PAIRS)
+def test_fast_and_careful_amc_readers_agree(data_file, monkeypatch, asf, amc):
+    import ikviewer.core.amc as amc_module
+
+    sk = ik.load_skeleton(data_file(asf))
+    fast = ik.load_motion(data_file(amc), sk)
+    monkeypatch.setattr(amc_module, "_parse_regular", lambda *args: None)
+    careful = ik.load_motion(data_file(amc), sk)
+    assert np.array_equal(fast.values, careful.values)
+    assert np.array_equal(fast.frame_numbers, careful.frame_numbers)
+    assert fast.warnings == careful.warnings

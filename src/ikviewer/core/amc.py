@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from itertools import compress, cycle
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +60,26 @@ def parse_amc(
         if not any(line.strip() for line in lines):
             raise error(1, "empty file: expected an AMC header and frames")
         raise error(len(lines), "expected a frame number after the header, found end of file")
+
+    fast = _parse_regular(text, lines, i, skeleton)
+    if fast is not None:
+        values, nums = fast
+        if angle_unit == "deg":
+            values[:, skeleton.rotation_mask] *= math.pi / 180.0
+        if progress is not None:
+            progress(1.0)
+        if values.shape[0] > 1 and not np.all(np.diff(nums) == 1):
+            warnings.append(f"{where or '<input>'}: frame numbers are not consecutive")
+        return Motion(
+            skeleton=skeleton,
+            values=values,
+            frame_numbers=nums,
+            frame_rate=frame_rate,
+            angle_unit=angle_unit,
+            header=header,
+            warnings=warnings,
+            path=where,
+        )
 
     nb = skeleton.n_bones
     counts = [int(c) for c in skeleton.dof_count]
@@ -178,6 +199,66 @@ def parse_amc(
         warnings=warnings,
         path=where,
     )
+
+
+def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
+    """Fast path for the usual file: no comments or blank lines after the header, and every
+    frame lists the same bones in the same order, one line each. Returns (values (F, D)
+    in file units, frame numbers) or None when the file is not that regular (the careful
+    line-by-line reader then handles it and names any error)."""
+    body = lines[first:]
+    while body and not body[-1].strip():
+        body.pop()
+    if not body or not body[0].strip().isdigit():
+        return None
+    # the layout of the first frame
+    names: list[str] = []
+    for line in body[1:]:
+        head = line.split(None, 1)
+        if not head or head[0].isdigit():
+            break
+        names.append(head[0])
+    index = {n: k for k, n in enumerate(skeleton.names)}
+    bones = [index.get(n, -1) for n in names]
+    expected = [b for b in range(skeleton.n_bones) if skeleton.dof_count[b]]
+    if -1 in bones or sorted(bones) != expected:
+        return None
+    per_frame = len(names) + 1
+    if len(body) % per_frame:
+        return None
+    rest = text.split("\n", first)[-1] if first else text
+    if "#" in rest:
+        return None
+    toks = rest.split()
+    counts = [int(skeleton.dof_count[b]) for b in bones]
+    width = 1 + sum(1 + c for c in counts)
+    nf = len(body) // per_frame
+    if len(toks) != nf * width:
+        return None
+    # names at their places, integer frame numbers, then all values at once
+    pos = 1
+    mask = [False] * width
+    cols: list[int] = []
+    for name, b, c in zip(names, bones, counts, strict=True):
+        if toks[pos::width] != [name] * nf:
+            return None
+        start = int(skeleton.dof_start[b])
+        for k in range(c):
+            mask[pos + 1 + k] = True
+            cols.append(start + k)
+        pos += 1 + c
+    frame_toks = toks[0::width]
+    if not all(t.isdigit() for t in frame_toks):
+        return None
+    try:
+        flat = np.array(list(compress(toks, cycle(mask))), dtype=np.float64)
+    except ValueError:
+        return None
+    if np.isnan(flat).any():
+        return None
+    values = np.zeros((nf, skeleton.n_dofs))
+    values[:, np.asarray(cols, dtype=np.int64)] = flat.reshape(nf, len(cols))
+    return values, np.asarray([int(t) for t in frame_toks], dtype=np.int64)
 
 
 def _raise_bad_number(tokens, ncount, entry_line, error) -> None:
