@@ -186,6 +186,15 @@ def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
 
 
 @nb.njit(cache=True)
+def all_finite(x):
+    """True when no entry of the 1-D array ``x`` is NaN or infinite."""
+    for v in x:
+        if not math.isfinite(v):
+            return False
+    return True
+
+
+@nb.njit(cache=True)
 def line_search(
     q,
     qt,

@@ -42,6 +42,7 @@ from ._ik_kernel import (
     STATUS_CONVERGED,
     STATUS_MAX_ITERATIONS,
     STATUS_UNREACHABLE,
+    all_finite,
     ik_solve,
 )
 from .fk import kernel_data
@@ -140,6 +141,8 @@ class IKSolver:
         # path position of the top moving bone: its joint stays fixed during a solve
         self._top = int(np.nonzero(self._path == self.moving[-1])[0][0]) if self.moving else 0
         self._params = np.zeros(P_SIZE)
+        self._bounds = (self._lo, self._hi)
+        self._key: tuple | None = None
         self._pout = np.zeros(3)
         self._hist = np.zeros(1)
 
@@ -187,45 +190,23 @@ class IKSolver:
         q = np.array(pose, dtype=np.float64)
         if q.shape != (sk.n_dofs,):
             raise InputError(f"pose must have shape ({sk.n_dofs},), got {q.shape}")
-        if not np.isfinite(q).all():
-            raise InputError("pose holds NaN or infinite values")
         t = np.asarray(target, dtype=np.float64)
         if t.shape != (3,):
             raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
         if not (math.isfinite(t[0]) and math.isfinite(t[1]) and math.isfinite(t[2])):
             raise InputError(f"target must be finite, got {t.tolist()}")
-        if not (step > 0 and math.isfinite(step)):
-            raise InputError(f"step must be a positive number, got {step}")
-        if not (epsilon >= 0 and math.isfinite(epsilon)):
-            raise InputError(f"epsilon must be a number >= 0, got {epsilon}")
-        if not (damping >= 0 and math.isfinite(damping)):
-            raise InputError(f"damping must be a number >= 0, got {damping}")
-        if not 0 <= cutoff < 1:
-            raise InputError(f"cutoff must be in [0, 1), got {cutoff}")
-        if int(max_iterations) != max_iterations or max_iterations < 0:
-            raise InputError(f"max_iterations must be an integer >= 0, got {max_iterations}")
-        code = METHODS.get(method)
-        if code is None:
-            raise InputError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
-        maxit = int(max_iterations)
-        if self._hist.size < maxit + 1:
-            self._hist = np.zeros(maxit + 1)
+        key = (step, epsilon, max_iterations, method, damping, cutoff, use_limits)
+        if key != self._key:
+            self._set_params(*key)
+        if self.columns.size and not all_finite(q):
+            raise InputError("pose holds NaN or infinite values")
         prm = self._params
-        prm[P_STEP] = step
-        prm[P_EPS] = epsilon
-        prm[P_DAMP] = damping * max(self.reach, 1e-12)
-        prm[P_CUTOFF] = cutoff
-        prm[P_METHOD] = code
-        prm[P_MAXIT] = maxit
-        prm[P_LIMITS] = 1.0 if use_limits else 0.0
-        prm[P_SIGMA0] = 0.1 * max(self.reach, 1e-12)
-        prm[P_TOP] = self._top
-        prm[P_REACH] = self.reach
+        epsilon = prm[P_EPS]
         ip, fp, kind = self._packed
         if self.columns.size == 0:
             status, it, err = self._no_dofs(q, t, epsilon)
         else:
-            lo, hi = (self._lo, self._hi) if use_limits else (self._free_lo, self._free_hi)
+            lo, hi = self._bounds
             status, it, err = ik_solve(
                 q,
                 t,
@@ -249,6 +230,39 @@ class IKSolver:
             self._pout.copy(),
             self._hist[: it + 1].copy(),
         )
+
+    def _set_params(self, step, epsilon, max_iterations, method, damping, cutoff, use_limits):
+        """Check the solve options and pack them for the kernel (cached between calls)."""
+        if not (step > 0 and math.isfinite(step)):
+            raise InputError(f"step must be a positive number, got {step}")
+        if not (epsilon >= 0 and math.isfinite(epsilon)):
+            raise InputError(f"epsilon must be a number >= 0, got {epsilon}")
+        if not (damping >= 0 and math.isfinite(damping)):
+            raise InputError(f"damping must be a number >= 0, got {damping}")
+        if not 0 <= cutoff < 1:
+            raise InputError(f"cutoff must be in [0, 1), got {cutoff}")
+        if int(max_iterations) != max_iterations or max_iterations < 0:
+            raise InputError(f"max_iterations must be an integer >= 0, got {max_iterations}")
+        code = METHODS.get(method)
+        if code is None:
+            raise InputError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+        maxit = int(max_iterations)
+        if self._hist.size < maxit + 1:
+            self._hist = np.zeros(maxit + 1)
+        prm = np.zeros(P_SIZE)
+        prm[P_STEP] = step
+        prm[P_EPS] = epsilon
+        prm[P_DAMP] = damping * max(self.reach, 1e-12)
+        prm[P_CUTOFF] = cutoff
+        prm[P_METHOD] = code
+        prm[P_MAXIT] = maxit
+        prm[P_LIMITS] = 1.0 if use_limits else 0.0
+        prm[P_SIGMA0] = 0.1 * max(self.reach, 1e-12)
+        prm[P_TOP] = self._top
+        prm[P_REACH] = self.reach
+        self._params = prm
+        self._bounds = (self._lo, self._hi) if use_limits else (self._free_lo, self._free_hi)
+        self._key = (step, epsilon, max_iterations, method, damping, cutoff, use_limits)
 
     def jacobian(self, pose) -> np.ndarray:
         """(3, K) float64: d(end point)/d(dof) for the solver's dofs (``columns``) at
