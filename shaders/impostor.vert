@@ -29,8 +29,10 @@ void main() {
         vec3 helper = abs(w.y) < 0.9 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
         vec3 u = normalize(cross(helper, w));
         vec3 v = cross(w, u);
-        float rmax = max(i_radius.x, i_radius.y) * 1.02;
-        p = i_a + w * ((in_pos.y * 0.5 + 0.5) * len) + (u * in_pos.x + v * in_pos.z) * rmax;
+        // a square frustum whose end squares circumscribe the end circles holds the cone
+        float f = in_pos.y * 0.5 + 0.5;
+        float r = mix(i_radius.x, i_radius.y, f) * 1.02;
+        p = i_a + w * (f * len) + (u * in_pos.x + v * in_pos.z) * r;
         v_axis = vec4(w, len);
     }
     v_world = p;

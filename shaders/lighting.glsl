@@ -13,7 +13,10 @@ vec3 shade(vec3 n, vec3 V, vec3 srgb, float emissive) {
     float diff = 0.82 * max(nl, 0.0) + 0.18 * (nl * 0.5 + 0.5);  // slightly wrapped
     vec3 H = normalize(u_light_dir + V);
     float nh = max(dot(n, H), 0.0);
-    float spec = 0.28 * pow(nh, 48.0);
+    float s2 = nh * nh;
+    float s4 = s2 * s2;
+    float s16 = s4 * s4 * s4 * s4;
+    float spec = 0.28 * s16 * s16 * s16;  // nh^48 without pow (cheaper on software GL)
     float nv = max(dot(n, V), 0.0);
     float rim = 1.0 - nv;
     rim = 0.18 * rim * rim * rim;

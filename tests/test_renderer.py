@@ -172,7 +172,8 @@ def test_render_into_given_framebuffer_and_viewport(ctx):
         assert np.all(img[:, : half - 1] == (255, 0, 255))  # left half untouched
         bx, by = cam.project(scene.target, half, H)[0][0]
         assert is_target(pixel(img, (bx + half, by)))
-        fbo.release()
+        # (not released: moderngl rebinds the last bound framebuffer on later creations,
+        # and a released bound one leaves GL_INVALID_OPERATION for the next user)
     finally:
         renderer.release()
 
@@ -224,3 +225,32 @@ def test_save_png_round_trip(ctx, tmp_path):
     assert np.array_equal(back, img)
     with pytest.raises(InputError):
         save_png(np.zeros((4, 4), np.float32), tmp_path / "bad.png")
+
+
+def test_backdrop_cache_gives_the_same_image(ctx):
+    from ikviewer.render import OffscreenTarget
+
+    scene = chain_scene(30.0, selected=1)
+    cam = framed(scene)
+    tgt = OffscreenTarget(ctx, (W, H))
+    try:
+        frames = []
+        for _ in range(3):  # drawn, cached on the 2nd identical frame, copied
+            tgt.render(scene, cam)
+            frames.append(tgt.read())
+        assert tgt.renderer._bd_key is not None
+        for f in frames[1:]:
+            assert np.array_equal(f, frames[0])
+        tgt.renderer.cache_backdrop = False
+        tgt.render(scene, cam)
+        assert np.array_equal(tgt.read(), frames[0])
+        # a moved camera does not reuse the old backdrop
+        tgt.renderer.cache_backdrop = True
+        cam.orbit(40, 10)
+        tgt.render(scene, cam)
+        moved = tgt.read()
+        tgt.renderer.cache_backdrop = False
+        tgt.render(scene, cam)
+        assert np.array_equal(tgt.read(), moved)
+    finally:
+        tgt.release()

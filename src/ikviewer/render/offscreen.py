@@ -51,6 +51,13 @@ class OffscreenTarget:
         """Draw one frame (no readback)."""
         self.renderer.render(scene, camera, viewport=(0, 0, *self.size), framebuffer=self.fbo)
 
+    def release(self) -> None:
+        """Free the framebuffers and the renderer's GL objects."""
+        self.renderer.release()
+        self.fbo.release()
+        if self.resolve is not None:
+            self.resolve.release()
+
     def read(self) -> np.ndarray:
         """The last frame as (H, W, 3) uint8 sRGB, row 0 at the top."""
         src = self.fbo

@@ -1,9 +1,9 @@
 """The moderngl scene renderer: bones, joints, target, effector ring, ground grid.
 
 Static meshes are uploaded once; a frame writes one small instance buffer and issues at
-most six draw calls: the gradient backdrop, the contact shadow, the ray-cast
-bones/joints/target (one instanced call), the grid lines (rebuilt only when the grid
-moves by a major cell), the effector-target link line and the effector ring.
+most six draw calls: the backdrop (gradient, contact shadow, grid lines; copied from a
+cache while the camera is still), the ray-cast bones/joints/target (one instanced
+call), the effector-target link line and the effector ring.
 """
 
 from __future__ import annotations
@@ -27,6 +27,8 @@ _KEY = (0.95, 0.93, 0.88)
 
 #: Minor grid lines fade out by this fraction of the grid radius (major lines by 1).
 MINOR_FADE = 0.6
+#: Radius of the ground grid in skeleton sizes.
+GRID_RADIUS = 2.2
 
 
 def nice_step(x: float) -> float:
@@ -80,6 +82,11 @@ class SceneRenderer:
         self._grid_vbo = None
         self._grid_vao = None
         self._grid_count = 0
+        #: copy the backdrop from a cache when camera and grid repeat (see _backdrop)
+        self.cache_backdrop = True
+        self._bd_fbo = None
+        self._bd_key = None
+        self._bd_pending = None
         self._line_vao = ctx.vertex_array(
             prog["line"], [(self._line_vbo, "3f 1f", "in_pos", "in_along")]
         )
@@ -197,14 +204,7 @@ class SceneRenderer:
 
         if clear:
             fbo.clear(depth=1.0, viewport=(x, y, w, h))
-            ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
-            bg = prog["bg"]
-            bg["u_top"].value = pal["background_top"]
-            bg["u_bottom"].value = pal["background_bottom"]
-            self._bg_vao.render(moderngl.TRIANGLES, vertices=3)
-        grid = self._grid_params(scene) if scene.show_grid else None
-        if grid is not None:
-            self._draw_shadow(grid, vp_bytes)
+            self._backdrop(scene, camera, fbo, (x, y, w, h), vp_bytes)
 
         # opaque ray-cast shapes: one draw call
         rows = self.instances(scene)
@@ -227,12 +227,10 @@ class SceneRenderer:
         self._shape_vao.render(moderngl.TRIANGLES, instances=rows.shape[0])
         ctx.disable(moderngl.CULL_FACE)
 
-        # blended overlays: grid lines, link line, effector ring (no depth writes)
+        # blended overlays: link line, effector ring (no depth writes)
         ctx.enable(moderngl.BLEND)
         ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
         ctx.depth_mask = False
-        if grid is not None:
-            self._draw_grid(grid, camera, h, vp_bytes, pal["grid"])
         r = scene.radius()
         if scene.end_effector is not None and scene.target is not None:
             a = scene.ends[scene.end_effector]
@@ -257,9 +255,12 @@ class SceneRenderer:
         ctx.depth_mask = True
         ctx.disable(moderngl.BLEND)
 
-    def _grid_params(self, scene: Scene) -> dict:
-        """Ground grid layout: plane height, centre and fade radius around the skeleton,
-        line spacing a power of 10 tied to the skeleton size (file units)."""
+    def _grid_params(self, scene: Scene) -> tuple:
+        """Ground grid layout (file units): ``(height, center_x, center_z, extent, minor,
+        major, shadow_radius)``: the plane under the skeleton, centre and fade radius
+        around it, 1-2-5 line spacing tied to the skeleton size. Continuous values are
+        rounded to 1 % of a major cell so that small pose changes (an IK drag) keep the
+        grid, and the cached backdrop, unchanged."""
         size = scene.size()
         if scene.starts.shape[0]:
             pts = np.concatenate([scene.starts, scene.ends])
@@ -270,41 +271,102 @@ class SceneRenderer:
             center, foot = np.zeros(3), size
         minor = nice_step(size / 6.0)
         major = 5.0 * minor
-        return {
-            "height": scene.ground_height(),
-            "center": (float(center[0]), float(center[2])),
-            "extent": major * math.ceil(2.6 * size / major),
-            "minor": minor,
-            "major": major,
-            "shadow_radius": max(0.45 * foot, 0.16 * size),
-        }
+        q = 0.01 * major
 
-    def _draw_shadow(self, g: dict, vp_bytes: bytes) -> None:
+        def snap(v: float) -> float:
+            return round(v / q) * q
+
+        return (
+            snap(scene.ground_height()),
+            snap(float(center[0])),
+            snap(float(center[2])),
+            major * math.ceil(GRID_RADIUS * size / major),
+            minor,
+            major,
+            snap(max(0.45 * foot, 0.16 * size)),
+        )
+
+    def _backdrop(self, scene: Scene, camera: OrbitCamera, fbo, viewport, vp_bytes) -> None:
+        """Gradient, contact shadow and grid lines, everything behind the bones.
+
+        The backdrop only depends on the camera, the viewport and the (rounded) grid
+        layout, so when they repeat (the camera is still while the user drags the
+        target) it is copied from a cached image instead of redrawn: on software GL a
+        copy costs a third of drawing it. It is cached on the second identical frame
+        in a row, so a moving camera pays nothing extra. Viewports not at the
+        framebuffer's origin are always drawn directly."""
         ctx = self.ctx
-        ctx.enable(moderngl.BLEND)
-        ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+        x, y, w, h = viewport
+        pal = scene.palette
+        grid = self._grid_params(scene) if scene.show_grid else None
+        key = None
+        if self.cache_backdrop and x == 0 and y == 0:
+            colours = (pal["background_top"], pal["background_bottom"], pal["grid"])
+            key = (w, h, vp_bytes, colours, grid)
+        if key is not None and key in (self._bd_key, self._bd_pending):
+            _ = ctx.error  # drop an error left pending by someone else
+        if key is not None and key == self._bd_key:
+            ctx.copy_framebuffer(fbo, self._bd_fbo)
+            if ctx.error == "GL_NO_ERROR":
+                return
+            self.cache_backdrop = False  # e.g. a multisampled target: draw from now on
+            self._bd_key = None
+        if key is not None and key == self._bd_pending:
+            if self._bd_fbo is None or self._bd_fbo.size != (w, h):
+                if self._bd_fbo is not None:
+                    self._bd_fbo.release()
+                self._bd_fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((w, h), 4)])
+            self._bd_fbo.use()
+            ctx.viewport = (0, 0, w, h)
+            self._draw_backdrop(pal, grid, camera, h, vp_bytes)
+            fbo.use()
+            ctx.viewport = (x, y, w, h)
+            self._bd_key = key
+            ctx.copy_framebuffer(fbo, self._bd_fbo)
+            if ctx.error == "GL_NO_ERROR":
+                return
+            self.cache_backdrop = False
+            self._bd_key = None
+        self._bd_pending = key
+        self._draw_backdrop(pal, grid, camera, h, vp_bytes)
+
+    def _draw_backdrop(self, pal: dict, grid, camera: OrbitCamera, h: int, vp_bytes) -> None:
+        ctx = self.ctx
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+        bg = self.programs["bg"]
+        bg["u_top"].value = pal["background_top"]
+        bg["u_bottom"].value = pal["background_bottom"]
+        self._bg_vao.render(moderngl.TRIANGLES, vertices=3)
+        if grid is not None:
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
+            self._draw_shadow(grid, vp_bytes)
+            self._draw_grid(grid, camera, h, vp_bytes, pal["grid"])
+            ctx.disable(moderngl.BLEND)
+
+    def _draw_shadow(self, g: tuple, vp_bytes: bytes) -> None:
+        height, cx, cz, _, _, _, shadow_radius = g
         p = self.programs["shadow"]
         p["u_view_proj"].write(vp_bytes)
-        p["u_center"].value = g["center"]
-        p["u_radius"].value = g["shadow_radius"]
-        p["u_height"].value = g["height"]
+        p["u_center"].value = (cx, cz)
+        p["u_radius"].value = shadow_radius
+        p["u_height"].value = height
         p["u_strength"].value = 0.38
         self._shadow_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
-        ctx.disable(moderngl.BLEND)
 
     def _draw_grid(
-        self, g: dict, camera: OrbitCamera, height_px: int, vp_bytes: bytes, color
+        self, g: tuple, camera: OrbitCamera, height_px: int, vp_bytes: bytes, color
     ) -> None:
+        height, cx, cz, extent, minor, major, _ = g
         # the line geometry only changes when the grid moves by a major cell or rescales
-        major = g["major"]
-        snap = (round(g["center"][0] / major), round(g["center"][1] / major))
-        key = (snap, g["extent"], g["minor"])
+        snap = (round(cx / major), round(cz / major))
+        key = (snap, extent, minor)
         if key != self._grid_key:
             lines = grid_lines(
                 (snap[0] * major, snap[1] * major),
-                g["extent"] + major,
-                g["minor"],
-                minor_radius=MINOR_FADE * g["extent"] + major,
+                extent + major,
+                minor,
+                minor_radius=MINOR_FADE * extent + major,
             )
             if self._grid_vbo is not None:
                 self._grid_vao.release()
@@ -317,14 +379,14 @@ class SceneRenderer:
             self._grid_key = key
         p = self.programs["grid"]
         p["u_view_proj"].write(vp_bytes)
-        p["u_height"].value = g["height"]
+        p["u_height"].value = height
         p["u_color"].value = color
-        p["u_center"].value = g["center"]
-        p["u_extent"].value = g["extent"]
+        p["u_center"].value = (cx, cz)
+        p["u_extent"].value = extent
         p["u_eye"].value = tuple(float(v) for v in camera.eye)
         p["u_forward"].value = tuple(float(v) for v in camera.basis()[2])
         p["u_px_per_unit"].value = height_px / (2.0 * math.tan(camera.fov_y / 2.0))
-        p["u_minor"].value = g["minor"]
+        p["u_minor"].value = minor
         p["u_minor_fade"].value = MINOR_FADE
         self._grid_vao.render(moderngl.LINES, vertices=self._grid_count)
 
@@ -338,5 +400,7 @@ class SceneRenderer:
         if self._grid_vbo is not None:
             self._grid_vao.release()
             self._grid_vbo.release()
+        if self._bd_fbo is not None:
+            self._bd_fbo.release()
         for p in self.programs.values():
             p.release()
