@@ -1,0 +1,217 @@
+"""The ``view`` and ``render`` subcommands of the ``ikviewer`` command line.
+
+Importing this module is cheap: GL and imgui-bundle are imported inside the commands.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from ..errors import IkViewerError, InputError
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``"1280x720"`` -> (1280, 720); InputError when malformed."""
+    try:
+        w, h = (int(v) for v in text.lower().replace("*", "x").split("x"))
+    except ValueError:
+        raise InputError(f"--size: expected WIDTHxHEIGHT like 1280x720, found {text!r}") from None
+    if not (16 <= w <= 16384 and 16 <= h <= 16384):
+        raise InputError(f"--size: {w}x{h} out of range (16..16384 per side)")
+    return w, h
+
+
+def _files(args) -> tuple[str | Path, str | Path | None]:
+    if args.skeleton:
+        return args.skeleton, args.motion
+    if args.motion:
+        raise InputError("a motion file needs its skeleton: ikviewer view SKELETON.asf MOTION.amc")
+    from .assets import default_files
+
+    return default_files()
+
+
+def _apply_chain(state, start: str | None, end: str | None) -> None:
+    if start is None and end is None:
+        return
+    sk = state.skeleton
+    s = sk.bone_index(start) if start is not None else None
+    e = sk.bone_index(end) if end is not None else None
+    ok = (
+        state.set_chain(s, e)
+        if s is not None and e is not None
+        else state.set_start(s)
+        if s is not None
+        else state.set_end(e)
+    )
+    if not ok:
+        raise InputError(state.error or "bad chain")
+    state.clear_error()
+    state.target = state.default_target()
+
+
+# ------------------------------------------------------------------------- view
+def cmd_view(args) -> int:
+    from .settings import Settings
+    from .state import AppState
+
+    if sys.platform.startswith("linux") and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    ):
+        raise IkViewerError(
+            "no display (DISPLAY is not set): the viewer needs a window; "
+            "use 'ikviewer render' for images without one"
+        )
+    settings = Settings.load()
+    asf, amc = _files(args)
+    size = parse_size(args.size) if args.size else None
+    if args.quit_after_frames is not None and args.quit_after_frames < 1:
+        raise InputError("--quit-after-frames must be at least 1")
+    state = AppState.from_files(asf, amc, settings=settings)
+    _apply_chain(state, args.start, args.end)
+    from .viewer import ViewerApp
+
+    app = ViewerApp(
+        state,
+        size=size,
+        settings=settings,
+        quit_after_frames=args.quit_after_frames,
+        screenshot=args.screenshot,
+    )
+    try:
+        app.run()
+    except RuntimeError as exc:  # the runner asserts when no window can be made
+        raise IkViewerError(f"cannot open the viewer window: {exc}") from None
+    if args.screenshot:
+        print(f"wrote {args.screenshot}")
+    return 0
+
+
+# ----------------------------------------------------------------------- render
+def render_image(
+    asf,
+    amc=None,
+    *,
+    frame: int = 0,
+    start=None,
+    end=None,
+    target=None,
+    size: tuple[int, int] = (1280, 720),
+):
+    """Render one frame offscreen (EGL, no window) after solving IK toward ``target``
+    when given; returns ((H, W, 3) uint8 image, AppState)."""
+    import numpy as np
+
+    from ..core.camera import OrbitCamera
+    from ..render import Scene, render_offscreen
+    from .state import AppState
+
+    state = AppState.from_files(asf, amc)
+    if state.motion is not None:
+        n = state.motion.n_frames
+        if not 0 <= frame < n:
+            raise InputError(f"--frame: index {frame} out of range 0..{n - 1}")
+        state.clock.seek(frame)
+        state.shown_frame = frame
+        state._set_pose(state.motion.pose(frame))
+    elif frame:
+        raise InputError("--frame needs a motion file")
+    _apply_chain(state, start, end)
+    show_target = target is not None
+    if show_target:
+        t = np.asarray(target, dtype=np.float64)
+        if t.shape != (3,) or not np.all(np.isfinite(t)):
+            raise InputError(f"--target: expected 3 finite numbers, got {target!r}")
+        state.target = t
+        state.touch()
+        state.params.iterations_per_frame = 100
+        state.solve_until_done(max_frames=20)
+        if state.result is None:
+            raise IkViewerError(state.error or "IK failed")
+    fk = state.fk
+    scene = Scene.from_positions(
+        fk.starts,
+        fk.ends,
+        chain=state.chain if (show_target or start or end) else None,
+        end_effector=state.end_bone if show_target else None,
+        target=state.target if show_target else None,
+    )
+    cam = OrbitCamera()
+    cam.frame(scene.points(), aspect=size[0] / size[1])
+    return render_offscreen(scene, cam, size=size), state
+
+
+def cmd_render(args) -> int:
+    from ..render import save_png
+
+    size = parse_size(args.size)
+    img, state = render_image(
+        args.skeleton,
+        args.motion,
+        frame=args.frame,
+        start=args.start,
+        end=args.end,
+        target=args.target,
+        size=size,
+    )
+    save_png(img, args.out)
+    msg = f"wrote {args.out} ({size[0]}x{size[1]})"
+    if args.target is not None and state.result is not None:
+        msg += f"; IK {state.status}, error {state.result.error:.3g}"
+    print(msg)
+    return 0
+
+
+# ----------------------------------------------------------------------- parser
+def add_parsers(sub) -> None:
+    """Add ``view`` and ``render`` to the CLI's subparsers."""
+    sp = sub.add_parser(
+        "view",
+        help="open the interactive viewer (the default command)",
+        description="Open the viewer window; with no file, the built-in skeleton and pose.",
+    )
+    sp.add_argument("skeleton", nargs="?", help="ASF skeleton file")
+    sp.add_argument("motion", nargs="?", help="AMC motion file")
+    sp.add_argument("--start", help="start bone of the IK chain")
+    sp.add_argument("--end", help="end bone of the IK chain (the end effector)")
+    sp.add_argument(
+        "--quit-after-frames", type=int, metavar="N", help="close the window after N frames"
+    )
+    sp.add_argument(
+        "--screenshot",
+        metavar="FILE.png",
+        help="save the window as PNG when it closes (after 20 frames unless "
+        "--quit-after-frames says otherwise)",
+    )
+    sp.add_argument(
+        "--size",
+        metavar="WxH",
+        help="window size, e.g. 1280x720 (default: the size it had last time)",
+    )
+    sp.set_defaults(func=cmd_view)
+
+    sp = sub.add_parser(
+        "render",
+        help="render one frame to PNG offscreen (no window)",
+        description="Render one frame through EGL with the viewer's renderer, after solving "
+        "IK toward --target when given.",
+    )
+    sp.add_argument("skeleton", help="ASF skeleton file")
+    sp.add_argument("motion", nargs="?", help="AMC motion file")
+    sp.add_argument("--frame", type=int, default=0, help="0-based frame index (default 0)")
+    sp.add_argument("--start", help="start bone of the IK chain")
+    sp.add_argument("--end", help="end bone of the IK chain")
+    sp.add_argument(
+        "--target",
+        type=float,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="IK target in file units; solved before rendering",
+    )
+    sp.add_argument("--out", required=True, metavar="FILE.png", help="PNG file to write")
+    sp.add_argument(
+        "--size", default="1280x720", metavar="WxH", help="image size (default 1280x720)"
+    )
+    sp.set_defaults(func=cmd_render)

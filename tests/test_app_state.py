@@ -1,0 +1,320 @@
+"""The viewer's pure state (no GL): undo/redo, target clamping, chains, playback clock,
+bad files keeping the scene, background loads, saving, settings."""
+
+from __future__ import annotations
+
+import json
+import re
+import time
+
+import numpy as np
+import pytest
+
+import ikviewer
+from ikviewer.app.settings import Settings, config_dir
+from ikviewer.app.state import AppState, PlaybackClock, default_chain
+
+
+@pytest.fixture()
+def state(default_asf):
+    return AppState.from_files(default_asf, default_asf.parent / "default_pose.amc")
+
+
+@pytest.fixture()
+def cmu_state(data_file):
+    return AppState.from_files(data_file("01.asf"), data_file("01_01.amc"))
+
+
+# ------------------------------------------------------------------------ defaults
+def test_default_chain_and_reachable_target(state):
+    sk = state.skeleton
+    assert sk.names[state.start_bone] == "lowerback"
+    assert sk.names[state.end_bone] == "rhand"
+    lo, hi = state.bounds
+    assert np.all(state.target >= lo) and np.all(state.target <= hi)
+    state.params.iterations_per_frame = 50
+    assert state.solve_until_done(200) == "converged"
+    assert np.linalg.norm(state.end_position - state.target) < 10 * state.params.epsilon + 1e-6
+
+
+def test_default_chain_without_cmu_names():
+    from ikviewer.core.asf import parse_asf
+
+    text = """:version 1.10
+:name t
+:units
+  mass 1.0
+  length 1.0
+  angle deg
+:root
+   order TX TY TZ RX RY RZ
+   axis XYZ
+   position 0 0 0
+   orientation 0 0 0
+:bonedata
+  begin
+     id 1
+     name a
+     direction 0 1 0
+     length 2
+     axis 0 0 0 XYZ
+     dof rx ry rz
+  end
+  begin
+     id 2
+     name b
+     direction 0 1 0
+     length 2
+     axis 0 0 0 XYZ
+     dof rx rz
+  end
+  begin
+     id 3
+     name c
+     direction 1 0 0
+     length 1
+     axis 0 0 0 XYZ
+     dof rz
+  end
+:hierarchy
+  begin
+    root a
+    a b
+    b c
+  end
+"""
+    sk = parse_asf(text)
+    s, e = default_chain(sk)
+    assert sk.names[e] == "c" and sk.names[s] == "a"
+    st = AppState(sk)
+    assert st.end_bone == e
+
+
+# ---------------------------------------------------------------------- the target
+def test_target_is_clamped_to_the_bounds(state):
+    lo, hi = state.bounds
+    state.set_target([1e9, -1e9, 0.0])
+    assert state.target[0] == pytest.approx(hi[0])
+    assert state.target[1] == pytest.approx(lo[1])
+    # the bounds come from the skeleton's size, not a magic number
+    assert np.all(hi - lo > state.size) and np.all(hi - lo < 10 * state.size)
+    with pytest.raises(ikviewer.InputError):
+        state.set_target([np.nan, 0, 0])
+
+
+def test_undo_redo_of_target_moves_and_pose_edits(state):
+    t0, p0 = state.target.copy(), state.pose.copy()
+    state.checkpoint()
+    state.set_target(t0 + [1.0, 2.0, 3.0])
+    t1 = state.target.copy()
+    state.solve_until_done(50)
+    p1 = state.pose.copy()
+    assert not np.allclose(p0, p1)
+    state.reset_pose()  # an undoable pose edit
+    assert np.allclose(state.pose, p0)
+    assert state.undo()  # back to the solved pose
+    assert np.allclose(state.pose, p1) and np.allclose(state.target, t1)
+    assert state.undo()  # back before the target move
+    assert np.allclose(state.target, t0) and np.allclose(state.pose, p0)
+    assert not state.undo()
+    assert state.redo()
+    assert np.allclose(state.target, t1)
+    # a new edit clears the redo stack
+    state.checkpoint()
+    state.set_target(t0)
+    assert not state.redo_stack
+    assert not state.redo()
+
+
+def test_checkpoint_coalesces_identical_snapshots(state):
+    state.checkpoint()
+    state.checkpoint()
+    assert len(state.undo_stack) == 1
+
+
+# --------------------------------------------------------------------------- chains
+def test_chain_switching(state):
+    sk = state.skeleton
+    assert state.set_chain("thorax", "lhand")
+    assert state.chain[0] == sk.bone_index("lhand") or sk.bone_index("lhand") in state.chain
+    assert sk.bone_index("thorax") in state.chain
+    # the end not under the start: the start follows
+    assert state.set_end("rfoot")
+    assert sk.bone_index("rfoot") in state.chain
+    assert state.start_bone in sk.ancestors(state.end_bone)
+    # the start not above the end: the end becomes a leaf under the start
+    assert state.set_start("lowerneck")
+    assert state.start_bone == sk.bone_index("lowerneck")
+    assert state.start_bone in sk.ancestors(state.end_bone)
+    # bad choices keep the chain and record the error
+    before = state.chain
+    assert not state.set_chain("lhand", "rhand")
+    assert state.chain == before and "not above" in state.error
+    assert not state.set_end("no_such_bone")
+    assert state.chain == before and "no_such_bone" in state.error
+    assert state.set_chain("lowerback", "rhand", include_root=True)
+    assert state.include_root
+
+
+def test_pick_sets_start_or_end(state):
+    sk = state.skeleton
+    state.pick(sk.bone_index("upperback"), "start")
+    assert state.start_bone == sk.bone_index("upperback")
+    state.pick(sk.bone_index("lwrist"), "end")
+    assert state.end_bone == sk.bone_index("lwrist")
+    assert not state.pick(None, "end")
+    state.pick_mode = "none"
+    assert not state.pick(sk.bone_index("head"))
+
+
+# ------------------------------------------------------------------------- playback
+def test_playback_clock_steps_and_loops():
+    c = PlaybackClock(10, 10.0)
+    assert c.frame == 0 and not c.playing
+    assert not c.advance(0.5)  # paused
+    c.toggle()
+    assert c.advance(0.25) and c.frame == 2
+    c.advance(0.8)  # 1.05 s: wraps past the 10 frames of 0.1 s
+    assert c.frame == 0 and c.playing
+    c.step(-1)
+    assert c.frame == 9 and not c.playing
+    c.step(1)
+    assert c.frame == 0
+    c.loop = False
+    c.step(-1)
+    assert c.frame == 0  # no wrap without loop
+    c.seek(8)
+    c.toggle()
+    c.advance(1.0)
+    assert c.frame == 9 and not c.playing  # stops on the last frame
+    c.toggle()  # play again from the start
+    assert c.frame == 0 and c.playing
+    c.speed = 2.0
+    c.advance(0.1)
+    assert c.frame == 2
+
+
+def test_playback_with_ik_keeps_reaching(cmu_state):
+    st = cmu_state
+    assert st.motion.n_frames > 100
+    st.params.iterations_per_frame = 100
+    st.set_target(st.end_position + [0.0, 2.0, 3.0])
+    st.clock.toggle()
+    frames = set()
+    for _ in range(12):
+        st.update(1 / 30)
+        frames.add(st.clock.frame)
+        # bones off the chain follow the motion
+        lf = st.skeleton.dof_slice("lfemur")
+        assert np.allclose(st.pose[lf], st.motion.values[st.clock.frame, lf])
+    assert len(frames) >= 10
+    assert st.result is not None and st.result.error < 0.05 * st.size
+
+
+# ---------------------------------------------------------------------------- files
+def test_bad_file_keeps_the_scene_and_records_the_error(state, tmp_path):
+    sk, pose, target = state.skeleton, state.pose.copy(), state.target.copy()
+    bad = tmp_path / "bad.asf"
+    bad.write_text(":version 1.10\n:units\n  mass 1.0\n  length oops\n")
+    assert not state.load_skeleton_file(bad)
+    assert state.skeleton is sk and np.array_equal(state.pose, pose)
+    assert np.array_equal(state.target, target)
+    assert re.match(rf"{re.escape(str(bad))}:\d+: ", state.error)
+    bad_amc = tmp_path / "bad.amc"
+    bad_amc.write_text(":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 zz\n")
+    assert not state.load_motion_file(bad_amc)
+    assert re.match(rf"{re.escape(str(bad_amc))}:\d+: ", state.error)
+    assert state.skeleton is sk
+    assert not state.open_path(tmp_path / "notes.txt")
+    assert "not an .asf or .amc" in state.error
+    assert not state.open_path(tmp_path / "missing.asf")
+    assert state.skeleton is sk
+
+
+def test_unexpected_exception_in_a_load_is_caught(state, monkeypatch, tmp_path):
+    import ikviewer.app.state as mod
+
+    def boom(path):
+        raise RuntimeError("disk on fire")
+
+    monkeypatch.setattr(mod, "load_skeleton", boom)
+    sk = state.skeleton
+    assert not state.load_skeleton_file(tmp_path / "x.asf")
+    assert state.skeleton is sk
+    assert "unexpected error: RuntimeError: disk on fire" in state.error
+
+
+def test_background_motion_load_with_progress(cmu_state, data_file, tmp_path):
+    st = cmu_state
+    seen = []
+    job = st.load_motion_file(data_file("01_01.amc"), background=True)
+    while not job.done:
+        seen.append(job.progress)
+        time.sleep(0.005)
+    st.wait_jobs()
+    assert st.error is None and st.motion.n_frames > 100 and not st.jobs
+    assert job.progress > 0.9
+    # a bad file fails in the thread; the error is reported and the motion stays
+    bad = tmp_path / "bad.amc"
+    bad.write_text(":DEGREES\n1\nroot 0 0 0\n")
+    before = st.motion
+    st.load_motion_file(bad, background=True)
+    st.wait_jobs()
+    assert st.motion is before
+    assert re.match(rf"{re.escape(str(bad))}:\d+: ", st.error)
+
+
+def test_load_new_skeleton_resets_scene(state, data_file):
+    g = state.generation
+    assert state.load_skeleton_file(data_file("01.asf"))
+    assert state.generation == g + 1 and state.motion is None
+    assert state.skeleton.names[state.end_bone] == "rhand"
+    assert state.error is None
+
+
+def test_save_pose_and_baked_motion(cmu_state, tmp_path):
+    st = cmu_state
+    st.motion = ikviewer.Motion(
+        skeleton=st.skeleton, values=st.motion.values[:20], frame_rate=st.motion.frame_rate
+    )
+    st.set_target(st.end_position + [1.0, 1.0, 1.0])
+    st.solve_until_done(50)
+    out = tmp_path / "pose.amc"
+    assert st.save_pose(out)
+    mo = ikviewer.load_motion(out, st.skeleton)
+    assert mo.n_frames == 1 and np.allclose(mo.values[0], st.pose, atol=1e-6)
+    out2 = tmp_path / "baked.amc"
+    job = st.save_baked_motion(out2, background=True)
+    st.wait_jobs()
+    assert job.done and job.exception is None, job.exception
+    baked = ikviewer.load_motion(out2, st.skeleton)
+    assert baked.n_frames == 20
+    fk = ikviewer.forward_kinematics(st.skeleton, baked.values)
+    err = np.linalg.norm(fk.ends[:, st.end_bone] - st.target, axis=1)
+    assert np.median(err) < 0.02 * st.size
+
+
+def test_recent_files_and_settings_in_config_dir(tmp_path, monkeypatch, default_asf):
+    monkeypatch.setenv("IKVIEWER_CONFIG_DIR", str(tmp_path / "cfg"))
+    assert config_dir() == tmp_path / "cfg"
+    s = Settings.load()
+    st = AppState.from_files(default_asf, settings=s)
+    assert s.recent_files[0] == str(default_asf.resolve())
+    st.load_skeleton_file(default_asf)
+    assert s.recent_files.count(str(default_asf.resolve())) == 1
+    s.window_width = 999
+    assert s.save()
+    data = json.loads((tmp_path / "cfg" / "settings.json").read_text())
+    assert data["window_width"] == 999
+    assert Settings.load().window_width == 999
+    (tmp_path / "cfg" / "settings.json").write_text("{not json")
+    assert Settings.load().window_width == 1280
+
+
+def test_config_dir_defaults(monkeypatch, tmp_path):
+    monkeypatch.delenv("IKVIEWER_CONFIG_DIR", raising=False)
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path))
+    assert config_dir() == tmp_path / "ikviewer"
+    monkeypatch.delenv("XDG_CONFIG_HOME")
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    assert config_dir() == tmp_path / "home" / ".config" / "ikviewer"

@@ -1,0 +1,452 @@
+"""The viewer in a real window (pytest-xvfb's X server, Mesa GL): the ImGui Test Engine
+moves the mouse, presses keys and sets widgets, as a user would, through
+``ViewerApp.run_test``; ``ViewerApp.run(frames, script)`` runs plain frames.
+
+Every window test runs the real runner, the real moderngl renderer and the real solver.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("imgui_bundle")
+
+from imgui_bundle import imgui  # noqa: E402
+
+from ikviewer.app.settings import Settings  # noqa: E402
+from ikviewer.app.state import AppState  # noqa: E402
+from ikviewer.app.viewer import ViewerApp  # noqa: E402
+
+SIZE = (1280, 720)
+
+
+@pytest.fixture(autouse=True)
+def config_dir(tmp_path, monkeypatch):
+    d = tmp_path / "config"
+    monkeypatch.setenv("IKVIEWER_CONFIG_DIR", str(d))
+    monkeypatch.chdir(tmp_path)  # nothing may be written here
+    return d
+
+
+@pytest.fixture()
+def app(default_asf):
+    st = AppState.from_files(default_asf, default_asf.parent / "default_pose.amc")
+    return ViewerApp(st, size=SIZE, settings=Settings(), save_settings=False)
+
+
+def wait_for(ctx, cond, frames=300):
+    for _ in range(frames):
+        if cond():
+            return True
+        ctx.yield_()
+    return cond()
+
+
+def motion_end(st):
+    """Where the motion itself puts the end effector in the frame shown."""
+    from ikviewer import forward_kinematics
+
+    return forward_kinematics(st.skeleton, st.motion.pose(st.clock.frame)).ends[st.end_bone]
+
+
+def run(app, test):
+    """Run ``test(app, ctx)`` in the window; collect what it records."""
+    out = {}
+    app.run_test(lambda a, ctx: test(a, ctx, out))
+    return out
+
+
+# --------------------------------------------------------------------------- ball
+def test_drag_ball_moves_target_and_end_effector(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        x, y = app.screen_position(st.target)
+        out["t0"] = st.target.copy()
+        ctx.mouse_move_to_pos((x, y))
+        ctx.yield_()
+        out["hover"] = app.hover_ball
+        ctx.mouse_down(0)
+        ctx.mouse_move_to_pos((x - 110, y - 70))
+        ctx.yield_(2)
+        out["dragging"] = app.drag is not None and app.drag.kind == "ball"
+        ctx.mouse_up(0)
+        out["xy1"] = app.screen_position(st.target)
+        out["want"] = (x - 110, y - 70)
+        wait_for(ctx, lambda: st.status == "converged")
+        out["t1"], out["ee"], out["status"] = st.target.copy(), st.end_position, st.status
+        out["depth0"] = float((out["t0"] - app.camera.eye) @ app.camera.basis()[2])
+        out["depth1"] = float((out["t1"] - app.camera.eye) @ app.camera.basis()[2])
+
+        # Shift + drag: along the view axis (screen position kept, depth changes)
+        x, y = app.screen_position(st.target)
+        ctx.mouse_move_to_pos((x, y))
+        ctx.key_down(imgui.Key.mod_shift)
+        ctx.mouse_down(0)
+        ctx.mouse_move_to_pos((x, y - 60))
+        ctx.yield_(2)
+        ctx.mouse_up(0)
+        ctx.key_up(imgui.Key.mod_shift)
+        out["t2"] = st.target.copy()
+        out["xy2"] = app.screen_position(st.target)
+        out["xy2_before"] = (x, y)
+
+        # hold X + drag: only the world x coordinate changes
+        ctx.yield_()
+        x, y = app.screen_position(st.target)
+        ctx.mouse_move_to_pos((x, y))
+        ctx.key_down(imgui.Key.x)
+        ctx.mouse_down(0)
+        ctx.mouse_move_to_pos((x + 80, y + 10))
+        ctx.yield_(2)
+        ctx.mouse_up(0)
+        ctx.key_up(imgui.Key.x)
+        out["t3"] = st.target.copy()
+        # the sliders show the dragged target
+        ctx.set_ref("IK")
+        ctx.item_input_value("target y", float(st.target[1] + 1.0))
+        out["t4"] = st.target.copy()
+
+    out = run(app, test)
+    assert out["hover"] and out["dragging"]
+    assert np.linalg.norm(out["t1"] - out["t0"]) > 1.0
+    # the ball stays under the cursor, in the plane facing the camera
+    assert np.allclose(out["xy1"], out["want"], atol=1.5)
+    assert out["depth1"] == pytest.approx(out["depth0"], rel=1e-6, abs=1e-6)
+    assert out["status"] == "converged"
+    assert np.linalg.norm(out["ee"] - out["t1"]) < 0.01
+    # view-axis drag
+    assert np.linalg.norm(out["t2"] - out["t1"]) > 0.5
+    assert np.allclose(out["xy2"], out["xy2_before"], atol=1.5)
+    # axis drag
+    d = out["t3"] - out["t2"]
+    assert abs(d[0]) > 0.3 and abs(d[1]) < 1e-9 and abs(d[2]) < 1e-9
+    assert out["t4"][1] == pytest.approx(out["t3"][1] + 1.0, abs=1e-3)
+
+
+def test_undo_redo_keys(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        out["t0"] = st.target.copy()
+        x, y = app.screen_position(st.target)
+        ctx.mouse_move_to_pos((x, y))
+        ctx.mouse_down(0)
+        ctx.mouse_move_to_pos((x + 60, y + 40))
+        ctx.yield_()
+        ctx.mouse_up(0)
+        wait_for(ctx, lambda: st.status != "iterating")
+        out["t1"] = st.target.copy()
+        ctx.mouse_move_to_pos((30, 300))  # over the 3D view, away from the panel
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.z)
+        ctx.yield_(2)
+        out["undone"] = st.target.copy()
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.mod_shift | imgui.Key.z)
+        ctx.yield_(2)
+        out["redone"] = st.target.copy()
+
+    out = run(app, test)
+    assert not np.allclose(out["t0"], out["t1"])
+    assert np.allclose(out["undone"], out["t0"])
+    assert np.allclose(out["redone"], out["t1"])
+
+
+# ---------------------------------------------------------------------- panels
+def test_panel_step_slider_method_and_bone_switching(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        st = app.state
+        ctx.set_ref("IK")
+        ctx.item_input_value("step", 0.5)
+        ctx.item_input_value(r"iterations\/frame", 42)
+        ctx.item_click("damped least squares")
+        ctx.item_input_value("damping", 0.25)
+        ctx.item_click("joint limits")
+        out["params"] = st.params
+        ctx.combo_click("end bone/lhand")
+        ctx.yield_()
+        out["end"] = st.skeleton.names[st.end_bone]
+        # the combo filters while typing
+        ctx.item_click("start bone")
+        ctx.key_chars("thor")
+        ctx.yield_()
+        out["thorax_shown"] = ctx.item_exists("//$FOCUSED/thorax")
+        out["head_shown"] = ctx.item_exists("//$FOCUSED/head")
+        ctx.item_click("//$FOCUSED/thorax")
+        ctx.yield_()
+        out["start"] = st.skeleton.names[st.start_bone]
+        # Ctrl+click on a bone in the 3D view sets the start bone (IK off: the pose stays)
+        ctx.item_click("IK on")
+        ctx.yield_()
+        out["ik_off"] = not st.ik_enabled
+        fk = st.fk
+        b = st.skeleton.bone_index("rtibia")
+        mid = 0.5 * (fk.starts[b] + fk.ends[b])
+        ctx.mouse_move_to_pos(app.screen_position(mid))
+        ctx.key_down(imgui.Key.mod_ctrl)
+        ctx.mouse_click(0)
+        ctx.key_up(imgui.Key.mod_ctrl)
+        ctx.yield_()
+        out["picked_start"] = st.skeleton.names[st.start_bone]
+        # Alt+click sets the end bone
+        b = st.skeleton.bone_index("ltibia")
+        mid = 0.5 * (fk.starts[b] + fk.ends[b])
+        ctx.mouse_move_to_pos(app.screen_position(mid))
+        ctx.key_down(imgui.Key.mod_alt)
+        ctx.mouse_click(0)
+        ctx.key_up(imgui.Key.mod_alt)
+        ctx.yield_()
+        out["picked_end"] = st.skeleton.names[st.end_bone]
+        out["frames"] = app.frame
+
+    out = run(app, test)
+    p = out["params"]
+    assert p.step == pytest.approx(0.5)
+    assert p.iterations_per_frame == 42
+    assert p.method == "dls" and p.damping == pytest.approx(0.25, rel=1e-3)
+    assert p.use_limits is False
+    assert out["end"] == "lhand"
+    assert out["thorax_shown"] and not out["head_shown"]
+    assert out["start"] == "thorax"
+    assert out["ik_off"]
+    assert out["picked_start"] == "rtibia"
+    assert out["picked_end"] == "ltibia"
+
+
+def test_camera_orbit_pan_zoom_and_panel_keeps_the_mouse(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        cam = app.camera
+        y0, piv0, d0 = cam.yaw, cam.pivot.copy(), cam.distance
+        ctx.mouse_move_to_pos((120, 200))  # empty space
+        ctx.mouse_down(0)
+        ctx.mouse_move_to_pos((220, 230))
+        ctx.yield_()
+        ctx.mouse_up(0)
+        out["orbit"] = (cam.yaw - y0, cam.pitch)
+        ctx.mouse_move_to_pos((120, 200))
+        ctx.mouse_down(1)
+        ctx.mouse_move_to_pos((160, 260))
+        ctx.yield_()
+        ctx.mouse_up(1)
+        out["pan"] = np.linalg.norm(cam.pivot - piv0)
+        ctx.mouse_move_to_pos((300, 300))
+        ctx.mouse_wheel_y(2.0)
+        ctx.yield_(2)
+        out["zoom"] = cam.distance / d0
+        d1 = cam.distance
+        ctx.mouse_move_to_pos(ctx.item_info("IK/step").rect_full.get_center())
+        ctx.mouse_wheel_y(3.0)  # over the panel: the camera does not zoom
+        ctx.yield_(2)
+        out["zoom_over_panel"] = cam.distance / d1
+        ctx.mouse_move_to_pos((300, 300))
+        ctx.key_press(imgui.Key.f)
+        ctx.yield_()
+        out["framed"] = cam.distance / cam.home_distance
+        ctx.key_press(imgui.Key.home)
+        ctx.yield_()
+        out["reset"] = (cam.yaw, cam.distance / cam.home_distance)
+
+    out = run(app, test)
+    assert abs(out["orbit"][0]) > 0.1
+    assert out["pan"] > 0.1
+    assert out["zoom"] < 0.9
+    assert out["zoom_over_panel"] == pytest.approx(1.0)
+    assert out["framed"] == pytest.approx(1.0)
+    from ikviewer.core.camera import DEFAULT_YAW
+
+    assert out["reset"][0] == pytest.approx(DEFAULT_YAW) and out["reset"][1] == 1.0
+
+
+# ------------------------------------------------------------------ files, play
+def test_drop_files_load_in_background_and_play(app, data_file):
+    asf, amc = data_file("01.asf"), data_file("01_01.amc")
+
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        st = app.state
+        app.on_glfw_drop(app.window, [str(asf)])  # what glfw calls on a drop
+        ctx.yield_(2)
+        out["skeleton"] = st.skeleton_path
+        out["n_bones"] = st.skeleton.n_bones
+        app.on_glfw_drop(app.window, [str(amc)])
+        ctx.yield_()
+        out["busy"] = st.busy is not None
+        out["progress_shown"] = ctx.item_exists("//##progress")
+        frames = app.frame
+        wait_for(ctx, lambda: st.motion is not None and st.busy is None, 600)
+        out["frames_while_loading"] = app.frame - frames
+        out["n_frames"] = st.motion.n_frames
+        out["timeline"] = ctx.item_exists("//Playback/##frame")
+        st.set_target(motion_end(st) + [0.0, 1.0, 1.0])  # reachable from the motion's pose
+        ctx.mouse_move_to_pos((300, 400))
+        ctx.key_press(imgui.Key.space)
+        out["playing"] = st.clock.playing
+        t0 = time.monotonic()
+        seen, errors = set(), []
+        while time.monotonic() - t0 < 1.0:
+            ctx.yield_()
+            seen.add(st.clock.frame)
+            errors.append(st.result.error)
+        out["frames_seen"] = len(seen)
+        out["first_errors"] = errors[:10]
+        ctx.key_press(imgui.Key.space)
+        f = st.clock.frame
+        ctx.key_press(imgui.Key.right_arrow)
+        ctx.yield_()
+        out["stepped"] = st.clock.frame - f
+        st.set_target(motion_end(st) + [0.0, 1.0, 1.0])
+        target = st.target.copy()
+        wait_for(ctx, lambda: st.status == "converged", 200)
+        out["error"] = float(np.linalg.norm(st.end_position - target))
+        out["target_kept"] = np.allclose(st.target, target)
+        lf = st.skeleton.dof_slice("lfemur")
+        out["motion_followed"] = np.allclose(st.pose[lf], st.motion.values[st.clock.frame, lf])
+        out["recent"] = list(app.settings.recent_files)
+
+    out = run(app, test)
+    assert out["skeleton"] == str(asf) and out["n_bones"] == 31
+    assert out["busy"] and out["progress_shown"]
+    assert out["n_frames"] > 1000 and out["timeline"]
+    assert out["playing"] and out["frames_seen"] > 10
+    assert out["stepped"] == 1
+    assert max(out["first_errors"]) < 0.5  # the chain keeps reaching while playing
+    assert out["target_kept"] and out["error"] < 0.05
+    assert out["motion_followed"]
+    assert out["recent"][:2] == [str(amc.resolve()), str(asf.resolve())]
+
+
+def test_bad_file_shows_the_error_and_the_app_keeps_running(app, tmp_path):
+    bad = tmp_path / "broken.asf"
+    bad.write_text(":version 1.10\n:units\n  length many\n")
+    bad_amc = tmp_path / "broken.amc"
+    bad_amc.write_text(":DEGREES\n1\nroot 1 2\n")
+
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        st = app.state
+        sk, pose = st.skeleton, st.pose.copy()
+        app.dialog_result("open", str(bad))  # what the Open dialog does with a choice
+        ctx.yield_(2)
+        out["error"] = st.error
+        out["banner"] = ctx.item_exists("//##error/Dismiss")
+        out["kept"] = st.skeleton is sk and np.allclose(st.pose, pose)
+        f = app.frame
+        ctx.yield_(10)
+        out["running"] = app.frame - f
+        ctx.item_click("//##error/Dismiss")
+        ctx.yield_()
+        out["dismissed"] = st.error is None
+        app.on_glfw_drop(app.window, [str(bad_amc)])
+        wait_for(ctx, lambda: st.error is not None and st.busy is None)
+        out["amc_error"] = st.error
+        out["kept2"] = st.skeleton is sk and st.motion.n_frames == 1
+
+    out = run(app, test)
+    assert out["error"].startswith(f"{bad}:3: ")
+    assert out["banner"] and out["kept"] and out["running"] >= 10
+    assert out["dismissed"]
+    assert out["amc_error"].startswith(f"{bad_amc}:")
+    assert out["kept2"]
+
+
+def test_save_pose_and_screenshot_through_the_dialog_path(app, tmp_path):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        app.dialog_result("save_pose", str(tmp_path / "pose"))
+        app.dialog_result("screenshot", str(tmp_path / "view.png"))
+        ctx.yield_(2)
+        out["error"] = app.state.error
+
+    out = run(app, test)
+    assert out["error"] is None
+    from PIL import Image
+
+    import ikviewer
+
+    mo = ikviewer.load_motion(tmp_path / "pose.amc", app.state.skeleton)
+    assert mo.n_frames == 1
+    with Image.open(tmp_path / "view.png") as im:
+        assert im.size == SIZE
+        px = np.asarray(im.convert("RGB"))
+    assert px.std() > 5  # a scene, not a blank image
+
+
+# ---------------------------------------------------------------- plain frames
+def test_scripted_frames_settings_and_frame_time(app, config_dir, tmp_path):
+    app.save_settings = True
+    seen = []
+
+    def script(app, frame):
+        seen.append(frame)
+
+    app.run(frames=150, script=script)
+    assert seen == list(range(150))
+    stats = app.frame_stats(120)
+    print(f"\nidle frame time: median {stats['median_ms']:.2f} ms, p99 {stats['p99_ms']:.2f} ms")
+    assert stats["median_ms"] < 60  # generous: CI machines share their cores
+    data = json.loads((config_dir / "settings.json").read_text())
+    assert data["window_width"] == SIZE[0] and data["window_height"] == SIZE[1]
+    assert (config_dir / "imgui.ini").is_file()
+    assert not list(tmp_path.glob("*.ini"))
+
+
+def test_view_command_screenshot(config_dir, tmp_path, default_asf):
+    out = tmp_path / "shot.png"
+    env = dict(os.environ, IKVIEWER_CONFIG_DIR=str(config_dir))
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "ikviewer",
+            "view",
+            str(default_asf),
+            "--start",
+            "thorax",
+            "--end",
+            "lhand",
+            "--quit-after-frames",
+            "8",
+            "--screenshot",
+            str(out),
+            "--size",
+            "960x540",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+        cwd=tmp_path,
+    )
+    assert r.returncode == 0, r.stderr
+    from PIL import Image
+
+    with Image.open(out) as im:
+        assert im.size == (960, 540)
+    assert not list(tmp_path.glob("*.ini"))
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "ikviewer",
+            "view",
+            str(default_asf),
+            "--end",
+            "nope",
+            "--quit-after-frames",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+        cwd=tmp_path,
+    )
+    assert r.returncode == 2 and "nope" in r.stderr
