@@ -141,6 +141,40 @@ def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
                 if active[col]:
                     s += J[r, col] * J[c, col]
             a[r, c] = s
+    # fast path: a well-conditioned (damped) 3x3 system is solved directly; the eigen
+    # decomposition is needed only near singular poses, where the cut-off matters
+    tr = a[0, 0] + a[1, 1] + a[2, 2]
+    d2 = damp2 if method == METHOD_DLS else 0.0
+    b00 = a[0, 0] + d2
+    b11 = a[1, 1] + d2
+    b22 = a[2, 2] + d2
+    c00 = b11 * b22 - a[1, 2] * a[2, 1]
+    c01 = a[0, 2] * a[2, 1] - a[0, 1] * b22
+    c02 = a[0, 1] * a[1, 2] - a[0, 2] * b11
+    det = b00 * c00 + a[1, 0] * c01 + a[2, 0] * c02
+    trb = tr + 3.0 * d2
+    # lambda_min >= det / (trace / 2)^2 and lambda_max <= trace for an SPD matrix
+    lmin_bound = det / (0.25 * trb * trb) if trb > 0.0 else 0.0
+    if method == METHOD_PINV:
+        direct = lmin_bound > 4.0 * cutoff * cutoff * trb
+    elif method == METHOD_DLS:
+        direct = lmin_bound > 1e-12 * trb
+    else:
+        direct = lmin_bound > sigma0 * sigma0
+    if direct:
+        c11 = b00 * b22 - a[0, 2] * a[2, 0]
+        c12 = a[0, 2] * a[1, 0] - b00 * a[1, 2]
+        c22 = b00 * b11 - a[0, 1] * a[1, 0]
+        inv = 1.0 / det
+        z0 = (c00 * e[0] + c01 * e[1] + c02 * e[2]) * inv
+        z1 = (c01 * e[0] + c11 * e[1] + c12 * e[2]) * inv
+        z2 = (c02 * e[0] + c12 * e[1] + c22 * e[2]) * inv
+        for col in range(k):
+            if active[col]:
+                dq[col] = J[0, col] * z0 + J[1, col] * z1 + J[2, col] * z2
+            else:
+                dq[col] = 0.0
+        return
     sym3_eig(a, w, v)
     lmax = max(w[0], max(w[1], w[2]))
     if lmax <= 0.0:
@@ -183,6 +217,12 @@ def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
             dq[col] = J[0, col] * z0 + J[1, col] * z1 + J[2, col] * z2
         else:
             dq[col] = 0.0
+
+
+@nb.njit(cache=True)
+def work_size(npath, k, nd):
+    """Floats of scratch space :func:`ik_solve` needs."""
+    return npath * (3 * 9 + 3 * 9 + 6 * 3) + 8 * k + nd + 4 * 9 + 6
 
 
 @nb.njit(cache=True)
@@ -246,7 +286,9 @@ def line_search(
 
 
 @nb.njit(cache=True)
-def ik_solve(q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params, hist, pout):
+def ik_solve(
+    q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params, hist, pout, fw_work
+):
     """Run the IK loop in place on ``q`` (D,). Returns (status, iterations, error).
 
     ``col_dof`` (K,) the pose index of each Jacobian column; ``lo``/``hi`` (K,) limits;
@@ -263,30 +305,55 @@ def ik_solve(q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
     maxit = int(params[P_MAXIT])
     limits = params[P_LIMITS] > 0.0
     sigma0 = params[P_SIGMA0]
-    A = np.empty((npath, 3, 3))
-    G = np.empty((npath, 3, 3))
-    S = np.empty((npath, 3))
-    E = np.empty((npath, 3))
-    A2 = np.empty((npath, 3, 3))
-    G2 = np.empty((npath, 3, 3))
-    S2 = np.empty((npath, 3))
-    E2 = np.empty((npath, 3))
-    m = np.empty((3, 3))
-    J = np.zeros((3, k))
-    dq = np.empty(k)
-    dq2 = np.empty(k)
-    qkeep = np.empty(k)
-    A3 = np.empty((npath, 3, 3))
-    G3 = np.empty((npath, 3, 3))
-    S3 = np.empty((npath, 3))
-    E3 = np.empty((npath, 3))
-    qt = q.copy()
-    active = np.ones(k, dtype=np.bool_)
-    a3 = np.empty((3, 3))
-    w3 = np.empty(3)
-    v3 = np.empty((3, 3))
-    t3 = np.empty((3, 3))
-    e = np.empty(3)
+    nd = q.shape[0]
+    need = work_size(npath, k, nd)
+    wk = fw_work if fw_work.shape[0] >= need else np.empty(need)
+    o = 0
+    blocks = []
+    for _ in range(3):
+        blocks.append(wk[o : o + npath * 9].reshape((npath, 3, 3)))
+        o += npath * 9
+    A, A2, A3 = blocks[0], blocks[1], blocks[2]
+    blocks = []
+    for _ in range(3):
+        blocks.append(wk[o : o + npath * 9].reshape((npath, 3, 3)))
+        o += npath * 9
+    G, G2, G3 = blocks[0], blocks[1], blocks[2]
+    vecs = []
+    for _ in range(6):
+        vecs.append(wk[o : o + npath * 3].reshape((npath, 3)))
+        o += npath * 3
+    S, S2, S3, E, E2, E3 = vecs[0], vecs[1], vecs[2], vecs[3], vecs[4], vecs[5]
+    J = wk[o : o + 3 * k].reshape((3, k))
+    o += 3 * k
+    dq = wk[o : o + k]
+    o += k
+    dq2 = wk[o : o + k]
+    o += k
+    qkeep = wk[o : o + k]
+    o += k
+    active = wk[o : o + k]
+    o += k
+    qt = wk[o : o + nd]
+    o += nd
+    m = wk[o : o + 9].reshape((3, 3))
+    o += 9
+    a3 = wk[o : o + 9].reshape((3, 3))
+    o += 9
+    v3 = wk[o : o + 9].reshape((3, 3))
+    o += 9
+    t3 = wk[o : o + 9].reshape((3, 3))
+    o += 9
+    w3 = wk[o : o + 3]
+    o += 3
+    e = wk[o : o + 3]
+    for d in range(nd):
+        qt[d] = q[d]
+    for c in range(k):
+        J[0, c] = 0.0
+        J[1, c] = 0.0
+        J[2, c] = 0.0
+        active[c] = 1.0
     if limits:
         for c in range(k):
             d = col_dof[c]
@@ -313,13 +380,13 @@ def ik_solve(q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
         jacobian(q, path, ip, kind, col_of_dof, A, S, p, J, t3)
         # active set: a dof at a limit takes part only while it would move inward
         for c in range(k):
-            active[c] = True
+            active[c] = 1.0
             if limits:
                 d = col_dof[c]
                 if q[d] <= lo[c] or q[d] >= hi[c]:
                     g = J[0, c] * e[0] + J[1, c] * e[1] + J[2, c] * e[2]
                     if (q[d] <= lo[c] and g < 0.0) or (q[d] >= hi[c] and g > 0.0):
-                        active[c] = False
+                        active[c] = 0.0
         for _round in range(4):
             solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a3, w3, v3)
             if not limits:
@@ -329,7 +396,7 @@ def ik_solve(q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
                 if active[c]:
                     d = col_dof[c]
                     if (q[d] <= lo[c] and dq[c] < 0.0) or (q[d] >= hi[c] and dq[c] > 0.0):
-                        active[c] = False
+                        active[c] = 0.0
                         changed = True
             if not changed:
                 break
@@ -450,6 +517,56 @@ def ik_solve(q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
     return status, it, err
 
 
+@nb.njit(cache=True)
+def ik_solve_packed(q, target, iw, fw, hist, pout):
+    """:func:`ik_solve` with its index and float data packed into two arrays (see
+    :func:`pack_chain`): fewer arguments make the per-call dispatch cheaper. Returns
+    status -1 when the pose or target holds NaN or infinite values (the pose is then untouched)."""
+    if not (all_finite(q) and all_finite(target)):
+        return -1, 0, 0.0
+    nb_ = iw[0]
+    npath = iw[1]
+    nd = iw[2]
+    k = iw[3]
+    o = 4
+    ip = iw[o : o + nb_ * 3].reshape((nb_, 3))
+    o += nb_ * 3
+    path = iw[o : o + npath]
+    o += npath
+    kind = iw[o : o + nd]
+    o += nd
+    col_of_dof = iw[o : o + nd]
+    o += nd
+    col_dof = iw[o : o + k]
+    fp = fw[: nb_ * 16].reshape((nb_, 16))
+    f = nb_ * 16
+    lo = fw[f : f + k]
+    hi = fw[f + k : f + 2 * k]
+    params = fw[f + 2 * k : f + 2 * k + P_SIZE]
+    work = fw[f + 2 * k + P_SIZE :]
+    return ik_solve(
+        q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params, hist, pout, work
+    )
+
+
+def pack_chain(ip, fp, kind, path, col_of_dof, col_dof, lo, hi):
+    """(iw, fw, params view) for :func:`ik_solve_packed`."""
+    iw = np.concatenate(
+        [
+            [ip.shape[0], path.size, kind.size, col_dof.size],
+            ip.ravel(),
+            path,
+            kind,
+            col_of_dof,
+            col_dof,
+        ]
+    ).astype(np.int64)
+    need = work_size(path.size, col_dof.size, kind.size)
+    fw = np.concatenate([fp.ravel(), lo, hi, np.zeros(P_SIZE), np.zeros(need)])
+    base = fp.size + 2 * col_dof.size
+    return iw, fw, fw[base : base + P_SIZE]
+
+
 def warm_up() -> None:
     """Compile (or load from numba's cache) the kernels with a tiny problem."""
     from ._kernels import fk_frames
@@ -464,22 +581,18 @@ def warm_up() -> None:
     rot = np.empty((1, 2, 3, 3))
     pos = np.empty((1, 2, 2, 3))
     fk_frames(q[None], ip, fp, kind, rot, pos)
-    params = np.array([1.0, 1e-6, 0.1, 1e-4, 0, 5, 1, 0.1])
-    ik_solve(
-        q,
-        np.array([0.0, 1.0, 0.0]),
-        np.array([0, 1], dtype=np.int64),
+    iw, fw, params = pack_chain(
         ip,
         fp,
         kind,
+        np.array([0, 1], dtype=np.int64),
         np.array([-1, -1, -1, 0, 1, 2], dtype=np.int64),
         np.array([3, 4, 5], dtype=np.int64),
         np.full(3, -np.inf),
         np.full(3, np.inf),
-        params,
-        np.zeros(6),
-        np.zeros(3),
     )
+    params[:] = [1.0, 1e-6, 0.1, 1e-4, 0, 5, 1, 0.1, 0, 1.0]
+    ik_solve_packed(q, np.array([0.0, 1.0, 0.0]), iw, fw, np.zeros(6), np.zeros(3))
 
 
 _ = rotate_left  # re-exported for tests of the kernels

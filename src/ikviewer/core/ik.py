@@ -36,14 +36,13 @@ from ._ik_kernel import (
     P_METHOD,
     P_REACH,
     P_SIGMA0,
-    P_SIZE,
     P_STEP,
     P_TOP,
     STATUS_CONVERGED,
     STATUS_MAX_ITERATIONS,
     STATUS_UNREACHABLE,
-    all_finite,
-    ik_solve,
+    ik_solve_packed,
+    pack_chain,
 )
 from .fk import kernel_data
 from .skeleton import Skeleton
@@ -56,7 +55,7 @@ STATUS_NAMES = {
 }
 
 
-@dataclass
+@dataclass(slots=True)
 class IKResult:
     """What a solve returns.
 
@@ -132,17 +131,18 @@ class IKSolver:
         self._path = np.array(list(reversed(up)), dtype=np.int64)
         self._lo = np.ascontiguousarray(sk.limits[self.columns, 0])
         self._hi = np.ascontiguousarray(sk.limits[self.columns, 1])
-        self._free_lo = np.full(len(cols), -np.inf)
-        self._free_hi = np.full(len(cols), np.inf)
         self._packed = kernel_data(sk)
         self.reach = float(
             sum(sk.lengths[b] for b in up[: up.index(self.moving[-1]) + 1]) if self.moving else 0.0
         )
         # path position of the top moving bone: its joint stays fixed during a solve
         self._top = int(np.nonzero(self._path == self.moving[-1])[0][0]) if self.moving else 0
-        self._params = np.zeros(P_SIZE)
-        self._bounds = (self._lo, self._hi)
+        ip, fp, kind = self._packed
+        self._iw, self._fw, self._params = pack_chain(
+            ip, fp, kind, self._path, self._col_of_dof, self.columns, self._lo, self._hi
+        )
         self._key: tuple | None = None
+        self._entry = None
         self._pout = np.zeros(3)
         self._hist = np.zeros(1)
 
@@ -187,41 +187,39 @@ class IKSolver:
           dofs; the rest of the pose is returned as given)
         """
         sk = self.skeleton
-        q = np.array(pose, dtype=np.float64)
+        if type(pose) is np.ndarray and pose.dtype == np.float64:
+            q = pose.copy()
+        else:
+            q = np.array(pose, dtype=np.float64)
         if q.shape != (sk.n_dofs,):
             raise InputError(f"pose must have shape ({sk.n_dofs},), got {q.shape}")
-        t = np.asarray(target, dtype=np.float64)
-        if t.shape != (3,):
-            raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
-        if not (math.isfinite(t[0]) and math.isfinite(t[1]) and math.isfinite(t[2])):
-            raise InputError(f"target must be finite, got {t.tolist()}")
+        t = target
+        if not (type(t) is np.ndarray and t.dtype == np.float64 and t.shape == (3,)):
+            t = np.asarray(target, dtype=np.float64)
+            if t.shape != (3,):
+                raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
+        if not t.flags.c_contiguous:
+            t = t.copy()
         key = (step, epsilon, max_iterations, method, damping, cutoff, use_limits)
         if key != self._key:
             self._set_params(*key)
-        if self.columns.size and not all_finite(q):
-            raise InputError("pose holds NaN or infinite values")
-        prm = self._params
-        epsilon = prm[P_EPS]
-        ip, fp, kind = self._packed
         if self.columns.size == 0:
-            status, it, err = self._no_dofs(q, t, epsilon)
+            if not np.isfinite(t).all():
+                raise InputError(f"target must be finite, got {t.tolist()}")
+            if not np.isfinite(q).all():
+                raise InputError("pose holds NaN or infinite values")
+            status, it, err = self._no_dofs(q, t, self._params[P_EPS])
         else:
-            lo, hi = self._bounds
-            status, it, err = ik_solve(
-                q,
-                t,
-                self._path,
-                ip,
-                fp,
-                kind,
-                self._col_of_dof,
-                self.columns,
-                lo,
-                hi,
-                prm,
-                self._hist,
-                self._pout,
-            )
+            args = (q, t, self._iw, self._fw, self._hist, self._pout)
+            if self._entry is not None:
+                status, it, err = self._entry(*args)
+            else:
+                status, it, err = ik_solve_packed(*args)  # compiles or loads on first use
+                self._entry = _entry_point(args)
+            if status < 0:
+                if not np.isfinite(t).all():
+                    raise InputError(f"target must be finite, got {t.tolist()}")
+                raise InputError("pose holds NaN or infinite values")
         return IKResult(
             q,
             STATUS_NAMES[status],
@@ -249,7 +247,7 @@ class IKSolver:
         maxit = int(max_iterations)
         if self._hist.size < maxit + 1:
             self._hist = np.zeros(maxit + 1)
-        prm = np.zeros(P_SIZE)
+        prm = self._params
         prm[P_STEP] = step
         prm[P_EPS] = epsilon
         prm[P_DAMP] = damping * max(self.reach, 1e-12)
@@ -260,8 +258,6 @@ class IKSolver:
         prm[P_SIGMA0] = 0.1 * max(self.reach, 1e-12)
         prm[P_TOP] = self._top
         prm[P_REACH] = self.reach
-        self._params = prm
-        self._bounds = (self._lo, self._hi) if use_limits else (self._free_lo, self._free_hi)
         self._key = (step, epsilon, max_iterations, method, damping, cutoff, use_limits)
 
     def jacobian(self, pose) -> np.ndarray:
@@ -289,6 +285,16 @@ class IKSolver:
         err = float(np.linalg.norm(t - p))
         self._hist[0] = err
         return (STATUS_CONVERGED if err < epsilon else STATUS_UNREACHABLE), 0, err
+
+
+def _entry_point(args: tuple):
+    """The compiled loop's entry point for these argument types. Calling it skips numba's
+    per-call type dispatch (about 1 us of a 20 us solve); the solver's own arrays keep
+    their types, so it is found once per solver."""
+    import numba
+
+    compiled = ik_solve_packed.overloads.get(tuple(numba.typeof(a) for a in args))
+    return compiled.entry_point if compiled is not None else ik_solve_packed
 
 
 def solve_ik(
