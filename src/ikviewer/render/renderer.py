@@ -73,7 +73,6 @@ class SceneRenderer:
         self._inst = None
         self._shape_vao = None
         self._capacity = 0
-        self._count = 0
         self._grow(128)
         self._bg_vao = ctx.vertex_array(prog["bg"], [])
         self._ring_vao = ctx.vertex_array(prog["ring"], [(self._quad_vbo, "2f", "in_pos")])
