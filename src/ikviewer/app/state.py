@@ -322,7 +322,7 @@ class AppState:
         lateral = v - (v @ forward) * forward - (v @ up) * up
         if np.linalg.norm(lateral) > 0.5 * reach:
             lateral *= 0.5 * reach / np.linalg.norm(lateral)
-        d = 0.75 * forward + 0.45 * up
+        d = 0.8 * forward + 0.3 * up
         t = base + lateral + 0.6 * reach * d / np.linalg.norm(d)
         return self.clamp_target(t)
 

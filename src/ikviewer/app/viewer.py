@@ -138,6 +138,10 @@ class ViewerApp:
         self.view_size = (float(self.size[0]), float(self.size[1]))
         self.ctx = None
         self.renderer = None
+        self.cache_scene = True
+        self.scene_draws = 0
+        self._cache_fbo = None
+        self._cache_key = None
         self.window = None
         self.runner_params = None
         self._generation = -1
@@ -274,6 +278,9 @@ class ViewerApp:
                 pass
         if self.save_settings:
             self.settings.save()
+        if self._cache_fbo is not None:
+            self._cache_fbo.release()
+            self._cache_fbo = None
         if self.renderer is not None:
             self.renderer.release()
             self.renderer = None
@@ -298,7 +305,31 @@ class ViewerApp:
             colors=colors,
         )
 
+    def _scene_key(self, w: int, h: int) -> tuple:
+        c, st = self.camera, self.state
+        return (
+            w,
+            h,
+            c.pivot.tobytes(),
+            c.distance,
+            c.yaw,
+            c.pitch,
+            c.fov_y,
+            st.pose.tobytes(),
+            st.target.tobytes(),
+            st.chain,
+            st.end_bone,
+            self.hover_bone,
+            self.hover_ball,
+            self.drag is not None and self.drag.kind,
+            self.show_grid,
+            st.generation,
+        )
+
     def _draw_background(self) -> None:
+        """Draw the 3D scene behind ImGui. When nothing in it changed since the last
+        frame, the last image is copied instead of drawn again (llvmpipe fills pixels
+        slowly)."""
         if self.renderer is None:
             return
         from imgui_bundle import imgui
@@ -308,9 +339,34 @@ class ViewerApp:
         w, h = int(io.display_size.x * sx), int(io.display_size.y * sy)
         if w <= 0 or h <= 0:
             return
+        ctx = self.ctx
         try:
-            self.renderer.render(self.build_scene(), self.camera, viewport=(0, 0, w, h))
+            if not self.cache_scene:
+                self.renderer.render(self.build_scene(), self.camera, viewport=(0, 0, w, h))
+                return
+            if self._cache_fbo is None or self._cache_fbo.size != (w, h):
+                if self._cache_fbo is not None:
+                    self._cache_fbo.release()
+                self._cache_fbo = ctx.framebuffer(
+                    color_attachments=[ctx.renderbuffer((w, h), 4)],
+                    depth_attachment=ctx.depth_renderbuffer((w, h)),
+                )
+                self._cache_key = None
+            key = self._scene_key(w, h)
+            if key != self._cache_key:
+                self.renderer.render(
+                    self.build_scene(),
+                    self.camera,
+                    viewport=(0, 0, w, h),
+                    framebuffer=self._cache_fbo,
+                )
+                self._cache_key = key
+                self.scene_draws += 1
+            ctx.copy_framebuffer(ctx.screen, self._cache_fbo)
+            ctx.screen.use()
+            ctx.viewport = (0, 0, w, h)
         except Exception as exc:  # noqa: BLE001 - keep the window alive
+            ctx.screen.use()
             self._report_gui_error(exc)
 
     def frame_camera(self) -> None:
@@ -659,23 +715,30 @@ class ViewerApp:
             return
         imgui.push_item_width(-110)
 
-        imgui.separator_text("Chain")
-        s = self._bone_combo("start bone", "start", st.start_bone)
-        if s is not None:
-            st.set_start(s)
-        e = self._bone_combo("end bone", "end", st.end_bone)
-        if e is not None:
-            st.set_end(e)
-        changed, inc = imgui.checkbox("include root", st.include_root)
-        if changed:
-            st.set_chain(st.start_bone, st.end_bone, include_root=inc)
-        imgui.text("click a bone sets:")
-        for mode, label in (("none", "nothing"), ("start", "start"), ("end", "end")):
+        imgui.separator_text("Status")
+        imgui.text("status:")
+        imgui.same_line()
+        imgui.text_colored(STATUS_COLORS.get(st.status, (1, 1, 1, 1)), st.status)
+        res = st.result
+        if res is not None:
             imgui.same_line()
-            if imgui.radio_button(label, st.pick_mode == mode):
-                st.pick_mode = mode
-        imgui.text_disabled(f"{len(st.chain)} bones; Ctrl+click: start, Alt+click: end")
-
+            imgui.text(f"  {max(len(st.history) - 1, 0)} iterations ({res.iterations} last frame)")
+            imgui.text(f"error: {res.error:.3e}   epsilon: {p.epsilon:.1e}")
+        ee = st.end_position
+        imgui.text(f"end effector: {ee[0]:.2f} {ee[1]:.2f} {ee[2]:.2f}")
+        if implot.begin_plot("##convergence", (-1, 120), implot.Flags_.no_legend):
+            implot.setup_axes("", "error", implot.AxisFlags_.auto_fit, implot.AxisFlags_.auto_fit)
+            implot.setup_axis_scale(implot.ImAxis_.y1, implot.Scale_.log10)
+            if st.history:
+                ys = np.maximum(np.asarray(st.history, dtype=np.float64), 1e-12)
+                implot.plot_line("error", np.arange(ys.size, dtype=np.float64), ys)
+            implot.end_plot()
+        ft = self.frame_stats()
+        if ft:
+            imgui.text_disabled(
+                f"frame {ft['median_ms']:.1f} ms median, {ft['p99_ms']:.1f} ms p99, "
+                f"{ft['fps']:.0f} fps"
+            )
         imgui.separator_text("Target")
         lo, hi = st.bounds
         for k, axis in enumerate("xyz"):
@@ -707,6 +770,23 @@ class ViewerApp:
         if imgui.button("Redo"):
             st.redo()
         imgui.end_disabled()
+
+        imgui.separator_text("Chain")
+        s = self._bone_combo("start bone", "start", st.start_bone)
+        if s is not None:
+            st.set_start(s)
+        e = self._bone_combo("end bone", "end", st.end_bone)
+        if e is not None:
+            st.set_end(e)
+        changed, inc = imgui.checkbox("include root", st.include_root)
+        if changed:
+            st.set_chain(st.start_bone, st.end_bone, include_root=inc)
+        imgui.text("click a bone sets:")
+        for mode, label in (("none", "nothing"), ("start", "start"), ("end", "end")):
+            imgui.same_line()
+            if imgui.radio_button(label, st.pick_mode == mode):
+                st.pick_mode = mode
+        imgui.text_disabled(f"{len(st.chain)} bones; Ctrl+click: start, Alt+click: end")
 
         imgui.separator_text("Solver")
         changed, on = imgui.checkbox("IK on", st.ik_enabled)
@@ -741,33 +821,6 @@ class ViewerApp:
         if changed:
             st.set_params(use_limits=v)
 
-        imgui.separator_text("Status")
-        imgui.text("status:")
-        imgui.same_line()
-        imgui.text_colored(STATUS_COLORS.get(st.status, (1, 1, 1, 1)), st.status)
-        res = st.result
-        if res is not None:
-            imgui.text(
-                f"iterations: {res.iterations} last frame, "
-                f"{max(len(st.history) - 1, 0)} since last change"
-            )
-            imgui.text(f"error: {res.error:.3e}  (epsilon {p.epsilon:.1e})")
-        ee = st.end_position
-        imgui.text(f"end effector: {ee[0]:.2f} {ee[1]:.2f} {ee[2]:.2f}")
-        if st.history and implot.begin_plot("##convergence", (-1, 150)):
-            ys = np.maximum(np.asarray(st.history, dtype=np.float64), 1e-12)
-            implot.setup_axes(
-                "iteration", "error", implot.AxisFlags_.auto_fit, implot.AxisFlags_.auto_fit
-            )
-            implot.setup_axis_scale(implot.ImAxis_.y1, implot.Scale_.log10)
-            implot.plot_line("error", np.arange(ys.size, dtype=np.float64), ys)
-            implot.end_plot()
-        ft = self.frame_stats()
-        if ft:
-            imgui.text(
-                f"frame: {ft['median_ms']:.1f} ms median, {ft['p99_ms']:.1f} ms p99, "
-                f"{ft['fps']:.0f} fps"
-            )
         imgui.pop_item_width()
         imgui.end()
 
