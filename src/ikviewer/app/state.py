@@ -310,7 +310,7 @@ class AppState:
         self._fk = None
 
     def default_target(self) -> np.ndarray:
-        """A reachable point for the current chain: from the chain's base, 60% of its
+        """A reachable point for the current chain: from the chain's base, 45% of its
         reach forward and up (the root's +Z, the CMU front, and +Y), on the side of the
         end effector."""
         sk, fk = self.skeleton, self.fk
@@ -320,10 +320,10 @@ class AppState:
         rot = fk.rotations[0] if sk.n_bones else np.eye(3)
         forward, up = rot @ np.array([0.0, 0.0, 1.0]), rot @ np.array([0.0, 1.0, 0.0])
         lateral = v - (v @ forward) * forward - (v @ up) * up
-        if np.linalg.norm(lateral) > 0.5 * reach:
-            lateral *= 0.5 * reach / np.linalg.norm(lateral)
+        if np.linalg.norm(lateral) > 0.2 * reach:
+            lateral *= 0.2 * reach / np.linalg.norm(lateral)
         d = 0.8 * forward + 0.3 * up
-        t = base + lateral + 0.6 * reach * d / np.linalg.norm(d)
+        t = base + lateral + 0.45 * reach * d / np.linalg.norm(d)
         return self.clamp_target(t)
 
     # ----------------------------------------------------------------- target

@@ -139,6 +139,7 @@ class ViewerApp:
         self.ctx = None
         self.renderer = None
         self.cache_scene = True
+        self.panel_width = float(PANEL_WIDTH)
         self.scene_draws = 0
         self._cache_fbo = None
         self._cache_key = None
@@ -706,10 +707,13 @@ class ViewerApp:
 
         st, p = self.state, self.state.params
         w, h = self.view_size
-        imgui.set_next_window_pos((w - PANEL_WIDTH - 8, 28), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_size((PANEL_WIDTH, min(h - 40, 820)), imgui.Cond_.first_use_ever)
+        # docked to the right edge; its width is the user's (remembered in the ini)
+        imgui.set_next_window_pos((w - 8, 28), imgui.Cond_.always, (1.0, 0.0))
+        imgui.set_next_window_size((PANEL_WIDTH, h - 36), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_size_constraints((260, h - 36), (max(260, w * 0.6), h - 36))
         imgui.set_next_window_bg_alpha(0.88)
-        expanded, _ = imgui.begin("IK")
+        expanded, _ = imgui.begin("IK", None, imgui.WindowFlags_.no_move)
+        self.panel_width = imgui.get_window_width() if expanded else 0.0
         if not expanded:
             imgui.end()
             return
@@ -833,10 +837,10 @@ class ViewerApp:
             return
         c = st.clock
         w, h = self.view_size
-        imgui.set_next_window_pos((8, h - 96), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_size((max(w - PANEL_WIDTH - 28, 300), 88), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_pos((8, h - 8), imgui.Cond_.always, (0.0, 1.0))
+        imgui.set_next_window_size((max(w - self.panel_width - 24, 300), 0), imgui.Cond_.always)
         imgui.set_next_window_bg_alpha(0.88)
-        expanded, _ = imgui.begin("Playback")
+        expanded, _ = imgui.begin("Playback", None, imgui.WindowFlags_.no_move)
         if expanded:
             if imgui.button("Pause" if c.playing else "Play", (60, 0)):
                 c.toggle()
@@ -880,8 +884,9 @@ class ViewerApp:
         if not st.error:
             return
         w, _ = self.view_size
-        width = min(w - 40, 900)
-        imgui.set_next_window_pos(((w - width) / 2, 34))
+        free = max(w - self.panel_width - 16, 300)
+        width = min(free - 24, 900)
+        imgui.set_next_window_pos(((free - width) / 2, 34))
         imgui.set_next_window_size((width, 0))
         imgui.push_style_color(imgui.Col_.window_bg, (0.55, 0.08, 0.08, 0.95))
         imgui.push_style_color(imgui.Col_.border, (1.0, 0.4, 0.4, 1.0))
