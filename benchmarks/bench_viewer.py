@@ -234,7 +234,7 @@ def profile_case(case: str, frames: int) -> None:
 # --------------------------------------------------------------------------- main
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="short run (~1 min)")
+    ap.add_argument("--quick", action="store_true", help="short run (~25 s; full ~1 min)")
     ap.add_argument("--frames", type=int, default=None, help="frames per case (default 330)")
     ap.add_argument("--profile", choices=("idle", "drag", "playback"))
     ap.add_argument("--child", choices=("idle", "drag", "playback"), help=argparse.SUPPRESS)
