@@ -43,6 +43,7 @@ import numpy as np
 from _common import data_dir, fmt, machine, pct, table
 
 SIZE = (1280, 720)
+SIZE_ARG = f"{SIZE[0]}x{SIZE[1]}"
 WARMUP = 30
 FIRST_FRAME_TARGET = 1.5  # s
 MEDIAN_TARGET = 10.0  # ms
@@ -59,8 +60,8 @@ def _hook(self):
     _orig(self)
 viewer.ViewerApp._pre_new_frame = _hook
 from ikviewer.cli import main
-sys.exit(main(["view", "--size", "%dx%d", "--quit-after-frames", "2"]))
-""" % SIZE
+sys.exit(main(["view", "--size", "{size}", "--quit-after-frames", "2"]))
+""".replace("{size}", SIZE_ARG)
 
 
 def _env(config: str) -> dict:
@@ -92,7 +93,7 @@ def wall_once(cmd, env) -> float:
 
 
 def launch_times(repeats: int, env) -> dict:
-    view = [sys.executable, "-m", "ikviewer", "view", "--size", "%dx%d" % SIZE,
+    view = [sys.executable, "-m", "ikviewer", "view", "--size", SIZE_ARG,
             "--quit-after-frames", "1"]
     imp = [sys.executable, "-c", "import ikviewer"]
     first_frame_once(env)  # warm numba's cache and the OS file cache
@@ -134,11 +135,9 @@ def run_case(case: str, frames: int) -> dict:
     def script(app, frame):
         stamps.append(time.perf_counter())
         st = app.state
-        if case == "playback" or case == "idle":
-            if frame == 1 and case == "idle":
+        if case in ("playback", "idle"):
+            if frame == 1 and case == "idle":  # park the mouse away from the skeleton
                 imgui.get_io().add_mouse_pos_event(40.0, float(SIZE[1] - 40))
-            if frame > WARMUP and st.result is not None and st.dirty is False:
-                pass
             return
         io = imgui.get_io()
         if frame == 3:  # hover the ball
@@ -287,7 +286,7 @@ def main() -> None:
         print(f"- {c}: {info['measured_frames']} frames measured; solver ran in "
               f"{info['solved_frames']} of them; scene drawn {info['scene_draws']} times "
               f"in the run; ball held by the drag in {info['drag_frames']} frames")
-    print(f"- launch -> first frame, each run (s): "
+    print("- launch -> first frame, each run (s): "
           + ", ".join(f"{x:.3f}" for x in lt["first_frame"]))
 
 
