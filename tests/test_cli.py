@@ -167,3 +167,19 @@ def test_bad_file_error_names_file_and_line(data_file, tmp_path):
     assert proc.returncode == 2
     line = next(n for n, s in enumerate(text.splitlines(), 1) if s.startswith("rtibia"))
     assert f"bad.amc:{line}: bone 'rtibia': expected 1 values" in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "argv,expected",
+    [
+        ([], ["view"]),
+        (["01.asf", "01_01.amc"], ["view", "01.asf", "01_01.amc"]),
+        (["--quit-after-frames", "3"], ["view", "--quit-after-frames", "3"]),
+        (["info", "01.asf"], ["info", "01.asf"]),
+        (["--help"], ["--help"]),
+    ],
+)
+def test_the_viewer_is_the_default_command(argv, expected):
+    from ikviewer.cli import with_default_command
+
+    assert with_default_command(argv) == expected

@@ -300,11 +300,23 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def with_default_command(argv: list[str]) -> list[str]:
+    """``view`` is the default: ``ikviewer``, ``ikviewer FILE.asf [FILE.amc]`` and
+    ``ikviewer --option ...`` all open the viewer."""
+    known = {"view", "render", "info", "fk", "solve", "convert", "-h", "--help"}
+    if (
+        not argv
+        or argv[0] not in known
+        and (argv[0].startswith("-") or argv[0].lower().endswith((".asf", ".amc")))
+    ):
+        return ["view", *argv]
+    return list(argv)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = build_parser()
-    if not argv or argv[0].startswith("-") and argv[0] not in ("-h", "--help"):
-        argv = ["view", *argv]
+    argv = with_default_command(argv)
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()

@@ -76,11 +76,12 @@ def render_offscreen(
     top), ``size`` = (W, H) pixels, on the cached EGL context."""
     ctx = egl_context()
     key = (int(size[0]), int(size[1]), int(samples))
-    target = _TARGETS.get(key)
-    if target is None:
-        target = _TARGETS[key] = OffscreenTarget(ctx, key[:2], key[2])
-    target.render(scene, camera)
-    return target.read()
+    with ctx:  # current on this thread again, even after a window's context was used
+        target = _TARGETS.get(key)
+        if target is None:
+            target = _TARGETS[key] = OffscreenTarget(ctx, key[:2], key[2])
+        target.render(scene, camera)
+        return target.read()
 
 
 def save_png(image: np.ndarray, path: str | Path) -> Path:
