@@ -24,6 +24,10 @@ def egl_context() -> moderngl.Context:
             _CTX = moderngl.create_standalone_context(backend="egl", require=330)
         except Exception as exc:  # glcontext raises plain Exceptions
             raise IkViewerError(f"cannot create an EGL OpenGL context: {exc}") from exc
+    else:
+        # current on this thread again, even after a window's GL context was used here
+        # (kept current: no matching __exit__, which would un-bind it)
+        _CTX.__enter__()
     return _CTX
 
 
@@ -76,12 +80,11 @@ def render_offscreen(
     top), ``size`` = (W, H) pixels, on the cached EGL context."""
     ctx = egl_context()
     key = (int(size[0]), int(size[1]), int(samples))
-    with ctx:  # current on this thread again, even after a window's context was used
-        target = _TARGETS.get(key)
-        if target is None:
-            target = _TARGETS[key] = OffscreenTarget(ctx, key[:2], key[2])
-        target.render(scene, camera)
-        return target.read()
+    target = _TARGETS.get(key)
+    if target is None:
+        target = _TARGETS[key] = OffscreenTarget(ctx, key[:2], key[2])
+    target.render(scene, camera)
+    return target.read()
 
 
 def save_png(image: np.ndarray, path: str | Path) -> Path:
