@@ -254,3 +254,31 @@ def test_backdrop_cache_gives_the_same_image(ctx):
         assert np.array_equal(tgt.read(), moved)
     finally:
         tgt.release()
+
+
+def test_cached_view_redraws_only_on_change_and_low_res_while_changing(ctx):
+    from ikviewer.render.cached import CachedSceneView
+
+    scene = chain_scene(30.0)
+    cam = framed(scene)
+    view = CachedSceneView(ctx, SceneRenderer(ctx), interactive_scale=0.5)
+    out = ctx.framebuffer(color_attachments=[ctx.renderbuffer((W, H), 4)])
+
+    def shot():
+        data = out.read(viewport=(0, 0, W, H), components=3, alignment=1)
+        return np.frombuffer(data, dtype=np.uint8).reshape(H, W, 3)[::-1]
+
+    view.draw("a", lambda: scene, cam, (W, H), out)
+    full = shot()
+    view.draw("a", lambda: pytest.fail("an unchanged scene must not be rebuilt"), cam, (W, H), out)
+    assert (view.draws, view.low_draws) == (1, 0)
+    assert np.array_equal(shot(), full)
+    view.draw("b", lambda: scene, cam, (W, H), out)  # changing: half resolution
+    assert (view.draws, view.low_draws) == (2, 1)
+    low = shot()
+    assert not np.array_equal(low, full)
+    assert np.abs(low.astype(int) - full.astype(int)).mean() < 8  # the same picture, softer
+    view.draw("b", lambda: scene, cam, (W, H), out)  # still again: full resolution
+    assert (view.draws, view.low_draws) == (3, 1)
+    assert np.array_equal(shot(), full)
+    view.release()

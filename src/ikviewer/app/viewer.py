@@ -141,8 +141,9 @@ class ViewerApp:
         self.cache_scene = True
         self.panel_width = float(PANEL_WIDTH)
         self.scene_draws = 0
-        self._cache_fbo = None
-        self._cache_key = None
+        self._view_cache = None
+        #: resolution factor of the scene while it changes every frame (1: always full)
+        self.interactive_scale = 0.5
         self.window = None
         self.runner_params = None
         self._generation = -1
@@ -279,9 +280,9 @@ class ViewerApp:
                 pass
         if self.save_settings:
             self.settings.save()
-        if self._cache_fbo is not None:
-            self._cache_fbo.release()
-            self._cache_fbo = None
+        if self._view_cache is not None:
+            self._view_cache.release()
+            self._view_cache = None
         if self.renderer is not None:
             self.renderer.release()
             self.renderer = None
@@ -345,25 +346,13 @@ class ViewerApp:
             if not self.cache_scene:
                 self.renderer.render(self.build_scene(), self.camera, viewport=(0, 0, w, h))
                 return
-            if self._cache_fbo is None or self._cache_fbo.size != (w, h):
-                if self._cache_fbo is not None:
-                    self._cache_fbo.release()
-                self._cache_fbo = ctx.framebuffer(
-                    color_attachments=[ctx.renderbuffer((w, h), 4)],
-                    depth_attachment=ctx.depth_renderbuffer((w, h)),
-                )
-                self._cache_key = None
-            key = self._scene_key(w, h)
-            if key != self._cache_key:
-                self.renderer.render(
-                    self.build_scene(),
-                    self.camera,
-                    viewport=(0, 0, w, h),
-                    framebuffer=self._cache_fbo,
-                )
-                self._cache_key = key
-                self.scene_draws += 1
-            ctx.copy_framebuffer(ctx.screen, self._cache_fbo)
+            if self._view_cache is None:
+                from ..render.cached import CachedSceneView
+
+                self._view_cache = CachedSceneView(ctx, self.renderer, self.interactive_scale)
+            before = self._view_cache.draws
+            self._view_cache.draw(self._scene_key(w, h), self.build_scene, self.camera, (w, h))
+            self.scene_draws += self._view_cache.draws - before
             ctx.screen.use()
             ctx.viewport = (0, 0, w, h)
         except Exception as exc:  # noqa: BLE001 - keep the window alive
