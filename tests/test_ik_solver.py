@@ -260,3 +260,37 @@ def test_result_carries_the_error_history(data_file):
     assert res.history[-1] == res.error
     budget = solver.solve(sk.rest_pose(), target, epsilon=1e-12, max_iterations=2)
     assert budget.status == "max_iterations" and budget.iterations == 2
+
+
+def test_natural_weights_keep_the_trunk_stiller_and_still_reach(data_file):
+    sk = ik.load_skeleton(data_file("01.asf"))
+    pose = sk.rest_pose()
+    fk = ik.forward_kinematics(sk, pose)
+    target = fk.ends[sk.bone_index("rhand")] + [1.0, 3.0, 4.0]
+    trunk = np.r_[sk.dof_slice("lowerback"), sk.dof_slice("upperback"), sk.dof_slice("thorax")]
+    moved = {}
+    for weights in ("uniform", "natural"):
+        solver = ik.IKSolver(sk, "lowerback", "rhand", weights=weights)
+        res = solver.solve(pose, target, epsilon=1e-6)
+        assert res.status == "converged"
+        moved[weights] = np.abs(res.pose[trunk]).sum()
+    assert moved["natural"] < 0.7 * moved["uniform"]
+    # a dict names bones; the solve with all weights 1 equals the uniform one
+    a = ik.IKSolver(sk, "lowerback", "rhand", weights={"thorax": 1.0}).solve(pose, target)
+    b = ik.IKSolver(sk, "lowerback", "rhand").solve(pose, target)
+    assert np.array_equal(a.pose, b.pose)
+
+
+@pytest.mark.parametrize(
+    "weights,words",
+    [
+        ("stiff", "weights must be"),
+        ({"thorax": 0.0}, "must be > 0"),
+        ({"thorax": np.nan}, "must be > 0"),
+        ({"nose": 1.0}, "unknown bone"),
+    ],
+)
+def test_bad_weights_are_clear_errors(data_file, weights, words):
+    sk = ik.load_skeleton(data_file("01.asf"))
+    with pytest.raises(InputError, match=words):
+        ik.IKSolver(sk, "lowerback", "rhand", weights=weights)

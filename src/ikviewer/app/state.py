@@ -217,6 +217,8 @@ class AppState:
         self.clock = PlaybackClock()
         self.generation = 0  # bumped whenever the skeleton changes (renderer rebuilds)
         self.include_root = False
+        #: "natural" (trunk, neck and clavicles stiff) or "uniform" (the plain method)
+        self.weights = "natural"
         self.warm_start_chain = False
         self.skeleton_path: str | None = getattr(skeleton, "path", None)
         self.motion_path: str | None = getattr(motion, "path", None)
@@ -241,7 +243,7 @@ class AppState:
         if motion is not None and motion.skeleton is not skeleton:
             raise InputError("the motion belongs to another skeleton")
         start, end = default_chain(skeleton)
-        solver = IKSolver(skeleton, start, end, include_root=False)
+        solver = IKSolver(skeleton, start, end, include_root=False, weights=self.weights)
         self.skeleton = skeleton
         self.motion = motion
         self.solver = solver
@@ -310,20 +312,14 @@ class AppState:
         self._fk = None
 
     def default_target(self) -> np.ndarray:
-        """A reachable point for the current chain: from the chain's base, 45% of its
-        reach forward and up (the root's +Z, the CMU front, and +Y), on the side of the
-        end effector."""
+        """A point the chain reaches with a gentle move: from the end effector, 30% of the
+        chain's reach forward and up (the root's +Z, the CMU front, and +Y)."""
         sk, fk = self.skeleton, self.fk
-        base = fk.starts[self.start_bone]
-        v = fk.ends[self.end_bone] - base
         reach = chain_reach(sk, self.start_bone, self.end_bone)
         rot = fk.rotations[0] if sk.n_bones else np.eye(3)
         forward, up = rot @ np.array([0.0, 0.0, 1.0]), rot @ np.array([0.0, 1.0, 0.0])
-        lateral = v - (v @ forward) * forward - (v @ up) * up
-        if np.linalg.norm(lateral) > 0.2 * reach:
-            lateral *= 0.2 * reach / np.linalg.norm(lateral)
-        d = 0.8 * forward + 0.3 * up
-        t = base + lateral + 0.45 * reach * d / np.linalg.norm(d)
+        d = forward + 0.6 * up
+        t = fk.ends[self.end_bone] + 0.3 * reach * d / np.linalg.norm(d)
         return self.clamp_target(t)
 
     # ----------------------------------------------------------------- target
@@ -362,7 +358,7 @@ class AppState:
                 raise InputError(
                     f"start bone {sk.names[s]!r} is not above end bone {sk.names[e]!r}"
                 )
-            solver = IKSolver(sk, s, e, include_root=inc)
+            solver = IKSolver(sk, s, e, include_root=inc, weights=self.weights)
         except Exception as exc:  # noqa: BLE001 - shown in the window
             self.report_error(describe_exception(exc))
             return False
@@ -370,6 +366,12 @@ class AppState:
         self.include_root = inc
         self.touch()
         return True
+
+    def set_weights(self, weights: str) -> None:
+        """Switch between the "natural" and "uniform" joint weights."""
+        self.weights = weights
+        self.solver.set_weights(weights)
+        self.touch()
 
     def set_start(self, bone: str | int) -> bool:
         """New start bone; if the end is not below it, the end becomes the deepest leaf
@@ -653,7 +655,9 @@ class AppState:
         if self.motion is None:
             raise InputError("no motion loaded: save the pose instead")
         sk, mo = self.skeleton, self.motion
-        solver = IKSolver(sk, self.start_bone, self.end_bone, include_root=self.include_root)
+        solver = IKSolver(
+            sk, self.start_bone, self.end_bone, include_root=self.include_root, weights=self.weights
+        )
         target = self.target.copy()
         kw = self.params.kwargs(max_iterations)
         out = mo.values.copy()

@@ -774,6 +774,15 @@ class ViewerApp:
         changed, inc = imgui.checkbox("include root", st.include_root)
         if changed:
             st.set_chain(st.start_bone, st.end_bone, include_root=inc)
+        imgui.same_line()
+        changed, stiff = imgui.checkbox("stiff trunk", st.weights == "natural")
+        if changed:
+            st.set_weights("natural" if stiff else "uniform")
+        if imgui.is_item_hovered():
+            imgui.set_tooltip(
+                "Natural weights: trunk, neck and clavicles move 10x less readily than the\n"
+                "limbs. Off: the plain minimum-norm pseudo-inverse of the homework."
+            )
         imgui.text("click a bone sets:")
         for mode, label in (("none", "nothing"), ("start", "start"), ("end", "end")):
             imgui.same_line()

@@ -287,7 +287,7 @@ def line_search(
 
 @nb.njit(cache=True)
 def ik_solve(
-    q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params, hist, pout, fw_work
+    q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params, hist, pout, fw_work
 ):
     """Run the IK loop in place on ``q`` (D,). Returns (status, iterations, error).
 
@@ -378,6 +378,11 @@ def ik_solve(
             break
         p = E[npath - 1]
         jacobian(q, path, ip, kind, col_of_dof, A, S, p, J, t3)
+        # weighted minimum norm: solve in the scaled variables dq' = dq / sqrt(w)
+        for c in range(k):
+            J[0, c] *= sw[c]
+            J[1, c] *= sw[c]
+            J[2, c] *= sw[c]
         # active set: a dof at a limit takes part only while it would move inward
         for c in range(k):
             active[c] = 1.0
@@ -400,6 +405,8 @@ def ik_solve(
                         changed = True
             if not changed:
                 break
+        for c in range(k):
+            dq[c] *= sw[c]
         accepted, scale, errt = line_search(
             q,
             qt,
@@ -443,7 +450,7 @@ def ik_solve(
             if gg > 0.0 and jj > 0.0:
                 alpha = gg / jj
                 for c in range(k):
-                    dq2[c] *= alpha
+                    dq2[c] *= alpha * sw[c]
                 if accepted:
                     # keep the Gauss-Newton trial in case the gradient does worse
                     for c in range(k):
@@ -542,15 +549,16 @@ def ik_solve_packed(q, target, iw, fw, hist, pout):
     f = nb_ * 16
     lo = fw[f : f + k]
     hi = fw[f + k : f + 2 * k]
-    params = fw[f + 2 * k : f + 2 * k + P_SIZE]
-    work = fw[f + 2 * k + P_SIZE :]
+    sw = fw[f + 2 * k : f + 3 * k]
+    params = fw[f + 3 * k : f + 3 * k + P_SIZE]
+    work = fw[f + 3 * k + P_SIZE :]
     return ik_solve(
-        q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params, hist, pout, work
+        q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params, hist, pout, work
     )
 
 
 def pack_chain(ip, fp, kind, path, col_of_dof, col_dof, lo, hi):
-    """(iw, fw, params view) for :func:`ik_solve_packed`."""
+    """(iw, fw, params view, sqrt-weights view) for :func:`ik_solve_packed`."""
     iw = np.concatenate(
         [
             [ip.shape[0], path.size, kind.size, col_dof.size],
@@ -562,9 +570,10 @@ def pack_chain(ip, fp, kind, path, col_of_dof, col_dof, lo, hi):
         ]
     ).astype(np.int64)
     need = work_size(path.size, col_dof.size, kind.size)
-    fw = np.concatenate([fp.ravel(), lo, hi, np.zeros(P_SIZE), np.zeros(need)])
-    base = fp.size + 2 * col_dof.size
-    return iw, fw, fw[base : base + P_SIZE]
+    k = col_dof.size
+    fw = np.concatenate([fp.ravel(), lo, hi, np.ones(k), np.zeros(P_SIZE), np.zeros(need)])
+    base = fp.size + 3 * k
+    return iw, fw, fw[base : base + P_SIZE], fw[base - k : base]
 
 
 def warm_up() -> None:
@@ -581,7 +590,7 @@ def warm_up() -> None:
     rot = np.empty((1, 2, 3, 3))
     pos = np.empty((1, 2, 2, 3))
     fk_frames(q[None], ip, fp, kind, rot, pos)
-    iw, fw, params = pack_chain(
+    iw, fw, params, _sw = pack_chain(
         ip,
         fp,
         kind,

@@ -95,7 +95,12 @@ class IKSolver:
     """
 
     def __init__(
-        self, skeleton: Skeleton, start: str | int, end: str | int, include_root: bool = False
+        self,
+        skeleton: Skeleton,
+        start: str | int,
+        end: str | int,
+        include_root: bool = False,
+        weights: str | dict[str, float] | None = None,
     ):
         sk = skeleton
         self.skeleton = sk
@@ -138,13 +143,43 @@ class IKSolver:
         # path position of the top moving bone: its joint stays fixed during a solve
         self._top = int(np.nonzero(self._path == self.moving[-1])[0][0]) if self.moving else 0
         ip, fp, kind = self._packed
-        self._iw, self._fw, self._params = pack_chain(
+        self._iw, self._fw, self._params, self._sqrt_weights = pack_chain(
             ip, fp, kind, self._path, self._col_of_dof, self.columns, self._lo, self._hi
         )
         self._key: tuple | None = None
         self._entry = None
+        self.weights = np.ones(self.columns.size)
+        if weights is not None:
+            self.set_weights(weights)
         self._pout = np.zeros(3)
         self._hist = np.zeros(1)
+
+    def set_weights(self, weights: str | dict[str, float] | None) -> None:
+        """How readily each bone of the chain moves: the step is the minimum of
+        ``sum(dq_k^2 / w_k)`` instead of ``sum(dq_k^2)``, so a bone of weight 0.2 moves about
+        five times less than one of weight 1 for the same effect.
+
+        ``None`` or ``"uniform"``: every weight 1 (the plain pseudo-inverse of the
+        homework). ``"natural"``: the trunk, neck and clavicles stiff (0.1), the limbs free
+        (1), which looks like a person reaching. A dict {bone name: weight > 0} sets the
+        bones it names (others 1)."""
+        sk = self.skeleton
+        w = np.ones(self.columns.size)
+        if isinstance(weights, str):
+            if weights == "natural":
+                for c, d in enumerate(self.columns):
+                    if _is_trunk(sk.names[sk.dof_bone[d]]):
+                        w[c] = NATURAL_TRUNK_WEIGHT
+            elif weights != "uniform":
+                raise InputError(f"weights must be 'uniform', 'natural' or a dict, got {weights!r}")
+        elif weights is not None:
+            for name, value in dict(weights).items():
+                b = sk.bone_index(name)
+                if not (math.isfinite(float(value)) and float(value) > 0):
+                    raise InputError(f"weight of bone {name!r} must be > 0, got {value}")
+                w[sk.dof_bone[self.columns] == b] = float(value)
+        self.weights = w
+        self._sqrt_weights[:] = np.sqrt(w)
 
     @property
     def chain_names(self) -> tuple[str, ...]:
@@ -287,6 +322,31 @@ class IKSolver:
         return (STATUS_CONVERGED if err < epsilon else STATUS_UNREACHABLE), 0, err
 
 
+#: the weight of trunk, neck and clavicle dofs in the "natural" preset
+NATURAL_TRUNK_WEIGHT = 0.1
+_TRUNK = (
+    "root",
+    "lowerback",
+    "upperback",
+    "thorax",
+    "lowerneck",
+    "upperneck",
+    "neck",
+    "head",
+    "lclavicle",
+    "rclavicle",
+    "lhipjoint",
+    "rhipjoint",
+    "spine",
+    "chest",
+)
+
+
+def _is_trunk(name: str) -> bool:
+    n = name.lower()
+    return n in _TRUNK or "spine" in n or "clavicle" in n or "neck" in n
+
+
 def _entry_point(args: tuple):
     """The compiled loop's entry point for these argument types. Calling it skips numba's
     per-call type dispatch (about 1 us of a 20 us solve); the solver's own arrays keep
@@ -305,8 +365,10 @@ def solve_ik(
     target,
     *,
     include_root: bool = False,
+    weights: str | dict[str, float] | None = None,
     **options,
 ) -> IKResult:
     """One-shot solve (builds an :class:`IKSolver`); keyword options as in
     :meth:`IKSolver.solve`."""
-    return IKSolver(skeleton, start, end, include_root=include_root).solve(pose, target, **options)
+    solver = IKSolver(skeleton, start, end, include_root=include_root, weights=weights)
+    return solver.solve(pose, target, **options)
