@@ -184,7 +184,9 @@ def cmd_solve(args) -> int:
         unit = mo.angle_unit
     else:
         pose, unit = sk.rest_pose(), sk.angle_unit
-    solver = IKSolver(sk, args.start, args.end, include_root=args.include_root)
+    solver = IKSolver(
+        sk, args.start, args.end, include_root=args.include_root, weights=args.weights
+    )
     res = solver.solve(
         pose,
         args.target,
@@ -287,6 +289,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="damped least squares: lambda as a fraction of the chain length",
     )
     sp.add_argument("--include-root", action="store_true", help="let the root rotate too")
+    sp.add_argument(
+        "--weights",
+        choices=["uniform", "natural"],
+        default="uniform",
+        help="joint weights: uniform (the plain minimum-norm step, default) or "
+        "natural (trunk, neck and clavicles stiff, as the viewer does)",
+    )
     sp.add_argument("--no-limits", action="store_true", help="ignore the ASF joint limits")
     sp.add_argument("--json", action="store_true", help="print JSON")
     sp.add_argument("--out", help="write the solved pose as a one-frame AMC")

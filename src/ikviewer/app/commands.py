@@ -101,7 +101,8 @@ def render_image(
     size: tuple[int, int] = (1280, 720),
 ):
     """Render one frame offscreen (EGL, no window) after solving IK toward ``target``
-    when given; returns ((H, W, 3) uint8 image, AppState)."""
+    when given (``"default"``: where the viewer puts the ball at start); returns
+    ((H, W, 3) uint8 image, AppState)."""
     import numpy as np
 
     from ..core.camera import OrbitCamera
@@ -119,6 +120,8 @@ def render_image(
     elif frame:
         raise InputError("--frame needs a motion file")
     _apply_chain(state, start, end)
+    if target == "default":
+        target = state.default_target()
     show_target = target is not None
     if show_target:
         t = np.asarray(target, dtype=np.float64)
@@ -153,12 +156,12 @@ def cmd_render(args) -> int:
         frame=args.frame,
         start=args.start,
         end=args.end,
-        target=args.target,
+        target="default" if args.ball and args.target is None else args.target,
         size=size,
     )
     save_png(img, args.out)
     msg = f"wrote {args.out} ({size[0]}x{size[1]})"
-    if args.target is not None and state.result is not None:
+    if state.result is not None:
         msg += f"; IK {state.status}, error {state.result.error:.3g}"
     print(msg)
     return 0
@@ -209,6 +212,11 @@ def add_parsers(sub) -> None:
         nargs=3,
         metavar=("X", "Y", "Z"),
         help="IK target in file units; solved before rendering",
+    )
+    sp.add_argument(
+        "--ball",
+        action="store_true",
+        help="show the target ball where the viewer puts it at start, solved (as --target)",
     )
     sp.add_argument("--out", required=True, metavar="FILE.png", help="PNG file to write")
     sp.add_argument(
