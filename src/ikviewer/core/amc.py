@@ -29,6 +29,9 @@ def parse_amc(
     def error(line: int, msg: str) -> AmcError:
         return AmcError(msg, where, line)
 
+    def warn(line: int, msg: str) -> None:
+        warnings.append(f"{where or '<input>'}:{line}: {msg}")
+
     lines = text.splitlines()
     warnings: list[str] = []
     header: list[str] = []
@@ -64,23 +67,29 @@ def parse_amc(
     fast = _parse_regular(text, lines, i, skeleton)
     if fast is not None:
         values, nums = fast
-        if angle_unit == "deg":
-            values[:, skeleton.rotation_mask] *= math.pi / 180.0
-        if progress is not None:
-            progress(1.0)
-        if values.shape[0] > 1 and not np.all(np.diff(nums) == 1):
-            warnings.append(f"{where or '<input>'}: frame numbers are not consecutive")
-        return Motion(
-            skeleton=skeleton,
-            values=values,
-            frame_numbers=nums,
-            frame_rate=frame_rate,
-            angle_unit=angle_unit,
-            header=header,
-            warnings=warnings,
-            path=where,
-        )
+    else:
+        values, nums = _parse_careful(lines, i, skeleton, error, warn, progress)
+    if angle_unit == "deg":
+        values[:, skeleton.rotation_mask] *= math.pi / 180.0
+    if values.shape[0] > 1 and not np.all(np.diff(nums) == 1):
+        warnings.append(f"{where or '<input>'}: frame numbers are not consecutive")
+    if progress is not None:
+        progress(1.0)
+    return Motion(
+        skeleton=skeleton,
+        values=values,
+        frame_numbers=nums,
+        frame_rate=frame_rate,
+        angle_unit=angle_unit,
+        header=header,
+        warnings=warnings,
+        path=where,
+    )
 
+
+def _parse_careful(lines: list[str], i: int, skeleton: Skeleton, error, warn, progress):
+    """The line-by-line reader: any layout the format allows, and a precise message for
+    every error. Returns (values (F, D) in file units, frame numbers (F,))."""
     nb = skeleton.n_bones
     counts = [int(c) for c in skeleton.dof_count]
     starts = [int(s) for s in skeleton.dof_start]
@@ -133,9 +142,7 @@ def parse_amc(
             b = lower.get(t0.lower())
             if b is None:
                 if t0.startswith(":"):
-                    warnings.append(
-                        f"{where or '<input>'}:{ln + 1}: keyword {t0!r} after the header ignored"
-                    )
+                    warn(ln + 1, f"keyword {t0!r} after the header ignored")
                     continue
                 if parse_float(t0) is not None and len(toks) == 1:
                     raise error(ln + 1, f"expected an integer frame number, found {t0!r}")
@@ -182,23 +189,7 @@ def parse_amc(
         offsets = np.repeat(np.asarray(dest, dtype=np.int64) - np.cumsum(cnt) + cnt, cnt)
         values[offsets + np.arange(flat.size)] = flat
     values = values.reshape(nf, n_dofs)
-    if angle_unit == "deg":
-        values[:, skeleton.rotation_mask] *= math.pi / 180.0
-    nums = np.asarray(frame_numbers, dtype=np.int64)
-    if nf > 1 and not np.all(np.diff(nums) == 1):
-        warnings.append(f"{where or '<input>'}: frame numbers are not consecutive")
-    if progress is not None:
-        progress(1.0)
-    return Motion(
-        skeleton=skeleton,
-        values=values,
-        frame_numbers=nums,
-        frame_rate=frame_rate,
-        angle_unit=angle_unit,
-        header=header,
-        warnings=warnings,
-        path=where,
-    )
+    return values, np.asarray(frame_numbers, dtype=np.int64)
 
 
 def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
