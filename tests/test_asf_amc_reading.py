@@ -287,3 +287,28 @@ def test_fast_and_careful_amc_readers_agree(data_file, monkeypatch, asf, amc):
     assert np.array_equal(fast.values, careful.values)
     assert np.array_equal(fast.frame_numbers, careful.frame_numbers)
     assert fast.warnings == careful.warnings
+
+
+@pytest.mark.parametrize(
+    "value",
+    [
+        "1.23456789012345678",
+        "1e-30",
+        "-0",
+        "+2.5",
+        ".5",
+        "5.",
+        "1E+3",
+        "inf",
+        "-inf",
+        "0.000001234",
+        "123456789012345",
+    ],
+)
+def test_any_number_reads_exactly_as_python_float_does(value):
+    sk = ik.parse_asf(asf_text(TWO_BONES, TWO_BONES_HIER, units="angle rad"))
+    frame = f"root 0 0 0 0 0 0\na {value} 0 0\nb 1\n"
+    mo = ik.parse_amc(":RADIANS\n1\n" + frame + "2\n" + frame, sk)
+    expected = float(value)
+    got = mo.values[:, sk.dof_slice("a").start]
+    assert np.all(got == expected) and np.all(np.signbit(got) == np.signbit(expected))

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from itertools import compress, cycle
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import AmcError
+from ._amc_kernel import scan_frames
 from .files import write_atomic
 from .lexer import parse_float, read_text
 from .skeleton import Motion, Skeleton, to_file_units
@@ -193,10 +193,10 @@ def _parse_careful(lines: list[str], i: int, skeleton: Skeleton, error, warn, pr
 
 
 def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
-    """Fast path for the usual file: no comments or blank lines after the header, and every
-    frame lists the same bones in the same order, one line each. Returns (values (F, D)
-    in file units, frame numbers) or None when the file is not that regular (the careful
-    line-by-line reader then handles it and names any error)."""
+    """Fast path for the usual file: every frame lists the same bones in the same order,
+    one line each, with no comments (a compiled scanner, ``_amc_kernel``). Returns
+    (values (F, D) in file units, frame numbers) or None when the file is not that regular
+    (the careful line-by-line reader then handles it and names any error)."""
     body = lines[first:]
     while body and not body[-1].strip():
         body.pop()
@@ -214,42 +214,27 @@ def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
     expected = [b for b in range(skeleton.n_bones) if skeleton.dof_count[b]]
     if -1 in bones or sorted(bones) != expected:
         return None
-    per_frame = len(names) + 1
-    if len(body) % per_frame:
-        return None
     rest = text.split("\n", first)[-1] if first else text
-    if "#" in rest:
-        return None
-    toks = rest.split()
-    counts = [int(skeleton.dof_count[b]) for b in bones]
-    width = 1 + sum(1 + c for c in counts)
-    nf = len(body) // per_frame
-    if len(toks) != nf * width:
-        return None
-    # names at their places, integer frame numbers, then all values at once
-    pos = 1
-    mask = [False] * width
-    cols: list[int] = []
-    for name, b, c in zip(names, bones, counts, strict=True):
-        if toks[pos::width] != [name] * nf:
-            return None
-        start = int(skeleton.dof_start[b])
-        for k in range(c):
-            mask[pos + 1 + k] = True
-            cols.append(start + k)
-        pos += 1 + c
-    frame_toks = toks[0::width]
-    if not all(t.isdigit() for t in frame_toks):
-        return None
     try:
-        flat = np.array(list(compress(toks, cycle(mask))), dtype=np.float64)
-    except ValueError:
+        buf = np.frombuffer(rest.encode("ascii"), dtype=np.uint8)
+    except UnicodeEncodeError:
         return None
-    if np.isnan(flat).any():
+    encoded = [n.encode("ascii", "replace") for n in names]
+    name_off = np.cumsum([0] + [len(n) for n in encoded]).astype(np.int64)
+    counts = np.array([skeleton.dof_count[b] for b in bones], dtype=np.int64)
+    cols = np.array(
+        [skeleton.dof_start[b] + k for b in bones for k in range(skeleton.dof_count[b])],
+        dtype=np.int64,
+    )
+    max_frames = len(body) // (len(names) + 1) + 1
+    values = np.zeros((max_frames, skeleton.n_dofs))
+    nums = np.zeros(max_frames, dtype=np.int64)
+    nf = scan_frames(
+        buf, np.frombuffer(b"".join(encoded), dtype=np.uint8), name_off, counts, cols, values, nums
+    )
+    if nf <= 0:
         return None
-    values = np.zeros((nf, skeleton.n_dofs))
-    values[:, np.asarray(cols, dtype=np.int64)] = flat.reshape(nf, len(cols))
-    return values, np.asarray([int(t) for t in frame_toks], dtype=np.int64)
+    return values[:nf], nums[:nf]
 
 
 def _raise_bad_number(tokens, ncount, entry_line, error) -> None:
