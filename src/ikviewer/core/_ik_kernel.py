@@ -72,16 +72,17 @@ def sym3_eig(a, w, v):
 
 
 @nb.njit(cache=True)
-def chain_fk(q, path, ip, fp, kind, A, G, S, E, m):
-    """FK along ``path`` (root ... end bone); fills A, G (P, 3, 3) and S, E (P, 3)."""
+def chain_fk(q, path, ip, fp, kind, A, G, S, E, m, cs):
+    """FK along ``path`` (root ... end bone); fills A, G (P, 3, 3), S, E (P, 3) and the
+    cosine and sine of the path's rotation dofs in cs (D, 2)."""
     for j in range(path.shape[0]):
         i = path[j]
         jp = j - 1 if j > 0 else 0
-        bone_step(i, q, ip, fp, kind, G[jp], E[jp], m, A[j], G[j], S[j], E[j])
+        bone_step(i, q, ip, fp, kind, G[jp], E[jp], m, A[j], G[j], S[j], E[j], cs)
 
 
 @nb.njit(cache=True)
-def jacobian(q, path, ip, kind, col_of_dof, A, S, p, J, t):
+def jacobian(cs, path, ip, kind, col_of_dof, A, S, p, J, t):
     """Columns of J (3, K): the world axis of each rotation at its place in the bone's
     Euler sequence, crossed with (p - joint position)."""
     for j in range(path.shape[0]):
@@ -114,8 +115,8 @@ def jacobian(q, path, ip, kind, col_of_dof, A, S, p, J, t):
                 J[1, col] = ax2 * r0 - ax0 * r2
                 J[2, col] = ax0 * r1 - ax1 * r0
             # t <- t @ R_code(q): rotate columns (right multiplication)
-            cth = math.cos(q[kk])
-            sth = math.sin(q[kk])
+            cth = cs[kk, 0]
+            sth = cs[kk, 1]
             if code == 0:
                 a_, b_ = 1, 2
             elif code == 1:
@@ -222,7 +223,7 @@ def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
 @nb.njit(cache=True)
 def work_size(npath, k, nd):
     """Floats of scratch space :func:`ik_solve` needs."""
-    return npath * (3 * 9 + 3 * 9 + 6 * 3) + 8 * k + nd + 4 * 9 + 6
+    return npath * (3 * 9 + 3 * 9 + 6 * 3) + 8 * k + 7 * nd + 4 * 9 + 6
 
 
 @nb.njit(cache=True)
@@ -256,6 +257,7 @@ def line_search(
     S2,
     E2,
     m,
+    C2,
 ):
     """Try q + step * scale * dq (clamped), halving scale until the error drops.
 
@@ -273,7 +275,7 @@ def line_search(
                 elif v > hi[c]:
                     v = hi[c]
             qt[d] = v
-        chain_fk(qt, path, ip, fp, kind, A2, G2, S2, E2, m)
+        chain_fk(qt, path, ip, fp, kind, A2, G2, S2, E2, m, C2)
         e0 = target[0] - E2[npath - 1, 0]
         e1 = target[1] - E2[npath - 1, 1]
         e2 = target[2] - E2[npath - 1, 2]
@@ -308,22 +310,26 @@ def ik_solve(
     nd = q.shape[0]
     need = work_size(npath, k, nd)
     wk = fw_work if fw_work.shape[0] >= need else np.empty(need)
-    o = 0
-    blocks = []
-    for _ in range(3):
-        blocks.append(wk[o : o + npath * 9].reshape((npath, 3, 3)))
-        o += npath * 9
-    A, A2, A3 = blocks[0], blocks[1], blocks[2]
-    blocks = []
-    for _ in range(3):
-        blocks.append(wk[o : o + npath * 9].reshape((npath, 3, 3)))
-        o += npath * 9
-    G, G2, G3 = blocks[0], blocks[1], blocks[2]
-    vecs = []
-    for _ in range(6):
-        vecs.append(wk[o : o + npath * 3].reshape((npath, 3)))
-        o += npath * 3
-    S, S2, S3, E, E2, E3 = vecs[0], vecs[1], vecs[2], vecs[3], vecs[4], vecs[5]
+    m9 = npath * 9
+    m3 = npath * 3
+    A = wk[0:m9].reshape((npath, 3, 3))
+    A2 = wk[m9 : 2 * m9].reshape((npath, 3, 3))
+    A3 = wk[2 * m9 : 3 * m9].reshape((npath, 3, 3))
+    G = wk[3 * m9 : 4 * m9].reshape((npath, 3, 3))
+    G2 = wk[4 * m9 : 5 * m9].reshape((npath, 3, 3))
+    G3 = wk[5 * m9 : 6 * m9].reshape((npath, 3, 3))
+    o = 6 * m9
+    S = wk[o : o + m3].reshape((npath, 3))
+    S2 = wk[o + m3 : o + 2 * m3].reshape((npath, 3))
+    S3 = wk[o + 2 * m3 : o + 3 * m3].reshape((npath, 3))
+    E = wk[o + 3 * m3 : o + 4 * m3].reshape((npath, 3))
+    E2 = wk[o + 4 * m3 : o + 5 * m3].reshape((npath, 3))
+    E3 = wk[o + 5 * m3 : o + 6 * m3].reshape((npath, 3))
+    o += 6 * m3
+    C = wk[o : o + 2 * nd].reshape((nd, 2))
+    C2 = wk[o + 2 * nd : o + 4 * nd].reshape((nd, 2))
+    C3 = wk[o + 4 * nd : o + 6 * nd].reshape((nd, 2))
+    o += 6 * nd
     J = wk[o : o + 3 * k].reshape((3, k))
     o += 3 * k
     dq = wk[o : o + k]
@@ -361,7 +367,7 @@ def ik_solve(
                 q[d] = lo[c]
             elif q[d] > hi[c]:
                 q[d] = hi[c]
-    chain_fk(q, path, ip, fp, kind, A, G, S, E, m)
+    chain_fk(q, path, ip, fp, kind, A, G, S, E, m, C)
     for r in range(3):
         e[r] = target[r] - E[npath - 1, r]
     err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
@@ -377,7 +383,7 @@ def ik_solve(
             status = STATUS_MAX_ITERATIONS
             break
         p = E[npath - 1]
-        jacobian(q, path, ip, kind, col_of_dof, A, S, p, J, t3)
+        jacobian(C, path, ip, kind, col_of_dof, A, S, p, J, t3)
         # weighted minimum norm: solve in the scaled variables dq' = dq / sqrt(w)
         for c in range(k):
             J[0, c] *= sw[c]
@@ -428,6 +434,7 @@ def ik_solve(
             S2,
             E2,
             m,
+            C2,
         )
         if not accepted or errt > err * (1.0 - STALL):
             # the Gauss-Newton direction failed or barely helps (near a singular pose or
@@ -476,6 +483,7 @@ def ik_solve(
                     S3,
                     E3,
                     m,
+                    C3,
                 )
                 if ok2 and (not accepted or err2 < errt):
                     accepted = True
@@ -484,6 +492,7 @@ def ik_solve(
                     G2, G3 = G3, G2
                     S2, S3 = S3, S2
                     E2, E3 = E3, E2
+                    C2, C3 = C3, C2
                 elif accepted:
                     for c in range(k):
                         qt[col_dof[c]] = qkeep[c]
@@ -503,6 +512,7 @@ def ik_solve(
         G, G2 = G2, G
         S, S2 = S2, S
         E, E2 = E2, E
+        C, C2 = C2, C
         e[0] = e0
         e[1] = e1
         e[2] = e2

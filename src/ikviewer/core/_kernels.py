@@ -21,8 +21,12 @@ import numpy as np
 @nb.njit(cache=True, inline="always")
 def rotate_left(axis, angle, m):
     """m <- R_axis(angle) @ m, in place, m (3, 3)."""
-    c = math.cos(angle)
-    s = math.sin(angle)
+    rotate_left_cs(axis, math.cos(angle), math.sin(angle), m)
+
+
+@nb.njit(cache=True, inline="always")
+def rotate_left_cs(axis, c, s, m):
+    """m <- R_axis @ m for a rotation of cosine ``c`` and sine ``s``, in place."""
     if axis == 0:
         i, j = 1, 2
     elif axis == 1:
@@ -53,7 +57,7 @@ def mat3_mul(a, b, out):
 
 
 @nb.njit(cache=True, inline="always")
-def bone_step(i, q, ip, fp, kind, gparent, sparent, m, a, g, s, e):
+def bone_step(i, q, ip, fp, kind, gparent, sparent, m, a, g, s, e, cs):
     """One bone of the FK pass.
 
     Given the parent's world rotation ``gparent`` (3, 3) and end point ``sparent`` (3,),
@@ -72,7 +76,11 @@ def bone_step(i, q, ip, fp, kind, gparent, sparent, m, a, g, s, e):
         code = kind[k]
         v = q[k]
         if code < 3:
-            rotate_left(code, v, m)
+            c_ = math.cos(v)
+            s_ = math.sin(v)
+            cs[k, 0] = c_
+            cs[k, 1] = s_
+            rotate_left_cs(code, c_, s_, m)
         elif code == 3:
             t0 += v
         elif code == 4:
@@ -120,6 +128,7 @@ def fk_frames(values, ip, fp, kind, rot, pos):
                 return False
     m = np.empty((3, 3))
     a = np.empty((3, 3))
+    cs = np.empty((values.shape[1], 2))
     for fr in range(nf):
         q = values[fr]
         for i in range(nb_):
@@ -139,6 +148,7 @@ def fk_frames(values, ip, fp, kind, rot, pos):
                 rot[fr, i],
                 pos[fr, i, 0],
                 pos[fr, i, 1],
+                cs,
             )
     return True
 

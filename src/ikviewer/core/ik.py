@@ -222,18 +222,19 @@ class IKSolver:
           dofs; the rest of the pose is returned as given)
         """
         sk = self.skeleton
-        if type(pose) is np.ndarray and pose.dtype == np.float64:
+        # the common case (float64 arrays, as the viewer passes) takes no conversions
+        if type(pose) is np.ndarray and pose.dtype.char == "d" and pose.ndim == 1:
             q = pose.copy()
         else:
             q = np.array(pose, dtype=np.float64)
-        if q.shape != (sk.n_dofs,):
+        if q.ndim != 1 or q.shape[0] != sk.n_dofs:
             raise InputError(f"pose must have shape ({sk.n_dofs},), got {q.shape}")
         t = target
-        if not (type(t) is np.ndarray and t.dtype == np.float64 and t.shape == (3,)):
+        if not (type(t) is np.ndarray and t.dtype.char == "d" and t.shape == (3,)):
             t = np.asarray(target, dtype=np.float64)
             if t.shape != (3,):
                 raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
-        if not t.flags.c_contiguous:
+        if t.strides != (8,):
             t = t.copy()
         key = (step, epsilon, max_iterations, method, damping, cutoff, use_limits)
         if key != self._key:
@@ -301,14 +302,17 @@ class IKSolver:
         from ._ik_kernel import chain_fk, jacobian
 
         q = self.skeleton.check_pose(pose)
+        if q.ndim != 1:
+            raise InputError(f"jacobian takes one pose of shape ({q.shape[-1]},), got {q.shape}")
         n = self._path.size
         a, g = np.empty((n, 3, 3)), np.empty((n, 3, 3))
         s, e = np.empty((n, 3)), np.empty((n, 3))
         ip, fp, kind = self._packed
-        chain_fk(q, self._path, ip, fp, kind, a, g, s, e, np.empty((3, 3)))
+        cs = np.empty((self.skeleton.n_dofs, 2))
+        chain_fk(q, self._path, ip, fp, kind, a, g, s, e, np.empty((3, 3)), cs)
         jac = np.zeros((3, self.columns.size))
         jacobian(
-            q, self._path, ip, kind, self._col_of_dof, a, s, e[-1].copy(), jac, np.empty((3, 3))
+            cs, self._path, ip, kind, self._col_of_dof, a, s, e[-1].copy(), jac, np.empty((3, 3))
         )
         return jac
 
