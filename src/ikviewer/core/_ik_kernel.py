@@ -7,7 +7,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ._kernels import bone_step, rotate_left
+from ._kernels import bone_step
 
 STATUS_CONVERGED = 0
 STATUS_UNREACHABLE = 1
@@ -612,6 +612,3 @@ def warm_up() -> None:
     )
     params[:] = [1.0, 1e-6, 0.1, 1e-4, 0, 5, 1, 0.1, 0, 1.0]
     ik_solve_packed(q, np.array([0.0, 1.0, 0.0]), iw, fw, np.zeros(6), np.zeros(3))
-
-
-_ = rotate_left  # re-exported for tests of the kernels

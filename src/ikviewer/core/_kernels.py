@@ -19,12 +19,6 @@ import numpy as np
 
 
 @nb.njit(cache=True, inline="always")
-def rotate_left(axis, angle, m):
-    """m <- R_axis(angle) @ m, in place, m (3, 3)."""
-    rotate_left_cs(axis, math.cos(angle), math.sin(angle), m)
-
-
-@nb.njit(cache=True, inline="always")
 def rotate_left_cs(axis, c, s, m):
     """m <- R_axis @ m for a rotation of cosine ``c`` and sine ``s``, in place."""
     if axis == 0:
