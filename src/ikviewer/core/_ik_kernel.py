@@ -584,31 +584,3 @@ def pack_chain(ip, fp, kind, path, col_of_dof, col_dof, lo, hi):
     fw = np.concatenate([fp.ravel(), lo, hi, np.ones(k), np.zeros(P_SIZE), np.zeros(need)])
     base = fp.size + 3 * k
     return iw, fw, fw[base : base + P_SIZE], fw[base - k : base]
-
-
-def warm_up() -> None:
-    """Compile (or load from numba's cache) the kernels with a tiny problem."""
-    from ._kernels import fk_frames
-
-    ip = np.array([[-1, 0, 3], [0, 3, 3]], dtype=np.int64)
-    fp = np.zeros((2, 16))
-    fp[:, 0] = fp[:, 4] = fp[:, 8] = 1.0
-    fp[1, 9] = 1.0
-    fp[1, 12] = 1.0
-    kind = np.array([0, 1, 2, 0, 1, 2], dtype=np.int64)
-    q = np.zeros(6)
-    rot = np.empty((1, 2, 3, 3))
-    pos = np.empty((1, 2, 2, 3))
-    fk_frames(q[None], ip, fp, kind, rot, pos)
-    iw, fw, params, _sw = pack_chain(
-        ip,
-        fp,
-        kind,
-        np.array([0, 1], dtype=np.int64),
-        np.array([-1, -1, -1, 0, 1, 2], dtype=np.int64),
-        np.array([3, 4, 5], dtype=np.int64),
-        np.full(3, -np.inf),
-        np.full(3, np.inf),
-    )
-    params[:] = [1.0, 1e-6, 0.1, 1e-4, 0, 5, 1, 0.1, 0, 1.0]
-    ik_solve_packed(q, np.array([0.0, 1.0, 0.0]), iw, fw, np.zeros(6), np.zeros(3))
