@@ -190,10 +190,17 @@ def test_bone_missing_from_hierarchy_is_an_error_at_its_definition():
 
 def test_cycle_in_hierarchy_is_an_error():
     bones = TWO_BONES + "\nbegin\nname c\ndirection 0 1 0\nlength 1\naxis 0 0 0 XYZ\nend"
-    text = asf_text(bones, "root a\nb c\nc b")
+    text = asf_text(bones, "root a\nb c\nc b")  # b and c are each other's parent
     err = _asf_error(text)
-    assert "cycle" in err.message or "already has parent" in err.message
-    assert err.line is not None
+    assert "cycle" in err.message and "b" in err.message and "c" in err.message
+    assert err.line == _line_of(text, ":hierarchy")
+
+
+def test_a_second_parent_is_an_error_at_its_line():
+    text = asf_text(TWO_BONES, "root a\na b\nroot b")
+    err = _asf_error(text)
+    assert "'b' already has parent 'a'" in err.message
+    assert err.line == _line_of(text, "root b")
 
 
 def test_truncated_and_empty_asf():
