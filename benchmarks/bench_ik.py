@@ -361,14 +361,14 @@ def overhead_rows(case: Case, n: int) -> list:
     s = ikviewer.IKSolver(case.sk, case.start, case.end)
     eps = TOL * case.length
     s.solve(case.start_pose, case.targets[0], epsilon=eps)
-    ip, fp, kind = s._packed
-    prm = s._params.copy()
+    prm = s._params  # a view into s._fw, the kernel's packed float data
     hist = np.zeros(MAXIT + 1)
+    q0 = case.start_pose
+    kern = s._entry or K.ik_solve_packed  # the compiled entry point solve() calls
 
     def bare(t, maxit):
         prm[K.P_MAXIT] = maxit
-        return K.ik_solve(case.start_pose.copy(), t, s._path, ip, fp, kind, s._col_of_dof,
-                          s.columns, s._lo, s._hi, prm, hist, s._pout)
+        return kern(q0.copy(), t, s._iw, s._fw, hist, s._pout)
 
     def per_call(fn, reps=200):
         fn()
@@ -379,20 +379,22 @@ def overhead_rows(case: Case, n: int) -> list:
 
     t_wrap0 = per_call(lambda: s.solve(case.start_pose, case.targets[0], epsilon=eps,
                                        max_iterations=0), 2000)
+    s._key = None  # bare() edits the packed options: make solve() re-pack them
     t_bare0 = per_call(lambda: bare(case.targets[0], 0), 2000)
     m = min(n, 50)
     t_full = np.array([per_call(lambda t=t: s.solve(case.start_pose, t, epsilon=eps), 20)
                        for t in case.targets[:m]])
+    s._key = None
     t_bare = np.array([per_call(lambda t=t: bare(t, MAXIT), 20) for t in case.targets[:m]])
     its = np.array([bare(t, MAXIT)[1] for t in case.targets[:m]])
     marg = np.median((t_bare - t_bare0) / np.maximum(its, 1))
     return [
         ["solve(), max_iterations=0 (checks, one FK, result)", fmt(t_wrap0)],
-        ["compiled ik_solve alone, max_iterations=0 (dispatch of 13 arguments + one FK)",
+        ["compiled ik_solve_packed alone (entry point), max_iterations=0 (6 arguments + one FK)",
          fmt(t_bare0)],
         ["Python wrapper alone (difference)", fmt(t_wrap0 - t_bare0)],
         [f"solve() to 1e-6 x length, median over {m} targets", fmt(np.median(t_full))],
-        [f"compiled ik_solve alone, same targets (median {np.median(its):.0f} iterations)",
+        [f"compiled ik_solve_packed alone, same targets (median {np.median(its):.0f} iterations)",
          fmt(np.median(t_bare))],
         ["compiled cost per iteration (marginal)", fmt(marg)],
     ]
