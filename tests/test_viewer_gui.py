@@ -266,8 +266,14 @@ def test_camera_orbit_pan_zoom_and_panel_keeps_the_mouse(app):
 
 
 # ------------------------------------------------------------------ files, play
-def test_drop_files_load_in_background_and_play(app, data_file):
-    asf, amc = data_file("01.asf"), data_file("01_01.amc")
+def test_drop_files_load_in_background_and_play(app, data_file, tmp_path):
+    asf = data_file("01.asf")
+    # a long take (01_01 twenty times over, 55,020 frames): loading it takes long enough
+    # for the progress window to be seen, even with the fast reader
+    text = data_file("01_01.amc").read_text(encoding="latin-1")
+    cut = text.index("\n1\r\n") + 1 if "\n1\r\n" in text else text.index("\n1\n") + 1
+    amc = tmp_path / "long_take.amc"
+    amc.write_text(text[:cut] + text[cut:] * 20, encoding="latin-1")
 
     def test(app, ctx, out):
         ctx.yield_(2)
@@ -314,7 +320,7 @@ def test_drop_files_load_in_background_and_play(app, data_file):
     out = run(app, test)
     assert out["skeleton"] == str(asf) and out["n_bones"] == 31
     assert out["busy"] and out["progress_shown"]
-    assert out["n_frames"] > 1000 and out["timeline"]
+    assert out["n_frames"] == 20 * 2751 and out["timeline"]
     assert out["playing"] and out["frames_seen"] > 10
     assert out["stepped"] == 1
     assert max(out["first_errors"]) < 0.5  # the chain keeps reaching while playing

@@ -478,7 +478,8 @@ class AppState:
     def _frame_start_pose(self, frame: int) -> np.ndarray:
         """Where the solve of a new motion frame starts: the motion's pose of ``frame``
         (with :attr:`warm_start_chain`, the chain's dofs come from the pose shown now)."""
-        assert self.motion is not None
+        if self.motion is None:
+            return self.pose.copy()
         p = self.motion.pose(frame)
         if self.warm_start_chain and self.ik_enabled and not self.include_root:
             for b in self.chain:
@@ -497,6 +498,7 @@ class AppState:
                 self.shown_frame = self.clock.frame
                 self._set_pose(self._frame_start_pose(self.shown_frame))
                 self.dirty = True
+                self.history = []  # a new frame is a new solve: the plot starts again
         if self.ik_enabled and self.dirty:
             self.solve_step()
         elif not self.ik_enabled:
