@@ -351,13 +351,27 @@ class ViewerApp:
 
                 self._view_cache = CachedSceneView(ctx, self.renderer, self.interactive_scale)
             before = self._view_cache.draws
-            self._view_cache.draw(self._scene_key(w, h), self.build_scene, self.camera, (w, h))
+            covered = int(round(self.panel_width * sx))
+            self._view_cache.draw(
+                self._scene_key(w, h),
+                self.build_scene,
+                self.camera,
+                (w, h),
+                visible_width=w - covered if covered else None,
+            )
             self.scene_draws += self._view_cache.draws - before
             ctx.screen.use()
             ctx.viewport = (0, 0, w, h)
         except Exception as exc:  # noqa: BLE001 - keep the window alive
             ctx.screen.use()
             self._report_gui_error(exc)
+
+    def set_interactive_scale(self, scale: float) -> None:
+        """Resolution factor of the 3D view while it changes every frame (1: full)."""
+        self.interactive_scale = float(scale)
+        if self._view_cache is not None:
+            self._view_cache.interactive_scale = self.interactive_scale
+            self._view_cache.invalidate()
 
     def frame_camera(self) -> None:
         """Frame the skeleton (its current pose and the ball)."""
@@ -658,6 +672,11 @@ class ViewerApp:
             if imgui.menu_item_simple("Reset view", "Home"):
                 self.camera.reset()
             _, self.show_grid = imgui.menu_item("Ground grid", "", self.show_grid)
+            if imgui.begin_menu("Resolution while moving"):
+                for scale, label in ((1.0, "full"), (0.5, "half (default)"), (0.35, "a third")):
+                    if imgui.menu_item(label, "", self.interactive_scale == scale)[0]:
+                        self.set_interactive_scale(scale)
+                imgui.end_menu()
             imgui.end_menu()
         if imgui.begin_menu("Help"):
             if imgui.menu_item_simple("Controls"):
@@ -697,10 +716,11 @@ class ViewerApp:
         st, p = self.state, self.state.params
         w, h = self.view_size
         # docked to the right edge; its width is the user's (remembered in the ini)
-        imgui.set_next_window_pos((w - 8, 28), imgui.Cond_.always, (1.0, 0.0))
-        imgui.set_next_window_size((PANEL_WIDTH, h - 36), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_size_constraints((260, h - 36), (max(260, w * 0.6), h - 36))
-        imgui.set_next_window_bg_alpha(0.88)
+        # opaque and flush with the window's right edge: the 3D view is not drawn under it
+        imgui.set_next_window_pos((w, 20), imgui.Cond_.always, (1.0, 0.0))
+        imgui.set_next_window_size((PANEL_WIDTH, h - 20), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_size_constraints((260, h - 20), (max(260, w * 0.6), h - 20))
+        imgui.set_next_window_bg_alpha(1.0)
         expanded, _ = imgui.begin("IK", None, imgui.WindowFlags_.no_move)
         self.panel_width = imgui.get_window_width() if expanded else 0.0
         if not expanded:

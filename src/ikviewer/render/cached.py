@@ -53,10 +53,12 @@ class CachedSceneView:
         camera: OrbitCamera,
         size: tuple[int, int],
         destination: moderngl.Framebuffer | None = None,
+        visible_width: int | None = None,
     ) -> None:
         """Put the scene on ``destination`` (default: the screen) at ``size`` = (W, H)
         pixels. ``key`` is any value that changes when the picture does; ``build_scene()``
-        makes the :class:`Scene` only when a draw is needed."""
+        makes the :class:`Scene` only when a draw is needed. ``visible_width``: only the
+        left part of that width is put on screen (an opaque panel covers the rest)."""
         w, h = size
         full = (w, h)
         s = self.interactive_scale
@@ -87,7 +89,10 @@ class CachedSceneView:
         ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
         tex.use(0)
         self.program["u_image"].value = 0
+        if visible_width is not None and 0 < visible_width < w:
+            ctx.scissor = (0, 0, int(visible_width), h)
         self.vao.render(moderngl.TRIANGLES, vertices=3)
+        ctx.scissor = None
 
     def invalidate(self) -> None:
         """Forget the cached image (the next draw renders at full resolution)."""
