@@ -231,8 +231,8 @@ def test_backdrop_cache_gives_the_same_image(ctx):
     from ikviewer.render import OffscreenTarget
 
     scene = chain_scene(30.0, selected=1)
-    cam = framed(scene)
-    tgt = OffscreenTarget(ctx, (W, H))
+    cam = framed(scene, 1280, 720)
+    tgt = OffscreenTarget(ctx, (1280, 720))  # large enough for the cache to be used
     try:
         frames = []
         for _ in range(3):  # drawn, cached on the 2nd identical frame, copied
@@ -254,6 +254,13 @@ def test_backdrop_cache_gives_the_same_image(ctx):
         assert np.array_equal(tgt.read(), moved)
     finally:
         tgt.release()
+    small = OffscreenTarget(ctx, (W, H))  # small views draw their backdrop every time
+    try:
+        for _ in range(3):
+            small.render(scene, framed(scene))
+        assert small.renderer._bd_key is None
+    finally:
+        small.release()
 
 
 def test_cached_view_redraws_only_on_change_and_low_res_while_changing(ctx):

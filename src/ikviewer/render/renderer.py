@@ -45,6 +45,10 @@ def _mat(m: np.ndarray) -> bytes:
     return np.ascontiguousarray(m.T, dtype=np.float32).tobytes()
 
 
+#: viewports smaller than this draw their backdrop instead of copying a cached one
+BACKDROP_CACHE_MIN_PIXELS = 500_000
+
+
 class SceneRenderer:
     """Draws a :class:`Scene` seen by an :class:`OrbitCamera` with moderngl.
 
@@ -299,7 +303,8 @@ class SceneRenderer:
         pal = scene.palette
         grid = self._grid_params(scene) if scene.show_grid else None
         key = None
-        if self.cache_backdrop and x == 0 and y == 0:
+        # below about half a megapixel drawing beats the copy (a blit flushes llvmpipe)
+        if self.cache_backdrop and x == 0 and y == 0 and w * h >= BACKDROP_CACHE_MIN_PIXELS:
             colours = (pal["background_top"], pal["background_bottom"], pal["grid"])
             key = (w, h, vp_bytes, colours, grid)
         if key is not None and key in (self._bd_key, self._bd_pending):
