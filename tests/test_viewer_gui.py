@@ -64,6 +64,41 @@ def run(app, test):
 
 
 # --------------------------------------------------------------------------- ball
+def test_gizmo_arrow_moves_the_target_along_one_world_axis(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        t0 = st.target.copy()
+        c = np.array(app.screen_position(t0))
+        tip = np.array(app.screen_position(t0 + [0.05 * app.state.skeleton.height(), 0, 0]))
+        d = (tip - c) / np.linalg.norm(tip - c)  # the world x axis on screen
+        found = None
+        for k in range(10, 160, 3):  # walk out along the red arrow until the gizmo has it
+            ctx.mouse_move_to_pos(tuple(c + k * d))
+            ctx.yield_()
+            if app._gizmo_active and not app.hover_ball:
+                found = c + k * d
+                break
+        out["found"] = found is not None
+        if found is None:
+            return
+        ctx.mouse_down(0)
+        ctx.mouse_move_to_pos(tuple(found + 50 * d + [0, 25]))  # the sideways part is ignored
+        ctx.yield_(2)
+        ctx.mouse_up(0)
+        ctx.yield_()
+        out["t0"], out["t1"] = t0, st.target.copy()
+        out["undo"] = st.undo()
+        out["t_undo"] = st.target.copy()
+
+    out = run(app, test)
+    assert out["found"], "no gizmo arrow found along the screen direction of world x"
+    t0, t1 = out["t0"], out["t1"]
+    assert t1[0] > t0[0] + 1e-3
+    assert np.allclose(t1[1:], t0[1:], atol=1e-4)
+    assert out["undo"] and np.allclose(out["t_undo"], t0)
+
+
 def test_drag_ball_moves_target_and_end_effector(app):
     def test(app, ctx, out):
         ctx.yield_(3)

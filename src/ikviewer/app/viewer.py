@@ -7,7 +7,7 @@ ImGui input events or call the app's methods), or ``run_test(fn)`` drives the wi
 the ImGui Test Engine (``fn(app, ctx)`` on the engine's test thread).
 
 Input (mouse, keys) is read from ImGui's IO each frame, so a panel under the mouse keeps
-it (``io.want_capture_mouse``) and the 3D view gets the rest.
+it (a hovered window or an active widget) and the 3D view gets the rest.
 """
 
 from __future__ import annotations
@@ -129,6 +129,10 @@ class ViewerApp:
         self.camera = OrbitCamera()
         self.constraint = "free"
         self.show_grid = True
+        #: ImGuizmo's translate arrows on the target ball
+        self.show_gizmo = True
+        self._gizmo_active = False
+        self._gizmo_using = False
         self.frame = 0
         self.frame_times: deque[float] = deque(maxlen=3000)
         self.work_times: deque[float] = deque(maxlen=3000)
@@ -404,6 +408,7 @@ class ViewerApp:
                 self._run_dialog_action(*self._actions.pop(0))
             self._handle_keys()
             self._handle_mouse()
+            self._gizmo()
             st.update(dt)
             if st.generation != self._generation:
                 self._generation = st.generation
@@ -542,6 +547,44 @@ class ViewerApp:
             new = d.anchor_target + to_ball / max(dist, 1e-12) * step
         self.state.set_target(new)
 
+    def _gizmo(self) -> None:
+        """ImGuizmo's translate arrows on the ball (View > Translate gizmo): drag an arrow
+        to move the target along that world axis, a plane square to move it in that plane.
+        The ball itself stays the viewer's own drag, with its Shift and X/Y/Z modifiers:
+        the gizmo takes the mouse only over the parts of its arrows and squares that stick
+        out of the ball."""
+        from imgui_bundle import imgui, imguizmo
+
+        gz = imguizmo.im_guizmo
+        if not self.show_gizmo or self.drag is not None:
+            self._gizmo_active = False
+            return
+        w, h = self.view_size
+        if w <= 0 or h <= 0:
+            return
+        gz.begin_frame()
+        gz.set_drawlist(imgui.get_background_draw_list())
+        gz.set_rect(0.0, 0.0, w, h)
+        gz.set_orthographic(False)
+        gz.enable(True)
+        aspect = self._aspect()
+        view = gz.Matrix16(self.camera.view_matrix().T.ravel().tolist())
+        proj = gz.Matrix16(self.camera.projection_matrix(aspect).T.ravel().tolist())
+        model = np.eye(4)
+        model[:3, 3] = self.state.target
+        obj = gz.Matrix16(model.T.ravel().tolist())
+        was_using = self._gizmo_using
+        changed = gz.manipulate(view, proj, gz.OPERATION.translate, gz.MODE.world, obj)
+        self._gizmo_using = gz.is_using()
+        if self._gizmo_using and not was_using:
+            self.state.checkpoint()  # one undo step per gizmo drag, taken before it moves
+        if changed:
+            self.state.set_target(np.asarray(obj.values[12:15], dtype=np.float64))
+        op = gz.OPERATION
+        self._gizmo_active = self._gizmo_using or any(
+            gz.is_over(o) for o in (op.translate_x, op.translate_y, op.translate_z)
+        )
+
     def _handle_mouse(self) -> None:
         from imgui_bundle import imgui
 
@@ -568,10 +611,17 @@ class ViewerApp:
                 d.last = (mx, my)
             return
         self.hover_ball, self.hover_bone = False, None
-        if io.want_capture_mouse or not valid:
+        # a window under the mouse (or a widget being dragged) keeps it; io's
+        # want_capture_mouse alone would also count ImGuizmo's claim on it
+        panel = imgui.is_window_hovered(imgui.HoveredFlags_.any_window) or (
+            imgui.is_any_item_active()
+        )
+        if (io.want_capture_mouse and panel) or not valid:
             return
         o, r = self._ray(mx, my)
         t_ball = self._hit_ball(o, r)
+        if self._gizmo_active and t_ball is None:
+            return  # over a gizmo arrow or square: the gizmo has the mouse
         bone = self._hit_bone(o, r)
         self.hover_ball = t_ball is not None
         self.hover_bone = None if self.hover_ball else bone
@@ -672,6 +722,7 @@ class ViewerApp:
             if imgui.menu_item_simple("Reset view", "Home"):
                 self.camera.reset()
             _, self.show_grid = imgui.menu_item("Ground grid", "", self.show_grid)
+            _, self.show_gizmo = imgui.menu_item("Translate gizmo", "", self.show_gizmo)
             if imgui.begin_menu("Resolution while moving"):
                 for scale, label in ((1.0, "full"), (0.5, "half (default)"), (0.35, "a third")):
                     if imgui.menu_item(label, "", self.interactive_scale == scale)[0]:
