@@ -57,15 +57,22 @@ def synthetic_chain(n_bones: int, lengths=None, seed: int = 7) -> Skeleton:
     if lengths is None:
         lengths = [0.0, *np.linspace(2.0, 0.5, n_bones - 1)]
     names = ["root"] + [f"b{i}" for i in range(1, n_bones + 1)]
-    dirs = np.vstack([[0.0, 0.0, 0.0],
-                      np.array([-1.0, 0.0, 0.0]) + 0.35 * rng.normal(size=(n_bones, 3))])
+    dirs = np.vstack(
+        [[0.0, 0.0, 0.0], np.array([-1.0, 0.0, 0.0]) + 0.35 * rng.normal(size=(n_bones, 3))]
+    )
     dirs[1:] /= np.linalg.norm(dirs[1:], axis=1, keepdims=True)
     axis = np.vstack([[0.0, 0.0, 0.0], rng.uniform(-np.pi / 3, np.pi / 3, size=(n_bones, 3))])
     return Skeleton(
-        names=tuple(names), parents=np.arange(-1, n_bones), directions=dirs,
-        lengths=np.array([0.0, *lengths]), axis_angles=axis,
-        axis_orders=("XYZ",) * (n_bones + 1), dofs=((),) + (("rx", "ry", "rz"),) * n_bones,
-        limits=np.tile([-np.inf, np.inf], (3 * n_bones, 1)), name=f"chain{3 * n_bones}")
+        names=tuple(names),
+        parents=np.arange(-1, n_bones),
+        directions=dirs,
+        lengths=np.array([0.0, *lengths]),
+        axis_angles=axis,
+        axis_orders=("XYZ",) * (n_bones + 1),
+        dofs=((),) + (("rx", "ry", "rz"),) * n_bones,
+        limits=np.tile([-np.inf, np.inf], (3 * n_bones, 1)),
+        name=f"chain{3 * n_bones}",
+    )
 
 
 def make_case(name, sk, start, end, start_pose, n_targets, seed=2024) -> Case:
@@ -82,8 +89,11 @@ def make_case(name, sk, start, end, start_pose, n_targets, seed=2024) -> Case:
 
 def cases(n_targets: int, only=None) -> list[Case]:
     out = []
-    for name, nb, lengths in (("arm15", 5, [0.0, 2.0, 1.5, 1.2, 0.5]), ("chain30", 10, None),
-                              ("chain63", 21, None)):
+    for name, nb, lengths in (
+        ("arm15", 5, [0.0, 2.0, 1.5, 1.2, 0.5]),
+        ("chain30", 10, None),
+        ("chain63", 21, None),
+    ):
         if only and name not in only:
             continue
         sk = synthetic_chain(nb, lengths)
@@ -96,8 +106,11 @@ def cases(n_targets: int, only=None) -> list[Case]:
         solver = ikviewer.IKSolver(sk, "lowerback", "rfingers")
         c = solver.columns
         start[c] = np.clip(start[c], sk.limits[c, 0], sk.limits[c, 1])
-        out.append(make_case("skeleton.asf lowerback->rfingers", sk, "lowerback", "rfingers",
-                             start, n_targets))
+        out.append(
+            make_case(
+                "skeleton.asf lowerback->rfingers", sk, "lowerback", "rfingers", start, n_targets
+            )
+        )
     return out
 
 
@@ -122,15 +135,27 @@ def row(run: Run, length: float) -> list:
     it = np.asarray(run.iters, dtype=np.float64)
     s3 = 100.0 * np.mean(e < SUCCESS * length)
     s6 = 100.0 * np.mean(e < TOL * length * (1 + 1e-9))
-    per_it = (np.median(t / np.maximum(it, 1)) if it.size == t.size and it.size else np.nan)
-    return [run.solver + (f" ({run.note})" if run.note else ""), len(t), f"{s3:.1f}%",
-            f"{s6:.1f}%",
-            f"{np.median(it):.0f} / {pct(it, 95):.0f}" if it.size else "-",
-            f"{fmt(np.median(t))} / {fmt(pct(t, 95))}", fmt(per_it)]
+    per_it = np.median(t / np.maximum(it, 1)) if it.size == t.size and it.size else np.nan
+    return [
+        run.solver + (f" ({run.note})" if run.note else ""),
+        len(t),
+        f"{s3:.1f}%",
+        f"{s6:.1f}%",
+        f"{np.median(it):.0f} / {pct(it, 95):.0f}" if it.size else "-",
+        f"{fmt(np.median(t))} / {fmt(pct(t, 95))}",
+        fmt(per_it),
+    ]
 
 
-HEAD = ["solver", "solves", "success 1e-3 L", "success 1e-6 L", "iterations med / p95",
-        "solve us med / p95", "us / iteration"]
+HEAD = [
+    "solver",
+    "solves",
+    "success 1e-3 L",
+    "success 1e-6 L",
+    "iterations med / p95",
+    "solve us med / p95",
+    "us / iteration",
+]
 
 
 # ----- solvers -------------------------------------------------------------------------
@@ -243,8 +268,9 @@ def run_pybullet(case: Case, n: int, pb, use_limits: bool = True) -> Run:
                 movable.append(j)
         tip = names[f"{case.end}__tip"]
         by_joint = {j: k for k, j in ex.dof_joints.items()}
-        dof_of = np.array([by_joint[pb.getJointInfo(body, j, physicsClientId=cid)[1].decode()]
-                           for j in movable])
+        dof_of = np.array(
+            [by_joint[pb.getJointInfo(body, j, physicsClientId=cid)[1].decode()] for j in movable]
+        )
 
         def set_pose(pose):
             for j, k in zip(movable, dof_of, strict=True):
@@ -258,22 +284,30 @@ def run_pybullet(case: Case, n: int, pb, use_limits: bool = True) -> Run:
         # pybullet keeps joint frames in single precision somewhere: ~1e-8 x length
         worst = check_equal(case, fk, "pybullet", tol=1e-6)
         limited = use_limits and bool(np.isfinite(case.sk.limits[case.columns]).any())
-        kw = dict(maxNumIterations=MAXIT, residualThreshold=TOL * case.length,
-                  physicsClientId=cid)
+        kw = dict(maxNumIterations=MAXIT, residualThreshold=TOL * case.length, physicsClientId=cid)
         if limited:
             lo = case.sk.limits[dof_of, 0].tolist()
             hi = case.sk.limits[dof_of, 1].tolist()
-            kw.update(lowerLimits=lo, upperLimits=hi,
-                      jointRanges=(np.array(hi) - np.array(lo)).tolist(),
-                      restPoses=case.start_pose[dof_of].tolist())
+            kw.update(
+                lowerLimits=lo,
+                upperLimits=hi,
+                jointRanges=(np.array(hi) - np.array(lo)).tolist(),
+                restPoses=case.start_pose[dof_of].tolist(),
+            )
 
         def solve(target, maxit=MAXIT):
             set_pose(case.start_pose)
-            return pb.calculateInverseKinematics(body, tip, target.tolist(),
-                                                 **{**kw, "maxNumIterations": maxit})
+            return pb.calculateInverseKinematics(
+                body, tip, target.tolist(), **{**kw, "maxNumIterations": maxit}
+            )
 
-        note = f"FK check {worst:.0e}" + ("; null-space variant with the limits" if limited
-                                          else "" if use_limits else "; limits ignored")
+        note = f"FK check {worst:.0e}" + (
+            "; null-space variant with the limits"
+            if limited
+            else ""
+            if use_limits
+            else "; limits ignored"
+        )
         run = Run("pybullet calculateInverseKinematics", note=note)
         for k in range(n):
             tgt = case.targets[k]
@@ -309,8 +343,9 @@ def run_ikpy(case: Case, n: int, ikpy_chain) -> Run:
         path = ex.write(os.path.join(td, "chain.urdf"))
         probe = ikpy_chain.Chain.from_urdf_file(path, base_elements=["world"], symbolic=False)
         mask = [lk.joint_type == "revolute" for lk in probe.links]
-        chain = ikpy_chain.Chain.from_urdf_file(path, base_elements=["world"],
-                                                active_links_mask=mask)
+        chain = ikpy_chain.Chain.from_urdf_file(
+            path, base_elements=["world"], active_links_mask=mask
+        )
     pos = {lk.name: i for i, lk in enumerate(chain.links)}
     by_dof = {k: pos[j] for k, j in ex.dof_joints.items()}
     dofs = np.array(sorted(by_dof))
@@ -341,8 +376,7 @@ def run_ikpy(case: Case, n: int, ikpy_chain) -> Run:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             t0 = time.perf_counter()
-            sol = chain.inverse_kinematics(target_position=tgt, initial_position=v0,
-                                           max_iter=MAXIT)
+            sol = chain.inverse_kinematics(target_position=tgt, initial_position=v0, max_iter=MAXIT)
             run.times.append(time.perf_counter() - t0)
         run.iters.append(calls[0])
         pose = case.start_pose.copy()
@@ -377,25 +411,35 @@ def overhead_rows(case: Case, n: int) -> list:
             fn()
         return (time.perf_counter() - t0) / reps * 1e6
 
-    t_wrap0 = per_call(lambda: s.solve(case.start_pose, case.targets[0], epsilon=eps,
-                                       max_iterations=0), 2000)
+    t_wrap0 = per_call(
+        lambda: s.solve(case.start_pose, case.targets[0], epsilon=eps, max_iterations=0), 2000
+    )
     s._key = None  # bare() edits the packed options: make solve() re-pack them
     t_bare0 = per_call(lambda: bare(case.targets[0], 0), 2000)
     m = min(n, 50)
-    t_full = np.array([per_call(lambda t=t: s.solve(case.start_pose, t, epsilon=eps), 20)
-                       for t in case.targets[:m]])
+    t_full = np.array(
+        [
+            per_call(lambda t=t: s.solve(case.start_pose, t, epsilon=eps), 20)
+            for t in case.targets[:m]
+        ]
+    )
     s._key = None
     t_bare = np.array([per_call(lambda t=t: bare(t, MAXIT), 20) for t in case.targets[:m]])
     its = np.array([bare(t, MAXIT)[1] for t in case.targets[:m]])
     marg = np.median((t_bare - t_bare0) / np.maximum(its, 1))
     return [
         ["solve(), max_iterations=0 (checks, one FK, result)", fmt(t_wrap0)],
-        ["compiled ik_solve_packed alone (entry point), max_iterations=0 (6 arguments + one FK)",
-         fmt(t_bare0)],
+        [
+            "compiled ik_solve_packed alone (entry point), max_iterations=0 (6 arguments + one FK)",
+            fmt(t_bare0),
+        ],
         ["Python wrapper alone (difference)", fmt(t_wrap0 - t_bare0)],
         [f"solve() to 1e-6 x length, median over {m} targets", fmt(np.median(t_full))],
-        [f"compiled ik_solve_packed alone, same targets (median {np.median(its):.0f} iterations)",
-         fmt(np.median(t_bare))],
+        [
+            f"compiled ik_solve_packed alone, same targets "
+            f"(median {np.median(its):.0f} iterations)",
+            fmt(np.median(t_bare)),
+        ],
         ["compiled cost per iteration (marginal)", fmt(marg)],
     ]
 
@@ -425,11 +469,18 @@ def compile_times() -> list:
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         for label in ("cold (empty numba cache)", "warm (cache filled by the cold run)"):
-            out = subprocess.run([sys.executable, "-c", _COLD, asf], env=env, check=True,
-                                 capture_output=True, text=True, cwd=REPO).stdout
+            out = subprocess.run(
+                [sys.executable, "-c", _COLD, asf],
+                env=env,
+                check=True,
+                capture_output=True,
+                text=True,
+                cwd=REPO,
+            ).stdout
             r = json.loads(out.strip().splitlines()[-1])
-            rows.append([label, f"{r['import']:.2f}", f"{r['first']:.2f}",
-                         f"{r['second'] * 1e6:.0f}"])
+            rows.append(
+                [label, f"{r['import']:.2f}", f"{r['first']:.2f}", f"{r['second'] * 1e6:.0f}"]
+            )
     return rows
 
 
@@ -443,8 +494,10 @@ def main(argv=None):
     t_start = time.perf_counter()
     print(f"## bench_ik ({'quick' if args.quick else 'full'} run, {n} targets per chain)\n")
     print(f"Machine: {machine()}\n")
-    print(f"Every solver stops at 1e-6 x chain length or {MAXIT} iterations; errors are "
-          "re-measured with ikviewer's FK.\n")
+    print(
+        f"Every solver stops at 1e-6 x chain length or {MAXIT} iterations; errors are "
+        "re-measured with ikviewer's FK.\n"
+    )
     pin = optional("pinocchio", "Pinocchio IK")
     pb = optional("pybullet", "pybullet IK")
     ikc = optional("ikpy.chain", "ikpy IK")
@@ -469,14 +522,19 @@ def main(argv=None):
             runs.append(run_ikpy(case, m, ikc))
         rows = [row(r, case.length) for r in runs]
         summary[case.name] = {r.solver: r for r in runs}
-        print(f"### {case.name}: {case.columns.size} dofs, chain length "
-              f"{case.length:.4g}\n")
+        print(f"### {case.name}: {case.columns.size} dofs, chain length {case.length:.4g}\n")
         print(table(HEAD, rows))
         ikv = runs[0]
         med = np.median(ikv.times)
+
         def label(r):
-            tag = (" [with limits]" if "null-space" in r.note
-                   else " [limits ignored]" if "limits ignored" in r.note else "")
+            tag = (
+                " [with limits]"
+                if "null-space" in r.note
+                else " [limits ignored]"
+                if "limits ignored" in r.note
+                else ""
+            )
             return r.solver + tag
 
         ratios = [f"{label(r)}: {np.median(r.times) / med:.1f}x" for r in runs[2:]]
@@ -491,13 +549,17 @@ def main(argv=None):
         for eps in (1e-2, 1e-4, 1e-6):
             r = run_ikviewer(arm, n, step=step, epsilon=eps * arm.length, max_iterations=200)
             e = np.asarray(r.errors)
-            rows.append([step, f"{eps:g}", f"{np.median(r.iters):.0f}",
-                         fmt(np.median(r.times) * 1e6),
-                         f"{100 * np.mean(e < eps * arm.length * (1 + 1e-9)):.1f}%"])
-    print("### ikviewer on arm15: step and epsilon (epsilon x chain length, max 200 iterations)"
-          "\n")
-    print(table(["step", "epsilon", "iterations med", "solve us med", "success at epsilon"],
-                rows))
+            rows.append(
+                [
+                    step,
+                    f"{eps:g}",
+                    f"{np.median(r.iters):.0f}",
+                    fmt(np.median(r.times) * 1e6),
+                    f"{100 * np.mean(e < eps * arm.length * (1 + 1e-9)):.1f}%",
+                ]
+            )
+    print("### ikviewer on arm15: step and epsilon (epsilon x chain length, max 200 iterations)\n")
+    print(table(["step", "epsilon", "iterations med", "solve us med", "success at epsilon"], rows))
 
     try:
         rows = overhead_rows(arm, n)
@@ -507,8 +569,9 @@ def main(argv=None):
         print(f"\nSKIP time breakdown: solver internals changed ({type(exc).__name__}: {exc})")
 
     print("\n### ikviewer numba compile (subprocess; skeleton.asf lowerback->rfingers)\n")
-    print(table(["cache", "import ikviewer s", "first solve s", "second solve us"],
-                compile_times()))
+    print(
+        table(["cache", "import ikviewer s", "first solve s", "second solve us"], compile_times())
+    )
     print(f"\n(total {time.perf_counter() - t_start:.0f} s)")
 
 

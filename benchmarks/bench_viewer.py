@@ -73,8 +73,13 @@ def _env(config: str) -> dict:
 # ------------------------------------------------------------------ launch timing
 def first_frame_once(env) -> float:
     t0 = time.time()
-    r = subprocess.run([sys.executable, "-c", _FIRST_FRAME_CHILD], capture_output=True,
-                       text=True, env=env, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-c", _FIRST_FRAME_CHILD],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
     if r.returncode != 0:
         sys.exit(f"viewer launch failed ({r.returncode}):\n{r.stderr[-3000:]}")
     for line in r.stdout.splitlines():
@@ -93,8 +98,16 @@ def wall_once(cmd, env) -> float:
 
 
 def launch_times(repeats: int, env) -> dict:
-    view = [sys.executable, "-m", "ikviewer", "view", "--size", SIZE_ARG,
-            "--quit-after-frames", "1"]
+    view = [
+        sys.executable,
+        "-m",
+        "ikviewer",
+        "view",
+        "--size",
+        SIZE_ARG,
+        "--quit-after-frames",
+        "1",
+    ]
     imp = [sys.executable, "-c", "import ikviewer"]
     first_frame_once(env)  # warm numba's cache and the OS file cache
     wall_once(view, env)
@@ -173,12 +186,17 @@ def run_case(case: str, frames: int) -> dict:
 
 
 def child_case(case: str, frames: int, env) -> dict:
-    r = subprocess.run([sys.executable, __file__, "--child", case, "--frames", str(frames)],
-                       capture_output=True, text=True, env=env, timeout=900)
+    r = subprocess.run(
+        [sys.executable, __file__, "--child", case, "--frames", str(frames)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=900,
+    )
     if r.returncode != 0:
         sys.exit(f"case {case} failed ({r.returncode}):\n{r.stderr[-3000:]}")
     line = [ln for ln in r.stdout.splitlines() if ln.startswith("BENCH_JSON ")][-1]
-    return json.loads(line[len("BENCH_JSON "):])
+    return json.loads(line[len("BENCH_JSON ") :])
 
 
 def breakdown_case(case: str, frames: int) -> None:
@@ -240,8 +258,10 @@ def main() -> None:
     args = ap.parse_args()
     frames = args.frames or (130 if args.quick else 330)
     if not os.environ.get("DISPLAY"):
-        sys.exit("no DISPLAY: start an X server, e.g. `Xvfb :91 -screen 0 1280x800x24 &` "
-                 "and `export DISPLAY=:91`")
+        sys.exit(
+            "no DISPLAY: start an X server, e.g. `Xvfb :91 -screen 0 1280x800x24 &` "
+            "and `export DISPLAY=:91`"
+        )
     if args.child:
         info = run_case(args.child, frames)
         print("BENCH_JSON " + json.dumps(info), flush=True)
@@ -253,21 +273,48 @@ def main() -> None:
             profile_case(args.profile, frames)
             return
         print(machine())
-        print(f"DISPLAY={os.environ['DISPLAY']}; window {SIZE[0]}x{SIZE[1]}; "
-              f"{frames} frames per case, first {WARMUP} dropped\n")
+        print(
+            f"DISPLAY={os.environ['DISPLAY']}; window {SIZE[0]}x{SIZE[1]}; "
+            f"{frames} frames per case, first {WARMUP} dropped\n"
+        )
         lt = launch_times(2 if args.quick else 5, env)
         cases = {c: child_case(c, frames, env) for c in ("idle", "drag", "playback")}
 
     rows = []
     ff = statistics.median(lt["first_frame"])
-    rows.append(["launch -> first frame shown (s)", fmt(ff), "-", "-",
-                 fmt(max(lt["first_frame"])), f"< {FIRST_FRAME_TARGET} s",
-                 "pass" if ff < FIRST_FRAME_TARGET else "**miss**"])
-    rows.append(["`ikviewer view --quit-after-frames 1`, whole run (s)",
-                 fmt(statistics.median(lt["view_quit_1"])), "-", "-",
-                 fmt(max(lt["view_quit_1"])), "(reference)", "-"])
-    rows.append(['`python -c "import ikviewer"` (s)', fmt(statistics.median(lt["import"])),
-                 "-", "-", fmt(max(lt["import"])), "(reference)", "-"])
+    rows.append(
+        [
+            "launch -> first frame shown (s)",
+            fmt(ff),
+            "-",
+            "-",
+            fmt(max(lt["first_frame"])),
+            f"< {FIRST_FRAME_TARGET} s",
+            "pass" if ff < FIRST_FRAME_TARGET else "**miss**",
+        ]
+    )
+    rows.append(
+        [
+            "`ikviewer view --quit-after-frames 1`, whole run (s)",
+            fmt(statistics.median(lt["view_quit_1"])),
+            "-",
+            "-",
+            fmt(max(lt["view_quit_1"])),
+            "(reference)",
+            "-",
+        ]
+    )
+    rows.append(
+        [
+            '`python -c "import ikviewer"` (s)',
+            fmt(statistics.median(lt["import"])),
+            "-",
+            "-",
+            fmt(max(lt["import"])),
+            "(reference)",
+            "-",
+        ]
+    )
     labels = {
         "idle": "idle, default scene (ms/frame)",
         "drag": "ball dragged, IK every frame (ms/frame)",
@@ -277,17 +324,28 @@ def main() -> None:
         a = info["frame_ms"]
         med, p90, p99, mx = pct(a, 50), pct(a, 90), pct(a, 99), float(np.max(a))
         ok = med < MEDIAN_TARGET and p99 < P99_TARGET
-        rows.append([labels[c], fmt(med), fmt(p90), fmt(p99), fmt(mx),
-                     f"median < {MEDIAN_TARGET:.0f}, p99 < {P99_TARGET:.0f}",
-                     "pass" if ok else "**miss**"])
+        rows.append(
+            [
+                labels[c],
+                fmt(med),
+                fmt(p90),
+                fmt(p99),
+                fmt(mx),
+                f"median < {MEDIAN_TARGET:.0f}, p99 < {P99_TARGET:.0f}",
+                "pass" if ok else "**miss**",
+            ]
+        )
     print(table(["measure", "median", "p90", "p99", "max", "target", "result"], rows))
     print()
     for c, info in cases.items():
-        print(f"- {c}: {info['measured_frames']} frames measured; solver ran in "
-              f"{info['solved_frames']} of them; scene drawn {info['scene_draws']} times "
-              f"in the run; ball held by the drag in {info['drag_frames']} frames")
-    print("- launch -> first frame, each run (s): "
-          + ", ".join(f"{x:.3f}" for x in lt["first_frame"]))
+        print(
+            f"- {c}: {info['measured_frames']} frames measured; solver ran in "
+            f"{info['solved_frames']} of them; scene drawn {info['scene_draws']} times "
+            f"in the run; ball held by the drag in {info['drag_frames']} frames"
+        )
+    print(
+        "- launch -> first frame, each run (s): " + ", ".join(f"{x:.3f}" for x in lt["first_frame"])
+    )
 
 
 if __name__ == "__main__":

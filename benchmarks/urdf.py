@@ -111,24 +111,40 @@ class _Builder:
         )
         return name
 
-    def joint(self, name: str, kind: str, parent: str, child: str,
-              xyz=(0.0, 0.0, 0.0), rot=None, axis=None, limit=None) -> None:
+    def joint(
+        self,
+        name: str,
+        kind: str,
+        parent: str,
+        child: str,
+        xyz=(0.0, 0.0, 0.0),
+        rot=None,
+        axis=None,
+        limit=None,
+    ) -> None:
         rpy = (0.0, 0.0, 0.0) if rot is None else rpy_from_matrix(rot)
-        s = (f'  <joint name="{name}" type="{kind}"><parent link="{parent}"/>'
-             f'<child link="{child}"/><origin xyz="{" ".join(map(_f, xyz))}" '
-             f'rpy="{" ".join(map(_f, rpy))}"/>')
+        s = (
+            f'  <joint name="{name}" type="{kind}"><parent link="{parent}"/>'
+            f'<child link="{child}"/><origin xyz="{" ".join(map(_f, xyz))}" '
+            f'rpy="{" ".join(map(_f, rpy))}"/>'
+        )
         if axis is not None:
             s += f'<axis xyz="{" ".join(str(a) for a in axis)}"/>'
         if limit is not None:
-            lo, hi = (max(float(v), -FREE_LIMIT) if i == 0 else min(float(v), FREE_LIMIT)
-                      for i, v in enumerate(limit))
+            lo, hi = (
+                max(float(v), -FREE_LIMIT) if i == 0 else min(float(v), FREE_LIMIT)
+                for i, v in enumerate(limit)
+            )
             s += f'<limit lower="{_f(lo)}" upper="{_f(hi)}" effort="100" velocity="100"/>'
         s += "</joint>"
         self.parts.append(s)
 
     def xml(self) -> str:
-        return (f'<?xml version="1.0"?>\n<robot name="{self.name}">\n'
-                + "\n".join(self.parts) + "\n</robot>\n")
+        return (
+            f'<?xml version="1.0"?>\n<robot name="{self.name}">\n'
+            + "\n".join(self.parts)
+            + "\n</robot>\n"
+        )
 
 
 def _bone_joints(b: _Builder, sk, i: int, parent_link: str, xyz, rot) -> str:
@@ -148,9 +164,16 @@ def _bone_joints(b: _Builder, sk, i: int, parent_link: str, xyz, rot) -> str:
         last = n == len(order) - 1
         child = b.link(name if last else f"{name}__{dofs[k]}")
         jname = f"{name}_{dofs[k]}"
-        b.joint(jname, "revolute", prev, child,
-                xyz if n == 0 else (0.0, 0.0, 0.0), rot if n == 0 else None,
-                axis=_AXIS[dofs[k][1]], limit=sk.limits[d0 + k])
+        b.joint(
+            jname,
+            "revolute",
+            prev,
+            child,
+            xyz if n == 0 else (0.0, 0.0, 0.0),
+            rot if n == 0 else None,
+            axis=_AXIS[dofs[k][1]],
+            limit=sk.limits[d0 + k],
+        )
         b.dof_joints[d0 + k] = jname
         prev = child
     return name
@@ -178,19 +201,30 @@ def skeleton_urdf(sk, name: str = "skeleton") -> UrdfExport:
         t = root_dofs[k]
         child = b.link(f"root__{t}")
         jname = f"root_{t}"
-        b.joint(jname, "prismatic" if t[0] == "t" else "revolute", prev, child,
-                sk.root_position if first else (0.0, 0.0, 0.0), axis=_AXIS[t[1]],
-                limit=sk.limits[k])
+        b.joint(
+            jname,
+            "prismatic" if t[0] == "t" else "revolute",
+            prev,
+            child,
+            sk.root_position if first else (0.0, 0.0, 0.0),
+            axis=_AXIS[t[1]],
+            limit=sk.limits[k],
+        )
         b.dof_joints[int(sk.dof_start[0]) + k] = jname
         prev, first = child, False
-    b.joint("root__O", "fixed", prev, b.link("root"),
-            sk.root_position if first else (0.0, 0.0, 0.0), sk.root_frame)
+    b.joint(
+        "root__O",
+        "fixed",
+        prev,
+        b.link("root"),
+        sk.root_position if first else (0.0, 0.0, 0.0),
+        sk.root_frame,
+    )
     out = UrdfExport("", {}, base, {}, {"root": "root"})
     for i in range(1, sk.n_bones):
         p = int(sk.parents[i])
         xyz = np.zeros(3) if p == 0 else fp[p, 9:12] * sk.lengths[p]
-        out.links[sk.names[i]] = _bone_joints(b, sk, i, sk.names[p], xyz,
-                                              fp[i, :9].reshape(3, 3))
+        out.links[sk.names[i]] = _bone_joints(b, sk, i, sk.names[p], xyz, fp[i, :9].reshape(3, 3))
     for i in range(1, sk.n_bones):
         out.tips[sk.names[i]] = _tip(b, sk, i, fp[i, 9:12])
     out.xml = b.xml()
@@ -221,8 +255,7 @@ def chain_urdf(sk, start, end, pose=None, name: str = "chain") -> UrdfExport:
     p0 = int(sk.parents[bones[0]])
     b = _Builder(name)
     base = b.link("world")
-    b.joint("base__pose", "fixed", base, b.link("base"), fk.starts[bones[0]],
-            fk.rotations[p0])
+    b.joint("base__pose", "fixed", base, b.link("base"), fk.starts[bones[0]], fk.rotations[p0])
     out = UrdfExport("", {}, base)
     prev_link, prev_bone = "base", None
     for i in bones:

@@ -18,28 +18,60 @@ ASSET_NAMES = ("default.asf", "default_pose.amc", "wave.amc")
 
 # CMU topology: bone -> parent
 PARENTS = {
-    "lhipjoint": "root", "lfemur": "lhipjoint", "ltibia": "lfemur", "lfoot": "ltibia",
+    "lhipjoint": "root",
+    "lfemur": "lhipjoint",
+    "ltibia": "lfemur",
+    "lfoot": "ltibia",
     "ltoes": "lfoot",
-    "rhipjoint": "root", "rfemur": "rhipjoint", "rtibia": "rfemur", "rfoot": "rtibia",
+    "rhipjoint": "root",
+    "rfemur": "rhipjoint",
+    "rtibia": "rfemur",
+    "rfoot": "rtibia",
     "rtoes": "rfoot",
-    "lowerback": "root", "upperback": "lowerback", "thorax": "upperback",
-    "lowerneck": "thorax", "upperneck": "lowerneck", "head": "upperneck",
-    "lclavicle": "thorax", "lhumerus": "lclavicle", "lradius": "lhumerus",
-    "lwrist": "lradius", "lhand": "lwrist", "lfingers": "lhand", "lthumb": "lwrist",
-    "rclavicle": "thorax", "rhumerus": "rclavicle", "rradius": "rhumerus",
-    "rwrist": "rradius", "rhand": "rwrist", "rfingers": "rhand", "rthumb": "rwrist",
+    "lowerback": "root",
+    "upperback": "lowerback",
+    "thorax": "upperback",
+    "lowerneck": "thorax",
+    "upperneck": "lowerneck",
+    "head": "upperneck",
+    "lclavicle": "thorax",
+    "lhumerus": "lclavicle",
+    "lradius": "lhumerus",
+    "lwrist": "lradius",
+    "lhand": "lwrist",
+    "lfingers": "lhand",
+    "lthumb": "lwrist",
+    "rclavicle": "thorax",
+    "rhumerus": "rclavicle",
+    "rradius": "rhumerus",
+    "rwrist": "rradius",
+    "rhand": "rwrist",
+    "rfingers": "rhand",
+    "rthumb": "rwrist",
 }
 
 # dof subsets as in the CMU skeletons
 _SIDE_DOFS = {
-    "hipjoint": (), "femur": ("rx", "ry", "rz"), "tibia": ("rx",), "foot": ("rx", "rz"),
-    "toes": ("rx",), "clavicle": ("ry", "rz"), "humerus": ("rx", "ry", "rz"),
-    "radius": ("rx",), "wrist": ("ry",), "hand": ("rx", "rz"), "fingers": ("rx",),
+    "hipjoint": (),
+    "femur": ("rx", "ry", "rz"),
+    "tibia": ("rx",),
+    "foot": ("rx", "rz"),
+    "toes": ("rx",),
+    "clavicle": ("ry", "rz"),
+    "humerus": ("rx", "ry", "rz"),
+    "radius": ("rx",),
+    "wrist": ("ry",),
+    "hand": ("rx", "rz"),
+    "fingers": ("rx",),
     "thumb": ("rx", "rz"),
 }
 DOFS = {f"{s}{k}": v for s in "lr" for k, v in _SIDE_DOFS.items()}
-DOFS.update({n: ("rx", "ry", "rz") for n in
-             ("lowerback", "upperback", "thorax", "lowerneck", "upperneck", "head")})
+DOFS.update(
+    {
+        n: ("rx", "ry", "rz")
+        for n in ("lowerback", "upperback", "thorax", "lowerneck", "upperneck", "head")
+    }
+)
 DOFS["root"] = ("tx", "ty", "tz", "rx", "ry", "rz")
 
 FOOT_BONES = {"lfoot", "ltoes", "rfoot", "rtoes"}
@@ -77,13 +109,16 @@ def points(skeleton, pose):
 def assert_within_limits(skeleton, values):
     lo, hi = skeleton.limits[:, 0], skeleton.limits[:, 1]
     bad = np.argwhere((values < lo - 1e-9) | (values > hi + 1e-9))
-    msgs = [f"frame {f + 1}: {skeleton.dof_names[d]} = {np.degrees(values[f, d]):.4f} deg "
-            f"outside ({np.degrees(lo[d]):.1f}, {np.degrees(hi[d]):.1f})"
-            for f, d in bad[:10]]
+    msgs = [
+        f"frame {f + 1}: {skeleton.dof_names[d]} = {np.degrees(values[f, d]):.4f} deg "
+        f"outside ({np.degrees(lo[d]):.1f}, {np.degrees(hi[d]):.1f})"
+        for f, d in bad[:10]
+    ]
     assert not msgs, "\n".join(msgs)
 
 
 # ---- loading ----------------------------------------------------------------------------
+
 
 def test_files_load_without_warnings(skeleton, standing, wave):
     assert skeleton.warnings == []
@@ -134,11 +169,13 @@ def test_left_right_mirror(skeleton):
     for name in LEFT_BONES:
         li, ri = skeleton.bone_index(name), skeleton.bone_index("r" + name[1:])
         assert skeleton.lengths[li] == pytest.approx(skeleton.lengths[ri])
-        np.testing.assert_allclose(skeleton.directions[li] * [-1, 1, 1],
-                                   skeleton.directions[ri], atol=1e-6)
+        np.testing.assert_allclose(
+            skeleton.directions[li] * [-1, 1, 1], skeleton.directions[ri], atol=1e-6
+        )
 
 
 # ---- shape of the rest pose and of the standing pose ----------------------------------
+
 
 def test_rest_pose_proportions(skeleton):
     ends, pts = points(skeleton, skeleton.rest_pose())
@@ -198,6 +235,7 @@ def test_feet_are_lowest(skeleton, standing, wave):
 
 # ---- the wave ---------------------------------------------------------------------------
 
+
 def test_wave_frames_and_limits(skeleton, wave):
     assert wave.n_frames == 480
     np.testing.assert_array_equal(wave.frame_numbers, np.arange(1, 481))
@@ -231,11 +269,15 @@ def test_wave_raises_the_right_hand(skeleton, standing, wave):
 
 # ---- reproducible -----------------------------------------------------------------------
 
-def test_generator_reproduces_committed_files(tmp_path: Path, repo_root: Path,
-                                              assets_dir: Path):
+
+def test_generator_reproduces_committed_files(tmp_path: Path, repo_root: Path, assets_dir: Path):
     script = repo_root / "tools" / "make_assets.py"
-    res = subprocess.run([sys.executable, str(script), "--out", str(tmp_path)],
-                         capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        [sys.executable, str(script), "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert res.returncode == 0, res.stderr
     for name in ASSET_NAMES:
         made = (tmp_path / name).read_bytes()

@@ -137,42 +137,104 @@ def build_bones() -> list[Bone]:
             return (lo, hi) if s > 0 else (-hi, -lo)
 
         bones += [
-            Bone(f"{p}hipjoint", "root",
-                 (side * a["hip_half_width"], -a["pelvis_above_hip"], a["pelvis_behind_hip"])),
+            Bone(
+                f"{p}hipjoint",
+                "root",
+                (side * a["hip_half_width"], -a["pelvis_above_hip"], a["pelvis_behind_hip"]),
+            ),
             # thigh and shank: local -y along the bone; rx > 0 swings it backwards,
             # rz > 0 towards local +x (outwards on the left, inwards on the right)
-            Bone(f"{p}femur", f"{p}hipjoint", _splayed_down(thigh, side, t), (0, 0, side * t),
-                 ("rx", "ry", "rz"), ((-120.0, 20.0), mirror(-45.0, 40.0), mirror(-30.0, 45.0))),
-            Bone(f"{p}tibia", f"{p}femur", _splayed_down(shank, side, t), (0, 0, side * t),
-                 ("rx",), ((-10.0, 150.0),)),
+            Bone(
+                f"{p}femur",
+                f"{p}hipjoint",
+                _splayed_down(thigh, side, t),
+                (0, 0, side * t),
+                ("rx", "ry", "rz"),
+                ((-120.0, 20.0), mirror(-45.0, 40.0), mirror(-30.0, 45.0)),
+            ),
+            Bone(
+                f"{p}tibia",
+                f"{p}femur",
+                _splayed_down(shank, side, t),
+                (0, 0, side * t),
+                ("rx",),
+                ((-10.0, 150.0),),
+            ),
             # foot and toes: local -y points forward along the foot, local z up;
             # rx > 0 points the toes down, rz turns the foot about the shin
-            Bone(f"{p}foot", f"{p}tibia",
-                 _splayed_foot(a["ankle_to_ball"], a["ankle_height"] - a["ball_height"], side, t),
-                 (-90, 0, side * t), ("rx", "rz"), ((-30.0, 50.0), mirror(-20.0, 30.0))),
-            Bone(f"{p}toes", f"{p}foot",
-                 _splayed_foot(a["toe_length"], 0.35 * a["ball_height"], side, t),
-                 (-90, 0, side * t), ("rx",), ((-60.0, 35.0),)),
+            Bone(
+                f"{p}foot",
+                f"{p}tibia",
+                _splayed_foot(a["ankle_to_ball"], a["ankle_height"] - a["ball_height"], side, t),
+                (-90, 0, side * t),
+                ("rx", "rz"),
+                ((-30.0, 50.0), mirror(-20.0, 30.0)),
+            ),
+            Bone(
+                f"{p}toes",
+                f"{p}foot",
+                _splayed_foot(a["toe_length"], 0.35 * a["ball_height"], side, t),
+                (-90, 0, side * t),
+                ("rx",),
+                ((-60.0, 35.0),),
+            ),
         ]
 
     # spine, neck and head: world-aligned frames (rx > 0 bends forward, ry twists,
     # rz > 0 leans towards the right side)
     bones += [
-        Bone("lowerback", "root", (0.0, 0.34 * spine, -0.40), (0, 0, 0), ("rx", "ry", "rz"),
-             ((-20.0, 40.0), (-15.0, 15.0), (-20.0, 20.0))),
-        Bone("upperback", "lowerback", (0.0, 0.33 * spine, -0.10), (0, 0, 0), ("rx", "ry", "rz"),
-             ((-15.0, 30.0), (-20.0, 20.0), (-20.0, 20.0))),
-        Bone("thorax", "upperback", (0.0, 0.33 * spine, 0.30), (0, 0, 0), ("rx", "ry", "rz"),
-             ((-15.0, 25.0), (-25.0, 25.0), (-15.0, 15.0))),
-        Bone("lowerneck", "thorax", (0.0, 0.5 * a["neck_length"], 0.45), (0, 0, 0),
-             ("rx", "ry", "rz"), ((-30.0, 40.0), (-40.0, 40.0), (-30.0, 30.0))),
-        Bone("upperneck", "lowerneck", (0.0, 0.5 * a["neck_length"], 0.15), (0, 0, 0),
-             ("rx", "ry", "rz"), ((-30.0, 35.0), (-40.0, 40.0), (-25.0, 25.0))),
-        Bone("head", "upperneck", (0.0, head, -0.20), (0, 0, 0), ("rx", "ry", "rz"),
-             ((-25.0, 30.0), (-30.0, 30.0), (-20.0, 20.0))),
+        Bone(
+            "lowerback",
+            "root",
+            (0.0, 0.34 * spine, -0.40),
+            (0, 0, 0),
+            ("rx", "ry", "rz"),
+            ((-20.0, 40.0), (-15.0, 15.0), (-20.0, 20.0)),
+        ),
+        Bone(
+            "upperback",
+            "lowerback",
+            (0.0, 0.33 * spine, -0.10),
+            (0, 0, 0),
+            ("rx", "ry", "rz"),
+            ((-15.0, 30.0), (-20.0, 20.0), (-20.0, 20.0)),
+        ),
+        Bone(
+            "thorax",
+            "upperback",
+            (0.0, 0.33 * spine, 0.30),
+            (0, 0, 0),
+            ("rx", "ry", "rz"),
+            ((-15.0, 25.0), (-25.0, 25.0), (-15.0, 15.0)),
+        ),
+        Bone(
+            "lowerneck",
+            "thorax",
+            (0.0, 0.5 * a["neck_length"], 0.45),
+            (0, 0, 0),
+            ("rx", "ry", "rz"),
+            ((-30.0, 40.0), (-40.0, 40.0), (-30.0, 30.0)),
+        ),
+        Bone(
+            "upperneck",
+            "lowerneck",
+            (0.0, 0.5 * a["neck_length"], 0.15),
+            (0, 0, 0),
+            ("rx", "ry", "rz"),
+            ((-30.0, 35.0), (-40.0, 40.0), (-25.0, 25.0)),
+        ),
+        Bone(
+            "head",
+            "upperneck",
+            (0.0, head, -0.20),
+            (0, 0, 0),
+            ("rx", "ry", "rz"),
+            ((-25.0, 30.0), (-30.0, 30.0), (-20.0, 20.0)),
+        ),
     ]
 
     for side, p in ((1.0, "l"), (-1.0, "r")):
+
         def mirror(lo: float, hi: float, s: float = side) -> tuple[float, float]:
             return (lo, hi) if s > 0 else (-hi, -lo)
 
@@ -184,23 +246,63 @@ def build_bones() -> list[Bone]:
         # (palm down in the rest pose), so rx > 0 flexes towards the palm
         hand_axis = (0, 90 * side, -90 * side)
         bones += [
-            Bone(f"{p}clavicle", "thorax", (side * out, a["clavicle_rise"], -a["clavicle_back"]),
-                 (0, 0, 0), ("ry", "rz"), (mirror(-20.0, 15.0), mirror(-10.0, 30.0))),
-            Bone(f"{p}humerus", f"{p}clavicle", (side * a["upper_arm"], 0.0, 0.0), arm_axis,
-                 ("rx", "ry", "rz"),
-                 ((-60.0, 120.0), mirror(-90.0, 90.0), mirror(-100.0, 100.0))),
-            Bone(f"{p}radius", f"{p}humerus", (side * 0.67 * forearm, 0.0, 0.0), arm_axis,
-                 ("rx",), ((-5.0, 150.0),)),
+            Bone(
+                f"{p}clavicle",
+                "thorax",
+                (side * out, a["clavicle_rise"], -a["clavicle_back"]),
+                (0, 0, 0),
+                ("ry", "rz"),
+                (mirror(-20.0, 15.0), mirror(-10.0, 30.0)),
+            ),
+            Bone(
+                f"{p}humerus",
+                f"{p}clavicle",
+                (side * a["upper_arm"], 0.0, 0.0),
+                arm_axis,
+                ("rx", "ry", "rz"),
+                ((-60.0, 120.0), mirror(-90.0, 90.0), mirror(-100.0, 100.0)),
+            ),
+            Bone(
+                f"{p}radius",
+                f"{p}humerus",
+                (side * 0.67 * forearm, 0.0, 0.0),
+                arm_axis,
+                ("rx",),
+                ((-5.0, 150.0),),
+            ),
             # the distal forearm: its ry is pronation / supination
-            Bone(f"{p}wrist", f"{p}radius", (side * 0.33 * forearm, 0.0, 0.0), arm_axis,
-                 ("ry",), (mirror(-90.0, 80.0),)),
-            Bone(f"{p}hand", f"{p}wrist", (side * 0.45 * hand, 0.0, 0.0), hand_axis,
-                 ("rx", "rz"), ((-70.0, 80.0), mirror(-30.0, 25.0))),
-            Bone(f"{p}fingers", f"{p}hand", (side * 0.55 * hand, 0.0, 0.0), hand_axis,
-                 ("rx",), ((0.0, 90.0),)),
-            Bone(f"{p}thumb", f"{p}wrist",
-                 tuple(float(c) for c in 0.33 * hand * np.array([side * 0.55, -0.15, 0.82])),
-                 hand_axis, ("rx", "rz"), ((-20.0, 50.0), mirror(-40.0, 40.0))),
+            Bone(
+                f"{p}wrist",
+                f"{p}radius",
+                (side * 0.33 * forearm, 0.0, 0.0),
+                arm_axis,
+                ("ry",),
+                (mirror(-90.0, 80.0),),
+            ),
+            Bone(
+                f"{p}hand",
+                f"{p}wrist",
+                (side * 0.45 * hand, 0.0, 0.0),
+                hand_axis,
+                ("rx", "rz"),
+                ((-70.0, 80.0), mirror(-30.0, 25.0)),
+            ),
+            Bone(
+                f"{p}fingers",
+                f"{p}hand",
+                (side * 0.55 * hand, 0.0, 0.0),
+                hand_axis,
+                ("rx",),
+                ((0.0, 90.0),),
+            ),
+            Bone(
+                f"{p}thumb",
+                f"{p}wrist",
+                tuple(float(c) for c in 0.33 * hand * np.array([side * 0.55, -0.15, 0.82])),
+                hand_axis,
+                ("rx", "rz"),
+                ((-20.0, 50.0), mirror(-40.0, 40.0)),
+            ),
         ]
     return bones
 
@@ -467,12 +569,11 @@ def check_limits(bones: list[Bone], frames: list[dict[str, list[float]]], what: 
         for name, vals in frame.items():
             if name == "root":
                 continue
-            for dof, v, (lo, hi) in zip(by_name[name].dofs, vals, by_name[name].limits,
-                                        strict=True):
+            for dof, v, (lo, hi) in zip(
+                by_name[name].dofs, vals, by_name[name].limits, strict=True
+            ):
                 if not lo <= v <= hi:
-                    raise SystemExit(
-                        f"{what} frame {k}: {name}.{dof} = {v} outside ({lo}, {hi})"
-                    )
+                    raise SystemExit(f"{what} frame {k}: {name}.{dof} = {v} outside ({lo}, {hi})")
 
 
 def make(out_dir: Path) -> list[Path]:
@@ -491,8 +592,10 @@ def make(out_dir: Path) -> list[Path]:
     files = {
         "default.asf": asf_text(bones),
         "default_pose.amc": amc_text([stand], "ikviewer default pose: relaxed standing."),
-        "wave.amc": amc_text(wave, "ikviewer demo motion: a right-hand wave over an idle "
-                                   "sway, 4 s, loops seamlessly."),
+        "wave.amc": amc_text(
+            wave,
+            "ikviewer demo motion: a right-hand wave over an idle sway, 4 s, loops seamlessly.",
+        ),
     }
     written = []
     for name, text in files.items():
@@ -506,8 +609,12 @@ def make(out_dir: Path) -> list[Path]:
 def main(argv: list[str] | None = None) -> int:
     default_out = Path(__file__).resolve().parent.parent / "assets" / "asf_amc"
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", type=Path, default=default_out,
-                    help="output directory (default: the repository's assets/asf_amc)")
+    ap.add_argument(
+        "--out",
+        type=Path,
+        default=default_out,
+        help="output directory (default: the repository's assets/asf_amc)",
+    )
     args = ap.parse_args(argv)
     for path in make(args.out):
         print(f"wrote {path}")
