@@ -92,7 +92,7 @@ class _Reader:
         self.hier_line = 0
         seen_any = False
         while self.pos < len(self.lines):
-            n, toks, _ = self.lines[self.pos]
+            n, toks = self.lines[self.pos]
             key = toks[0].lower()
             if not key.startswith(":"):
                 if not seen_any:
@@ -136,7 +136,7 @@ class _Reader:
 
     def parse_units(self, n: int, rest: list[str]) -> None:
         items = [(n, rest)] if rest else []
-        items += [(ln, toks) for ln, toks, _ in self.section_lines()]
+        items += [(ln, toks) for ln, toks in self.section_lines()]
         for ln, toks in items:
             i = 0
             while i < len(toks):
@@ -177,7 +177,7 @@ class _Reader:
         self.doc = lines
 
     def parse_root(self, rest: list[str]) -> None:
-        for ln, toks, _ in self.section_lines():
+        for ln, toks in self.section_lines():
             key = toks[0].lower()
             if key == "order":
                 order = [t.lower() for t in toks[1:]]
@@ -205,7 +205,7 @@ class _Reader:
     def parse_bonedata(self, n: int) -> None:
         bone: _Bone | None = None
         last_key = ""
-        for ln, toks, _ in self.section_lines():
+        for ln, toks in self.section_lines():
             key = toks[0].lower()
             if bone is None:
                 if key != "begin":
@@ -310,7 +310,7 @@ class _Reader:
     def parse_hierarchy(self, n: int) -> None:
         rows: list[tuple[int, list[str]]] = []
         started = False
-        for ln, toks, _ in self.section_lines():
+        for ln, toks in self.section_lines():
             key = toks[0].lower()
             if not started:
                 if key != "begin":

@@ -21,14 +21,14 @@ def read_text(path: str | Path) -> str:
         return data.decode("latin-1")
 
 
-def token_lines(text: str) -> list[tuple[int, list[str], str]]:
-    """(1-based line number, tokens, raw line without its comment) for each non-blank line."""
+def token_lines(text: str) -> list[tuple[int, list[str]]]:
+    """(1-based line number, tokens) for each non-blank line, comments removed."""
     out = []
     for n, raw in enumerate(text.splitlines(), start=1):
         line = raw.split("#", 1)[0]
         toks = line.translate(_SEPARATORS).split()
         if toks:
-            out.append((n, toks, line))
+            out.append((n, toks))
     return out
 
 
