@@ -153,6 +153,7 @@ class IKSolver:
             self.set_weights(weights)
         self._pout = np.zeros(3)
         self._hist = np.zeros(1)
+        self._hist_size = 1
 
     def set_weights(self, weights: str | dict[str, float] | None) -> None:
         """How readily each bone of the chain moves: the step is the minimum of
@@ -246,6 +247,8 @@ class IKSolver:
                 raise InputError("pose holds NaN or infinite values")
             status, it, err = self._no_dofs(q, t, self._params[P_EPS])
         else:
+            # fresh output arrays: the result owns them, no copies afterwards
+            self._hist, self._pout = np.empty(self._hist_size), np.empty(3)
             args = (q, t, self._iw, self._fw, self._hist, self._pout)
             if self._entry is not None:
                 status, it, err = self._entry(*args)
@@ -261,8 +264,8 @@ class IKSolver:
             STATUS_NAMES[status],
             int(it),
             float(err),
-            self._pout.copy(),
-            self._hist[: it + 1].copy(),
+            self._pout,
+            self._hist[: it + 1],
         )
 
     def _set_params(self, step, epsilon, max_iterations, method, damping, cutoff, use_limits):
@@ -281,8 +284,7 @@ class IKSolver:
         if code is None:
             raise InputError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
         maxit = int(max_iterations)
-        if self._hist.size < maxit + 1:
-            self._hist = np.zeros(maxit + 1)
+        self._hist_size = maxit + 1
         prm = self._params
         prm[P_STEP] = step
         prm[P_EPS] = epsilon
@@ -320,9 +322,9 @@ class IKSolver:
         from .fk import forward_kinematics
 
         p = forward_kinematics(self.skeleton, q).ends[self.end]
-        self._pout[:] = p
+        self._pout = p.copy()
         err = float(np.linalg.norm(t - p))
-        self._hist[0] = err
+        self._hist = np.array([err])
         return (STATUS_CONVERGED if err < epsilon else STATUS_UNREACHABLE), 0, err
 
 
