@@ -396,13 +396,13 @@ def overhead_rows(case: Case, n: int) -> list:
     eps = TOL * case.length
     s.solve(case.start_pose, case.targets[0], epsilon=eps)
     prm = s._params  # a view into s._fw, the kernel's packed float data
-    hist = np.zeros(MAXIT + 1)
+    out = np.zeros(3 + MAXIT + 1)
     q0 = case.start_pose
     kern = s._entry or K.ik_solve_packed  # the compiled entry point solve() calls
 
     def bare(t, maxit):
         prm[K.P_MAXIT] = maxit
-        return kern(q0.copy(), t, s._iw, s._fw, hist, s._pout)
+        return kern(q0.copy(), t, s._iw, s._fw, out)
 
     def per_call(fn, reps=200):
         fn()
@@ -430,7 +430,7 @@ def overhead_rows(case: Case, n: int) -> list:
     return [
         ["solve(), max_iterations=0 (checks, one FK, result)", fmt(t_wrap0)],
         [
-            "compiled ik_solve_packed alone (entry point), max_iterations=0 (6 arguments + one FK)",
+            "compiled ik_solve_packed alone (entry point), max_iterations=0 (5 arguments + one FK)",
             fmt(t_bare0),
         ],
         ["Python wrapper alone (difference)", fmt(t_wrap0 - t_bare0)],

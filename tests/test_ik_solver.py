@@ -120,6 +120,26 @@ def test_unlimited_arm_converges_in_few_iterations(data_file):
     assert np.median(its) <= 8
 
 
+def test_no_dof_turns_more_than_max_angle_in_one_iteration(data_file):
+    sk = ik.load_skeleton(data_file("01.asf"))
+    solver = ik.IKSolver(sk, "rhumerus", "rhand")
+    rng = np.random.default_rng(11)
+    biggest = {0.5: 0.0, 0.3: 0.0, np.inf: 0.0}
+    for _ in range(20):
+        goal = sk.rest_pose()
+        goal[solver.columns] = rng.uniform(-2, 2, solver.n_columns)
+        target = ik.forward_kinematics(sk, goal).ends[solver.end]
+        for max_angle in biggest:
+            res = solver.solve(
+                sk.rest_pose(), target, max_iterations=1, use_limits=False, max_angle=max_angle
+            )
+            turn = np.abs(res.pose - sk.rest_pose()).max()
+            biggest[max_angle] = max(biggest[max_angle], turn)
+    assert biggest[0.3] <= 0.3 + 1e-12
+    assert biggest[0.5] <= 0.5 + 1e-12
+    assert biggest[np.inf] > 0.5  # the plain step turns further: the bound is what holds it
+
+
 def test_limits_hold_after_every_iteration(data_file):
     sk = ik.load_skeleton(data_file("skeleton.asf"))
     solver = ik.IKSolver(sk, "lowerback", "rfingers")
@@ -230,6 +250,10 @@ def test_dofless_bones_give_no_columns_and_root_only_when_asked(data_file):
         ({"step": -0.5}, "step"),
         ({"method": "newton"}, "method"),
         ({"max_iterations": -1}, "max_iterations"),
+        ({"max_angle": 0.0}, "max_angle"),
+        ({"max_angle": np.nan}, "max_angle"),
+        ({"target": [1, 2, 3, 4]}, "3 numbers"),
+        ({"target": np.zeros(4)}, "3 numbers"),
     ],
 )
 def test_bad_solver_arguments_are_clear_value_errors(data_file, kwargs, words):

@@ -14,9 +14,21 @@ STATUS_UNREACHABLE = 1
 STATUS_MAX_ITERATIONS = 2
 
 # indices into the float parameter vector
-P_STEP, P_EPS, P_DAMP, P_CUTOFF, P_METHOD, P_MAXIT, P_LIMITS, P_SIGMA0, P_TOP, P_REACH = range(10)
+(
+    P_STEP,
+    P_EPS,
+    P_DAMP,
+    P_CUTOFF,
+    P_METHOD,
+    P_MAXIT,
+    P_LIMITS,
+    P_SIGMA0,
+    P_TOP,
+    P_REACH,
+    P_MAXANG,
+) = range(11)
 METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = 0, 1, 2
-P_SIZE = 10
+P_SIZE = 11
 #: a step that lowers the error by less than this fraction counts as no progress
 STALL = 1e-6
 
@@ -72,10 +84,11 @@ def sym3_eig(a, w, v):
 
 
 @nb.njit(cache=True)
-def chain_fk(q, path, ip, fp, kind, A, G, S, E, m, cs):
+def chain_fk(q, path, ip, fp, kind, A, G, S, E, m, cs, j0=0):
     """FK along ``path`` (root ... end bone); fills A, G (P, 3, 3), S, E (P, 3) and the
-    cosine and sine of the path's rotation dofs in cs (D, 2)."""
-    for j in range(path.shape[0]):
+    cosine and sine of the path's rotation dofs in cs (D, 2). Entries before path
+    position ``j0`` are taken as already filled (bones that do not move)."""
+    for j in range(j0, path.shape[0]):
         i = path[j]
         jp = j - 1 if j > 0 else 0
         bone_step(i, q, ip, fp, kind, G[jp], E[jp], m, A[j], G[j], S[j], E[j], cs)
@@ -133,7 +146,8 @@ def jacobian(cs, path, ip, kind, col_of_dof, A, S, p, J, t):
 @nb.njit(cache=True)
 def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
     """Least-squares, minimum-norm dq with J dq = e (pinv: singular values below
-    cutoff * sigma_max ignored; dls: (J J^T + damp2 I)^-1)."""
+    cutoff * sigma_max ignored; dls: (J J^T + damp2 I)^-1). Returns True when the
+    system was well conditioned (solved directly, no eigen decomposition)."""
     k = J.shape[1]
     for r in range(3):
         for c in range(3):
@@ -175,13 +189,13 @@ def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
                 dq[col] = J[0, col] * z0 + J[1, col] * z1 + J[2, col] * z2
             else:
                 dq[col] = 0.0
-        return
+        return True
     sym3_eig(a, w, v)
     lmax = max(w[0], max(w[1], w[2]))
     if lmax <= 0.0:
         for col in range(k):
             dq[col] = 0.0
-        return
+        return False
     d2 = damp2
     if method == METHOD_DLS_ADAPTIVE:
         smin = math.sqrt(max(min(w[0], min(w[1], w[2])), 0.0))
@@ -218,6 +232,21 @@ def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
             dq[col] = J[0, col] * z0 + J[1, col] * z1 + J[2, col] * z2
         else:
             dq[col] = 0.0
+    return False
+
+
+@nb.njit(cache=True)
+def clamp_step(dq, step, maxang):
+    """Scale dq (K,) down so that no dof turns by more than ``maxang`` radians in
+    ``step * dq``: a far target's linear model asks for turns of several radians, which
+    overshoot and need more iterations to undo."""
+    mx = 0.0
+    for c in range(dq.shape[0]):
+        mx = max(mx, abs(dq[c]))
+    if mx * step > maxang:
+        f = maxang / (mx * step)
+        for c in range(dq.shape[0]):
+            dq[c] *= f
 
 
 @nb.njit(cache=True)
@@ -258,10 +287,12 @@ def line_search(
     E2,
     m,
     C2,
+    j0,
 ):
     """Try q + step * scale * dq (clamped), halving scale until the error drops.
 
-    Returns (accepted, scale, error); the trial pose is in qt and its FK in A2..E2."""
+    Returns (accepted, scale, error); the trial pose is in qt and its FK in A2..E2, from
+    path position ``j0`` on (the entries before it are the same for every pose)."""
     k = col_dof.shape[0]
     npath = path.shape[0]
     while True:
@@ -275,7 +306,7 @@ def line_search(
                 elif v > hi[c]:
                     v = hi[c]
             qt[d] = v
-        chain_fk(qt, path, ip, fp, kind, A2, G2, S2, E2, m, C2)
+        chain_fk(qt, path, ip, fp, kind, A2, G2, S2, E2, m, C2, j0)
         e0 = target[0] - E2[npath - 1, 0]
         e1 = target[1] - E2[npath - 1, 1]
         e2 = target[2] - E2[npath - 1, 2]
@@ -295,7 +326,7 @@ def ik_solve(
 
     ``col_dof`` (K,) the pose index of each Jacobian column; ``lo``/``hi`` (K,) limits;
     ``hist`` (max_iterations + 1,) receives the error before each iteration and after
-    the last; ``pout`` (3,) the final end position.
+    the last; ``pout`` (>= 3,) the final end position in its first three entries.
     """
     npath = path.shape[0]
     k = col_dof.shape[0]
@@ -307,6 +338,9 @@ def ik_solve(
     maxit = int(params[P_MAXIT])
     limits = params[P_LIMITS] > 0.0
     sigma0 = params[P_SIGMA0]
+    maxang = params[P_MAXANG]
+    # the top moving bone's joint and everything above it stay put during the solve
+    jt = int(params[P_TOP])
     nd = q.shape[0]
     need = work_size(npath, k, nd)
     wk = fw_work if fw_work.shape[0] >= need else np.empty(need)
@@ -368,10 +402,25 @@ def ik_solve(
             elif q[d] > hi[c]:
                 q[d] = hi[c]
     chain_fk(q, path, ip, fp, kind, A, G, S, E, m, C)
+    for j in range(jt):
+        for r in range(3):
+            S2[j, r] = S3[j, r] = S[j, r]
+            E2[j, r] = E3[j, r] = E[j, r]
+            for c in range(3):
+                A2[j, r, c] = A3[j, r, c] = A[j, r, c]
+                G2[j, r, c] = G3[j, r, c] = G[j, r, c]
+    for d in range(nd):
+        C2[d, 0] = C3[d, 0] = C[d, 0]
+        C2[d, 1] = C3[d, 1] = C[d, 1]
     for r in range(3):
         e[r] = target[r] - E[npath - 1, r]
     err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
     hist[0] = err
+    d0 = target[0] - S[jt, 0]
+    d1 = target[1] - S[jt, 1]
+    d2 = target[2] - S[jt, 2]
+    # the end point stays within `reach` of the top moving joint, which is fixed
+    within = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) <= params[P_REACH]
     it = 0
     status = STATUS_MAX_ITERATIONS
     scale = 1.0
@@ -413,6 +462,11 @@ def ik_solve(
                 break
         for c in range(k):
             dq[c] *= sw[c]
+        if within:
+            # a linear model asking for big turns is far from the target: a trust region.
+            # A target beyond reach is left to the line search (the chain stretches out
+            # toward it along a path of its own, which a bound would only slow down)
+            clamp_step(dq, step, maxang)
         accepted, scale, errt = line_search(
             q,
             qt,
@@ -435,6 +489,7 @@ def ik_solve(
             E2,
             m,
             C2,
+            jt,
         )
         if not accepted or errt > err * (1.0 - STALL):
             # the Gauss-Newton direction failed or barely helps (near a singular pose or
@@ -458,6 +513,8 @@ def ik_solve(
                 alpha = gg / jj
                 for c in range(k):
                     dq2[c] *= alpha * sw[c]
+                if within:
+                    clamp_step(dq2, 1.0, maxang)
                 if accepted:
                     # keep the Gauss-Newton trial in case the gradient does worse
                     for c in range(k):
@@ -484,6 +541,7 @@ def ik_solve(
                     E3,
                     m,
                     C3,
+                    jt,
                 )
                 if ok2 and (not accepted or err2 < errt):
                     accepted = True
@@ -522,11 +580,6 @@ def ik_solve(
         if scale < 1.0:
             scale = min(1.0, scale * 2.0)
     if status == STATUS_MAX_ITERATIONS:
-        # the end point stays within `reach` of the top moving joint, which is fixed
-        jt = int(params[P_TOP])
-        d0 = target[0] - S[jt, 0]
-        d1 = target[1] - S[jt, 1]
-        d2 = target[2] - S[jt, 2]
         if math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) > params[P_REACH] + eps:
             status = STATUS_UNREACHABLE
     for r in range(3):
@@ -535,10 +588,12 @@ def ik_solve(
 
 
 @nb.njit(cache=True)
-def ik_solve_packed(q, target, iw, fw, hist, pout):
+def ik_solve_packed(q, target, iw, fw, out):
     """:func:`ik_solve` with its index and float data packed into two arrays (see
-    :func:`pack_chain`): fewer arguments make the per-call dispatch cheaper. Returns
-    status -1 when the pose or target holds NaN or infinite values (the pose is then untouched)."""
+    :func:`pack_chain`) and one output array ``out`` (3 + max_iterations + 1,): the end
+    position, then the error history. Fewer arguments make the per-call dispatch cheaper.
+    Returns status -1 when the pose or target holds NaN or infinite values (the pose is
+    then untouched)."""
     if not (all_finite(q) and all_finite(target)):
         return -1, 0, 0.0
     nb_ = iw[0]
@@ -563,7 +618,7 @@ def ik_solve_packed(q, target, iw, fw, hist, pout):
     params = fw[f + 3 * k : f + 3 * k + P_SIZE]
     work = fw[f + 3 * k + P_SIZE :]
     return ik_solve(
-        q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params, hist, pout, work
+        q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params, out[3:], out, work
     )
 
 

@@ -19,7 +19,6 @@ in radians.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -32,6 +31,7 @@ from ._ik_kernel import (
     P_DAMP,
     P_EPS,
     P_LIMITS,
+    P_MAXANG,
     P_MAXIT,
     P_METHOD,
     P_REACH,
@@ -48,6 +48,9 @@ from .fk import kernel_data
 from .skeleton import Skeleton
 
 METHODS = {"pinv": METHOD_PINV, "dls": METHOD_DLS, "dls-adaptive": METHOD_DLS_ADAPTIVE}
+_STATUS = ("converged", "unreachable", "max_iterations")  # by status code
+_F64 = np.dtype(np.float64)
+_S3, _S8 = (3,), (8,)  # shape and strides of a contiguous (3,) float64 target
 STATUS_NAMES = {
     STATUS_CONVERGED: "converged",
     STATUS_UNREACHABLE: "unreachable",
@@ -55,7 +58,6 @@ STATUS_NAMES = {
 }
 
 
-@dataclass(slots=True)
 class IKResult:
     """What a solve returns.
 
@@ -70,16 +72,33 @@ class IKResult:
     - ``history``: (iterations + 1,) float64, the error before each step and after the last
     """
 
-    pose: np.ndarray
-    status: str
-    iterations: int
-    error: float
-    end_position: np.ndarray
-    history: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    __slots__ = ("pose", "status", "iterations", "error", "_out")
+
+    def __init__(self, pose: np.ndarray, status: str, iterations: int, error: float, out):
+        self.pose = pose
+        self.status = status
+        self.iterations = iterations
+        self.error = error
+        # (3 + n,) the end position, then the error history (views are made on access)
+        self._out = out
+
+    @property
+    def end_position(self) -> np.ndarray:
+        return self._out[:3]
+
+    @property
+    def history(self) -> np.ndarray:
+        return self._out[3 : 4 + self.iterations]
 
     @property
     def converged(self) -> bool:
         return self.status == "converged"
+
+    def __repr__(self) -> str:
+        return (
+            f"IKResult(status={self.status!r}, iterations={self.iterations}, "
+            f"error={self.error:.3g}, end_position={self.end_position.tolist()})"
+        )
 
 
 class IKSolver:
@@ -151,9 +170,8 @@ class IKSolver:
         self.weights = np.ones(self.columns.size)
         if weights is not None:
             self.set_weights(weights)
-        self._pout = np.zeros(3)
-        self._hist = np.zeros(1)
-        self._hist_size = 1
+        self._out_size = 4
+        self._pose_shape = (sk.n_dofs,)
 
     def set_weights(self, weights: str | dict[str, float] | None) -> None:
         """How readily each bone of the chain moves: the step is the minimum of
@@ -204,6 +222,7 @@ class IKSolver:
         damping: float = 0.05,
         cutoff: float = 1e-4,
         use_limits: bool = True,
+        max_angle: float = 1.0,
     ) -> IKResult:
         """Bend the chain so the end bone's end point reaches ``target``.
 
@@ -221,23 +240,24 @@ class IKSolver:
         - ``use_limits``: respect the ASF limits of the dofs the solver moves. A value
           that starts outside its limits is first clamped into them (only the moving
           dofs; the rest of the pose is returned as given)
+        - ``max_angle``: no dof turns by more than this (radians) in one iteration; a far
+          target's linear model asks for turns of several radians, which overshoot
+          (``math.inf``: no bound, the plain homework step)
         """
         sk = self.skeleton
         # the common case (float64 arrays, as the viewer passes) takes no conversions
-        if type(pose) is np.ndarray and pose.dtype.char == "d" and pose.ndim == 1:
+        if type(pose) is np.ndarray and pose.dtype is _F64 and pose.shape == self._pose_shape:
             q = pose.copy()
         else:
             q = np.array(pose, dtype=np.float64)
-        if q.ndim != 1 or q.shape[0] != sk.n_dofs:
-            raise InputError(f"pose must have shape ({sk.n_dofs},), got {q.shape}")
+            if q.shape != self._pose_shape:
+                raise InputError(f"pose must have shape ({sk.n_dofs},), got {q.shape}")
         t = target
-        if not (type(t) is np.ndarray and t.dtype.char == "d" and t.shape == (3,)):
-            t = np.asarray(target, dtype=np.float64)
+        if not (type(t) is np.ndarray and t.dtype is _F64 and t.shape == _S3 and t.strides == _S8):
+            t = np.array(target, dtype=np.float64)
             if t.shape != (3,):
                 raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
-        if t.strides != (8,):
-            t = t.copy()
-        key = (step, epsilon, max_iterations, method, damping, cutoff, use_limits)
+        key = (step, epsilon, max_iterations, method, damping, cutoff, use_limits, max_angle)
         if key != self._key:
             self._set_params(*key)
         if self.columns.size == 0:
@@ -245,11 +265,11 @@ class IKSolver:
                 raise InputError(f"target must be finite, got {t.tolist()}")
             if not np.isfinite(q).all():
                 raise InputError("pose holds NaN or infinite values")
-            status, it, err = self._no_dofs(q, t, self._params[P_EPS])
+            status, it, err, out = self._no_dofs(q, t, self._params[P_EPS])
         else:
-            # fresh output arrays: the result owns them, no copies afterwards
-            self._hist, self._pout = np.empty(self._hist_size), np.empty(3)
-            args = (q, t, self._iw, self._fw, self._hist, self._pout)
+            # a fresh output array: the result owns it, no copies afterwards
+            out = np.empty(self._out_size)
+            args = (q, t, self._iw, self._fw, out)
             if self._entry is not None:
                 status, it, err = self._entry(*args)
             else:
@@ -259,16 +279,11 @@ class IKSolver:
                 if not np.isfinite(t).all():
                     raise InputError(f"target must be finite, got {t.tolist()}")
                 raise InputError("pose holds NaN or infinite values")
-        return IKResult(
-            q,
-            STATUS_NAMES[status],
-            int(it),
-            float(err),
-            self._pout,
-            self._hist[: it + 1],
-        )
+        return IKResult(q, _STATUS[status], it, err, out)
 
-    def _set_params(self, step, epsilon, max_iterations, method, damping, cutoff, use_limits):
+    def _set_params(
+        self, step, epsilon, max_iterations, method, damping, cutoff, use_limits, max_angle
+    ):
         """Check the solve options and pack them for the kernel (cached between calls)."""
         if not (step > 0 and math.isfinite(step)):
             raise InputError(f"step must be a positive number, got {step}")
@@ -278,13 +293,15 @@ class IKSolver:
             raise InputError(f"damping must be a number >= 0, got {damping}")
         if not 0 <= cutoff < 1:
             raise InputError(f"cutoff must be in [0, 1), got {cutoff}")
+        if not max_angle > 0:
+            raise InputError(f"max_angle must be a number > 0 (radians), got {max_angle}")
         if int(max_iterations) != max_iterations or max_iterations < 0:
             raise InputError(f"max_iterations must be an integer >= 0, got {max_iterations}")
         code = METHODS.get(method)
         if code is None:
             raise InputError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
         maxit = int(max_iterations)
-        self._hist_size = maxit + 1
+        self._out_size = 3 + maxit + 1
         prm = self._params
         prm[P_STEP] = step
         prm[P_EPS] = epsilon
@@ -296,7 +313,17 @@ class IKSolver:
         prm[P_SIGMA0] = 0.1 * max(self.reach, 1e-12)
         prm[P_TOP] = self._top
         prm[P_REACH] = self.reach
-        self._key = (step, epsilon, max_iterations, method, damping, cutoff, use_limits)
+        prm[P_MAXANG] = max_angle
+        self._key = (
+            step,
+            epsilon,
+            max_iterations,
+            method,
+            damping,
+            cutoff,
+            use_limits,
+            max_angle,
+        )
 
     def jacobian(self, pose) -> np.ndarray:
         """(3, K) float64: d(end point)/d(dof) for the solver's dofs (``columns``) at
@@ -322,10 +349,9 @@ class IKSolver:
         from .fk import forward_kinematics
 
         p = forward_kinematics(self.skeleton, q).ends[self.end]
-        self._pout = p.copy()
         err = float(np.linalg.norm(t - p))
-        self._hist = np.array([err])
-        return (STATUS_CONVERGED if err < epsilon else STATUS_UNREACHABLE), 0, err
+        out = np.array([p[0], p[1], p[2], err])
+        return (STATUS_CONVERGED if err < epsilon else STATUS_UNREACHABLE), 0, err, out
 
 
 #: the weight of trunk, neck and clavicle dofs in the "natural" preset
