@@ -149,6 +149,23 @@ def test_convert_degrees_to_radians_and_crlf_to_lf(data_file, tmp_path):
             ],
             "finite",
         ),
+        (
+            lambda d, t: [
+                "solve",
+                d("01.asf"),
+                "--start",
+                "lowerback",
+                "--end",
+                "rhand",
+                "--target",
+                "1",
+                "2",
+                "3",
+                "--max-angle",
+                "0",
+            ],
+            "--max-angle must be a number of degrees > 0",
+        ),
     ],
 )
 def test_bad_input_prints_one_line_and_exits_2(data_file, tmp_path, make_args, words):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -170,6 +171,12 @@ def cmd_convert(args) -> int:
 
 
 # ----- solve --------------------------------------------------------------------------
+def _max_angle(degrees: float) -> float:
+    if not degrees > 0:
+        raise InputError(f"--max-angle must be a number of degrees > 0, got {degrees}")
+    return math.radians(degrees)
+
+
 def cmd_solve(args) -> int:
     from .core.amc import save_motion
     from .core.ik import IKSolver
@@ -196,6 +203,7 @@ def cmd_solve(args) -> int:
         method=args.method,
         damping=args.damping,
         use_limits=not args.no_limits,
+        max_angle=_max_angle(args.max_angle),
     )
     if args.out:
         save_motion(Motion(skeleton=sk, values=res.pose[None], angle_unit=unit), args.out)
@@ -297,6 +305,13 @@ def build_parser() -> argparse.ArgumentParser:
         "natural (trunk, neck and clavicles stiff, as the viewer does)",
     )
     sp.add_argument("--no-limits", action="store_true", help="ignore the ASF joint limits")
+    sp.add_argument(
+        "--max-angle",
+        type=float,
+        default=math.degrees(1.0),
+        help="largest turn of any dof in one iteration, degrees (default 57.3 = 1 radian; "
+        "inf for the plain step)",
+    )
     sp.add_argument("--json", action="store_true", help="print JSON")
     sp.add_argument("--out", help="write the solved pose as a one-frame AMC")
     sp.set_defaults(func=cmd_solve)
