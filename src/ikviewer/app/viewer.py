@@ -143,6 +143,7 @@ class ViewerApp:
         self.ctx = None
         self.renderer = None
         self.cache_scene = True
+        self._panel_rgb = (0.06, 0.06, 0.06)
         self.panel_width = float(PANEL_WIDTH)
         self.scene_draws = 0
         self._view_cache = None
@@ -254,6 +255,7 @@ class ViewerApp:
 
         self.ctx = moderngl.create_context()
         self.renderer = SceneRenderer(self.ctx)
+        self._panel_colour_as_clear_colour()
         try:
             import glfw
             from imgui_bundle.glfw_utils import glfw_window_hello_imgui
@@ -263,6 +265,14 @@ class ViewerApp:
             glfw.set_drop_callback(self.window, self._callbacks[-1])
         except Exception as exc:  # noqa: BLE001 - drag-and-drop is optional
             self.state.log.append(f"drag-and-drop unavailable: {exc}")
+
+    def _panel_colour_as_clear_colour(self) -> None:
+        """The theme's window colour, opaque: the panel's area is filled with it every
+        frame, and the panel itself draws no background."""
+        from imgui_bundle import imgui
+
+        c = imgui.get_style().color_(imgui.Col_.window_bg)
+        self._panel_rgb = (float(c.x), float(c.y), float(c.z))
 
     def _pre_new_frame(self) -> None:
         if self._script is not None and self._script_error is None:
@@ -356,6 +366,11 @@ class ViewerApp:
                 self._view_cache = CachedSceneView(ctx, self.renderer, self.interactive_scale)
             before = self._view_cache.draws
             covered = int(round(self.panel_width * sx))
+            if covered:
+                # the panel's background, which it does not draw itself: a clear of its
+                # area costs ~0.6 ms a frame on llvmpipe, a blended fill ~1.3 ms
+                ctx.screen.use()
+                ctx.screen.clear(*self._panel_rgb, 1.0, viewport=(w - covered, 0, covered, h))
             self._view_cache.draw(
                 self._scene_key(w, h),
                 self.build_scene,
@@ -771,7 +786,9 @@ class ViewerApp:
         imgui.set_next_window_pos((w, 20), imgui.Cond_.always, (1.0, 0.0))
         imgui.set_next_window_size((PANEL_WIDTH, h - 20), imgui.Cond_.first_use_ever)
         imgui.set_next_window_size_constraints((260, h - 20), (max(260, w * 0.6), h - 20))
-        imgui.set_next_window_bg_alpha(1.0)
+        # opaque, but it draws no background: the scene is not drawn under it and its
+        # area is cleared to the panel's colour in _draw_background
+        imgui.set_next_window_bg_alpha(0.0 if self.cache_scene else 1.0)
         expanded, _ = imgui.begin("IK", None, imgui.WindowFlags_.no_move)
         self.panel_width = imgui.get_window_width() if expanded else 0.0
         if not expanded:

@@ -4,7 +4,10 @@ On llvmpipe every pixel costs, so the window does not redraw an unchanged scene:
 the last image in a texture and puts it on screen with one full-screen triangle (cheaper
 there than a framebuffer blit). While the scene changes every frame (a drag, playback)
 it is drawn at ``interactive_scale`` of the window's resolution and filtered up; once it
-holds still for a frame it is drawn once more at full resolution.
+holds still for a frame it is drawn once more at full resolution. A full-resolution image
+is put on screen unfiltered (nearest texel: the same pixels, at two thirds of the cost of
+bilinear filtering there), and only the part of the window an opaque panel leaves visible
+is drawn at all.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ class CachedSceneView:
         self._targets: dict[tuple[int, int], tuple[moderngl.Texture, moderngl.Framebuffer]] = {}
         self._key = None
         self._shown: tuple[int, int] | None = None
+        self._full: tuple[int, int] | None = None
         self.draws = 0
         self.low_draws = 0
 
@@ -39,6 +43,9 @@ class CachedSceneView:
         if t is None:
             tex = self.ctx.texture(size, 4)
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            if self._full is not None and size == self._full:
+                # texels map 1:1 onto pixels: nearest gives the same image, cheaper
+                tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
             tex.repeat_x = tex.repeat_y = False
             fbo = self.ctx.framebuffer(
                 color_attachments=[tex], depth_attachment=self.ctx.depth_renderbuffer(size)
@@ -60,7 +67,7 @@ class CachedSceneView:
         makes the :class:`Scene` only when a draw is needed. ``visible_width``: only the
         left part of that width is put on screen (an opaque panel covers the rest)."""
         w, h = size
-        full = (w, h)
+        full = self._full = (w, h)
         s = self.interactive_scale
         low = (max(1, int(w * s)), max(1, int(h * s)))
         for old in [k for k in self._targets if k not in (full, low)]:
@@ -77,7 +84,14 @@ class CachedSceneView:
         if changed or self._shown != want:
             scene: Scene = build_scene()
             tex, fbo = self._target(want)
-            self.renderer.render(scene, camera, viewport=(0, 0, *want), framebuffer=fbo)
+            if visible_width is not None and 0 < visible_width < w:
+                # the part under the panel is never shown: not drawn either
+                cols = min(want[0], int(visible_width * want[0] / w) + 2)
+                fbo.scissor = (0, 0, cols, want[1])
+            try:
+                self.renderer.render(scene, camera, viewport=(0, 0, *want), framebuffer=fbo)
+            finally:
+                fbo.scissor = None
             self._key = key
             self._shown = want
             self.draws += 1
