@@ -289,3 +289,93 @@ def test_cached_view_redraws_only_on_change_and_low_res_while_changing(ctx):
     assert (view.draws, view.low_draws) == (3, 1)
     assert np.array_equal(shot(), full)
     view.release()
+
+
+def _target_at(scene: Scene, target) -> Scene:
+    return Scene.from_positions(
+        scene.starts,
+        scene.ends,
+        chain=[1, 2],
+        end_effector=2,
+        target=target,
+        grid_center=(0.0, 0.0),
+        grid_size=30.0,
+        shadow=(0.0, 0.0, 5.0),
+    )
+
+
+def _view_shot(out, w, h):
+    data = out.read(viewport=(0, 0, w, h), components=3, alignment=1)
+    return np.frombuffer(data, dtype=np.uint8).reshape(h, w, 3)[::-1]
+
+
+@pytest.mark.parametrize("scale", [1.0, 0.5])
+def test_partial_redraw_of_moving_content_gives_the_same_image_as_a_whole_draw(ctx, scale):
+    """The ball moves under a still camera: the view redraws and puts on screen only the
+    rectangle that changed (at full resolution for a small change, in the low-resolution
+    image while it keeps changing), and the screen ends up exactly as after drawing
+    everything."""
+    from ikviewer.render.cached import CachedSceneView
+
+    w, h = 1280, 720
+    base = chain_scene(30.0)
+    t0 = np.array(base.target)
+    scenes = [_target_at(base, t0 + [0.4 * k, 0.1 * k, 0.0]) for k in range(4)]
+    cam = framed(scenes[0], w, h)
+    out = ctx.framebuffer(color_attachments=[ctx.renderbuffer((w, h), 4)])
+    view = CachedSceneView(ctx, SceneRenderer(ctx), interactive_scale=scale)
+    view.screen_keeps_content = True  # the framebuffer keeps its pixels, like the window
+    view.draw(0, lambda: scenes[0], cam, (w, h), out, visible_width=900, view_key="v")
+    view.draw(1, lambda: scenes[1], cam, (w, h), out, visible_width=900, view_key="v")
+    vk = "v"
+    if scale < 1.0:  # get the view into its low-resolution mode first (a view change)
+        vk = "v2"
+        view.draw("x", lambda: scenes[1], cam, (w, h), out, visible_width=900, view_key=vk)
+    for k in (2, 3):
+        view.draw(k, lambda k=k: scenes[k], cam, (w, h), out, visible_width=900, view_key=vk)
+        assert 0 < view.presented_pixels < 0.25 * 900 * h  # only the ball's surroundings
+    assert view.partial_draws >= 2
+    got = _view_shot(out, w, h)[:, :900]
+
+    # the same last picture from scratch, drawn whole at the same resolution
+    ref_view = CachedSceneView(ctx, SceneRenderer(ctx), interactive_scale=scale)
+    ref = ctx.framebuffer(color_attachments=[ctx.renderbuffer((w, h), 4)])
+    ref_view.draw(0, lambda: scenes[0], cam, (w, h), ref, visible_width=900, view_key="a")
+    if scale < 1.0:
+        ref_view.draw(3, lambda: scenes[3], cam, (w, h), ref, visible_width=900, view_key="b")
+        assert ref_view.low_draws == 1
+    else:
+        ref_view.draw(3, lambda: scenes[3], cam, (w, h), ref, visible_width=900, view_key="a")
+    want = _view_shot(ref, w, h)[:, :900]
+    assert np.array_equal(got, want)
+    # and the ball did move: the first picture differs
+    view.invalidate()
+    view.draw(0, lambda: scenes[0], cam, (w, h), out, visible_width=900, view_key="v")
+    assert not np.array_equal(_view_shot(out, w, h)[:, :900], want)
+    for v in (view, ref_view):
+        v.release()
+
+
+def test_gui_covered_rectangles_are_put_back_on_screen(ctx):
+    """Pixels a GUI window blended over the scene last frame are restored from the cached
+    image, so that window does not build up over frames; the rest is left alone."""
+    from ikviewer.render.cached import CachedSceneView
+
+    scene = chain_scene(30.0)
+    cam = framed(scene)
+    out = ctx.framebuffer(color_attachments=[ctx.renderbuffer((W, H), 4)])
+    view = CachedSceneView(ctx, SceneRenderer(ctx))
+    view.screen_keeps_content = True
+    view.draw("a", lambda: scene, cam, (W, H), out, view_key="v")
+    clean = _view_shot(out, W, H).copy()
+    out.use()
+    out.clear(1.0, 0.0, 1.0, 1.0, viewport=(10, 10, 50, 40))  # a "window" over the scene
+    out.clear(1.0, 0.0, 1.0, 1.0, viewport=(300, 200, 20, 20))  # pixels nobody reported
+    view.draw(
+        "a", lambda: pytest.fail("nothing changed"), cam, (W, H), out, covered=[(10, 10, 60, 50)]
+    )
+    img = _view_shot(out, W, H)
+    assert np.array_equal(img[H - 50 : H - 10, 10:60], clean[H - 50 : H - 10, 10:60])
+    assert (img[H - 210, 310] == [255, 0, 255]).all()  # outside any rectangle: untouched
+    assert view.presented_pixels == 50 * 40
+    view.release()

@@ -33,6 +33,12 @@ PREFERRED_CHAINS = (("lowerback", "rhand"), ("lowerback", "rfingers"), ("lowerba
 
 
 # ---------------------------------------------------------------------------- helpers
+#: the ground grid sits this fraction of the skeleton size below the lowest joint: the
+#: bottom of the lowest joint sphere as the viewer draws them (render.scene's bone radius
+#: fraction 0.022 x JOINT_SCALE 1.25; not imported, the state stays free of rendering)
+GROUND_CLEARANCE = 0.022 * 1.25
+
+
 def describe_exception(exc: BaseException, path: str | Path | None = None) -> str:
     """One line for the error banner: ikviewer errors print as ``file:line: message``;
     anything else is named as unexpected, with the file when known."""
@@ -272,7 +278,16 @@ class AppState:
             pts = np.concatenate([rest.starts, rest.ends])
             self.pose = sk.rest_pose()
         margin = 0.6 * self.size
-        self.bounds = (pts.min(axis=0) - margin, pts.max(axis=0) + margin)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        self.bounds = (lo - margin, hi + margin)
+        #: where the ground grid goes, fixed for the skeleton and motion so that it stays
+        #: put while the pose changes: (ground height, centre x, centre z, size), file units
+        self.layout = (
+            float(lo[1]) - GROUND_CLEARANCE * self.size,
+            float(0.5 * (lo[0] + hi[0])),
+            float(0.5 * (lo[2] + hi[2])),
+            float(self.size),
+        )
         self.shown_frame = self.clock.frame
         self._fk: FKResult | None = None
         self.result: IKResult | None = None

@@ -42,6 +42,14 @@ _AXES = {
     "z": np.array([0.0, 0.0, 1.0]),
 }
 PANEL_WIDTH = 370
+#: radius of the contact shadow, as a fraction of the skeleton's size
+SHADOW_RADIUS = 0.18
+#: ImGui windows that never cover the scene: the panel (its area is not the scene's),
+#: ImGuizmo's input window (it draws through the background list: _gizmo_rect) and
+#: ImGui's implicit debug window
+_NOT_OVER_SCENE = ("IK", "gizmo", "Debug##Default")
+#: three distinct marker colours for the back-buffer check (8-bit RGB)
+_PROBE_COLOURS = ((23, 51, 97), (97, 23, 51), (51, 97, 23))
 STATUS_COLORS = {
     "converged": (0.35, 0.9, 0.45, 1.0),
     "unreachable": (1.0, 0.45, 0.35, 1.0),
@@ -133,6 +141,12 @@ class ViewerApp:
         self.show_gizmo = True
         self._gizmo_active = False
         self._gizmo_using = False
+        #: where the gizmo was drawn last frame: (x0, y0, x1, y1) framebuffer pixels,
+        #: origin bottom-left; "all" while it is dragged (it then draws labels too)
+        self._gizmo_rect: tuple | str | None = None
+        #: back-buffer check: marker colours written, one per frame (see _probe_screen)
+        self._probe: list[tuple[int, int, int]] = []
+        self.screen_keeps_content: bool | None = None  # None: not known yet
         self.frame = 0
         self.frame_times: deque[float] = deque(maxlen=3000)
         self.work_times: deque[float] = deque(maxlen=3000)
@@ -303,13 +317,14 @@ class ViewerApp:
 
     # ============================================================ the scene
     def build_scene(self):
-        from ..render import Scene
+        from ..render.scene import BONE_RADIUS_FRACTION, Scene
 
         st = self.state
         fk = st.fk
         colors = {}
         if self.hover_ball or (self.drag is not None and self.drag.kind == "ball"):
             colors["target"] = (1.0, 0.72, 0.35)
+        ground, gx, gz, size = st.layout
         return Scene.from_positions(
             fk.starts,
             fk.ends,
@@ -319,6 +334,26 @@ class ViewerApp:
             hovered=self.hover_bone,
             show_grid=self.show_grid,
             colors=colors,
+            bone_radius=BONE_RADIUS_FRACTION * size,
+            ground_y=ground,
+            grid_center=(gx, gz),
+            grid_size=size,
+            # under the root, of a fixed size: it follows the body, not the reaching arm
+            shadow=(float(fk.starts[0, 0]), float(fk.starts[0, 2]), SHADOW_RADIUS * size),
+        )
+
+    def _view_key(self) -> tuple:
+        """What of the scene key changes the whole picture (the rest only moves content)."""
+        c, st = self.camera, self.state
+        return (
+            c.pivot.tobytes(),
+            c.distance,
+            c.yaw,
+            c.pitch,
+            c.fov_y,
+            self.show_grid,
+            st.generation,
+            st.layout,
         )
 
     def _scene_key(self, w: int, h: int) -> tuple:
@@ -371,19 +406,86 @@ class ViewerApp:
                 # area costs ~0.6 ms a frame on llvmpipe, a blended fill ~1.3 ms
                 ctx.screen.use()
                 ctx.screen.clear(*self._panel_rgb, 1.0, viewport=(w - covered, 0, covered, h))
-            self._view_cache.draw(
+            cache = self._view_cache
+            self._probe_screen(ctx, w, h, before_draw=True)
+            over = self._covered_rects(w, h, sx, sy)
+            if over is None:
+                cache._screen_valid = False  # put the whole view on screen this frame
+            cache.draw(
                 self._scene_key(w, h),
                 self.build_scene,
                 self.camera,
                 (w, h),
                 visible_width=w - covered if covered else None,
+                view_key=self._view_key(),
+                covered=over or (),
             )
-            self.scene_draws += self._view_cache.draws - before
+            self._probe_screen(ctx, w, h, before_draw=False)
+            self.scene_draws += cache.draws - before
             ctx.screen.use()
             ctx.viewport = (0, 0, w, h)
         except Exception as exc:  # noqa: BLE001 - keep the window alive
             ctx.screen.use()
             self._report_gui_error(exc)
+
+    def _covered_rects(self, w: int, h: int, sx: float, sy: float) -> list | None:
+        """Framebuffer rectangles (origin bottom-left) that GUI windows and the gizmo
+        drew over the scene in the last frame: the scene goes back on screen there before
+        they draw again (their pixels blend over what is below). None: the whole view (a
+        modal popup or the window switcher dims all of it)."""
+        from imgui_bundle import imgui
+
+        if imgui.internal.get_top_most_popup_modal() is not None:
+            return None
+        g = imgui.get_current_context()
+        if g.nav_windowing_target is not None or self._gizmo_rect == "all":
+            return None
+        rects = []
+        wins = g.windows
+        for i in range(wins.size()):
+            win = wins[i]
+            if not win.was_active or win.name in _NOT_OVER_SCENE:
+                continue
+            x0, y0 = win.pos.x * sx, win.pos.y * sy
+            x1, y1 = x0 + win.size.x * sx, y0 + win.size.y * sy
+            rects.append(
+                (
+                    int(math.floor(x0)) - 2,
+                    int(math.floor(h - y1)) - 2,
+                    int(math.ceil(x1)) + 2,
+                    int(math.ceil(h - y0)) + 2,
+                )
+            )
+        if self._gizmo_rect is not None:
+            rects.append(self._gizmo_rect)
+        return rects
+
+    def _probe_screen(self, ctx, w: int, h: int, before_draw: bool) -> None:
+        """Find out whether the window keeps its back buffer between frames (software
+        GL under X does: a swap copies it out). Over three frames a marker pixel of a new
+        colour is written at the bottom-left corner after the scene, and read back before
+        the next frame draws anything; only if every marker is still there may the scene
+        view put just the changed parts on screen. Drivers that flip or discard buffers
+        show an older frame's marker or none."""
+        if self.screen_keeps_content is not None or self.frame < 2:
+            return
+        screen = ctx.screen
+        if before_draw:
+            if self._probe:
+                screen.use()
+                got = tuple(screen.read(viewport=(0, 0, 1, 1), components=3))
+                if any(abs(a - b) > 1 for a, b in zip(got, self._probe[-1], strict=True)):
+                    self.screen_keeps_content = False
+                elif len(self._probe) == 3:
+                    self.screen_keeps_content = True
+                    self._view_cache.screen_keeps_content = True
+                    self._view_cache._screen_valid = False  # repaint over the marker
+            return
+        if self.screen_keeps_content is None:
+            marker = _PROBE_COLOURS[len(self._probe)]
+            self._probe.append(marker)
+            screen.use()
+            screen.clear(*(c / 255.0 for c in marker), 1.0, viewport=(0, 0, 1, 1))
 
     def set_interactive_scale(self, scale: float) -> None:
         """Resolution factor of the 3D view while it changes every frame (1: full)."""
@@ -571,6 +673,7 @@ class ViewerApp:
         from imgui_bundle import imgui, imguizmo
 
         gz = imguizmo.im_guizmo
+        self._gizmo_rect = None
         if not self.show_gizmo or self.drag is not None:
             self._gizmo_active = False
             return
@@ -598,6 +701,27 @@ class ViewerApp:
         op = gz.OPERATION
         self._gizmo_active = self._gizmo_using or any(
             gz.is_over(o) for o in (op.translate_x, op.translate_y, op.translate_z)
+        )
+        self._gizmo_rect = "all" if self._gizmo_using else self._gizmo_bounds()
+
+    def _gizmo_bounds(self) -> tuple | None:
+        """Framebuffer rectangle around the gizmo's arrows and planes (ImGuizmo's arrows
+        reach about 0.1 of the view's height from the ball), with room to spare."""
+        from imgui_bundle import imgui
+
+        w, h = self.view_size
+        x, y = self.screen_position(self.state.target)
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return None
+        io = imgui.get_io()
+        sx, sy = io.display_framebuffer_scale.x, io.display_framebuffer_scale.y
+        r = 0.14 * h + 16.0
+        fh = h * sy
+        return (
+            int(math.floor((x - r) * sx)),
+            int(math.floor(fh - (y + r) * sy)),
+            int(math.ceil((x + r) * sx)),
+            int(math.ceil(fh - (y - r) * sy)),
         )
 
     def _handle_mouse(self) -> None:

@@ -185,13 +185,29 @@ class SceneRenderer:
         viewport: tuple[int, int, int, int] | None = None,
         framebuffer: moderngl.Framebuffer | None = None,
         clear: bool = True,
+        region: tuple[int, int, int, int] | None = None,
     ) -> None:
         """Draw ``scene`` into ``framebuffer`` (default: the one bound now) inside
         ``viewport`` = (x, y, width, height) in framebuffer pixels, origin bottom-left
         (default: the framebuffer's whole viewport). The projection uses the viewport's
-        aspect. With ``clear`` the viewport is cleared and the gradient drawn first."""
+        aspect. With ``clear`` the viewport is cleared and the gradient drawn first.
+        ``region`` (x, y, width, height), framebuffer pixels: only these pixels are
+        cleared and drawn, the rest of the framebuffer is left as it was (the pixels
+        inside come out the same as in a whole draw)."""
+        fbo = framebuffer if framebuffer is not None else self.ctx.fbo
+        if region is not None:
+            rx, ry, rw, rh = (int(v) for v in region)
+            if rw <= 0 or rh <= 0:
+                return
+            fbo.scissor = (rx, ry, rw, rh)
+        try:
+            self._render(scene, camera, viewport, fbo, clear, region)
+        finally:
+            if region is not None:
+                fbo.scissor = None
+
+    def _render(self, scene, camera, viewport, fbo, clear, region) -> None:
         ctx = self.ctx
-        fbo = framebuffer if framebuffer is not None else ctx.fbo
         fbo.use()
         if viewport is None:
             viewport = tuple(fbo.viewport)
@@ -205,7 +221,12 @@ class SceneRenderer:
         eye = tuple(float(v) for v in camera.eye)
         prog = self.programs
 
-        if clear:
+        if clear and region is not None:
+            # the gradient writes the far depth as it covers every pixel: no clear (a
+            # clear of part of a framebuffer is a slow path on llvmpipe)
+            grid = self._grid_params(scene) if scene.show_grid else None
+            self._draw_backdrop(pal, grid, camera, h, vp_bytes, write_depth=True)
+        elif clear:
             fbo.clear(depth=1.0, viewport=(x, y, w, h))
             self._backdrop(scene, camera, fbo, (x, y, w, h), vp_bytes)
 
@@ -260,11 +281,12 @@ class SceneRenderer:
 
     def _grid_params(self, scene: Scene) -> tuple:
         """Ground grid layout (file units): ``(height, center_x, center_z, extent, minor,
-        major, shadow_radius)``: the plane under the skeleton, centre and fade radius
-        around it, 1-2-5 line spacing tied to the skeleton size. Continuous values are
-        rounded to 1 % of a major cell so that small pose changes (an IK drag) keep the
-        grid, and the cached backdrop, unchanged."""
-        size = scene.size()
+        major, shadow_radius, shadow_x, shadow_z)``: the plane under the skeleton, centre
+        and fade radius of the grid, 1-2-5 line spacing tied to the skeleton size (or
+        the scene's ``grid_center``/``grid_size``), and the contact shadow under the pose
+        (or ``shadow``). Continuous values are rounded to 1 % of a major cell so that small
+        pose changes (an IK drag) keep the grid, and the cached backdrop, unchanged."""
+        size = scene.grid_size if scene.grid_size else scene.size()
         if scene.starts.shape[0]:
             pts = np.concatenate([scene.starts, scene.ends])
             lo, hi = pts.min(axis=0), pts.max(axis=0)
@@ -272,6 +294,11 @@ class SceneRenderer:
             foot = max(float(hi[0] - lo[0]), float(hi[2] - lo[2]))
         else:
             center, foot = np.zeros(3), size
+        gx, gz = scene.grid_center if scene.grid_center is not None else (center[0], center[2])
+        if scene.shadow is not None:
+            shx, shz, shr = (float(v) for v in scene.shadow)
+        else:
+            shx, shz, shr = float(center[0]), float(center[2]), max(0.45 * foot, 0.16 * size)
         minor = nice_step(size / 6.0)
         major = 5.0 * minor
         q = 0.01 * major
@@ -281,13 +308,57 @@ class SceneRenderer:
 
         return (
             snap(scene.ground_height()),
-            snap(float(center[0])),
-            snap(float(center[2])),
+            snap(float(gx)),
+            snap(float(gz)),
             major * math.ceil(GRID_RADIUS * size / major),
             minor,
             major,
-            snap(max(0.45 * foot, 0.16 * size)),
+            snap(shr),
+            snap(shx),
+            snap(shz),
         )
+
+    def layout_key(self, scene: Scene) -> tuple:
+        """What of ``scene`` the whole picture depends on (palette, grid layout): when it
+        is the same for two scenes, they differ only within :meth:`content_spheres`."""
+        pal = scene.palette
+        colours = (pal["background_top"], pal["background_bottom"], pal["grid"])
+        g = self._grid_params(scene)[:6] if scene.show_grid else None
+        return (colours, g)
+
+    def content_items(self, scene: Scene) -> np.ndarray:
+        """Everything drawn for ``scene`` apart from the backdrop, one row per item:
+        (K, 11) float64 ``[ax, ay, az, bx, by, bz, r, look (4)]``. The item lies within
+        the spheres of radius ``r`` (file units) around ``a`` and ``b``; ``look`` holds
+        what else decides its pixels (colour). Items are the bones, joints and target
+        (the instance rows), the effector ring, the link line and the contact shadow
+        (two rows, opposite corners of its ground quad, ``r`` 0). Two scenes with the
+        same :meth:`layout_key` differ in their pictures only where rows differ."""
+        rows = self.instances(scene).astype(np.float64)
+        out = [
+            np.concatenate(
+                [rows[:, 0:6], np.maximum(rows[:, 6], rows[:, 7])[:, None], rows[:, 8:12]],
+                axis=1,
+            )
+        ]
+        r = scene.radius()
+        pal = scene.palette
+        if scene.end_effector is not None:
+            e = scene.ends[scene.end_effector]
+            out.append(np.array([[*e, *e, r * EFFECTOR_SCALE, *pal["effector"], 1.0]]))
+            if scene.target is not None:
+                out.append(np.array([[*e, *scene.target, 0.0, *pal["link"], 2.0]]))
+        if scene.show_grid:
+            # the shadow fades to nothing at the circle inscribed in its quad (1.6 x its
+            # radius): eight points on a slightly larger circle bound it
+            height, _, _, _, _, _, sr, cx, cz = self._grid_params(scene)
+            e = sr * 1.6 * 1.02 / math.cos(math.pi / 8)
+            a = np.arange(8) * (math.pi / 4)
+            ring = np.stack([cx + e * np.cos(a), np.full(8, height), cz + e * np.sin(a)], axis=1)
+            look = np.zeros((4, 4))
+            look[:, 3] = 3.0
+            out.append(np.concatenate([ring[:4], ring[4:], np.zeros((4, 1)), look], axis=1))
+        return np.concatenate(out)
 
     def _backdrop(self, scene: Scene, camera: OrbitCamera, fbo, viewport, vp_bytes) -> None:
         """Gradient, contact shadow and grid lines, everything behind the bones.
@@ -334,13 +405,24 @@ class SceneRenderer:
         self._bd_pending = key
         self._draw_backdrop(pal, grid, camera, h, vp_bytes)
 
-    def _draw_backdrop(self, pal: dict, grid, camera: OrbitCamera, h: int, vp_bytes) -> None:
+    def _draw_backdrop(
+        self, pal: dict, grid, camera: OrbitCamera, h: int, vp_bytes, write_depth: bool = False
+    ) -> None:
         ctx = self.ctx
         ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
         bg = self.programs["bg"]
         bg["u_top"].value = pal["background_top"]
         bg["u_bottom"].value = pal["background_bottom"]
+        if write_depth:
+            # the gradient sits at the far plane: drawn with the depth test passing
+            # always, it sets the depth buffer as a clear would
+            ctx.enable(moderngl.DEPTH_TEST)
+            ctx.depth_func = "1"
+            ctx.depth_mask = True
         self._bg_vao.render(moderngl.TRIANGLES, vertices=3)
+        if write_depth:
+            ctx.depth_func = "<"
+            ctx.disable(moderngl.DEPTH_TEST)
         if grid is not None:
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA
@@ -349,7 +431,7 @@ class SceneRenderer:
             ctx.disable(moderngl.BLEND)
 
     def _draw_shadow(self, g: tuple, vp_bytes: bytes) -> None:
-        height, cx, cz, _, _, _, shadow_radius = g
+        height, _, _, _, _, _, shadow_radius, cx, cz = g
         p = self.programs["shadow"]
         p["u_view_proj"].write(vp_bytes)
         p["u_center"].value = (cx, cz)
@@ -361,7 +443,7 @@ class SceneRenderer:
     def _draw_grid(
         self, g: tuple, camera: OrbitCamera, height_px: int, vp_bytes: bytes, color
     ) -> None:
-        height, cx, cz, extent, minor, major, _ = g
+        height, cx, cz, extent, minor, major = g[:6]
         # the line geometry only changes when the grid moves by a major cell or rescales
         snap = (round(cx / major), round(cz / major))
         key = (snap, extent, minor)

@@ -46,6 +46,12 @@ class Scene:
     - ``selected``, ``hovered``: bone indices to highlight, or None
     - ``bone_radius``: capsule radius in file units; None derives 2.2 % of the size
     - ``ground_y``: height of the ground grid; None puts it under the lowest joint
+    - ``grid_center``: (x, z) centre of the ground grid's fade; None follows the skeleton
+    - ``grid_size``: the size the grid's spacing and extent follow, file units; None: the
+      skeleton's. A viewer fixes both (from the whole motion), so that the grid stays put
+      while the skeleton moves over it
+    - ``shadow``: (x, z, radius) of the contact shadow on the ground, file units; None
+      puts it under the skeleton's bounding box, sized after its footprint
     - ``colors``: overrides of :data:`DEFAULT_COLORS` entries (sRGB triples)
     - ``bone_colors``: (B, 3) per-bone sRGB colours replacing ``bone`` / ``chain``
     - ``show_grid``: draw the ground grid
@@ -60,6 +66,9 @@ class Scene:
     hovered: int | None = None
     bone_radius: float | None = None
     ground_y: float | None = None
+    grid_center: tuple[float, float] | None = None
+    grid_size: float | None = None
+    shadow: tuple[float, float, float] | None = None
     colors: Mapping[str, tuple[float, float, float]] | None = None
     bone_colors: np.ndarray | None = None
     show_grid: bool = True
@@ -151,7 +160,9 @@ class Scene:
 
     def radius(self) -> float:
         """The bone radius in use, file units (also the right radius for picking)."""
-        return float(self.bone_radius) if self.bone_radius is not None else 0.022 * self.size()
+        if self.bone_radius is not None:
+            return float(self.bone_radius)
+        return BONE_RADIUS_FRACTION * self.size()
 
     def ground_height(self) -> float:
         """Y of the ground grid: ``ground_y`` or the bottom of the lowest joint sphere."""
@@ -163,6 +174,8 @@ class Scene:
         return low - JOINT_SCALE * self.radius()
 
 
+#: Bone radius as a fraction of the skeleton's size (when ``Scene.bone_radius`` is None).
+BONE_RADIUS_FRACTION = 0.022
 #: Joint spheres are this many bone radii; bones taper from 1.0 to ``TAPER``.
 JOINT_SCALE = 1.25
 TAPER = 0.62
