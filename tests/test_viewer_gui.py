@@ -421,6 +421,62 @@ def test_save_pose_and_screenshot_through_the_dialog_path(app, tmp_path):
 
 
 # ---------------------------------------------------------------- plain frames
+def test_drag_puts_only_the_changed_part_on_screen_and_the_screen_stays_right(app):
+    """While the ball is dragged (and again while a motion plays behind the playback
+    bar), each frame puts only the changed rectangles on screen; the window's back
+    buffer then holds exactly what putting the whole cached image there gives, outside
+    the GUI's windows."""
+    import math
+
+    w, h = SIZE
+    checks, presented = [], []
+    state = {}
+
+    def screen_rows(ctx, fbo=None):
+        vis = int(w - app.panel_width)
+        src = fbo if fbo is not None else ctx.screen
+        data = src.read(viewport=(0, 0, vis, h - 30), components=3, alignment=1)
+        return np.frombuffer(data, dtype=np.uint8).reshape(h - 30, vis, 3)
+
+    def script(app, frame):
+        io = imgui.get_io()
+        st = app.state
+        cache = app._view_cache
+        if frame == 4:
+            state["xy"] = app.screen_position(st.target)
+            io.add_mouse_pos_event(*state["xy"])
+        elif frame == 6:
+            io.add_mouse_button_event(0, True)
+        elif 8 <= frame < 60:
+            x, y = state["xy"]
+            a = 2 * math.pi * (frame - 8) / 50
+            io.add_mouse_pos_event(x - 60 + 60 * math.cos(a), y + 60 * math.sin(a))
+            if frame > 10:
+                presented.append(cache.presented_pixels)
+            if frame in (20, 33, 47):
+                # the back buffer now: the last frame's picture under the GUI
+                ctx = app.ctx
+                got = screen_rows(ctx)
+                ref = ctx.framebuffer(color_attachments=[ctx.renderbuffer((w, h), 4)])
+                cache.present(ref, (w, h))
+                want = screen_rows(ctx, ref)
+                ref.release()
+                ctx.screen.use()
+                checks.append(float(np.abs(got.astype(int) - want).max()))
+        elif frame == 60:
+            io.add_mouse_button_event(0, False)
+
+    app.run(frames=66, script=script)
+    renderer = app.ctx.info["GL_RENDERER"] if app.ctx is not None else ""
+    if "llvmpipe" in renderer:
+        assert app.screen_keeps_content is True
+    if not app.screen_keeps_content:
+        pytest.skip(f"this window does not keep its back buffer ({renderer})")
+    vis_area = (w - app.panel_width) * h
+    assert np.median(presented) < 0.3 * vis_area  # the arm and ball, not the whole view
+    assert checks == [0.0, 0.0, 0.0]
+
+
 def test_scripted_frames_settings_and_frame_time(app, config_dir, tmp_path):
     app.save_settings = True
     seen = []

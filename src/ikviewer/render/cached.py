@@ -217,13 +217,6 @@ class CachedSceneView:
             self._key = key
             self._view_key = layout
             self._items = items
-        tex, _ = self._target(self._shown)
-        ctx = self.ctx
-        (destination if destination is not None else ctx.screen).use()
-        ctx.viewport = (0, 0, w, h)
-        ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
-        tex.use(0)
-        self.program["u_image"].value = 0
         if self.screen_keeps_content and self._screen_valid and drawn != whole:
             rects = [clip(r, vis, h) for r in covered]
             if drawn is not None:
@@ -231,13 +224,34 @@ class CachedSceneView:
             rects = [r for r in rects if area(r) > 0]
         else:
             rects = [whole]
-        self.presented_pixels = 0
-        for x0, y0, x1, y1 in _merge(rects):
+        self.presented_pixels = self.present(destination, size, rects)
+        self._screen_valid = True
+
+    def present(
+        self,
+        destination: moderngl.Framebuffer | None,
+        size: tuple[int, int],
+        rects: Sequence[Rect] | None = None,
+    ) -> int:
+        """Put the cached image on ``destination`` (default: the screen) of ``size`` =
+        (W, H) pixels, inside ``rects`` (default: everywhere). Returns the pixels put."""
+        w, h = size
+        if self._shown is None:
+            return 0
+        tex, _ = self._target(self._shown)
+        ctx = self.ctx
+        (destination if destination is not None else ctx.screen).use()
+        ctx.viewport = (0, 0, w, h)
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+        tex.use(0)
+        self.program["u_image"].value = 0
+        n = 0
+        for x0, y0, x1, y1 in _merge(list(rects if rects is not None else [(0, 0, w, h)])):
             ctx.scissor = (x0, y0, x1 - x0, y1 - y0)
             self.vao.render(moderngl.TRIANGLES, vertices=3)
-            self.presented_pixels += (x1 - x0) * (y1 - y0)
+            n += (x1 - x0) * (y1 - y0)
         ctx.scissor = None
-        self._screen_valid = True
+        return n
 
     def _redraw_low(self, scene: Scene, camera: OrbitCamera, rect: Rect, full, low, vis) -> Rect:
         """Redraw the low-resolution image where the screen rectangle ``rect`` changed;
