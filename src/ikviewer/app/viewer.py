@@ -48,6 +48,15 @@ SHADOW_RADIUS = 0.18
 #: ImGuizmo's input window (it draws through the background list: _gizmo_rect) and
 #: ImGui's implicit debug window
 _NOT_OVER_SCENE = ("IK", "gizmo", "Debug##Default")
+#: opaque windows over the scene: they cover their own rectangle again every frame, so
+#: the scene need not be put back under them
+_OPAQUE = ("Playback",)
+#: the windows the viewer always shows (any other one stops the panels' throttling)
+_KNOWN_WINDOWS = (*_NOT_OVER_SCENE, *_OPAQUE, "##MainMenuBar")
+#: how often the panels are redrawn while not in use (see ViewerApp._panels_due)
+PANEL_REFRESH_HZ = 30.0
+#: x offset that puts a window out of sight for a frame
+OUT_OF_SIGHT = 100_000.0
 #: three distinct marker colours for the back-buffer check (8-bit RGB)
 _PROBE_COLOURS = ((23, 51, 97), (97, 23, 51), (51, 97, 23))
 STATUS_COLORS = {
@@ -147,6 +156,14 @@ class ViewerApp:
         #: back-buffer check: marker colours written, one per frame (see _probe_screen)
         self._probe: list[tuple[int, int, int]] = []
         self.screen_keeps_content: bool | None = None  # None: not known yet
+        #: redraw the panels at PANEL_REFRESH_HZ only, while nothing in them is in use
+        #: and the screen keeps its pixels (View > Panels at full frame rate turns it off)
+        self.throttle_panels = True
+        self._panels_live = True  # the panels are drawn this frame
+        self._playback_live = True
+        self._panels_time = -1.0
+        self.panel_draws = 0  # frames in which the panel was drawn (for tests)
+        self._playback_height = 0.0
         self.frame = 0
         self.frame_times: deque[float] = deque(maxlen=3000)
         self.work_times: deque[float] = deque(maxlen=3000)
@@ -244,6 +261,8 @@ class ViewerApp:
         rp = self.build_runner_params()
         release_current_egl_context()
         self._frames_limit = None
+        # the engine finds widgets by where they were drawn in the frame it looks at
+        self.throttle_panels = False
         speeds = {
             "fast": imgui.test_engine.TestRunSpeed.fast,
             "normal": imgui.test_engine.TestRunSpeed.normal,
@@ -401,7 +420,8 @@ class ViewerApp:
                 self._view_cache = CachedSceneView(ctx, self.renderer, self.interactive_scale)
             before = self._view_cache.draws
             covered = int(round(self.panel_width * sx))
-            if covered:
+            self._panels_live = self._panels_due()
+            if covered and self._panels_live:
                 # the panel's background, which it does not draw itself: a clear of its
                 # area costs ~0.6 ms a frame on llvmpipe, a blended fill ~1.3 ms
                 ctx.screen.use()
@@ -421,12 +441,57 @@ class ViewerApp:
                 covered=over or (),
             )
             self._probe_screen(ctx, w, h, before_draw=False)
+            self._playback_live = self._panels_live or self._scene_under_playback(
+                cache.presented_rects, h, sx, sy
+            )
             self.scene_draws += cache.draws - before
             ctx.screen.use()
             ctx.viewport = (0, 0, w, h)
         except Exception as exc:  # noqa: BLE001 - keep the window alive
             ctx.screen.use()
             self._report_gui_error(exc)
+
+    def _panels_due(self) -> bool:
+        """Whether this frame redraws the panels (the IK panel and the playback bar).
+        They are redrawn PANEL_REFRESH_HZ times a second while the mouse is elsewhere and
+        nothing in them is in use, every frame otherwise; the 3D view is drawn every
+        frame. Numbers changing faster than that cannot be read anyway, and on software
+        GL the panel's text costs more than the scene's changes."""
+        from imgui_bundle import imgui
+
+        if not (self.throttle_panels and self.screen_keeps_content):
+            return True
+        if self._view_cache is None or not self._view_cache._screen_valid:
+            return True
+        if time.perf_counter() - self._panels_time >= 1.0 / PANEL_REFRESH_HZ:
+            return True
+        io = imgui.get_io()
+        if io.want_text_input or imgui.is_any_item_active():
+            return True
+        if imgui.is_popup_open("", imgui.PopupFlags_.any_popup_id):
+            return True
+        if self.drag is None and any(imgui.is_mouse_down(b) for b in range(3)):
+            return True  # a press that is not a 3D drag may be on a panel
+        w, h = self.view_size
+        mx, my = float(io.mouse_pos.x), float(io.mouse_pos.y)
+        if mx >= w - self.panel_width - 8 or my >= h - self._playback_height - 16:
+            return True  # over (or next to) a panel: live, hover and all
+        # any other window (a dialog, the controls, a tooltip) may lie over a panel
+        g = imgui.get_current_context()
+        wins = g.windows
+        for i in range(wins.size()):
+            win = wins[i]
+            if win.was_active and win.name not in _KNOWN_WINDOWS:
+                return True
+        return False
+
+    def _scene_under_playback(self, rects, h: int, sx: float, sy: float) -> bool:
+        """Whether this frame put scene pixels where the playback bar is (it must then
+        be drawn again over them)."""
+        if self.state.motion is None or self._playback_height <= 0:
+            return False
+        top = (self._playback_height + 16) * sy  # framebuffer rows from the bottom
+        return any(r[1] < top for r in rects)
 
     def _covered_rects(self, w: int, h: int, sx: float, sy: float) -> list | None:
         """Framebuffer rectangles (origin bottom-left) that GUI windows and the gizmo
@@ -444,7 +509,7 @@ class ViewerApp:
         wins = g.windows
         for i in range(wins.size()):
             win = wins[i]
-            if not win.was_active or win.name in _NOT_OVER_SCENE:
+            if not win.was_active or win.name in _NOT_OVER_SCENE or win.name in _OPAQUE:
                 continue
             x0, y0 = win.pos.x * sx, win.pos.y * sy
             x1, y1 = x0 + win.size.x * sx, y0 + win.size.y * sy
@@ -533,6 +598,9 @@ class ViewerApp:
             self._menu_bar()
             self._panel()
             self._playback_panel()
+            if self._panels_live:
+                self._panels_time = t0
+                self.panel_draws += 1
             self._banner()
             self._progress()
             self._dialogs()
@@ -862,6 +930,11 @@ class ViewerApp:
                 self.camera.reset()
             _, self.show_grid = imgui.menu_item("Ground grid", "", self.show_grid)
             _, self.show_gizmo = imgui.menu_item("Translate gizmo", "", self.show_gizmo)
+            changed, full_rate = imgui.menu_item(
+                "Panels at full frame rate", "", not self.throttle_panels
+            )
+            if changed:
+                self.throttle_panels = not full_rate
             if imgui.begin_menu("Resolution while moving"):
                 for scale, label in ((1.0, "full"), (0.5, "half (default)"), (0.35, "a third")):
                     if imgui.menu_item(label, "", self.interactive_scale == scale)[0]:
@@ -907,7 +980,10 @@ class ViewerApp:
         w, h = self.view_size
         # docked to the right edge; its width is the user's (remembered in the ini)
         # opaque and flush with the window's right edge: the 3D view is not drawn under it
-        imgui.set_next_window_pos((w, 20), imgui.Cond_.always, (1.0, 0.0))
+        # a frame that does not redraw the panel builds it out of sight: its pixels from
+        # the last redraw stay on screen, ImGui keeps all its state
+        x = w if self._panels_live else w + OUT_OF_SIGHT
+        imgui.set_next_window_pos((x, 20), imgui.Cond_.always, (1.0, 0.0))
         imgui.set_next_window_size((PANEL_WIDTH, h - 20), imgui.Cond_.first_use_ever)
         imgui.set_next_window_size_constraints((260, h - 20), (max(260, w * 0.6), h - 20))
         # opaque, but it draws no background: the scene is not drawn under it and its
@@ -1044,13 +1120,21 @@ class ViewerApp:
         st = self.state
         mo = st.motion
         if mo is None or mo.n_frames <= 1:
+            self._playback_height = 0.0
             return
         c = st.clock
         w, h = self.view_size
-        imgui.set_next_window_pos((8, h - 8), imgui.Cond_.always, (0.0, 1.0))
+        x = 8 if self._playback_live else 8 + OUT_OF_SIGHT
+        imgui.set_next_window_pos((x, h - 8), imgui.Cond_.always, (0.0, 1.0))
         imgui.set_next_window_size((max(w - self.panel_width - 24, 300), 0), imgui.Cond_.always)
-        imgui.set_next_window_bg_alpha(0.88)
+        # opaque, title bar included (the theme's are translucent): see _OPAQUE
+        imgui.set_next_window_bg_alpha(1.0)
+        style = imgui.get_style()
+        for col in (imgui.Col_.title_bg, imgui.Col_.title_bg_active, imgui.Col_.title_bg_collapsed):
+            v = style.color_(col)
+            imgui.push_style_color(col, (v.x, v.y, v.z, 1.0))
         expanded, _ = imgui.begin("Playback", None, imgui.WindowFlags_.no_move)
+        self._playback_height = imgui.get_window_height()
         if expanded:
             if imgui.button("Pause" if c.playing else "Play", (60, 0)):
                 c.toggle()
@@ -1086,6 +1170,7 @@ class ViewerApp:
             imgui.same_line()
             imgui.text(f"{c.time:.2f} / {c.duration:.2f} s")
         imgui.end()
+        imgui.pop_style_color(3)
 
     def _banner(self) -> None:
         from imgui_bundle import imgui

@@ -117,7 +117,8 @@ class CachedSceneView:
         self.draws = 0
         self.low_draws = 0
         self.partial_draws = 0
-        #: pixels put on screen by the last draw() (for tests and the benchmark)
+        #: rectangles and pixels put on screen by the last draw()
+        self.presented_rects: list[Rect] = []
         self.presented_pixels = 0
 
     def _target(self, size: tuple[int, int]):
@@ -224,7 +225,8 @@ class CachedSceneView:
             rects = [r for r in rects if area(r) > 0]
         else:
             rects = [whole]
-        self.presented_pixels = self.present(destination, size, rects)
+        self.presented_rects = _merge(rects)
+        self.presented_pixels = self.present(destination, size, self.presented_rects)
         self._screen_valid = True
 
     def present(

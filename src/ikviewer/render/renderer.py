@@ -75,6 +75,7 @@ class SceneRenderer:
         self._quad_vbo = ctx.buffer(unit_quad().tobytes())
         self._line_vbo = ctx.buffer(reserve=2 * 4 * 4, dynamic=True)
         self._inst = None
+        self._last_rows: tuple[Scene, np.ndarray] | None = None
         self._shape_vao = None
         self._capacity = 0
         self._grow(128)
@@ -115,6 +116,14 @@ class SceneRenderer:
         """The per-frame instance rows (N, 12) float32 for ``scene``: segment start (3),
         end (3), radii at start and end (2), sRGB colour (3), emissive (1); bones first,
         then one joint sphere per distinct end point, then the target ball."""
+        last = self._last_rows
+        if last is not None and last[0] is scene:
+            return last[1]  # the same scene object again (drawn and measured in a frame)
+        rows = self._instances(scene)
+        self._last_rows = (scene, rows)
+        return rows
+
+    def _instances(self, scene: Scene) -> np.ndarray:
         pal = scene.palette
         b = scene.starts.shape[0]
         r = scene.radius()
