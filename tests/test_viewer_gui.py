@@ -420,6 +420,46 @@ def test_save_pose_and_screenshot_through_the_dialog_path(app, tmp_path):
     assert px.std() > 5  # a scene, not a blank image
 
 
+def test_panels_redraw_a_few_times_a_second_unless_in_use_and_stay_on_screen(app):
+    """With the mouse away from the panels they are redrawn ~30 times a second, the 3D
+    view every frame, and the panel's pixels stay as last drawn in between; with the
+    mouse over the panel it is redrawn every frame."""
+    w, h = SIZE
+    rec = {"live": [], "same": [], "times": []}
+
+    def panel_pixels(ctx):
+        x0 = int(w - app.panel_width)
+        data = ctx.screen.read(viewport=(x0, 0, w - x0, h - 30), components=3, alignment=1)
+        return np.frombuffer(data, dtype=np.uint8)
+
+    def script(app, frame):
+        io = imgui.get_io()
+        if frame == 2:
+            io.add_mouse_pos_event(60.0, 300.0)  # over the 3D view
+        if 10 <= frame < 70:
+            rec["live"].append(app._panels_live)  # the last frame's decision
+            rec["times"].append(time.perf_counter())
+            if not rec["live"][-1] and "last" in rec:
+                # a frame without the panel left the panel's pixels as they were
+                rec["same"].append(np.array_equal(panel_pixels(app.ctx), rec["last"]))
+            if rec["live"][-1]:
+                rec["last"] = panel_pixels(app.ctx)
+        if frame == 70:
+            io.add_mouse_pos_event(w - 120.0, 300.0)  # over the panel
+        if 75 <= frame < 95:
+            rec.setdefault("hover", []).append(app._panels_live)
+
+    app.run(frames=96, script=script)
+    if not app.screen_keeps_content:
+        pytest.skip("this window does not keep its back buffer: panels drawn every frame")
+    live = np.array(rec["live"])
+    seconds = rec["times"][-1] - rec["times"][0]
+    assert 0 < live.sum() <= 30 * seconds + 3  # ~30 redraws a second at most
+    assert live.sum() < live.size  # some frames skip the panel
+    assert rec["same"] and all(rec["same"])
+    assert all(rec["hover"])
+
+
 # ---------------------------------------------------------------- plain frames
 def test_drag_puts_only_the_changed_part_on_screen_and_the_screen_stays_right(app):
     """While the ball is dragged (and again while a motion plays behind the playback
