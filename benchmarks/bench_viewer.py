@@ -20,7 +20,9 @@ this project's machines that is Mesa llvmpipe (no GPU). Window size 1280x720. Se
    default scene; ImGui mouse events are injected so the ball is grabbed and then dragged
    along a circle, one step per frame, through the viewer's own mouse-drag code, so the
    target moves and IK solves every frame); ``playback`` (``01.asf`` + ``01_01.amc`` from
-   the shared data, playing, IK on).
+   the shared data, playing, IK on). Each case runs twice: as shipped (the panels are
+   redrawn ~30 times a second while the mouse is away from them and nothing in them is
+   in use) and with View > Panels at full frame rate (redrawn every frame).
 
 Targets: first frame within 1.5 s; median frame < 10 ms and p99 < 20 ms in every case.
 ``--profile CASE`` runs one case under cProfile and prints the top functions.
@@ -134,11 +136,15 @@ def make_app(case: str):
     return ViewerApp(size=SIZE, settings=Settings(), save_settings=False)
 
 
-def run_case(case: str, frames: int) -> dict:
-    """In this process: open the window, run ``frames`` frames, return the stamps."""
+def run_case(case: str, frames: int, full_rate: bool = False) -> dict:
+    """In this process: open the window, run ``frames`` frames, return the stamps.
+    ``full_rate``: the panels are redrawn every frame (View > Panels at full frame rate),
+    not only ~30 times a second while not in use."""
     from imgui_bundle import imgui
 
     app = make_app(case)
+    app.throttle_panels = not full_rate
+    presented: list[int] = []
     stamps: list[float] = []
     info = {"drag_frames": 0, "solved_frames": 0, "scene_draws": 0}
     grab = {"center": None, "last_target": None}
@@ -147,6 +153,8 @@ def run_case(case: str, frames: int) -> dict:
 
     def script(app, frame):
         stamps.append(time.perf_counter())
+        if app._view_cache is not None and frame > WARMUP:
+            presented.append(app._view_cache.presented_pixels)
         st = app.state
         if case in ("playback", "idle"):
             if frame == 1 and case == "idle":  # park the mouse away from the skeleton
@@ -179,15 +187,19 @@ def run_case(case: str, frames: int) -> dict:
     app.state.solve_step = counted
     app.run(frames=frames, script=script)
     info["scene_draws"] = getattr(app, "scene_draws", None)
+    info["panel_draws"] = app.panel_draws
+    info["keeps_back_buffer"] = app.screen_keeps_content
+    info["presented_px_median"] = float(np.median(presented)) if presented else None
     dts = np.diff(np.asarray(stamps))[WARMUP:] * 1000.0
     info["frame_ms"] = dts.tolist()
     info["measured_frames"] = int(dts.size)
     return info
 
 
-def child_case(case: str, frames: int, env) -> dict:
+def child_case(case: str, frames: int, env, full_rate: bool = False) -> dict:
+    extra = ["--full-rate-panels"] if full_rate else []
     r = subprocess.run(
-        [sys.executable, __file__, "--child", case, "--frames", str(frames)],
+        [sys.executable, __file__, "--child", case, "--frames", str(frames), *extra],
         capture_output=True,
         text=True,
         env=env,
@@ -255,6 +267,7 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=None, help="frames per case (default 330)")
     ap.add_argument("--profile", choices=("idle", "drag", "playback"))
     ap.add_argument("--child", choices=("idle", "drag", "playback"), help=argparse.SUPPRESS)
+    ap.add_argument("--full-rate-panels", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     frames = args.frames or (130 if args.quick else 330)
     if not os.environ.get("DISPLAY"):
@@ -263,7 +276,7 @@ def main() -> None:
             "and `export DISPLAY=:91`"
         )
     if args.child:
-        info = run_case(args.child, frames)
+        info = run_case(args.child, frames, args.full_rate_panels)
         print("BENCH_JSON " + json.dumps(info), flush=True)
         return
     with tempfile.TemporaryDirectory() as cfg:
@@ -278,7 +291,11 @@ def main() -> None:
             f"{frames} frames per case, first {WARMUP} dropped\n"
         )
         lt = launch_times(2 if args.quick else 5, env)
-        cases = {c: child_case(c, frames, env) for c in ("idle", "drag", "playback")}
+        cases = {
+            (c, full): child_case(c, frames, env, full)
+            for full in (False, True)
+            for c in ("idle", "drag", "playback")
+        }
 
     rows = []
     ff = statistics.median(lt["first_frame"])
@@ -320,13 +337,13 @@ def main() -> None:
         "drag": "ball dragged, IK every frame (ms/frame)",
         "playback": "playback 01_01.amc, IK on (ms/frame)",
     }
-    for c, info in cases.items():
+    for (c, full), info in cases.items():
         a = info["frame_ms"]
         med, p90, p99, mx = pct(a, 50), pct(a, 90), pct(a, 99), float(np.max(a))
         ok = med < MEDIAN_TARGET and p99 < P99_TARGET
         rows.append(
             [
-                labels[c],
+                labels[c] + (", panels every frame" if full else ""),
                 fmt(med),
                 fmt(p90),
                 fmt(p99),
@@ -337,11 +354,15 @@ def main() -> None:
         )
     print(table(["measure", "median", "p90", "p99", "max", "target", "result"], rows))
     print()
-    for c, info in cases.items():
+    for (c, full), info in cases.items():
+        px = info["presented_px_median"]
         print(
-            f"- {c}: {info['measured_frames']} frames measured; solver ran in "
-            f"{info['solved_frames']} of them; scene drawn {info['scene_draws']} times "
-            f"in the run; ball held by the drag in {info['drag_frames']} frames"
+            f"- {c}{' (panels every frame)' if full else ''}: {info['measured_frames']} "
+            f"frames measured; solver ran in {info['solved_frames']} of them; scene drawn "
+            f"{info['scene_draws']} times and the panel {info['panel_draws']} times in the "
+            f"run; ball held by the drag in {info['drag_frames']} frames; scene pixels put "
+            f"on screen per frame, median {px:.0f}; back buffer kept between frames: "
+            f"{info['keeps_back_buffer']}"
         )
     print(
         "- launch -> first frame, each run (s): " + ", ".join(f"{x:.3f}" for x in lt["first_frame"])

@@ -164,6 +164,7 @@ class ViewerApp:
         self._panels_time = -1.0
         self.panel_draws = 0  # frames in which the panel was drawn (for tests)
         self._playback_height = 0.0
+        self._fb_size = (0, 0)
         self.frame = 0
         self.frame_times: deque[float] = deque(maxlen=3000)
         self.work_times: deque[float] = deque(maxlen=3000)
@@ -420,7 +421,8 @@ class ViewerApp:
                 self._view_cache = CachedSceneView(ctx, self.renderer, self.interactive_scale)
             before = self._view_cache.draws
             covered = int(round(self.panel_width * sx))
-            self._panels_live = self._panels_due()
+            self._panels_live = self._panels_due() or (w, h) != self._fb_size
+            self._fb_size = (w, h)  # a new size is a new back buffer: everything again
             if covered and self._panels_live:
                 # the panel's background, which it does not draw itself: a clear of its
                 # area costs ~0.6 ms a frame on llvmpipe, a blended fill ~1.3 ms
