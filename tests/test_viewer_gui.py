@@ -398,6 +398,30 @@ def test_bad_file_shows_the_error_and_the_app_keeps_running(app, tmp_path):
     assert out["kept2"]
 
 
+def test_a_panel_failing_half_way_is_reported_and_the_window_keeps_running(app, monkeypatch):
+    """A bug that raises inside a panel, with its ImGui window still open, shows its
+    error in the window; ImGui's stacks are recovered and the next frames run."""
+    real = imgui.slider_float
+    calls = {"n": 0}
+
+    def flaky(*a, **k):
+        calls["n"] += 1
+        if calls["n"] == 40:
+            raise RuntimeError("a slider broke")
+        return real(*a, **k)
+
+    monkeypatch.setattr(imgui, "slider_float", flaky)
+    seen = {}
+
+    def script(app, frame):
+        if frame == 30:
+            seen["error"] = app.state.error
+
+    app.run(frames=40, script=script)
+    assert app.frame == 40  # every frame ran, none died on ImGui's "Missing End()"
+    assert "a slider broke" in (seen["error"] or "")
+
+
 def test_save_pose_and_screenshot_through_the_dialog_path(app, tmp_path):
     def test(app, ctx, out):
         ctx.yield_(3)

@@ -581,6 +581,10 @@ class ViewerApp:
         io = imgui.get_io()
         self.view_size = (float(io.display_size.x), float(io.display_size.y))
         st = self.state
+        # what ImGui's stacks look like now: a panel that raises half-way through is
+        # closed properly below instead of leaving ImGui with a window never ended
+        recovery = imgui.internal.ErrorRecoveryState()
+        imgui.internal.error_recovery_store_state(recovery)
         try:
             if st.generation != self._generation:
                 self._generation = st.generation
@@ -608,11 +612,26 @@ class ViewerApp:
             self._dialogs()
             self._controls_window()
         except Exception as exc:  # noqa: BLE001 - the app never dies of a bug in a panel
+            self._recover_imgui(recovery)
             self._report_gui_error(exc)
         self.work_times.append(time.perf_counter() - t0)
         self.frame += 1
         if self._frames_limit is not None and self.frame >= self._frames_limit:
             self.quit()
+
+    @staticmethod
+    def _recover_imgui(recovery) -> None:
+        """End the windows, popups and pushes a failed panel left open (ImGui's own
+        error recovery, with its asserts off while it runs)."""
+        from imgui_bundle import imgui
+
+        io = imgui.get_io()
+        was = io.config_error_recovery_enable_assert
+        io.config_error_recovery_enable_assert = False
+        try:
+            imgui.internal.error_recovery_try_to_recover_state(recovery)
+        finally:
+            io.config_error_recovery_enable_assert = was
 
     def _report_gui_error(self, exc: BaseException) -> None:
         self.gui_error = "".join(traceback.format_exception(exc))
