@@ -91,6 +91,31 @@ def test_default_chain_without_cmu_names():
 
 
 # ---------------------------------------------------------------------- the target
+def test_ground_grid_stays_put_while_the_arm_reaches_and_the_shadow_follows_the_root(
+    cmu_state,
+):
+    st = cmu_state
+    before = st.scene_style()
+    st.set_target(st.end_position + [0.0, 0.2 * st.size, 0.1 * st.size])
+    st.params.iterations_per_frame = 50
+    st.solve_until_done(100)
+    assert st.scene_style() == before  # the root did not move: nothing in the style did
+    st.ik_enabled = False
+    st.clock.seek(st.motion.n_frames - 1)  # the walk carries the root forward
+    st.update(0.0)
+    late = st.scene_style()
+    for key in ("bone_radius", "ground_y", "grid_center", "grid_size"):
+        assert late[key] == before[key]
+    moved = np.hypot(
+        late["shadow"][0] - before["shadow"][0], late["shadow"][1] - before["shadow"][1]
+    )
+    assert moved > 0.1 * st.size
+    root = st.fk.starts[0]
+    assert late["shadow"][:2] == pytest.approx((root[0], root[2]))
+    # the ground is under the lowest foot of the whole take
+    assert late["ground_y"] < st.fk.ends[:, 1].min()
+
+
 def test_target_is_clamped_to_the_bounds(state):
     lo, hi = state.bounds
     state.set_target([1e9, -1e9, 0.0])

@@ -140,6 +140,7 @@ def render_image(
         chain=state.chain if (show_target or start or end) else None,
         end_effector=state.end_bone if show_target else None,
         target=state.target if show_target else None,
+        **state.scene_style(),  # the look the viewer gives the same state
     )
     cam = OrbitCamera()
     cam.frame(scene.points(), aspect=size[0] / size[1])

@@ -33,10 +33,14 @@ PREFERRED_CHAINS = (("lowerback", "rhand"), ("lowerback", "rfingers"), ("lowerba
 
 
 # ---------------------------------------------------------------------------- helpers
+#: bone radius as a fraction of the skeleton's size (render.scene.BONE_RADIUS_FRACTION;
+#: not imported: the state stays free of rendering)
+BONE_RADIUS = 0.022
 #: the ground grid sits this fraction of the skeleton size below the lowest joint: the
-#: bottom of the lowest joint sphere as the viewer draws them (render.scene's bone radius
-#: fraction 0.022 x JOINT_SCALE 1.25; not imported, the state stays free of rendering)
-GROUND_CLEARANCE = 0.022 * 1.25
+#: bottom of the lowest joint sphere (JOINT_SCALE 1.25 bone radii)
+GROUND_CLEARANCE = BONE_RADIUS * 1.25
+#: radius of the contact shadow, as a fraction of the skeleton's size
+SHADOW_RADIUS = 0.18
 
 
 def describe_exception(exc: BaseException, path: str | Path | None = None) -> str:
@@ -294,6 +298,21 @@ class AppState:
         self.status = "idle"
         self.history: list[float] = []
         self.dirty = True
+
+    def scene_style(self) -> dict:
+        """Keywords for ``render.Scene`` that fix the look for this skeleton and motion:
+        bone radius, ground grid (height, centre, size) and the contact shadow under the
+        root. With them fixed, a pose change alters the picture only around the bones
+        that moved (the viewer redraws just that), and the grid stays put under a walk."""
+        ground, gx, gz, size = self.layout
+        root = self.fk.starts[0]
+        return {
+            "bone_radius": BONE_RADIUS * size,
+            "ground_y": ground,
+            "grid_center": (gx, gz),
+            "grid_size": size,
+            "shadow": (float(root[0]), float(root[2]), SHADOW_RADIUS * size),
+        }
 
     def scene_points(self) -> np.ndarray:
         """(N, 3) points to frame the camera on: the current pose's joints and the target."""

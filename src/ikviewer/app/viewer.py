@@ -42,8 +42,6 @@ _AXES = {
     "z": np.array([0.0, 0.0, 1.0]),
 }
 PANEL_WIDTH = 370
-#: radius of the contact shadow, as a fraction of the skeleton's size
-SHADOW_RADIUS = 0.18
 #: ImGui windows that never cover the scene: the panel (its area is not the scene's),
 #: ImGuizmo's input window (it draws through the background list: _gizmo_rect) and
 #: ImGui's implicit debug window
@@ -337,14 +335,13 @@ class ViewerApp:
 
     # ============================================================ the scene
     def build_scene(self):
-        from ..render.scene import BONE_RADIUS_FRACTION, Scene
+        from ..render import Scene
 
         st = self.state
         fk = st.fk
         colors = {}
         if self.hover_ball or (self.drag is not None and self.drag.kind == "ball"):
             colors["target"] = (1.0, 0.72, 0.35)
-        ground, gx, gz, size = st.layout
         return Scene.from_positions(
             fk.starts,
             fk.ends,
@@ -354,12 +351,7 @@ class ViewerApp:
             hovered=self.hover_bone,
             show_grid=self.show_grid,
             colors=colors,
-            bone_radius=BONE_RADIUS_FRACTION * size,
-            ground_y=ground,
-            grid_center=(gx, gz),
-            grid_size=size,
-            # under the root, of a fixed size: it follows the body, not the reaching arm
-            shadow=(float(fk.starts[0, 0]), float(fk.starts[0, 2]), SHADOW_RADIUS * size),
+            **st.scene_style(),
         )
 
     def _view_key(self) -> tuple:
