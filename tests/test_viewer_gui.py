@@ -444,6 +444,35 @@ def test_save_pose_and_screenshot_through_the_dialog_path(app, tmp_path):
     assert px.std() > 5  # a scene, not a blank image
 
 
+def test_open_through_the_system_file_dialog(app, data_file, tmp_path, monkeypatch):
+    """File > Open runs the system's dialog program (here a stand-in zenity on PATH that
+    answers with a file and logs how it was called); the file chosen loads, and the
+    window keeps drawing while the dialog is open."""
+    log = tmp_path / "zenity.log"
+    fake = tmp_path / "bin" / "zenity"
+    fake.parent.mkdir()
+    fake.write_text(f'#!/bin/sh\necho "$@" >> "{log}"\nsleep 0.3\necho "{data_file("01.asf")}"\n')
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{fake.parent}{os.pathsep}{os.environ['PATH']}")
+    from ikviewer.app.viewer import native_dialogs_available
+
+    assert native_dialogs_available()
+    app.native_dialogs = True
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.o)
+        f = app.frame
+        ok = wait_for(ctx, lambda: app.state.skeleton_path == str(data_file("01.asf")), 600)
+        out["loaded"] = ok
+        out["frames_meanwhile"] = app.frame - f
+
+    out = run(app, test)
+    assert out["loaded"]
+    assert out["frames_meanwhile"] > 5  # the window was not blocked by the dialog
+    assert "--file-selection" in log.read_text()
+
+
 def test_panels_redraw_a_few_times_a_second_unless_in_use_and_stay_on_screen(app):
     """With the mouse away from the panels they are redrawn ~30 times a second, the 3D
     view every frame, and the panel's pixels stay as last drawn in between; with the

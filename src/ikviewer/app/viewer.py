@@ -13,6 +13,8 @@ it (a hovered window or an active widget) and the 3D view gets the rest.
 from __future__ import annotations
 
 import math
+import shutil
+import sys
 import time
 import traceback
 from collections import deque
@@ -193,6 +195,10 @@ class ViewerApp:
         self._show_controls = False
         self._callbacks = []  # keep glfw callbacks alive
         self.gui_error: str | None = None
+        #: open and save through the system's file dialog (zenity or kdialog on Linux,
+        #: the platform's own elsewhere) when there is one, ImGui's ImFileDialog otherwise
+        self.native_dialogs = native_dialogs_available()
+        self._native: dict[str, object] = {}  # system dialogs still open, by action
 
     # ================================================================= running
     def build_runner_params(self):
@@ -922,6 +928,14 @@ class ViewerApp:
             if imgui.menu_item_simple("Save screenshot (PNG)...", "F12"):
                 self._open_dialog("screenshot")
             imgui.separator()
+            changed, native = imgui.menu_item(
+                "System file dialogs",
+                "",
+                self.native_dialogs,
+                enabled=native_dialogs_available(),
+            )
+            if changed:
+                self.native_dialogs = native
             if imgui.menu_item_simple("Quit"):
                 self.quit()
             imgui.end_menu()
@@ -1243,16 +1257,33 @@ class ViewerApp:
         "screenshot": ("Save screenshot", "PNG image (*.png){.png}", True),
     }
 
+    #: the same filters for the system dialogs (portable-file-dialogs: name, patterns)
+    _NATIVE_FILTERS = {
+        "open": ["Mocap files (.asf .amc)", "*.asf *.amc", "All files", "*"],
+        "save_pose": ["AMC motion", "*.amc"],
+        "save_motion": ["AMC motion", "*.amc"],
+        "screenshot": ["PNG image", "*.png"],
+    }
+
     def _open_dialog(self, key: str) -> None:
+        title, filt, save = self._DIALOGS[key]
+        start = ""
+        for p in (self.state.motion_path, self.state.skeleton_path):
+            if p:
+                start = str(Path(p).resolve().parent)
+                break
+        if self.native_dialogs and key not in self._native and native_dialogs_available():
+            try:
+                from imgui_bundle import portable_file_dialogs as pfd
+
+                kind = pfd.save_file if save else pfd.open_file
+                self._native[key] = kind(title, start, self._NATIVE_FILTERS[key])
+                return
+            except Exception as exc:  # noqa: BLE001 - fall back to ImGui's dialog
+                self.state.log.append(f"system file dialog failed, using ImGui's: {exc}")
         try:
             from imgui_bundle import im_file_dialog as ifd
 
-            title, filt, save = self._DIALOGS[key]
-            start = ""
-            for p in (self.state.motion_path, self.state.skeleton_path):
-                if p:
-                    start = str(Path(p).resolve().parent)
-                    break
             dlg = ifd.FileDialog.instance()
             if save:
                 dlg.save(key, title, filt, start)
@@ -1263,6 +1294,15 @@ class ViewerApp:
 
     def _dialogs(self) -> None:
         from imgui_bundle import im_file_dialog as ifd
+
+        # system dialogs run in their own process: polled without waiting
+        for key, native in list(self._native.items()):
+            if native.ready(0):
+                del self._native[key]
+                got = native.result()
+                path = got[0] if isinstance(got, list) and got else got
+                if isinstance(path, str) and path:
+                    self.dialog_result(key, path)
 
         dlg = ifd.FileDialog.instance()
         for key in self._DIALOGS:
@@ -1313,6 +1353,14 @@ class ViewerApp:
             "p99_ms": float(np.percentile(a, 99)),
             "fps": 1000.0 / med if med > 0 else 0.0,
         }
+
+
+def native_dialogs_available() -> bool:
+    """Whether portable-file-dialogs has a system dialog to show: on Linux it runs
+    zenity, kdialog, matedialog or qarma, so one of them must be installed."""
+    if sys.platform in ("win32", "darwin"):
+        return True
+    return any(shutil.which(p) for p in ("zenity", "kdialog", "matedialog", "qarma"))
 
 
 def _with_suffix(path: str, suffix: str) -> str:
