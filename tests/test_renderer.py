@@ -379,3 +379,15 @@ def test_gui_covered_rectangles_are_put_back_on_screen(ctx):
     assert (img[H - 210, 310] == [255, 0, 255]).all()  # outside any rectangle: untouched
     assert view.presented_pixels == 50 * 40
     view.release()
+
+
+def test_rectangles_to_put_on_screen_merge_only_where_that_adds_few_pixels():
+    from ikviewer.render.cached import _merge
+
+    # two overlapping views of the same window: one rectangle
+    assert _merge([(10, 10, 110, 60), (12, 8, 112, 58)]) == [(10, 8, 112, 60)]
+    # a thin strip along the panel crossing the menu bar: kept apart, not a whole-view box
+    strip, bar = (900, 0, 906, 720), (0, 696, 906, 720)
+    assert sorted(_merge([strip, bar])) == sorted([strip, bar])
+    # apart stays apart
+    assert len(_merge([(0, 0, 10, 10), (20, 20, 30, 30)])) == 2

@@ -523,6 +523,11 @@ class ViewerApp:
             )
         if self._gizmo_rect is not None:
             rects.append(self._gizmo_rect)
+        # a strip along the panel's edge: ImGui draws a little past a window's rectangle
+        # there (the resize border's highlight, keyboard-navigation frames)
+        px = int(math.floor(w - self.panel_width * sx))
+        if self.panel_width > 0:
+            rects.append((px - 6, 0, px, h))
         return rects
 
     def _probe_screen(self, ctx, w: int, h: int, before_draw: bool) -> None:

@@ -315,8 +315,9 @@ class CachedSceneView:
 
 
 def _merge(rects: list[Rect]) -> list[Rect]:
-    """Overlapping rectangles merged into their bounding boxes (few draws, no pixel put
-    on screen twice by overlapping ones)."""
+    """Overlapping rectangles merged into their bounding box where that adds few pixels
+    (fewer draws); others, such as a thin strip across a wide one, stay apart (a pixel
+    put on screen twice costs little, a bounding box of the whole view a lot)."""
     out: list[Rect] = []
     for r in rects:
         merged = True
@@ -324,8 +325,11 @@ def _merge(rects: list[Rect]) -> list[Rect]:
             merged = False
             for i, o in enumerate(out):
                 if r[0] < o[2] and o[0] < r[2] and r[1] < o[3] and o[1] < r[3]:
-                    r = union(r, out.pop(i))
-                    merged = True
-                    break
+                    u = union(r, o)
+                    if area(u) <= 1.25 * (area(r) + area(o)):
+                        out.pop(i)
+                        r = u
+                        merged = True
+                        break
         out.append(r)
     return out
