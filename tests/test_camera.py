@@ -36,6 +36,20 @@ def test_view_matrix_is_rigid_and_maps_eye_to_origin():
     assert np.allclose((v @ np.append(cam.pivot, 1.0))[:3], (0, 0, -cam.distance))
 
 
+def test_basis_is_right_handed_and_looks_at_the_pivot_from_every_side():
+    cam = make_camera()
+    for yaw in np.linspace(-3.1, 3.1, 7):
+        for pitch in np.linspace(-1.4, 1.4, 5):
+            cam.yaw, cam.pitch = float(yaw), float(pitch)
+            right, up, fwd = cam.basis()
+            m = np.stack([right, up, fwd])
+            assert np.allclose(m @ m.T, np.eye(3))
+            assert np.allclose(np.cross(right, up), -fwd)  # x right, y up, z toward the eye
+            assert right[1] == 0.0 and up[1] > 0.0  # level horizon, world up is up
+            to_pivot = cam.pivot - cam.eye
+            assert np.allclose(fwd, to_pivot / np.linalg.norm(to_pivot))
+
+
 def test_projection_matrix_agrees_with_project():
     cam = make_camera()
     rng = np.random.default_rng(1)

@@ -111,11 +111,13 @@ class OrbitCamera:
     def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The camera frame in world space: ``(right, up, forward)``, each (3,) unit;
         ``forward`` points from the eye toward the pivot."""
-        b = self.back
-        # right = normalize(cross(forward, world_up)) with forward = -b
-        right = np.array([math.cos(self.yaw), 0.0, -math.sin(self.yaw)])
-        up = np.cross(b, right)
-        return right, up, -b
+        cp, sp = math.cos(self.pitch), math.sin(self.pitch)
+        cy, sy = math.cos(self.yaw), math.sin(self.yaw)
+        # back b = (cp sy, sp, cp cy); right = normalize(cross(forward, world_up)) with
+        # forward = -b; up = cross(b, right), written out (np.cross costs ~25 us a call)
+        right = np.array([cy, 0.0, -sy])
+        up = np.array([-sp * sy, cp, -sp * cy])
+        return right, up, np.array([-cp * sy, -sp, -cp * cy])
 
     @property
     def near(self) -> float:
