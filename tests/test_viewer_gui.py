@@ -640,3 +640,39 @@ def test_view_command_screenshot(config_dir, tmp_path, default_asf):
         cwd=tmp_path,
     )
     assert r.returncode == 2 and "nope" in r.stderr
+
+
+@pytest.mark.parametrize("which", ["asf", "amc"])
+def test_view_command_with_a_bad_file_opens_the_window_and_shows_the_error(
+    config_dir, tmp_path, default_asf, which
+):
+    """Like MuJoCo's viewer: a file that fails to load does not stop the window; it opens
+    on what did load (the skeleton without its bad motion, else the built-in one) with the
+    error in the red banner, and the exit status says that a file failed."""
+    bad_asf = tmp_path / "broken.asf"
+    bad_asf.write_text(":version 1.10\n:units\n  length many\n")
+    bad_amc = tmp_path / "broken.amc"
+    bad_amc.write_text(":DEGREES\n1\nroot 1 2\n")
+    files = [str(bad_asf)] if which == "asf" else [str(default_asf), str(bad_amc)]
+    out = tmp_path / "shot.png"
+    env = dict(os.environ, IKVIEWER_CONFIG_DIR=str(config_dir))
+    r = subprocess.run(
+        [sys.executable, "-m", "ikviewer", "view", *files, "--quit-after-frames", "10"]
+        + ["--screenshot", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+        cwd=tmp_path,
+    )
+    assert r.returncode == 2
+    bad = bad_asf if which == "asf" else bad_amc
+    assert f"{bad}:" in r.stderr and "Traceback" not in r.stderr
+    from PIL import Image
+
+    with Image.open(out) as im:
+        px = np.asarray(im.convert("RGB")).astype(int)
+    band = px[35:70, 20:800]  # the banner across the top of the 3D view
+    red = (band[..., 0] > 110) & (band[..., 1] < 60) & (band[..., 2] < 60)
+    assert red.mean() > 0.5
+    assert px[200:600, 300:800].std() > 5  # and a scene below it

@@ -55,7 +55,6 @@ def _apply_chain(state, start: str | None, end: str | None) -> None:
 # ------------------------------------------------------------------------- view
 def cmd_view(args) -> int:
     from .settings import Settings
-    from .state import AppState
 
     if sys.platform.startswith("linux") and not (
         os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
@@ -69,8 +68,11 @@ def cmd_view(args) -> int:
     size = parse_size(args.size) if args.size else None
     if args.quit_after_frames is not None and args.quit_after_frames < 1:
         raise InputError("--quit-after-frames must be at least 1")
-    state = AppState.from_files(asf, amc, settings=settings)
-    _apply_chain(state, args.start, args.end)
+    state, load_error = _open_state(asf, amc, settings)
+    if load_error is None:
+        _apply_chain(state, args.start, args.end)
+    else:
+        print(f"ikviewer: {load_error}", file=sys.stderr)
     from .viewer import ViewerApp
 
     app = ViewerApp(
@@ -86,7 +88,31 @@ def cmd_view(args) -> int:
         raise IkViewerError(f"cannot open the viewer window: {exc}") from None
     if args.screenshot:
         print(f"wrote {args.screenshot}")
-    return 0
+    return 2 if load_error is not None else 0
+
+
+def _open_state(asf, amc, settings):
+    """(state, None), or, when a file fails to load, a state on what did load (the
+    skeleton without its bad motion, else the built-in skeleton) and the error, which the
+    window shows in its banner: the viewer opens anyway, as a user who mistyped a file
+    would want, and can open another file from there."""
+    from .assets import default_files
+    from .state import AppState, describe_exception
+
+    try:
+        return AppState.from_files(asf, amc, settings=settings), None
+    except IkViewerError as exc:
+        error = describe_exception(exc)
+    state = None
+    if amc is not None:
+        try:
+            state = AppState.from_files(asf, None, settings=settings)
+        except IkViewerError:
+            state = None
+    if state is None:
+        state = AppState.from_files(*default_files(), settings=settings)
+    state.report_error(error)
+    return state, error
 
 
 # ----------------------------------------------------------------------- render
