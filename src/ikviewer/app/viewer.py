@@ -459,8 +459,8 @@ class ViewerApp:
         GL the panel's text costs more than the scene's changes."""
         from imgui_bundle import imgui
 
-        if not (self.throttle_panels and self.screen_keeps_content):
-            return True
+        if not (self.throttle_panels and self.screen_keeps_content) or self.panel_width <= 0:
+            return True  # (a collapsed panel is a title bar over the scene: drawn always)
         if self._view_cache is None or not self._view_cache._screen_valid:
             return True
         if time.perf_counter() - self._panels_time >= 1.0 / PANEL_REFRESH_HZ:
@@ -509,8 +509,10 @@ class ViewerApp:
         wins = g.windows
         for i in range(wins.size()):
             win = wins[i]
-            if not win.was_active or win.name in _NOT_OVER_SCENE or win.name in _OPAQUE:
+            if not win.was_active or win.name in _OPAQUE:
                 continue
+            if win.name in _NOT_OVER_SCENE and not (win.name == "IK" and self.panel_width <= 0):
+                continue  # (collapsed, the panel is a title bar over the scene)
             x0, y0 = win.pos.x * sx, win.pos.y * sy
             x1, y1 = x0 + win.size.x * sx, y0 + win.size.y * sy
             rects.append(
