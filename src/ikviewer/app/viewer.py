@@ -396,9 +396,10 @@ class ViewerApp:
         )
 
     def _draw_background(self) -> None:
-        """Draw the 3D scene behind ImGui. When nothing in it changed since the last
-        frame, the last image is copied instead of drawn again (llvmpipe fills pixels
-        slowly)."""
+        """Draw the 3D scene behind ImGui (this runs before the frame's panels are built),
+        through the cached view: only what changed is drawn and, when the window keeps its
+        back buffer, put on screen (render/cached.py). Also decides whether this frame
+        redraws the panels, and clears the IK panel's area when it does."""
         if self.renderer is None:
             return
         from imgui_bundle import imgui
@@ -430,7 +431,7 @@ class ViewerApp:
             self._probe_screen(ctx, w, h, before_draw=True)
             over = self._covered_rects(w, h, sx, sy)
             if over is None:
-                cache._screen_valid = False  # put the whole view on screen this frame
+                cache.repaint_all()  # a modal dims everything: the whole view this frame
             cache.draw(
                 self._scene_key(w, h),
                 self.build_scene,
@@ -461,7 +462,7 @@ class ViewerApp:
 
         if not (self.throttle_panels and self.screen_keeps_content) or self.panel_width <= 0:
             return True  # (a collapsed panel is a title bar over the scene: drawn always)
-        if self._view_cache is None or not self._view_cache._screen_valid:
+        if self._view_cache is None or not self._view_cache.screen_valid:
             return True
         if time.perf_counter() - self._panels_time >= 1.0 / PANEL_REFRESH_HZ:
             return True
@@ -551,7 +552,7 @@ class ViewerApp:
                 elif len(self._probe) == 3:
                     self.screen_keeps_content = True
                     self._view_cache.screen_keeps_content = True
-                    self._view_cache._screen_valid = False  # repaint over the marker
+                    self._view_cache.repaint_all()  # over the marker
             return
         if self.screen_keeps_content is None:
             marker = _PROBE_COLOURS[len(self._probe)]

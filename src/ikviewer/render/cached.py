@@ -297,6 +297,15 @@ class CachedSceneView:
         radii = np.concatenate([rows[:, 6], rows[:, 6]])
         return screen_rect(camera, centres, radii, size)
 
+    @property
+    def screen_valid(self) -> bool:
+        """The screen shows the cached image (where visible) as of the last draw."""
+        return self._screen_valid
+
+    def repaint_all(self) -> None:
+        """Put the whole view on screen at the next draw (the screen was drawn over)."""
+        self._screen_valid = False
+
     def invalidate(self) -> None:
         """Forget the cached image (the next draw renders and shows everything)."""
         self._key = None
