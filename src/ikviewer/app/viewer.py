@@ -374,16 +374,14 @@ class ViewerApp:
             st.layout,
         )
 
-    def _scene_key(self, w: int, h: int) -> tuple:
-        c, st = self.camera, self.state
+    def _scene_key(self, w: int, h: int, view: tuple) -> tuple:
+        """Everything the picture depends on: the window size, ``view`` (the
+        :meth:`_view_key`) and the content drawn in it."""
+        st = self.state
         return (
             w,
             h,
-            c.pivot.tobytes(),
-            c.distance,
-            c.yaw,
-            c.pitch,
-            c.fov_y,
+            view,
             st.pose.tobytes(),
             st.target.tobytes(),
             st.chain,
@@ -391,8 +389,6 @@ class ViewerApp:
             self.hover_bone,
             self.hover_ball,
             self.drag is not None and self.drag.kind,
-            self.show_grid,
-            st.generation,
         )
 
     def _draw_background(self) -> None:
@@ -432,13 +428,14 @@ class ViewerApp:
             over = self._covered_rects(w, h, sx, sy)
             if over is None:
                 cache.repaint_all()  # a modal dims everything: the whole view this frame
+            view = self._view_key()
             cache.draw(
-                self._scene_key(w, h),
+                self._scene_key(w, h, view),
                 self.build_scene,
                 self.camera,
                 (w, h),
                 visible_width=w - covered if covered else None,
-                view_key=self._view_key(),
+                view_key=view,
                 covered=over or (),
             )
             self._probe_screen(ctx, w, h, before_draw=False)
