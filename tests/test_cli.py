@@ -114,56 +114,23 @@ def test_convert_degrees_to_radians_and_crlf_to_lf(data_file, tmp_path):
     )
 
 
+def _solve_01(d, end="rhand", target="1 2 3", *extra):
+    """``ikviewer solve`` arguments on 01.asf from lowerback."""
+    return ["solve", d("01.asf"), "--start", "lowerback", "--end", end, "--target"] + [
+        *target.split(),
+        *extra,
+    ]
+
+
 @pytest.mark.parametrize(
     "make_args,words",
     [
         (lambda d, t: ["info", t / "missing.asf"], "cannot read"),
         (lambda d, t: ["fk", d("01.asf"), d("IK.amc"), "--frames", "5"], "out of range"),
+        (lambda d, t: _solve_01(d, "nose", "0 0 0"), "unknown bone 'nose'"),
+        (lambda d, t: _solve_01(d, "rhand", "nan 0 0"), "finite"),
         (
-            lambda d, t: [
-                "solve",
-                d("01.asf"),
-                "--start",
-                "lowerback",
-                "--end",
-                "nose",
-                "--target",
-                "0",
-                "0",
-                "0",
-            ],
-            "unknown bone 'nose'",
-        ),
-        (
-            lambda d, t: [
-                "solve",
-                d("01.asf"),
-                "--start",
-                "lowerback",
-                "--end",
-                "rhand",
-                "--target",
-                "nan",
-                "0",
-                "0",
-            ],
-            "finite",
-        ),
-        (
-            lambda d, t: [
-                "solve",
-                d("01.asf"),
-                "--start",
-                "lowerback",
-                "--end",
-                "rhand",
-                "--target",
-                "1",
-                "2",
-                "3",
-                "--max-angle",
-                "0",
-            ],
+            lambda d, t: _solve_01(d, "rhand", "1 2 3", "--max-angle", "0"),
             "--max-angle must be a number of degrees > 0",
         ),
     ],
