@@ -473,10 +473,14 @@ def test_open_through_the_system_file_dialog(app, data_file, tmp_path, monkeypat
     assert "--file-selection" in log.read_text()
 
 
-def test_panels_redraw_a_few_times_a_second_unless_in_use_and_stay_on_screen(app):
-    """With the mouse away from the panels they are redrawn ~30 times a second, the 3D
+def test_panels_redraw_a_few_times_a_second_unless_in_use_and_stay_on_screen(app, monkeypatch):
+    """With the mouse away from the panels they are redrawn a few times a second (30 as
+    shipped; 5 here, so that a slow machine's frames stay shorter than the period), the 3D
     view every frame, and the panel's pixels stay as last drawn in between; with the
     mouse over the panel it is redrawn every frame."""
+    from ikviewer.app import viewer
+
+    monkeypatch.setattr(viewer, "PANEL_REFRESH_HZ", 5.0)
     w, h = SIZE
     rec = {"live": [], "same": [], "times": []}
 
@@ -507,7 +511,7 @@ def test_panels_redraw_a_few_times_a_second_unless_in_use_and_stay_on_screen(app
         pytest.skip("this window does not keep its back buffer: panels drawn every frame")
     live = np.array(rec["live"])
     seconds = rec["times"][-1] - rec["times"][0]
-    assert 0 < live.sum() <= 30 * seconds + 3  # ~30 redraws a second at most
+    assert 0 < live.sum() <= 5 * seconds + 3  # ~5 redraws a second at most
     assert live.sum() < live.size  # some frames skip the panel
     assert rec["same"] and all(rec["same"])
     assert all(rec["hover"])
