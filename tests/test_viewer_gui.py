@@ -475,12 +475,12 @@ def test_open_through_the_system_file_dialog(app, data_file, tmp_path, monkeypat
 
 def test_panels_redraw_a_few_times_a_second_unless_in_use_and_stay_on_screen(app, monkeypatch):
     """With the mouse away from the panels they are redrawn a few times a second (30 as
-    shipped; 5 here, so that a slow machine's frames stay shorter than the period), the 3D
+    shipped; 10 here, so that a slow machine's frames stay shorter than the period), the 3D
     view every frame, and the panel's pixels stay as last drawn in between; with the
     mouse over the panel it is redrawn every frame."""
     from ikviewer.app import viewer
 
-    monkeypatch.setattr(viewer, "PANEL_REFRESH_HZ", 5.0)
+    monkeypatch.setattr(viewer, "PANEL_REFRESH_HZ", 10.0)
     w, h = SIZE
     rec = {"live": [], "same": [], "times": []}
 
@@ -493,7 +493,7 @@ def test_panels_redraw_a_few_times_a_second_unless_in_use_and_stay_on_screen(app
         io = imgui.get_io()
         if frame == 2:
             io.add_mouse_pos_event(60.0, 300.0)  # over the 3D view
-        if 10 <= frame < 70:
+        if 10 <= frame < 200:
             rec["live"].append(app._panels_live)  # the last frame's decision
             rec["times"].append(time.perf_counter())
             if not rec["live"][-1] and "last" in rec:
@@ -501,17 +501,17 @@ def test_panels_redraw_a_few_times_a_second_unless_in_use_and_stay_on_screen(app
                 rec["same"].append(np.array_equal(panel_pixels(app.ctx), rec["last"]))
             if rec["live"][-1]:
                 rec["last"] = panel_pixels(app.ctx)
-        if frame == 70:
+        if frame == 200:
             io.add_mouse_pos_event(w - 120.0, 300.0)  # over the panel
-        if 75 <= frame < 95:
+        if 205 <= frame < 225:
             rec.setdefault("hover", []).append(app._panels_live)
 
-    app.run(frames=96, script=script)
+    app.run(frames=226, script=script)
     if not app.screen_keeps_content:
         pytest.skip("this window does not keep its back buffer: panels drawn every frame")
     live = np.array(rec["live"])
     seconds = rec["times"][-1] - rec["times"][0]
-    assert 0 < live.sum() <= 5 * seconds + 3  # ~5 redraws a second at most
+    assert 0 < live.sum() <= 10 * seconds + 3  # ~10 redraws a second at most
     assert live.sum() < live.size  # some frames skip the panel
     assert rec["same"] and all(rec["same"])
     assert all(rec["hover"])
