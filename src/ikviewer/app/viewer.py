@@ -165,6 +165,8 @@ class ViewerApp:
         self.panel_draws = 0  # frames in which the panel was drawn (for tests)
         self._playback_height = 0.0
         self._fb_size = (0, 0)
+        #: (name, (x, y), (w, h)) of the ImGui windows drawn last frame, ImGui pixels
+        self._windows: list[tuple[str, tuple[float, float], tuple[float, float]]] = []
         self.frame = 0
         self.frame_times: deque[float] = deque(maxlen=3000)
         self.work_times: deque[float] = deque(maxlen=3000)
@@ -416,6 +418,7 @@ class ViewerApp:
                 self._view_cache = CachedSceneView(ctx, self.renderer, self.interactive_scale)
             before = self._view_cache.draws
             covered = int(round(self.panel_width * sx))
+            self._windows = _last_frame_windows()
             self._panels_live = self._panels_due() or (w, h) != self._fb_size
             self._fb_size = (w, h)  # a new size is a new back buffer: everything again
             if covered and self._panels_live:
@@ -475,13 +478,7 @@ class ViewerApp:
         if mx >= w - self.panel_width - 8 or my >= h - self._playback_height - 16:
             return True  # over (or next to) a panel: live, hover and all
         # any other window (a dialog, the controls, a tooltip) may lie over a panel
-        g = imgui.get_current_context()
-        wins = g.windows
-        for i in range(wins.size()):
-            win = wins[i]
-            if win.was_active and win.name not in _KNOWN_WINDOWS:
-                return True
-        return False
+        return any(name not in _KNOWN_WINDOWS for name, _, _ in self._windows)
 
     def _scene_under_playback(self, rects, h: int, sx: float, sy: float) -> bool:
         """Whether this frame put scene pixels where the playback bar is (it must then
@@ -504,15 +501,13 @@ class ViewerApp:
         if g.nav_windowing_target is not None or self._gizmo_rect == "all":
             return None
         rects = []
-        wins = g.windows
-        for i in range(wins.size()):
-            win = wins[i]
-            if not win.was_active or win.name in _OPAQUE:
+        for name, (px0, py0), (pw, ph) in self._windows:
+            if name in _OPAQUE:
                 continue
-            if win.name in _NOT_OVER_SCENE and not (win.name == "IK" and self.panel_width <= 0):
+            if name in _NOT_OVER_SCENE and not (name == "IK" and self.panel_width <= 0):
                 continue  # (collapsed, the panel is a title bar over the scene)
-            x0, y0 = win.pos.x * sx, win.pos.y * sy
-            x1, y1 = x0 + win.size.x * sx, y0 + win.size.y * sy
+            x0, y0 = px0 * sx, py0 * sy
+            x1, y1 = x0 + pw * sx, y0 + ph * sy
             rects.append(
                 (
                     int(math.floor(x0)) - 2,
@@ -1358,6 +1353,20 @@ class ViewerApp:
             "p99_ms": float(np.percentile(a, 99)),
             "fps": 1000.0 / med if med > 0 else 0.0,
         }
+
+
+def _last_frame_windows() -> list[tuple[str, tuple[float, float], tuple[float, float]]]:
+    """(name, (x, y), (w, h)) of every ImGui window drawn in the last frame (the
+    background is drawn after NewFrame, when ``was_active`` tells exactly that)."""
+    from imgui_bundle import imgui
+
+    wins = imgui.get_current_context().windows
+    out = []
+    for i in range(wins.size()):
+        win = wins[i]
+        if win.was_active:
+            out.append((win.name, (win.pos.x, win.pos.y), (win.size.x, win.size.y)))
+    return out
 
 
 def native_dialogs_available() -> bool:

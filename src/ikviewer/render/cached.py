@@ -236,7 +236,8 @@ class CachedSceneView:
         rects: Sequence[Rect] | None = None,
     ) -> int:
         """Put the cached image on ``destination`` (default: the screen) of ``size`` =
-        (W, H) pixels, inside ``rects`` (default: everywhere). Returns the pixels put."""
+        (W, H) pixels, inside ``rects`` (default: everywhere; :meth:`draw` passes them
+        merged). Returns the pixels put."""
         w, h = size
         if self._shown is None:
             return 0
@@ -248,7 +249,7 @@ class CachedSceneView:
         tex.use(0)
         self.program["u_image"].value = 0
         n = 0
-        for x0, y0, x1, y1 in _merge(list(rects if rects is not None else [(0, 0, w, h)])):
+        for x0, y0, x1, y1 in rects if rects is not None else [(0, 0, w, h)]:
             ctx.scissor = (x0, y0, x1 - x0, y1 - y0)
             self.vao.render(moderngl.TRIANGLES, vertices=3)
             n += (x1 - x0) * (y1 - y0)
