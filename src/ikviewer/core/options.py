@@ -1,0 +1,110 @@
+"""The solver's options: one type, one set of defaults, for the API, the CLI and the viewer.
+
+``SolverOptions`` is frozen; derive variants with :func:`dataclasses.replace` or
+:meth:`SolverOptions.replace`. ``PRESETS`` holds the named variants a user can pick
+(``ikviewer solve --preset NAME``, the viewer's preset combo); ``"default"`` is
+``SolverOptions()`` itself.
+
+Units: ``epsilon`` in file length units, ``max_angle`` in radians, ``damping`` as a
+fraction of the chain's reach.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from dataclasses import dataclass
+
+from ..errors import InputError
+
+#: the solve methods, in the order menus list them
+METHODS: tuple[str, ...] = ("pinv", "dls", "dls-adaptive")
+#: the joint-weight presets (a dict {bone: weight} is also accepted by the solver)
+WEIGHTS: tuple[str, ...] = ("uniform", "natural")
+#: the largest iteration budget a call may ask for (buffers are sized by it)
+MAX_ITERATIONS_LIMIT = 1_000_000
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """How a solve runs.
+
+    - ``method``: one of :data:`METHODS`: ``"pinv"`` (SVD pseudo-inverse, singular values
+      below ``cutoff`` x the largest ignored), ``"dls"`` (damped least squares, lambda =
+      ``damping`` x chain reach) or ``"dls-adaptive"`` (damping only near singular poses)
+    - ``step``: fraction of the Gauss-Newton step taken per iteration, > 0 ((0, 1] useful)
+    - ``epsilon``: converged when the error is below this, file length units, >= 0
+    - ``max_iterations``: the iteration budget of one call, integer in [0, 1e6]
+    - ``damping``: DLS damping as a fraction of the chain's reach, >= 0
+    - ``cutoff``: relative singular-value cut-off of ``pinv``, in [0, 1)
+    - ``use_limits``: keep the moving dofs within their ASF limits
+    - ``max_angle``: trust region, radians per dof per iteration (> 0; ``inf`` = none)
+    - ``weights``: one of :data:`WEIGHTS`
+    """
+
+    method: str = "pinv"
+    step: float = 1.0
+    epsilon: float = 1e-3
+    max_iterations: int = 100
+    damping: float = 0.05
+    cutoff: float = 1e-4
+    use_limits: bool = True
+    max_angle: float = 1.0
+    weights: str = "uniform"
+
+    def __post_init__(self) -> None:
+        check_options(self)
+
+    def replace(self, **changes) -> SolverOptions:
+        """A copy with ``changes`` applied (checked like the original)."""
+        return dataclasses.replace(self, **changes)
+
+    def solve_kwargs(self) -> dict:
+        """The keyword arguments of ``IKSolver.solve`` (everything but ``weights``)."""
+        return {
+            "step": self.step,
+            "epsilon": self.epsilon,
+            "max_iterations": self.max_iterations,
+            "method": self.method,
+            "damping": self.damping,
+            "cutoff": self.cutoff,
+            "use_limits": self.use_limits,
+            "max_angle": self.max_angle,
+        }
+
+
+def check_options(o: SolverOptions) -> None:
+    """Raise :class:`InputError` naming the first option out of its range."""
+    if o.method not in METHODS:
+        raise InputError(f"method must be one of {', '.join(METHODS)}, got {o.method!r}")
+    if o.weights not in WEIGHTS:
+        raise InputError(f"weights must be one of {', '.join(WEIGHTS)}, got {o.weights!r}")
+    if not (_is_real(o.step) and o.step > 0 and math.isfinite(o.step)):
+        raise InputError(f"step must be a positive number, got {o.step!r}")
+    if not (_is_real(o.epsilon) and o.epsilon >= 0 and math.isfinite(o.epsilon)):
+        raise InputError(f"epsilon must be a number >= 0, got {o.epsilon!r}")
+    if not (_is_real(o.damping) and o.damping >= 0 and math.isfinite(o.damping)):
+        raise InputError(f"damping must be a number >= 0, got {o.damping!r}")
+    if not (_is_real(o.cutoff) and 0 <= o.cutoff < 1):
+        raise InputError(f"cutoff must be in [0, 1), got {o.cutoff!r}")
+    if not (_is_real(o.max_angle) and o.max_angle > 0):
+        raise InputError(f"max_angle must be a number > 0 (radians), got {o.max_angle!r}")
+    m = o.max_iterations
+    if not (_is_real(m) and math.isfinite(m) and m == int(m) and 0 <= m <= MAX_ITERATIONS_LIMIT):
+        raise InputError(
+            f"max_iterations must be an integer in [0, {MAX_ITERATIONS_LIMIT}], got {m!r}"
+        )
+    if not isinstance(o.use_limits, bool):
+        raise InputError(f"use_limits must be True or False, got {o.use_limits!r}")
+
+
+def _is_real(x) -> bool:
+    return isinstance(x, numbers.Real) and not isinstance(x, bool)
+
+
+#: named variants; "natural" is the stiff-trunk look (trunk, neck, clavicles weight 0.1)
+PRESETS: dict[str, SolverOptions] = {
+    "default": SolverOptions(),
+    "natural": SolverOptions(method="dls-adaptive", weights="natural"),
+}
