@@ -6,7 +6,7 @@ The API a script or notebook uses::
     sk = ik.load_skeleton("01.asf")
     mo = ik.load_motion("01_01.amc", sk)          # mo.values: (frames, dofs), radians
     fk = ik.forward_kinematics(sk, mo.values)     # fk.ends: (frames, bones, 3)
-    res = ik.solve_ik(sk, mo.pose(0), "lowerback", "rfingers", target=(5, 15, 5))
+    res = ik.solve_ik(sk, mo.pose(0), "lowerback", "rfingers", target=(5, 15, -10))
     ik.save_motion(mo, "copy.amc")
 
 Importing this package imports only numpy and numba (no GL).

@@ -177,6 +177,44 @@ def _max_angle(degrees: float) -> float:
     return math.radians(degrees)
 
 
+def _budget(text: str):
+    """--max-iterations as given: an integer, else a float SolverOptions refuses clearly."""
+    try:
+        return int(text)
+    except ValueError:
+        try:
+            return float(text)
+        except ValueError:
+            raise InputError(f"--max-iterations must be an integer, got {text!r}") from None
+
+
+def _solve_options(args):
+    """The SolverOptions of a ``solve`` call: ``--preset`` (default ``"default"``) with
+    the options given on the command line applied (their defaults come from the preset)."""
+    from .core.options import PRESETS
+
+    changes = {
+        "step": args.step,
+        "epsilon": args.epsilon,
+        "max_iterations": None if args.max_iterations is None else _budget(args.max_iterations),
+        "method": args.method,
+        "damping": args.damping,
+        "weights": args.weights,
+        "max_angle": None if args.max_angle is None else _max_angle(args.max_angle),
+    }
+    if args.no_limits:
+        changes["use_limits"] = False
+    return PRESETS[args.preset].replace(**{k: v for k, v in changes.items() if v is not None})
+
+
+def _start_pose(args, sk, mo):
+    if mo is not None:
+        if not 0 <= args.frame < mo.n_frames:
+            raise InputError(f"--frame {args.frame} out of range 0..{mo.n_frames - 1}")
+        return mo.pose(args.frame), mo.angle_unit
+    return sk.rest_pose(), sk.angle_unit
+
+
 def cmd_solve(args) -> int:
     from .core.amc import save_motion
     from .core.ik import IKSolver
@@ -184,27 +222,10 @@ def cmd_solve(args) -> int:
 
     sk, mo = _load(args.skeleton, args.motion)
     _print_warnings(sk, mo)
-    if mo is not None:
-        if not 0 <= args.frame < mo.n_frames:
-            raise InputError(f"--frame {args.frame} out of range 0..{mo.n_frames - 1}")
-        pose = mo.pose(args.frame)
-        unit = mo.angle_unit
-    else:
-        pose, unit = sk.rest_pose(), sk.angle_unit
-    solver = IKSolver(
-        sk, args.start, args.end, include_root=args.include_root, weights=args.weights
-    )
-    res = solver.solve(
-        pose,
-        args.target,
-        step=args.step,
-        epsilon=args.epsilon,
-        max_iterations=args.max_iterations,
-        method=args.method,
-        damping=args.damping,
-        use_limits=not args.no_limits,
-        max_angle=_max_angle(args.max_angle),
-    )
+    pose, unit = _start_pose(args, sk, mo)
+    options = _solve_options(args)
+    solver = IKSolver(sk, args.start, args.end, include_root=args.include_root)
+    res = solver.solve(pose, args.target, options)
     if args.out:
         save_motion(Motion(skeleton=sk, values=res.pose[None], angle_unit=unit), args.out)
     if args.json:
@@ -228,6 +249,63 @@ def cmd_solve(args) -> int:
         if args.out:
             print(f"wrote {args.out}")
     return 0
+
+
+def _add_solve_parser(sub) -> None:
+    from .core.options import METHODS, PRESETS, WEIGHTS, SolverOptions
+
+    d = SolverOptions()
+    sp = sub.add_parser("solve", help="solve IK for a chain and a target")
+    sp.add_argument("skeleton", help="ASF skeleton file")
+    sp.add_argument("--motion", help="AMC file whose frame is the start pose")
+    sp.add_argument("--frame", type=int, default=0, help="0-based frame index (default 0)")
+    sp.add_argument("--frame-rate", type=float, default=120.0, help=argparse.SUPPRESS)
+    sp.add_argument("--start", required=True, help="start bone (the last bone that moves)")
+    sp.add_argument("--end", required=True, help="end bone (its end point reaches the target)")
+    sp.add_argument(
+        "--target",
+        required=True,
+        type=float,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="target, in the file's length units",
+    )
+    sp.add_argument(
+        "--preset",
+        choices=list(PRESETS),
+        default="default",
+        help="named solver options that the options below change (default: default)",
+    )
+    sp.add_argument("--step", type=float, help=f"fraction of the step taken (default {d.step})")
+    sp.add_argument(
+        "--epsilon", type=float, help=f"converged below this error, file units ({d.epsilon})"
+    )
+    sp.add_argument(
+        "--max-iterations", metavar="N", help=f"iteration budget (default {d.max_iterations})"
+    )
+    sp.add_argument("--method", choices=list(METHODS), help=f"(default {d.method})")
+    sp.add_argument(
+        "--damping",
+        type=float,
+        help=f"damped least squares: lambda as a fraction of the chain length ({d.damping})",
+    )
+    sp.add_argument("--include-root", action="store_true", help="let the root rotate too")
+    sp.add_argument(
+        "--weights",
+        choices=list(WEIGHTS),
+        help=f"joint weights (default {d.weights}): uniform, the plain minimum-norm step, or "
+        "natural, trunk, neck and clavicles stiff",
+    )
+    sp.add_argument("--no-limits", action="store_true", help="ignore the ASF joint limits")
+    sp.add_argument(
+        "--max-angle",
+        type=float,
+        help="largest turn of any dof in one iteration, degrees (default "
+        f"{math.degrees(d.max_angle):.3g}; inf for the plain step)",
+    )
+    sp.add_argument("--json", action="store_true", help="print JSON")
+    sp.add_argument("--out", help="write the solved pose as a one-frame AMC")
+    sp.set_defaults(func=cmd_solve)
 
 
 # ----- parser -------------------------------------------------------------------------
@@ -271,50 +349,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sp.set_defaults(func=cmd_convert)
 
-    sp = sub.add_parser("solve", help="solve IK for a chain and a target")
-    sp.add_argument("skeleton", help="ASF skeleton file")
-    sp.add_argument("--motion", help="AMC file whose frame is the start pose")
-    sp.add_argument("--frame", type=int, default=0, help="0-based frame index (default 0)")
-    sp.add_argument("--frame-rate", type=float, default=120.0, help=argparse.SUPPRESS)
-    sp.add_argument("--start", required=True, help="start bone (the last bone that moves)")
-    sp.add_argument("--end", required=True, help="end bone (its end point reaches the target)")
-    sp.add_argument(
-        "--target",
-        required=True,
-        type=float,
-        nargs=3,
-        metavar=("X", "Y", "Z"),
-        help="target, in the file's length units",
-    )
-    sp.add_argument("--step", type=float, default=1.0)
-    sp.add_argument("--epsilon", type=float, default=1e-3)
-    sp.add_argument("--max-iterations", type=int, default=100)
-    sp.add_argument("--method", choices=["pinv", "dls", "dls-adaptive"], default="pinv")
-    sp.add_argument(
-        "--damping",
-        type=float,
-        default=0.05,
-        help="damped least squares: lambda as a fraction of the chain length",
-    )
-    sp.add_argument("--include-root", action="store_true", help="let the root rotate too")
-    sp.add_argument(
-        "--weights",
-        choices=["uniform", "natural"],
-        default="uniform",
-        help="joint weights: uniform (the plain minimum-norm step, default) or "
-        "natural (trunk, neck and clavicles stiff, as the viewer does)",
-    )
-    sp.add_argument("--no-limits", action="store_true", help="ignore the ASF joint limits")
-    sp.add_argument(
-        "--max-angle",
-        type=float,
-        default=math.degrees(1.0),
-        help="largest turn of any dof in one iteration, degrees (default 57.3 = 1 radian; "
-        "inf for the plain step)",
-    )
-    sp.add_argument("--json", action="store_true", help="print JSON")
-    sp.add_argument("--out", help="write the solved pose as a one-frame AMC")
-    sp.set_defaults(func=cmd_solve)
+    _add_solve_parser(sub)
     try:
         from .app import commands as app_commands
     except ImportError:

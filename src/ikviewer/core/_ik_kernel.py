@@ -31,6 +31,9 @@ METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = 0, 1, 2
 P_SIZE = 11
 #: a step that lowers the error by less than this fraction counts as no progress
 STALL = 1e-6
+#: targets must lie within +-MAX_COORDINATE file units in each coordinate: far beyond any
+#: skeleton, and small enough that squared distances never overflow
+MAX_COORDINATE = 1e12
 
 
 @nb.njit(cache=True)
@@ -251,8 +254,12 @@ def clamp_step(dq, step, maxang):
 
 @nb.njit(cache=True)
 def work_size(npath, k, nd):
-    """Floats of scratch space :func:`ik_solve` needs."""
-    return npath * (3 * 9 + 3 * 9 + 6 * 3) + 8 * k + 7 * nd + 4 * 9 + 6
+    """Floats of scratch space :func:`ik_solve` needs: the sum of the blocks it carves, in
+    the order it carves them (``ik_solve`` checks that its offsets end exactly here)."""
+    fk_sets = 3 * (9 + 9 + 3 + 3) * npath  # A, G, S, E for the pose and two trial poses
+    cs_sets = 3 * 2 * nd  # cosines and sines, same three sets
+    per_col = 3 * k + 4 * k  # J, then dq, dq2, qkeep, active
+    return fk_sets + cs_sets + per_col + nd + 4 * 9 + 3 + 3  # qt, 3x3 m a v t, w, e
 
 
 @nb.njit(cache=True)
@@ -260,6 +267,15 @@ def all_finite(x):
     """True when no entry of the 1-D array ``x`` is NaN or infinite."""
     for v in x:
         if not math.isfinite(v):
+            return False
+    return True
+
+
+@nb.njit(cache=True)
+def target_ok(t):
+    """True when every coordinate of ``t`` is finite and within +-MAX_COORDINATE."""
+    for v in t:
+        if not abs(v) <= MAX_COORDINATE:
             return False
     return True
 
@@ -387,6 +403,9 @@ def ik_solve(
     w3 = wk[o : o + 3]
     o += 3
     e = wk[o : o + 3]
+    o += 3
+    if o != need:
+        raise RuntimeError("IK workspace: work_size() and the blocks carved disagree")
     for d in range(nd):
         qt[d] = q[d]
     for c in range(k):
@@ -579,9 +598,6 @@ def ik_solve(
         hist[it] = err
         if scale < 1.0:
             scale = min(1.0, scale * 2.0)
-    if status == STATUS_MAX_ITERATIONS:
-        if math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) > params[P_REACH] + eps:
-            status = STATUS_UNREACHABLE
     for r in range(3):
         pout[r] = E[npath - 1, r]
     return status, it, err
@@ -592,9 +608,9 @@ def ik_solve_packed(q, target, iw, fw, out):
     """:func:`ik_solve` with its index and float data packed into two arrays (see
     :func:`pack_chain`) and one output array ``out`` (3 + max_iterations + 1,): the end
     position, then the error history. Fewer arguments make the per-call dispatch cheaper.
-    Returns status -1 when the pose or target holds NaN or infinite values (the pose is
-    then untouched)."""
-    if not (all_finite(q) and all_finite(target)):
+    Returns status -1 when the pose holds NaN or infinite values or the target is not
+    finite or beyond +-MAX_COORDINATE (the pose is then untouched)."""
+    if not (all_finite(q) and target_ok(target)):
         return -1, 0, 0.0
     nb_ = iw[0]
     npath = iw[1]

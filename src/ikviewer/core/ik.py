@@ -19,11 +19,14 @@ in radians.
 from __future__ import annotations
 
 import math
+import threading
+import weakref
 
 import numpy as np
 
 from ..errors import InputError
 from ._ik_kernel import (
+    MAX_COORDINATE,
     METHOD_DLS,
     METHOD_DLS_ADAPTIVE,
     METHOD_PINV,
@@ -45,17 +48,17 @@ from ._ik_kernel import (
     pack_chain,
 )
 from .fk import kernel_data
+from .options import SolverOptions
 from .skeleton import Skeleton
 
 METHODS = {"pinv": METHOD_PINV, "dls": METHOD_DLS, "dls-adaptive": METHOD_DLS_ADAPTIVE}
+#: the history is filled in chunks of this many iterations (see IKSolver._go_on)
+HISTORY_CHUNK = 512
+DEFAULT_OPTIONS = SolverOptions()
+_OVERRIDABLE = frozenset(DEFAULT_OPTIONS.solve_kwargs())
 _STATUS = ("converged", "unreachable", "max_iterations")  # by status code
 _F64 = np.dtype(np.float64)
 _S3, _S8 = (3,), (8,)  # shape and strides of a contiguous (3,) float64 target
-STATUS_NAMES = {
-    STATUS_CONVERGED: "converged",
-    STATUS_UNREACHABLE: "unreachable",
-    STATUS_MAX_ITERATIONS: "max_iterations",
-}
 
 
 class IKResult:
@@ -165,13 +168,15 @@ class IKSolver:
         self._iw, self._fw, self._params, self._sqrt_weights = pack_chain(
             ip, fp, kind, self._path, self._col_of_dof, self.columns, self._lo, self._hi
         )
-        self._key: tuple | None = None
         self._entry = None
         self.weights = np.ones(self.columns.size)
+        self._weights_name: str | None = "uniform"
         if weights is not None:
             self.set_weights(weights)
-        self._out_size = 4
         self._pose_shape = (sk.n_dofs,)
+        self._key: object = ()  # never equal to a real key: the first solve packs options
+        self.options = DEFAULT_OPTIONS
+        self._maxit = 0
 
     def set_weights(self, weights: str | dict[str, float] | None) -> None:
         """How readily each bone of the chain moves: the step is the minimum of
@@ -199,6 +204,9 @@ class IKSolver:
                 w[sk.dof_bone[self.columns] == b] = float(value)
         self.weights = w
         self._sqrt_weights[:] = np.sqrt(w)
+        self._weights_name = (
+            "uniform" if weights is None else weights if isinstance(weights, str) else None
+        )
 
     @property
     def chain_names(self) -> tuple[str, ...]:
@@ -210,39 +218,23 @@ class IKSolver:
         """Number of dofs the solver moves (Jacobian columns)."""
         return int(self.columns.size)
 
-    def solve(
-        self,
-        pose,
-        target,
-        *,
-        step: float = 1.0,
-        epsilon: float = 1e-3,
-        max_iterations: int = 100,
-        method: str = "pinv",
-        damping: float = 0.05,
-        cutoff: float = 1e-4,
-        use_limits: bool = True,
-        max_angle: float = 1.0,
-    ) -> IKResult:
+    def solve(self, pose, target, options: SolverOptions | None = None, **overrides) -> IKResult:
         """Bend the chain so the end bone's end point reaches ``target``.
 
         - ``pose``: (D,) start pose, radians (not modified; a warm start from the last
           result is the intended use)
-        - ``target``: (3,) file length units
-        - ``step``: fraction of the Gauss-Newton step taken per iteration, in (0, 1]
-          is the useful range (1 converges fastest)
-        - ``epsilon``: stop when the error is below this, file length units (>= 0)
-        - ``max_iterations``: iteration budget of this call (>= 0)
-        - ``method``: ``"pinv"`` (SVD pseudo-inverse, singular values below
-          ``cutoff`` x the largest are ignored), ``"dls"`` (damped least squares,
-          lambda = ``damping`` x chain length) or ``"dls-adaptive"`` (damping only
-          near singular poses)
-        - ``use_limits``: respect the ASF limits of the dofs the solver moves. A value
-          that starts outside its limits is first clamped into them (only the moving
-          dofs; the rest of the pose is returned as given)
-        - ``max_angle``: no dof turns by more than this (radians) in one iteration; a far
-          target's linear model asks for turns of several radians, which overshoot
-          (``math.inf``: no bound, the plain homework step)
+        - ``target``: (3,) file length units, each coordinate within +-:data:`MAX_COORDINATE`
+        - ``options``: a :class:`~ikviewer.core.options.SolverOptions` (default
+          ``SolverOptions()``); when given, its ``weights`` become the solver's weights
+        - ``overrides``: single fields of it by name (``step``, ``epsilon``,
+          ``max_iterations``, ``method``, ``damping``, ``cutoff``, ``use_limits``,
+          ``max_angle``), checked like the options themselves
+
+        With ``use_limits``, a value that starts outside its limits is first clamped into
+        them (only the moving dofs; the rest of the pose is returned as given). A call
+        ends ``converged``, ``unreachable`` (no step improves any more) or
+        ``max_iterations`` (the budget ran out while still improving: call again from the
+        result to go on).
         """
         sk = self.skeleton
         # the common case (float64 arrays, as the viewer passes) takes no conversions
@@ -254,76 +246,91 @@ class IKSolver:
                 raise InputError(f"pose must have shape ({sk.n_dofs},), got {q.shape}")
         t = target
         if not (type(t) is np.ndarray and t.dtype is _F64 and t.shape == _S3 and t.strides == _S8):
-            t = np.array(target, dtype=np.float64)
+            try:
+                t = np.array(target, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise InputError(f"target must be 3 numbers (x, y, z), got {target!r}") from None
             if t.shape != (3,):
                 raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
-        key = (step, epsilon, max_iterations, method, damping, cutoff, use_limits, max_angle)
+        key = (options, *overrides.items()) if overrides else options
         if key != self._key:
-            self._set_params(*key)
+            self._set_options(options, overrides, key)
         if self.columns.size == 0:
-            if not np.isfinite(t).all():
-                raise InputError(f"target must be finite, got {t.tolist()}")
+            _check_target(t)
             if not np.isfinite(q).all():
                 raise InputError("pose holds NaN or infinite values")
             status, it, err, out = self._no_dofs(q, t, self._params[P_EPS])
-        else:
-            # a fresh output array: the result owns it, no copies afterwards
-            out = np.empty(self._out_size)
-            args = (q, t, self._iw, self._fw, out)
-            if self._entry is not None:
-                status, it, err = self._entry(*args)
-            else:
-                status, it, err = ik_solve_packed(*args)  # compiles or loads on first use
-                self._entry = _entry_point(args)
-            if status < 0:
-                if not np.isfinite(t).all():
-                    raise InputError(f"target must be finite, got {t.tolist()}")
-                raise InputError("pose holds NaN or infinite values")
+            return IKResult(q, _STATUS[status], it, err, out)
+        maxit = self._maxit
+        chunk = min(maxit, HISTORY_CHUNK)
+        # a fresh output array: the result owns it, no copies afterwards
+        out = np.empty(3 + chunk + 1)
+        status, it, err = self._call(q, t, out)
+        if status < 0:
+            _check_target(t)
+            raise InputError("pose holds NaN or infinite values")
+        if status == STATUS_MAX_ITERATIONS and it < maxit:
+            out, status, it, err = self._go_on(q, t, out, it, maxit)
         return IKResult(q, _STATUS[status], it, err, out)
 
-    def _set_params(
-        self, step, epsilon, max_iterations, method, damping, cutoff, use_limits, max_angle
-    ):
-        """Check the solve options and pack them for the kernel (cached between calls)."""
-        if not (step > 0 and math.isfinite(step)):
-            raise InputError(f"step must be a positive number, got {step}")
-        if not (epsilon >= 0 and math.isfinite(epsilon)):
-            raise InputError(f"epsilon must be a number >= 0, got {epsilon}")
-        if not (damping >= 0 and math.isfinite(damping)):
-            raise InputError(f"damping must be a number >= 0, got {damping}")
-        if not 0 <= cutoff < 1:
-            raise InputError(f"cutoff must be in [0, 1), got {cutoff}")
-        if not max_angle > 0:
-            raise InputError(f"max_angle must be a number > 0 (radians), got {max_angle}")
-        if int(max_iterations) != max_iterations or max_iterations < 0:
-            raise InputError(f"max_iterations must be an integer >= 0, got {max_iterations}")
-        code = METHODS.get(method)
-        if code is None:
-            raise InputError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
-        maxit = int(max_iterations)
-        self._out_size = 3 + maxit + 1
+    def _call(self, q, t, out):
+        args = (q, t, self._iw, self._fw, out)
+        if self._entry is not None:
+            return self._entry(*args)
+        res = ik_solve_packed(*args)  # compiles or loads on first use
+        self._entry = _entry_point(args)
+        return res
+
+    def _go_on(self, q, t, out, it, maxit):
+        """Budgets above :data:`HISTORY_CHUNK`: go on in chunks, so the history grows with
+        the iterations really taken, never by the budget alone."""
+        hist = [out[3 : 4 + it].copy()]
         prm = self._params
-        prm[P_STEP] = step
-        prm[P_EPS] = epsilon
-        prm[P_DAMP] = damping * max(self.reach, 1e-12)
-        prm[P_CUTOFF] = cutoff
-        prm[P_METHOD] = code
-        prm[P_MAXIT] = maxit
-        prm[P_LIMITS] = 1.0 if use_limits else 0.0
+        status, err = STATUS_MAX_ITERATIONS, float(out[3 + it])
+        try:
+            while status == STATUS_MAX_ITERATIONS and it < maxit:
+                n = min(maxit - it, HISTORY_CHUNK)
+                prm[P_MAXIT] = n
+                status, k, err = self._call(q, t, out)
+                hist.append(out[4 : 4 + k].copy())
+                it += k
+        finally:
+            prm[P_MAXIT] = min(maxit, HISTORY_CHUNK)
+        full = np.empty(3 + it + 1)
+        full[:3] = out[:3]
+        full[3:] = np.concatenate(hist)
+        return full, status, it, err
+
+    def _set_options(self, options, overrides, key):
+        """Check the options and pack them for the kernel (cached between calls)."""
+        base = DEFAULT_OPTIONS if options is None else options
+        if not isinstance(base, SolverOptions):
+            raise InputError(f"options must be a SolverOptions, got {type(base).__name__}")
+        bad = set(overrides) - _OVERRIDABLE
+        if bad:
+            raise InputError(
+                f"unknown solve option(s) {', '.join(sorted(bad))}; "
+                f"known: {', '.join(sorted(_OVERRIDABLE))}"
+            )
+        o = base.replace(**overrides) if overrides else base
+        if options is not None and o.weights != self._weights_name:
+            self.set_weights(o.weights)
+        maxit = int(o.max_iterations)
+        prm = self._params
+        prm[P_STEP] = o.step
+        prm[P_EPS] = o.epsilon
+        prm[P_DAMP] = o.damping * max(self.reach, 1e-12)
+        prm[P_CUTOFF] = o.cutoff
+        prm[P_METHOD] = METHODS[o.method]
+        prm[P_MAXIT] = min(maxit, HISTORY_CHUNK)
+        prm[P_LIMITS] = 1.0 if o.use_limits else 0.0
         prm[P_SIGMA0] = 0.1 * max(self.reach, 1e-12)
         prm[P_TOP] = self._top
         prm[P_REACH] = self.reach
-        prm[P_MAXANG] = max_angle
-        self._key = (
-            step,
-            epsilon,
-            max_iterations,
-            method,
-            damping,
-            cutoff,
-            use_limits,
-            max_angle,
-        )
+        prm[P_MAXANG] = o.max_angle
+        self._maxit = maxit
+        self.options = o
+        self._key = key
 
     def jacobian(self, pose) -> np.ndarray:
         """(3, K) float64: d(end point)/d(dof) for the solver's dofs (``columns``) at
@@ -379,6 +386,16 @@ def _is_trunk(name: str) -> bool:
     return n in _TRUNK or "spine" in n or "clavicle" in n or "neck" in n
 
 
+def _check_target(t: np.ndarray) -> None:
+    """Raise InputError for a target that is not finite or beyond +-MAX_COORDINATE."""
+    if not np.isfinite(t).all():
+        raise InputError(f"target must be finite, got {t.tolist()}")
+    if np.abs(t).max() > MAX_COORDINATE:
+        raise InputError(
+            f"target coordinates must be within +-{MAX_COORDINATE:g} file units, got {t.tolist()}"
+        )
+
+
 def _entry_point(args: tuple):
     """The compiled loop's entry point for these argument types. Calling it skips numba's
     per-call type dispatch (about 1 us of a 20 us solve); the solver's own arrays keep
@@ -398,9 +415,49 @@ def solve_ik(
     *,
     include_root: bool = False,
     weights: str | dict[str, float] | None = None,
-    **options,
+    options: SolverOptions | None = None,
+    **overrides,
 ) -> IKResult:
-    """One-shot solve (builds an :class:`IKSolver`); keyword options as in
-    :meth:`IKSolver.solve`."""
-    solver = IKSolver(skeleton, start, end, include_root=include_root, weights=weights)
-    return solver.solve(pose, target, **options)
+    """One-shot solve: the same as ``IKSolver(skeleton, start, end, include_root,
+    weights).solve(pose, target, options, **overrides)``.
+
+    The solver's set-up is kept per skeleton, chain and thread, so calling this in a
+    loop costs about what a kept :class:`IKSolver` does. ``weights`` (when given) wins
+    over ``options.weights``.
+    """
+    solver = _cached_solver(skeleton, start, end, bool(include_root))
+    if weights is None:
+        w = options.weights if options is not None else "uniform"
+    elif isinstance(weights, str):
+        w = weights
+        if options is not None and options.weights != w:
+            options = options.replace(weights=w)
+    else:
+        solver.set_weights(weights)
+        kw = (options or DEFAULT_OPTIONS).solve_kwargs() | overrides
+        return solver.solve(pose, target, **kw)
+    if solver._weights_name != w:
+        solver.set_weights(w)
+    return solver.solve(pose, target, options, **overrides)
+
+
+_CACHE = threading.local()
+#: chains kept per skeleton and thread by solve_ik (the oldest is dropped beyond this)
+CACHED_CHAINS = 16
+
+
+def _cached_solver(skeleton: Skeleton, start, end, include_root: bool) -> IKSolver:
+    per_skeleton = getattr(_CACHE, "solvers", None)
+    if per_skeleton is None:
+        per_skeleton = _CACHE.solvers = weakref.WeakKeyDictionary()
+    chains = per_skeleton.get(skeleton)
+    if chains is None:
+        chains = per_skeleton[skeleton] = {}
+    key = (start, end, include_root)
+    solver = chains.get(key)
+    if solver is None:
+        solver = IKSolver(skeleton, start, end, include_root=include_root)
+        if len(chains) >= CACHED_CHAINS:
+            del chains[next(iter(chains))]
+        chains[key] = solver
+    return solver
