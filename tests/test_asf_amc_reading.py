@@ -284,13 +284,11 @@ def test_missing_file_is_a_package_error(tmp_path):
 
 
 @pytest.mark.parametrize("asf,amc", PAIRS)
-def test_fast_and_careful_amc_readers_agree(data_file, monkeypatch, asf, amc):
-    import ikviewer.core.amc as amc_module
-
+def test_fast_and_careful_amc_readers_agree(data_file, asf, amc):
     sk = ik.load_skeleton(data_file(asf))
-    fast = ik.load_motion(data_file(amc), sk)
-    monkeypatch.setattr(amc_module, "_parse_regular", lambda *args: None)
-    careful = ik.load_motion(data_file(amc), sk)
+    text = data_file(amc).read_bytes().decode("latin-1")
+    fast = ik.parse_amc(text, sk)
+    careful = ik.parse_amc(text, sk, fast=False)
     assert np.array_equal(fast.values, careful.values)
     assert np.array_equal(fast.frame_numbers, careful.frame_numbers)
     assert fast.warnings == careful.warnings
@@ -306,8 +304,6 @@ def test_fast_and_careful_amc_readers_agree(data_file, monkeypatch, asf, amc):
         ".5",
         "5.",
         "1E+3",
-        "inf",
-        "-inf",
         "0.000001234",
         "123456789012345",
     ],
@@ -319,3 +315,112 @@ def test_any_number_reads_exactly_as_python_float_does(value):
     expected = float(value)
     got = mo.values[:, sk.dof_slice("a").start]
     assert np.all(got == expected) and np.all(np.signbit(got) == np.signbit(expected))
+
+
+# ----- hardening: frame numbers, line breaks, non-finite numbers -------------------------
+def _two_bone_skeleton():
+    return ik.parse_asf(asf_text(TWO_BONES, TWO_BONES_HIER))
+
+
+def _both_readers(text: str, sk) -> list:
+    """What each AMC reader makes of ``text``: (values, numbers) or the error text."""
+    out = []
+    for fast in (True, False):
+        try:
+            mo = ik.parse_amc(text, sk, "m.amc", fast=fast)
+            out.append((mo.values.tobytes(), mo.frame_numbers.tolist()))
+        except AmcError as exc:
+            out.append(str(exc))
+    return out
+
+
+@pytest.mark.parametrize(
+    "number",
+    [b"\xb2", b"9" * 5000, b"99999999999999999999", b"9223372036854775808", b"-1\xb9"],
+)
+def test_a_frame_number_no_int_can_hold_is_an_amc_error_at_its_line(tmp_path, number):
+    sk = _two_bone_skeleton()
+    path = tmp_path / "m.amc"
+    path.write_bytes(GOOD_AMC.encode().replace(b"\n2\n", b"\n" + number + b"\n"))
+    with pytest.raises(AmcError) as info:
+        ik.load_motion(path, sk)
+    assert info.value.line == 7 and str(info.value).startswith(f"{path}:7: ")
+    assert "frame number" in info.value.message
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "\f" * 4 + GOOD_AMC,  # form feeds in the header: one frame's line count
+        GOOD_AMC.replace(":DEGREES\n", ":DEGREES\r\r\n" * 4),
+        GOOD_AMC.replace("\n", "\r\n"),
+        GOOD_AMC + "3\nroot 0 0 0 0 0 0\na 1 2\r3\nb 4\n",  # a lone CR in frame 3
+        GOOD_AMC.replace("a 1 2 3\nb 4\n2", "a 1 2 3\nb 4\x0c\n2"),
+        GOOD_AMC.replace("b 4\n2", "b 4\v\n2"),
+        GOOD_AMC + "\r",
+    ],
+)
+def test_fast_and_careful_readers_agree_on_odd_line_breaks(text):
+    fast, careful = _both_readers(text, _two_bone_skeleton())
+    assert fast == careful
+
+
+def test_a_header_of_form_feeds_keeps_the_first_frame():
+    mo = ik.parse_amc("\f" * 4 + GOOD_AMC.replace("b 4\n2", "b 7\n2"), _two_bone_skeleton())
+    assert mo.n_frames == 2 and mo.frame_numbers.tolist() == [1, 2]
+    assert np.isclose(mo.values[0, -1], math.radians(7))
+
+
+@pytest.mark.parametrize("value", ["1e400", "inf", "-inf", "-1e999"])
+def test_a_non_finite_amc_value_is_an_error_at_its_line(value):
+    for fast in (True, False):
+        with pytest.raises(AmcError) as info:
+            ik.parse_amc(
+                GOOD_AMC.replace("a 1 2 3\nb 4\n2", f"a 1 {value} 3\nb 4\n2"),
+                _two_bone_skeleton(),
+                "bad.amc",
+                fast=fast,
+            )
+        assert info.value.line == 5 and "finite" in info.value.message
+
+
+@pytest.mark.parametrize(
+    "old,new,words",
+    [
+        ("axis 0 0 0 XYZ\ndof rx\n", "axis inf 0 0 XYZ\ndof rx\n", "finite"),
+        ("direction 1 0 0", "direction 1 1e999 0", "finite"),
+        ("length 1\n", "length inf\n", "finite"),
+        ("limits (-inf inf)", "limits (inf inf)", "empty"),
+        ("limits (-inf inf)", "limits (-inf -inf)", "empty"),
+        ("limits (-inf inf)", "limits (1e999 2e999)", "empty"),
+        ("limits (-inf inf)", "limits (5 -5)", "greater"),
+    ],
+)
+def test_a_value_that_must_be_finite_is_an_error_at_its_line(old, new, words):
+    text = asf_text(TWO_BONES.replace(old, new), TWO_BONES_HIER)
+    err = _asf_error(text)
+    assert err.line == _line_of(text, new.split("\n")[0]) and words in err.message
+
+
+@pytest.mark.parametrize("field", ["position", "orientation"])
+def test_an_infinite_root_value_is_an_error_at_its_line(field):
+    root = f"order TX TY TZ RX RY RZ\naxis XYZ\n{field} 0 -inf 0"
+    text = asf_text(TWO_BONES, TWO_BONES_HIER, root=root)
+    err = _asf_error(text)
+    assert err.line == _line_of(text, f"{field} 0 -inf") and "finite" in err.message
+
+
+def test_open_limit_ends_stay_legal():
+    bones = TWO_BONES.replace(
+        "limits (-90 90) (-90 90) (-90 90)", "limits (-inf 10) (-10 inf) (-inf inf)"
+    )
+    lim = ik.parse_asf(asf_text(bones, TWO_BONES_HIER)).limits[1:4]
+    assert lim[0, 0] == -math.inf and lim[1, 1] == math.inf and np.isinf(lim[2]).all()
+
+
+@pytest.mark.parametrize("scale", ["1e308", "1e-320"])
+def test_a_huge_or_tiny_direction_is_made_a_unit_vector(scale):
+    bones = TWO_BONES.replace("direction 1 0 0", f"direction {scale} {scale} 0")
+    sk = ik.parse_asf(asf_text(bones, TWO_BONES_HIER))
+    d = sk.directions[sk.bone_index("b")]
+    assert np.allclose(d, [math.sqrt(0.5), math.sqrt(0.5), 0]) and sk.warnings == []

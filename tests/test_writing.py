@@ -6,6 +6,7 @@ import os
 
 import numpy as np
 import pytest
+from conftest import ASSETS_DIR
 from helpers import PAIRS, SKELETONS
 
 import ikviewer as ik
@@ -68,3 +69,85 @@ def test_save_into_missing_folder_is_a_package_error(data_file, tmp_path):
     sk = ik.load_skeleton(data_file("skeleton.asf"))
     with pytest.raises(IkViewerError, match="cannot write"):
         ik.save_skeleton(sk, tmp_path / "no" / "such" / "dir.asf")
+
+
+# ----- bit-exact round trips, on the real files and on the bundled ones ------------------
+BUNDLED = [
+    (ASSETS_DIR / "default.asf", ASSETS_DIR / "wave.amc"),
+    (ASSETS_DIR / "default.asf", ASSETS_DIR / "default_pose.amc"),
+]
+
+
+def _same_bits(a, b) -> bool:
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    return a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+SKELETON_FIELDS = (
+    "directions",
+    "lengths",
+    "axis_angles",
+    "limits",
+    "root_position",
+    "root_orientation",
+)
+
+
+def _check_skeleton_round_trip(src, tmp_path, unit):
+    sk = ik.load_skeleton(src)
+    ik.save_skeleton(sk, tmp_path / "a.asf", angle_unit=unit)
+    back = ik.load_skeleton(tmp_path / "a.asf")
+    for name in SKELETON_FIELDS:
+        assert _same_bits(getattr(back, name), getattr(sk, name)), name
+    ik.save_skeleton(back, tmp_path / "b.asf", angle_unit=unit)
+    assert (tmp_path / "b.asf").read_bytes() == (tmp_path / "a.asf").read_bytes()
+
+
+def _check_motion_round_trip(asf, amc, tmp_path, unit):
+    sk = ik.load_skeleton(asf)
+    mo = ik.load_motion(amc, sk)
+    ik.save_motion(mo, tmp_path / "a.amc", angle_unit=unit)
+    back = ik.load_motion(tmp_path / "a.amc", sk)
+    assert _same_bits(back.values, mo.values)
+    ik.save_motion(back, tmp_path / "b.amc", angle_unit=unit)
+    assert (tmp_path / "b.amc").read_bytes() == (tmp_path / "a.amc").read_bytes()
+
+
+@pytest.mark.parametrize("unit", ["deg", "rad"])
+@pytest.mark.parametrize("asf", SKELETONS)
+def test_a_saved_skeleton_reads_back_bit_for_bit(data_file, tmp_path, asf, unit):
+    _check_skeleton_round_trip(data_file(asf), tmp_path, unit)
+
+
+@pytest.mark.parametrize("unit", ["deg", "rad"])
+@pytest.mark.parametrize("asf,amc", PAIRS)
+def test_a_saved_motion_reads_back_bit_for_bit(data_file, tmp_path, asf, amc, unit):
+    _check_motion_round_trip(data_file(asf), data_file(amc), tmp_path, unit)
+
+
+@pytest.mark.parametrize("unit", ["deg", "rad"])
+@pytest.mark.parametrize("asf,amc", BUNDLED, ids=["wave", "default_pose"])
+def test_the_bundled_files_read_back_bit_for_bit(tmp_path, asf, amc, unit):
+    _check_skeleton_round_trip(asf, tmp_path, unit)
+    _check_motion_round_trip(asf, amc, tmp_path, unit)
+
+
+def test_radian_values_from_ik_survive_a_radian_save_exactly(tmp_path):
+    sk = ik.load_skeleton(ASSETS_DIR / "default.asf")
+    rng = np.random.default_rng(3)
+    values = rng.uniform(-3, 3, size=(5, sk.n_dofs))  # full-precision doubles
+    mo = ik.Motion(skeleton=sk, values=values, angle_unit="rad")
+    ik.save_motion(mo, tmp_path / "r.amc")
+    assert _same_bits(ik.load_motion(tmp_path / "r.amc", sk).values, values)
+
+
+def test_a_non_normalised_direction_is_stable_after_one_save(tmp_path):
+    text = (ASSETS_DIR / "default.asf").read_text()
+    sk = ik.load_skeleton(ASSETS_DIR / "default.asf")
+    name = sk.names[sk.file_order[3]]
+    start = text.index(f"name {name}")
+    line_start = text.index("direction", start)
+    line_end = text.index("\n", line_start)
+    odd = text[:line_start] + "direction 0.3 -2.7 1.1" + text[line_end:]
+    (tmp_path / "odd.asf").write_text(odd)
+    _check_skeleton_round_trip(tmp_path / "odd.asf", tmp_path, "deg")

@@ -3,16 +3,22 @@
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import AmcError
+from ..errors import AmcError, InputError
 from ._amc_kernel import scan_frames
 from .files import write_atomic
+from .floattext import texts
 from .lexer import parse_float, read_text
-from .skeleton import Motion, Skeleton, to_file_units
+from .skeleton import Motion, Skeleton
+
+#: a frame-number line: ASCII digits only (``int()`` would also take "²" or "١")
+_FRAME_NUMBER = re.compile(r"[+-]?[0-9]+")
+_MAX_FRAME = 10**18 - 1
 
 
 def parse_amc(
@@ -21,9 +27,14 @@ def parse_amc(
     path: str | Path | None = None,
     frame_rate: float = 120.0,
     progress: Callable[[float], None] | None = None,
+    *,
+    fast: bool = True,
 ) -> Motion:
     """Parse AMC text for ``skeleton``. ``path`` only names the source in messages;
-    ``progress`` (optional) is called with the fraction of lines read so far."""
+    ``progress`` (optional) is called with the fraction of lines read so far.
+
+    ``fast=False`` skips the compiled scanner and reads every file line by line; the
+    result (frames or error) is the same either way, only slower."""
     where = str(path) if path is not None else None
 
     def error(line: int, msg: str) -> AmcError:
@@ -64,9 +75,9 @@ def parse_amc(
             raise error(1, "empty file: expected an AMC header and frames")
         raise error(len(lines), "expected a frame number after the header, found end of file")
 
-    fast = _parse_regular(text, lines, i, skeleton)
-    if fast is not None:
-        values, nums = fast
+    regular = _parse_regular(text, lines, i, skeleton) if fast else None
+    if regular is not None:
+        values, nums = regular
     else:
         values, nums = _parse_careful(lines, i, skeleton, error, warn, progress)
     if angle_unit == "deg":
@@ -128,11 +139,15 @@ def _parse_careful(lines: list[str], i: int, skeleton: Skeleton, error, warn, pr
         if not toks:
             continue
         t0 = toks[0]
-        if len(toks) == 1 and (t0.isdigit() or (t0[0] in "+-" and t0[1:].isdigit())):
+        if len(toks) == 1 and _FRAME_NUMBER.fullmatch(t0):
+            number = int(t0) if len(t0) <= 20 else None  # int() refuses 4,300+ digits
+            if number is None or abs(number) > _MAX_FRAME:
+                shown = t0 if len(t0) <= 24 else t0[:20] + "..."
+                raise error(ln + 1, f"frame number {shown} out of range (at most 18 digits)")
             close_frame(False)
             cur += 1
             in_frame = 0
-            frame_numbers.append(int(t0))
+            frame_numbers.append(number)
             frame_lines.append(ln + 1)
             if progress is not None and ln % step == 0:
                 progress(ln / total)
@@ -144,8 +159,8 @@ def _parse_careful(lines: list[str], i: int, skeleton: Skeleton, error, warn, pr
                 if t0.startswith(":"):
                     warn(ln + 1, f"keyword {t0!r} after the header ignored")
                     continue
-                if parse_float(t0) is not None and len(toks) == 1:
-                    raise error(ln + 1, f"expected an integer frame number, found {t0!r}")
+                if len(toks) == 1 and (parse_float(t0) is not None or t0.lstrip("+-").isdigit()):
+                    raise error(ln + 1, f"expected an integer frame number, found {t0[:40]!r}")
                 raise error(
                     ln + 1,
                     f"unknown bone {t0!r} (not in the skeleton"
@@ -177,7 +192,7 @@ def _parse_careful(lines: list[str], i: int, skeleton: Skeleton, error, warn, pr
 
     try:
         flat = np.array(tokens, dtype=np.float64)
-        bad = np.isnan(flat)
+        bad = ~np.isfinite(flat)
     except ValueError:
         bad = None
     if bad is None or bad.any():
@@ -214,10 +229,17 @@ def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
     expected = [b for b in range(skeleton.n_bones) if skeleton.dof_count[b]]
     if -1 in bones or sorted(bones) != expected:
         return None
-    rest = text.split("\n", first)[-1] if first else text
+    # the body from the first frame line on, cut where splitlines() put that line (a
+    # header may hold CR, form feeds or other breaks that are not LF)
+    start = 0
+    for line in lines[:first]:
+        start += len(line)
+        start += 2 if text.startswith("\r\n", start) else 1
     try:
-        buf = np.frombuffer(rest.encode("ascii"), dtype=np.uint8)
+        buf = np.frombuffer(text[start:].encode("ascii"), dtype=np.uint8)
     except UnicodeEncodeError:
+        return None
+    if not _plain_lines(buf):
         return None
     encoded = [n.encode("ascii", "replace") for n in names]
     name_off = np.cumsum([0] + [len(n) for n in encoded]).astype(np.int64)
@@ -237,13 +259,29 @@ def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
     return values[:nf], nums[:nf]
 
 
+def _plain_lines(buf: np.ndarray) -> bool:
+    """True when the bytes hold no control character but tab, LF and the CR of CRLF:
+    then the scanner's lines and tokens are exactly those of ``str.splitlines`` and
+    ``str.split`` (which also break on lone CR, VT, FF and \\x1c-\\x1f)."""
+    if np.any((buf < 32) & (buf != 9) & (buf != 10) & (buf != 13)):
+        return False
+    cr = np.flatnonzero(buf == 13)
+    if cr.size == 0:
+        return True
+    if cr[-1] + 1 >= buf.size:
+        return False
+    return bool(np.all(buf[cr + 1] == 10))
+
+
 def _raise_bad_number(tokens, ncount, entry_line, error) -> None:
     k = 0
     for n, ln in zip(ncount, entry_line, strict=True):
         for t in tokens[k : k + n]:
             v = parse_float(t)
             if v is None:
-                raise error(ln, f"expected a number, found {t!r}")
+                raise error(ln, f"expected a number, found {t[:40]!r}")
+            if not math.isfinite(v):
+                raise error(ln, f"expected a finite number, found {t[:40]!r}")
         k += n
     raise error(entry_line[-1] if entry_line else 1, "bad number")  # pragma: no cover
 
@@ -263,17 +301,15 @@ def load_motion(
     return parse_amc(text, skeleton, path, frame_rate, progress)
 
 
-def _num(v: float) -> str:
-    s = format(v, ".10g")
-    return "0" if s == "-0" else s
-
-
 def format_amc(motion: Motion, angle_unit: str | None = None) -> str:
     """AMC text of a motion (LF line ends), rotations in ``angle_unit`` ("deg" or "rad";
     default: the unit the motion was read in). Bones in ASF order."""
     sk = motion.skeleton
     unit = angle_unit or motion.angle_unit
-    vals = to_file_units(sk, motion.values, unit)
+    if unit not in ("deg", "rad"):
+        raise InputError(f"angle unit must be 'deg' or 'rad', got {unit!r}")
+    n = sk.n_dofs
+    txt = texts(motion.values, sk.rotation_mask if unit == "deg" else False)
     bones = [i for i in sk.file_order if sk.dof_count[i]]
     slices = [(sk.names[i], sk.dof_slice(i)) for i in bones]
     out = [
@@ -281,11 +317,11 @@ def format_amc(motion: Motion, angle_unit: str | None = None) -> str:
         ":FULLY-SPECIFIED",
         ":DEGREES" if unit == "deg" else ":RADIANS",
     ]
-    for num, row in zip(motion.frame_numbers, vals, strict=True):
-        out.append(str(int(num)))
-        txt = [_num(v) for v in row.tolist()]
+    for f, num in enumerate(motion.frame_numbers.tolist()):
+        out.append(str(num))
+        row = txt[f * n : (f + 1) * n]
         for name, sl in slices:
-            out.append(name + " " + " ".join(txt[sl]))
+            out.append(name + " " + " ".join(row[sl]))
     return "\n".join(out) + "\n"
 
 

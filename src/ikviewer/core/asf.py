@@ -9,7 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import AsfError
+from ..errors import AsfError, InputError
+from .floattext import number_text, texts
 from .lexer import parse_float, read_text, token_lines
 from .skeleton import DOF_CODE, Skeleton
 
@@ -55,7 +56,9 @@ class _Reader:
     def warn(self, line: int, msg: str) -> None:
         self.warnings.append(f"{self.path or '<input>'}:{line}: {msg}")
 
-    def numbers(self, line: int, toks: list[str], count: int, what: str) -> list[float]:
+    def numbers(
+        self, line: int, toks: list[str], count: int, what: str, finite: bool = True
+    ) -> list[float]:
         if len(toks) != count:
             raise self.error(
                 line,
@@ -66,7 +69,9 @@ class _Reader:
         for t in toks:
             v = parse_float(t)
             if v is None:
-                raise self.error(line, f"{what}: expected a number, found {t!r}")
+                raise self.error(line, f"{what}: expected a number, found {t[:40]!r}")
+            if finite and not math.isfinite(v):
+                raise self.error(line, f"{what}: expected a finite number, found {t[:40]!r}")
             out.append(v)
         return out
 
@@ -233,11 +238,9 @@ class _Reader:
                 bone.name, bone.name_line = toks[1], ln
             elif key == "direction":
                 bone.direction = self.numbers(ln, toks[1:], 3, "direction")
-                if not all(math.isfinite(v) for v in bone.direction):
-                    raise self.error(ln, "direction: expected finite numbers")
             elif key == "length":
                 v = self.numbers(ln, toks[1:], 1, "length")[0]
-                if not math.isfinite(v) or v < 0:
+                if v < 0:
                     raise self.error(ln, f"length: expected a finite number >= 0, found {v}")
                 bone.length = v
             elif key == "axis":
@@ -299,6 +302,12 @@ class _Reader:
                 )
             for k in range(len(b.dofs)):
                 lo, hi = b.limits[2 * k], b.limits[2 * k + 1]
+                if lo == math.inf or hi == -math.inf:
+                    raise self.error(
+                        b.limits_line,
+                        f"limits of bone {b.name!r}: ({_num(lo)} {_num(hi)}) for {b.dofs[k]} "
+                        "is empty (only the min may be -inf and only the max inf)",
+                    )
                 if lo > hi:
                     raise self.error(
                         b.limits_line,
@@ -424,11 +433,10 @@ class _Reader:
             b = self.bones[src]
             names.append(b.name)
             parents.append(-1)  # filled below
-            d = np.array(b.direction, dtype=np.float64)
-            norm = float(np.linalg.norm(d))
-            if norm == 0.0 and b.length > 0:
+            d = _unit(np.array(b.direction, dtype=np.float64))
+            if not d.any() and b.length > 0:
                 self.warn(b.line, f"bone {b.name!r} has a zero direction; it is drawn as a point")
-            dirs.append(d / norm if norm > 0 else d)
+            dirs.append(d)
             lens.append(b.length)
             axes.append([a * ang for a in b.axis])
             axis_orders.append(b.axis_order)
@@ -483,6 +491,23 @@ class _Reader:
         return out
 
 
+def _unit(d: np.ndarray) -> np.ndarray:
+    """``d`` (3,) scaled to length 1 without overflow or underflow (1e308 or 1e-320
+    components); zero stays zero. A vector already of length 1 within rounding is kept
+    bit for bit, so a written and re-read skeleton has the same directions."""
+    with np.errstate(over="ignore", under="ignore"):
+        norm = float(np.linalg.norm(d))
+    if abs(norm - 1.0) <= 1e-14:
+        return d
+    if not 1e-150 < norm < 1e150:
+        big = float(np.max(np.abs(d)))
+        if big == 0.0:
+            return d
+        d = d / big
+        norm = float(np.linalg.norm(d))
+    return d / norm
+
+
 def _is_axis_order(tok: str) -> bool:
     return sorted(tok.lower()) == ["x", "y", "z"]
 
@@ -504,16 +529,19 @@ def load_skeleton(path: str | Path) -> Skeleton:
 
 # ----- writer -------------------------------------------------------------------------
 def _num(v: float) -> str:
-    if math.isinf(v):
-        return "inf" if v > 0 else "-inf"
-    s = format(v, ".10g")
-    return "0" if s == "-0" else s
+    return number_text(v)
+
+
+def _deg(values, unit: str) -> list[str]:
+    """Texts of angles kept in radians, written in ``unit``."""
+    return texts(values, unit == "deg")
 
 
 def format_asf(sk: Skeleton, angle_unit: str | None = None) -> str:
     """ASF text of a skeleton (LF line ends), in ``angle_unit`` (default: the skeleton's)."""
     unit = angle_unit or sk.angle_unit
-    ang = 180.0 / math.pi if unit == "deg" else 1.0
+    if unit not in ("deg", "rad"):
+        raise InputError(f"angle unit must be 'deg' or 'rad', got {unit!r}")
     out = ["# ASF written by ikviewer", f":version {sk.version or '1.10'}"]
     if sk.name:
         out.append(f":name {sk.name}")
@@ -531,7 +559,7 @@ def format_asf(sk: Skeleton, angle_unit: str | None = None) -> str:
         "  order " + " ".join(t.upper() for t in sk.dofs[0]),
         f"  axis {sk.root_axis_order}",
         "  position " + " ".join(_num(v) for v in sk.root_position),
-        "  orientation " + " ".join(_num(v * ang) for v in sk.root_orientation),
+        "  orientation " + " ".join(_deg(sk.root_orientation, unit)),
         ":bonedata",
     ]
     for n, i in enumerate(sk.file_order[1:], start=1):
@@ -540,18 +568,13 @@ def format_asf(sk: Skeleton, angle_unit: str | None = None) -> str:
         out.append(f"    name {sk.names[i]}")
         out.append("    direction " + " ".join(_num(v) for v in sk.directions[i]))
         out.append(f"    length {_num(sk.lengths[i])}")
-        out.append(
-            "    axis "
-            + " ".join(_num(v * ang) for v in sk.axis_angles[i])
-            + f" {sk.axis_orders[i]}"
-        )
+        out.append("    axis " + " ".join(_deg(sk.axis_angles[i], unit)) + f" {sk.axis_orders[i]}")
         if sk.dofs[i]:
             out.append("    dof " + " ".join(sk.dofs[i]))
             lims = sk.limits[sk.dof_slice(i)]
-            rows = []
-            for t, (lo, hi) in zip(sk.dofs[i], lims, strict=True):
-                s = ang if t in ("rx", "ry", "rz") else 1.0
-                rows.append(f"({_num(lo * s)} {_num(hi * s)})")
+            rot = np.array([[t in ("rx", "ry", "rz")] * 2 for t in sk.dofs[i]])
+            txt = texts(lims, rot & (unit == "deg"))
+            rows = [f"({txt[2 * k]} {txt[2 * k + 1]})" for k in range(len(sk.dofs[i]))]
             if not np.all(np.isinf(lims)):
                 out.append("    limits " + rows[0])
                 out += [f"           {r}" for r in rows[1:]]
