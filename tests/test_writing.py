@@ -151,3 +151,107 @@ def test_a_non_normalised_direction_is_stable_after_one_save(tmp_path):
     odd = text[:line_start] + "direction 0.3 -2.7 1.1" + text[line_end:]
     (tmp_path / "odd.asf").write_text(odd)
     _check_skeleton_round_trip(tmp_path / "odd.asf", tmp_path, "deg")
+
+
+# ----- saves killed mid-way, permissions ----------------------------------------------
+_SLOW_SAVE = """
+import sys
+from ikviewer.core.files import write_atomic
+
+def chunks():
+    yield "new contents " * 100000
+    print("half written", flush=True)
+    sys.stdin.readline()  # never answered: the parent kills us here
+    yield "end"
+
+write_atomic(sys.argv[1], chunks(), unnamed=sys.argv[2] == "unnamed")
+"""
+
+
+def _kill_mid_save(target, how: str) -> None:
+    import subprocess
+    import sys
+
+    child = subprocess.Popen(
+        [sys.executable, "-c", _SLOW_SAVE, str(target), how],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert child.stdout.readline().strip() == "half written"
+    finally:
+        child.kill()
+        child.wait()
+        child.stdin.close()
+        child.stdout.close()
+
+
+def test_a_save_killed_mid_way_leaves_nothing_behind(tmp_path):
+    target = tmp_path / "keep.amc"
+    target.write_text("old contents\n")
+    _kill_mid_save(target, "unnamed")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.amc"]
+    assert target.read_text() == "old contents\n"
+
+
+def test_the_next_save_removes_what_a_killed_named_save_left(tmp_path):
+    sk = ik.load_skeleton(ASSETS_DIR / "default.asf")
+    target = tmp_path / "keep.amc"
+    target.write_text("old contents\n")
+    _kill_mid_save(target, "named")
+    assert target.read_text() == "old contents\n"
+    ik.save_motion(ik.load_motion(ASSETS_DIR / "wave.amc", sk), target)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.amc"]
+    assert ik.load_motion(target, sk).n_frames > 1
+
+
+@pytest.fixture
+def umask():
+    """Set the process umask for one test."""
+    old = os.umask(0o022)
+    os.umask(old)
+
+    def set_mask(mask: int) -> None:
+        os.umask(mask)
+
+    yield set_mask
+    os.umask(old)
+
+
+@pytest.mark.parametrize("mask,mode", [(0o022, 0o644), (0o002, 0o664), (0o077, 0o600)])
+@pytest.mark.parametrize("unnamed", [True, False])
+def test_a_new_file_follows_the_umask(tmp_path, umask, mask, mode, unnamed):
+    from ikviewer.core.files import write_atomic
+
+    umask(mask)
+    write_atomic(tmp_path / "new.amc", "text\n", unnamed=unnamed)
+    assert (tmp_path / "new.amc").stat().st_mode & 0o777 == mode
+
+
+def test_save_motion_gives_a_new_file_the_umask_mode(tmp_path, umask):
+    sk = ik.load_skeleton(ASSETS_DIR / "default.asf")
+    umask(0o022)
+    ik.save_motion(ik.load_motion(ASSETS_DIR / "wave.amc", sk), tmp_path / "w.amc")
+    ik.save_skeleton(sk, tmp_path / "s.asf")
+    assert (tmp_path / "w.amc").stat().st_mode & 0o777 == 0o644
+    assert (tmp_path / "s.asf").stat().st_mode & 0o777 == 0o644
+
+
+@pytest.mark.parametrize("unnamed", [True, False])
+def test_replacing_a_file_keeps_its_mode(tmp_path, umask, unnamed):
+    from ikviewer.core.files import write_atomic
+
+    umask(0o077)
+    target = tmp_path / "shared.amc"
+    target.write_text("old\n")
+    target.chmod(0o664)
+    write_atomic(target, "new\n", unnamed=unnamed)
+    assert target.stat().st_mode & 0o777 == 0o664 and target.read_text() == "new\n"
+
+
+def test_saving_over_a_folder_is_a_package_error(tmp_path):
+    sk = ik.load_skeleton(ASSETS_DIR / "default.asf")
+    (tmp_path / "dir.asf").mkdir()
+    with pytest.raises(IkViewerError, match="cannot write"):
+        ik.save_skeleton(sk, tmp_path / "dir.asf")

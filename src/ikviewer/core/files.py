@@ -1,38 +1,174 @@
-"""Atomic file writes: a failed save never destroys the old file."""
+"""Atomic file writes: a failed or killed save never destroys the old file and leaves
+nothing behind.
+
+The text goes to an unnamed temporary file in the destination's folder (Linux
+``O_TMPFILE``), which is given a name only once it is complete and then renamed over the
+destination; a process killed while writing leaves no file at all. Where the OS or the
+file system has no unnamed files, the temporary is a named ``.NAME.PID.XXXXXXXX.tmp``,
+and the next save of the same file removes the ones whose process is gone.
+
+Permissions: a new file gets ``0o666`` less the umask, as any other program's write; a
+replaced file keeps its mode.
+"""
 
 from __future__ import annotations
 
+import errno
 import os
-import tempfile
+import secrets
+import stat
+from collections.abc import Iterable
 from pathlib import Path
 
 from ..errors import IkViewerError
 
+_O_TMPFILE = getattr(os, "O_TMPFILE", 0)
 
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write ``text`` (UTF-8, LF) to ``path`` through a temporary file in the same folder,
-    then rename it over the target. Raises IkViewerError naming the file on failure."""
+
+def write_atomic(path: str | Path, text: str | Iterable[str], *, unnamed: bool = True) -> None:
+    """Write ``text`` (a string, or an iterable of string chunks; UTF-8, LF) to ``path``
+    atomically. ``unnamed=False`` skips the unnamed temporary file (used where it is not
+    wanted, and by the tests of the fallback). Raises IkViewerError naming the file."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
+    chunks = [text] if isinstance(text, str) else text
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+        mode = _existing_mode(path)
+        _remove_stale_temporaries(folder, path.name)
+        fd, tmp = _open_temporary(folder, path.name, unnamed)
     except OSError as exc:
         raise IkViewerError(f"{path}: cannot write: {exc.strerror or exc}") from None
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
+        try:
+            if mode is not None:
+                os.fchmod(fd, mode)
+            for chunk in chunks:
+                _write_all(fd, chunk.encode("utf-8"))
+            os.fsync(fd)
+            if tmp is None:  # unnamed: give it a temporary name, then rename
+                tmp = _link_unnamed(fd, folder, path.name)
+        finally:
+            os.close(fd)
         os.replace(tmp, path)
+        tmp = None
+        _sync_folder(folder)
     except OSError as exc:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
         raise IkViewerError(f"{path}: cannot write: {exc.strerror or exc}") from None
-    except BaseException:
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+
+
+def _existing_mode(path: Path) -> int | None:
+    """The permission bits of the file ``path`` replaces, or None for a new file."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return None
+    if stat.S_ISDIR(st.st_mode):
+        raise IsADirectoryError(errno.EISDIR, "is a folder", str(path))
+    return stat.S_IMODE(st.st_mode)
+
+
+def _temporary_name(folder: Path, name: str) -> str:
+    return str(folder / f".{name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+
+
+def _open_temporary(folder: Path, name: str, unnamed: bool) -> tuple[int, str | None]:
+    """(fd, None) for an unnamed file, or (fd, its name); mode 0o666 less the umask."""
+    if unnamed and _O_TMPFILE:
         try:
-            os.unlink(tmp)
+            return os.open(folder, _O_TMPFILE | os.O_RDWR, 0o666), None
+        except OSError as exc:
+            if exc.errno not in (errno.EOPNOTSUPP, errno.EISDIR, errno.EINVAL, errno.ENOENT):
+                raise
+            if exc.errno == errno.ENOENT and not folder.is_dir():
+                raise
+    tmp = _temporary_name(folder, name)
+    return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), tmp
+
+
+def _link_unnamed(fd: int, folder: Path, name: str) -> str:
+    """Name the unnamed file ``fd`` (linkat through /proc/self/fd); where that is refused,
+    copy it to a named temporary instead."""
+    tmp = _temporary_name(folder, name)
+    try:
+        proc = os.open("/proc/self/fd", os.O_RDONLY)
+    except OSError:
+        proc = None
+    if proc is not None:
+        try:
+            os.link(str(fd), tmp, src_dir_fd=proc, follow_symlinks=True)
+            return tmp
         except OSError:
             pass
+        finally:
+            os.close(proc)
+    out = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    try:
+        os.fchmod(out, stat.S_IMODE(os.fstat(fd).st_mode))
+        offset = 0
+        while data := os.pread(fd, 1 << 20, offset):
+            _write_all(out, data)
+            offset += len(data)
+        os.fsync(out)
+    except BaseException:
+        os.close(out)
+        os.unlink(tmp)
         raise
+    os.close(out)
+    return tmp
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        n = os.write(fd, view)
+        view = view[n:]
+
+
+def _sync_folder(folder: Path) -> None:
+    try:
+        dfd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(dfd)
+    except OSError:
+        pass
+    finally:
+        os.close(dfd)
+
+
+def _remove_stale_temporaries(folder: Path, name: str) -> None:
+    """Remove ``.NAME.PID.*.tmp`` files left by saves of ``name`` whose process is gone."""
+    prefix = f".{name}."
+    try:
+        entries = os.listdir(folder)
+    except OSError:
+        return
+    for entry in entries:
+        if not (entry.startswith(prefix) and entry.endswith(".tmp")):
+            continue
+        pid = entry[len(prefix) :].split(".", 1)[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            try:
+                os.unlink(folder / entry)
+            except OSError:
+                pass
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True  # another thread's save in progress (this process's own leftovers
+        # cannot exist: a save that fails removes its temporary)
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return True
+    return True
