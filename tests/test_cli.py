@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import ikviewer as ik
+from ikviewer.core.lexer import MAX_FILE_BYTES
 
 
 def run(*args: str, check: bool = True) -> subprocess.CompletedProcess:
@@ -167,3 +170,130 @@ def test_the_viewer_is_the_default_command(argv, expected):
     from ikviewer.cli import with_default_command
 
     assert with_default_command(argv) == expected
+
+
+# ----- every bad invocation: one line, exit 2, never a traceback -------------------------
+ASSETS = Path(__file__).resolve().parent.parent / "assets" / "asf_amc"
+ASF, AMC = str(ASSETS / "default.asf"), str(ASSETS / "wave.amc")  # wave.amc: 480 frames
+SOLVE = ["solve", ASF, "--start", "lowerback", "--end", "rhand", "--target", "1", "2", "3"]
+
+
+def _odd_files(t: Path) -> dict[str, str]:
+    """A FIFO, a folder, an over-size (sparse) file and a bad AMC under ``t``."""
+    os.mkfifo(t / "fifo.amc")
+    (t / "folder.asf").mkdir()
+    with open(t / "huge.amc", "wb") as f:
+        f.truncate(MAX_FILE_BYTES + 1)
+    (t / "bad.amc").write_text(Path(AMC).read_text().replace("\n1\n", "\n\xb2\n", 1))
+    names = ("fifo.amc", "folder.asf", "huge.amc", "bad.amc")
+    return {k.split(".")[0]: str(t / k) for k in names}
+
+
+BAD_INVOCATIONS = [
+    ("info", "{missing}"),
+    ("info", "{fifo}"),
+    ("info", ASF, "{fifo}"),
+    ("info", "/dev/zero"),
+    ("info", ASF, "/dev/zero"),
+    ("info", "{folder}"),
+    ("info", ASF, "{huge}"),
+    ("info", ASF, "{bad}"),
+    ("info", ASF, AMC, "--frame-rate", "0"),
+    ("info", ASF, "--frame-rate", "fast"),
+    ("info",),
+    ("info", ASF, "--bogus"),
+    ("convert", "{fifo}", "{tmp}/out.amc", "--skeleton", ASF),
+    ("convert", ASF, "{tmp}/no/such/folder/out.asf"),
+    ("convert", ASF, "{folder}"),
+    ("convert", AMC, "{tmp}/out.amc"),
+    ("fk", ASF, AMC, "--frames", "0-10000000000"),
+    ("fk", ASF, AMC, "--frames", "1--2"),
+    ("fk", ASF, AMC, "--frames", "3-1"),
+    ("fk", ASF, AMC, "--frames", "480"),
+    ("fk", ASF, AMC, "--frames", "-1"),
+    ("fk", ASF, AMC, "--frames", "1.5"),
+    ("fk", ASF, AMC, "--frames", "5-"),
+    ("fk", ASF, AMC, "--frames", "\xb2"),
+    ("fk", ASF, AMC, "--frames", "9" * 5000),
+    ("fk", ASF, AMC, "--frames", ","),
+    ("fk", ASF, "--frames", "1"),
+    (*SOLVE, "--max-iterations", "1000000000000"),
+    (*SOLVE, "--max-iterations", "1e12"),
+    (*SOLVE, "--max-iterations", "1e30"),
+    (*SOLVE, "--max-iterations", "-1"),
+    (*SOLVE, "--max-iterations", "2.5"),
+    (*SOLVE, "--max-iterations", "inf"),
+    (*SOLVE, "--max-iterations", "nan"),
+    (*SOLVE, "--frame", "x"),
+    (*SOLVE, "--method", "newton"),
+    (*SOLVE, "--out", "{tmp}/no/such/folder/pose.amc"),
+    (*SOLVE, "--out", "{folder}"),
+    ("solve", ASF, "--start", "lowerback", "--end", "rhand", "--target", "1", "2"),
+    ("render", ASF, "--out", "{tmp}"),
+    ("render", ASF, "--out", "{tmp}/"),
+    ("render", ASF, "--out", "{tmp}/picture"),
+    ("render", ASF, "--out", "{tmp}/picture.jpg"),
+    ("render", ASF, "--out", "/proc/picture.png"),
+    ("render", ASF, "--out", "{tmp}/no/such/folder/picture.png"),
+    ("render", ASF, "--out", "{tmp}/x.png", "--size", "10x10"),
+    ("render", ASF, "--out", "{tmp}/x.png", "--size", "big"),
+    ("render", ASF),
+    ("frobnicate",),
+]
+
+
+@pytest.fixture
+def bad_invocation_files(tmp_path):
+    names = _odd_files(tmp_path)
+    return {**names, "tmp": str(tmp_path), "missing": str(tmp_path / "missing.asf")}
+
+
+@pytest.mark.parametrize(
+    "argv", BAD_INVOCATIONS, ids=lambda a: " ".join(Path(x).name for x in a)[:60]
+)
+def test_every_bad_invocation_is_one_line_and_exit_2(bad_invocation_files, capsys, argv):
+    from ikviewer.cli import main
+
+    status = main([a.format(**bad_invocation_files) for a in argv])
+    out = capsys.readouterr()
+    assert status == 2
+    lines = out.err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("ikviewer: "), out.err
+    assert "Traceback" not in out.err and out.out == ""
+
+
+def test_render_refuses_a_missing_folder_as_solve_and_convert_do(tmp_path, capsys):
+    from ikviewer.cli import main
+
+    for argv in (
+        ["render", ASF, "--out", str(tmp_path / "new" / "x.png")],
+        [*SOLVE, "--out", str(tmp_path / "new" / "x.amc")],
+        ["convert", ASF, str(tmp_path / "new" / "x.asf")],
+    ):
+        assert main(argv) == 2
+        assert "does not exist" in capsys.readouterr().err
+    assert sorted(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "spec,frames",
+    [("0,10,479", [0, 10, 479]), ("5-7", [5, 6, 7]), ("3-3, 1", [3, 1]), (None, None)],
+)
+def test_fk_frames_accepts_indices_and_ranges(capsys, spec, frames):
+    from ikviewer.cli import main
+
+    assert main(["fk", ASF, AMC, "--json"] + (["--frames", spec] if spec else [])) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert [f["index"] for f in doc["frames"]] == (frames or list(range(480)))
+
+
+def test_convert_writes_a_file_with_the_umask_mode(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "ikviewer", "convert", AMC, tmp_path / "w.amc", "--skeleton", ASF],
+        capture_output=True,
+        text=True,
+        umask=0o022,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "w.amc").stat().st_mode & 0o777 == 0o644

@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import re
 import sys
 from pathlib import Path
 
@@ -83,28 +85,35 @@ def cmd_info(args) -> int:
 
 
 # ----- fk -----------------------------------------------------------------------------
+_INDEX = re.compile(r"[0-9]+")
+_RANGE = re.compile(r"([0-9]+)-([0-9]+)")
+
+
 def _parse_frames(spec: str | None, n: int) -> list[int]:
+    """0-based frame indices from ``--frames`` ("0,10,99", "5-20"); every index and range
+    is checked against the ``n`` frames before any range is expanded."""
     if spec is None:
         return list(range(n))
-    out = []
+    spans: list[tuple[int, int]] = []
     for part in spec.split(","):
         part = part.strip()
         if not part:
             continue
-        try:
-            if "-" in part[1:]:
-                a, b = part.split("-", 1)
-                out.extend(range(int(a), int(b) + 1))
-            else:
-                out.append(int(part))
-        except ValueError:
+        single, span = _INDEX.fullmatch(part), _RANGE.fullmatch(part)
+        if not (single or span):
+            shown = part if len(part) <= 30 else part[:30] + "..."
             raise InputError(
-                f"--frames: expected indices like 0,10,99 or 5-20, found {part!r}"
-            ) from None
-    for f in out:
-        if not 0 <= f < n:
-            raise InputError(f"--frames: index {f} out of range 0..{n - 1}")
-    return out
+                f"--frames: expected indices like 0,10,99 or ranges like 5-20, found {shown!r}"
+            )
+        a, b = (part, part) if single else span.groups()
+        if len(a) > 12 or len(b) > 12 or not int(a) < n or not int(b) < n:
+            raise InputError(f"--frames: {part} out of range 0..{n - 1}")
+        if int(b) < int(a):
+            raise InputError(f"--frames: range {part} runs backwards (write {b}-{a})")
+        spans.append((int(a), int(b)))
+    if not spans:
+        raise InputError("--frames: no frame given")
+    return [f for a, b in spans for f in range(a, b + 1)]
 
 
 def cmd_fk(args) -> int:
@@ -230,9 +239,68 @@ def cmd_solve(args) -> int:
     return 0
 
 
+# ----- argument checks ----------------------------------------------------------------
+#: the largest --max-iterations the command line takes
+MAX_ITERATIONS = 1_000_000
+
+
+def _iteration_budget(text: str) -> int:
+    """``--max-iterations``: a whole number 0..MAX_ITERATIONS (not 1e3, not 2.5)."""
+    if not _INDEX.fullmatch(text.strip()) or len(text.strip()) > 12:
+        raise argparse.ArgumentTypeError(f"expected a whole number of iterations, found {text!r}")
+    n = int(text)
+    if n > MAX_ITERATIONS:
+        raise argparse.ArgumentTypeError(f"{n} is more than the limit of {MAX_ITERATIONS:,}")
+    return n
+
+
+#: output files per command: (argument, its option name, required suffixes or None)
+OUTPUTS = {
+    "render": ("out", "--out", (".png",)),
+    "view": ("screenshot", "--screenshot", (".png",)),
+    "solve": ("out", "--out", None),
+    "convert": ("output", "OUT", None),
+}
+
+
+def check_output(path: str, option: str, suffixes: tuple[str, ...] | None = None) -> None:
+    """The one policy for files a command writes: not a folder, the right extension, and
+    a parent folder that exists (none is created). InputError otherwise."""
+    p = Path(path)
+    if not p.name or path.endswith(os.sep) or p.is_dir():
+        raise InputError(f"{option}: {path} is a folder; give a file name")
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise InputError(
+            f"{option}: {path}: expected a file name ending in {' or '.join(suffixes)}"
+        )
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(
+            f"{option}: folder {parent} does not exist (it is not created: make it first)"
+        )
+
+
+def _check_outputs(args) -> None:
+    spec = OUTPUTS.get(getattr(args, "command", None) or "")
+    if spec and getattr(args, spec[0], None):
+        check_output(getattr(args, spec[0]), spec[1], spec[2])
+
+
+class _UsageError(IkViewerError):
+    """A malformed command line (what argparse would print with the usage)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``ikviewer: PROG: message`` (the usage is what
+    ``--help`` is for)."""
+
+    def error(self, message: str):
+        raise _UsageError(f"{self.prog.removeprefix('ikviewer ') or 'ikviewer'}: {message}")
+
+
 # ----- parser -------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="ikviewer",
         description=(
             "Interactive inverse kinematics on Acclaim ASF/AMC skeletons. "
@@ -288,7 +356,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sp.add_argument("--step", type=float, default=1.0)
     sp.add_argument("--epsilon", type=float, default=1e-3)
-    sp.add_argument("--max-iterations", type=int, default=100)
+    sp.add_argument("--max-iterations", type=_iteration_budget, default=100)
     sp.add_argument("--method", choices=["pinv", "dls", "dls-adaptive"], default="pinv")
     sp.add_argument(
         "--damping",
@@ -338,20 +406,35 @@ def with_default_command(argv: list[str]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status (2 for any bad input, with one
+    ``ikviewer: ...`` line on stderr; ``IKVIEWER_DEBUG=1`` shows tracebacks of bugs)."""
     argv = sys.argv[1:] if argv is None else argv
-    parser = build_parser()
-    argv = with_default_command(argv)
-    args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return EXIT_BAD_INPUT
     try:
+        parser = build_parser()
+        args = parser.parse_args(with_default_command(argv))
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return EXIT_BAD_INPUT
+        _check_outputs(args)
         return int(args.func(args) or 0)
     except IkViewerError as exc:
-        print(f"ikviewer: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        _fail(str(exc))
     except BrokenPipeError:
         return 0
+    except (MemoryError, RecursionError) as exc:
+        _fail(f"out of memory or too deeply nested input ({type(exc).__name__})")
+    except OSError as exc:
+        _fail(f"{exc.filename + ': ' if exc.filename else ''}{exc.strerror or exc}")
+    except Exception as exc:  # a bug: still one line, unless debugging
+        if os.environ.get("IKVIEWER_DEBUG"):
+            raise
+        _fail(f"internal error ({type(exc).__name__}: {exc}); IKVIEWER_DEBUG=1 shows where")
+    return EXIT_BAD_INPUT
+
+
+def _fail(message: str) -> None:
+    first = message.strip().splitlines()[0] if message.strip() else "failed"
+    print(f"ikviewer: {first}", file=sys.stderr)
 
 
 if __name__ == "__main__":

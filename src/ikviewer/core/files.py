@@ -25,13 +25,15 @@ from ..errors import IkViewerError
 _O_TMPFILE = getattr(os, "O_TMPFILE", 0)
 
 
-def write_atomic(path: str | Path, text: str | Iterable[str], *, unnamed: bool = True) -> None:
-    """Write ``text`` (a string, or an iterable of string chunks; UTF-8, LF) to ``path``
-    atomically. ``unnamed=False`` skips the unnamed temporary file (used where it is not
+def write_atomic(
+    path: str | Path, text: str | bytes | Iterable[str | bytes], *, unnamed: bool = True
+) -> None:
+    """Write ``text`` (a string or bytes, or an iterable of such chunks; strings as UTF-8)
+    to ``path`` atomically. ``unnamed=False`` skips the unnamed temporary file (used where it is not
     wanted, and by the tests of the fallback). Raises IkViewerError naming the file."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
-    chunks = [text] if isinstance(text, str) else text
+    chunks = [text] if isinstance(text, str | bytes) else text
     try:
         mode = _existing_mode(path)
         _remove_stale_temporaries(folder, path.name)
@@ -43,7 +45,7 @@ def write_atomic(path: str | Path, text: str | Iterable[str], *, unnamed: bool =
             if mode is not None:
                 os.fchmod(fd, mode)
             for chunk in chunks:
-                _write_all(fd, chunk.encode("utf-8"))
+                _write_all(fd, chunk.encode("utf-8") if isinstance(chunk, str) else chunk)
             os.fsync(fd)
             if tmp is None:  # unnamed: give it a temporary name, then rename
                 tmp = _link_unnamed(fd, folder, path.name)

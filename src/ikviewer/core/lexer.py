@@ -6,15 +6,49 @@ UTF-8 with a Latin-1 fallback.
 
 from __future__ import annotations
 
+import errno
 import math
+import os
+import stat
 from pathlib import Path
+
+#: the largest file the readers take (512 MiB; the biggest real AMC files are ~50 MB)
+MAX_FILE_BYTES = 512 * 1024 * 1024
 
 _SEPARATORS = str.maketrans({",": " ", "(": " ", ")": " "})
 
 
+def read_bytes(path: str | Path, limit: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes. A FIFO, a device, a folder
+    or a larger file raises OSError saying so, without blocking or reading it."""
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except IsADirectoryError:
+        raise OSError(errno.EISDIR, "is a folder, not a file") from None
+    try:
+        st = os.fstat(fd)
+        if stat.S_ISDIR(st.st_mode):
+            raise OSError(errno.EISDIR, "is a folder, not a file")
+        if not stat.S_ISREG(st.st_mode):
+            raise OSError(errno.EINVAL, "not a regular file (a FIFO, socket or device)")
+        if st.st_size > limit:
+            raise OSError(errno.EFBIG, f"larger than {limit >> 20} MiB, the readers' limit")
+        chunks = []
+        total = 0
+        while chunk := os.read(fd, 1 << 22):
+            total += len(chunk)
+            if total > limit:  # grew while read
+                raise OSError(errno.EFBIG, f"larger than {limit >> 20} MiB, the readers' limit")
+            chunks.append(chunk)
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
+
+
 def read_text(path: str | Path) -> str:
-    """The file's text: UTF-8, or Latin-1 where it is not valid UTF-8 (never fails)."""
-    data = Path(path).read_bytes()
+    """The file's text: UTF-8, or Latin-1 where it is not valid UTF-8. Raises OSError for
+    what is not a regular file of at most :data:`MAX_FILE_BYTES` (see :func:`read_bytes`)."""
+    data = read_bytes(path)
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError:

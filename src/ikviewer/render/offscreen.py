@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import moderngl
 import numpy as np
 
 from ..core.camera import OrbitCamera
+from ..core.files import write_atomic
 from ..errors import IkViewerError, InputError
 from .renderer import SceneRenderer
 from .scene import Scene
@@ -95,6 +97,7 @@ def save_png(image: np.ndarray, path: str | Path) -> Path:
     if arr.dtype != np.uint8 or arr.ndim != 3 or arr.shape[2] not in (3, 4):
         raise InputError(f"image must be (H, W, 3|4) uint8, got {arr.shape} {arr.dtype}")
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(arr).save(path)
+    buf = io.BytesIO()
+    Image.fromarray(arr).save(buf, format="PNG")
+    write_atomic(path, buf.getvalue())  # no half-written PNG; the folder must exist
     return path
