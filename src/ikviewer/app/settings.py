@@ -12,6 +12,10 @@ import os
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
+from ..core.files import write_atomic
+from ..errors import IkViewerError
+from .config_files import MAX_SETTINGS_BYTES, BadConfig, check_imgui_ini, read_small_text, set_aside
+
 ENV_VAR = "IKVIEWER_CONFIG_DIR"
 SETTINGS_NAME = "settings.json"
 IMGUI_INI_NAME = "imgui.ini"
@@ -35,6 +39,8 @@ class Settings:
     window_width: int = 1280
     window_height: int = 720
     recent_files: list[str] = field(default_factory=list)
+    #: one line each about config files set aside (shown in the window; never saved)
+    notices: list[str] = field(default_factory=list, compare=False)
 
     # ------------------------------------------------------------------ files
     @staticmethod
@@ -47,15 +53,29 @@ class Settings:
 
     @classmethod
     def load(cls) -> Settings:
-        """Read the settings file; a missing or damaged file gives the defaults."""
+        """Read the settings file; a missing one gives the defaults. A damaged or odd one
+        (not JSON, not an object, nested too deep, a FIFO, a folder, a device, over
+        64 kB) is set aside and gives the defaults, with a line in ``notices``. Never
+        raises, never blocks."""
+        path = cls.path()
         try:
-            data = json.loads(cls.path().read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            return cls()
-        if not isinstance(data, dict):
-            return cls()
+            text = read_small_text(path, MAX_SETTINGS_BYTES)
+            if text is None:
+                return cls()
+            try:
+                data = json.loads(text)
+            except (ValueError, RecursionError):
+                raise BadConfig("is not valid JSON") from None
+            if not isinstance(data, dict):
+                raise BadConfig("does not hold a JSON object")
+        except BadConfig as exc:
+            return cls(notices=[set_aside(path, str(exc))])
+        return cls._from_dict(data)
+
+    @classmethod
+    def _from_dict(cls, data: dict) -> Settings:
         out = cls()
-        names = {f.name for f in fields(cls)}
+        names = {f.name for f in fields(cls)} - {"notices"}
         for k, v in data.items():
             if k in names and isinstance(v, type(getattr(out, k))):
                 setattr(out, k, v)
@@ -64,15 +84,29 @@ class Settings:
         out.window_height = max(150, min(int(out.window_height), 16384))
         return out
 
+    def usable_imgui_ini(self) -> Path | None:
+        """The imgui.ini path ImGui may use, or None (then ImGui keeps no ini). A bad or
+        odd file there (a folder, a FIFO, over 256 kB, repeated sections) is set aside
+        first, with a line in ``notices``."""
+        path = self.imgui_ini_path()
+        usable, notice = check_imgui_ini(path)
+        if notice:
+            self.notices.append(notice)
+        return path if usable else None
+
+    def banner(self, error: str | None = None) -> str | None:
+        """``error`` and the notices as one line for the window, or None."""
+        parts = ([error] if error else []) + self.notices
+        return "; ".join(parts) or None
+
     def save(self) -> bool:
         """Write the settings atomically; returns False (silently) when it cannot."""
         d = config_dir()
+        data = {k: v for k, v in asdict(self).items() if k != "notices"}
         try:
             d.mkdir(parents=True, exist_ok=True)
-            tmp = d / (SETTINGS_NAME + ".tmp")
-            tmp.write_text(json.dumps(asdict(self), indent=2) + "\n", encoding="utf-8")
-            os.replace(tmp, d / SETTINGS_NAME)
-        except OSError:
+            write_atomic(d / SETTINGS_NAME, json.dumps(data, indent=2) + "\n")
+        except (OSError, IkViewerError):
             return False
         return True
 

@@ -216,8 +216,12 @@ class ViewerApp:
         rp.renderer_backend_options.open_gl_options.anti_aliasing_samples = 0
         rp.fps_idling.enable_idling = False
         rp.fps_idling.vsync_to_monitor = False
-        ini = Settings.imgui_ini_path()
+        ini = self.settings.usable_imgui_ini()  # a bad or odd file is set aside
+        if self.settings.notices:
+            self.state.report_error(self.settings.banner(self.state.error))
         try:
+            if ini is None:
+                raise OSError("no usable imgui.ini")
             ini.parent.mkdir(parents=True, exist_ok=True)
             rp.ini_folder_type = hello_imgui.IniFolderType.absolute_path
             rp.ini_filename = str(ini)
