@@ -39,5 +39,9 @@ class AmcError(ParseError):
     """A bad AMC motion file."""
 
 
+class BvhError(ParseError):
+    """A bad BVH motion-capture file."""
+
+
 class InputError(IkViewerError, ValueError):
     """A bad argument given to the API (an unknown bone, a NaN target, a wrong shape...)."""

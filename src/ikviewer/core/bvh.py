@@ -1,0 +1,448 @@
+"""Reading BVH (Biovision hierarchy) files into the Skeleton/Motion model.
+
+Conventions (``docs/conventions.md``, section BVH): a joint's rotation channels listed
+``A B C`` give ``R = R_A(a) @ R_B(b) @ R_C(c)`` (intrinsic, in the listed order, degrees in
+the file); ``p_child = p_parent + R_parent_world @ (OFFSET + position channels)``.
+
+Mapping onto the Acclaim model (all axis frames are the identity): the root joint becomes
+the root (``root_position`` = its OFFSET, dofs = its channels); every other joint becomes a
+bone starting at the joint, pointing at its children (or its End Site), carrying the joint's
+channels as dofs. The rotation channels are stored in reverse order as dofs, because an ASF
+``dof rx ry rz`` means ``Rz @ Ry @ Rx``. A joint whose children sit at different offsets gets
+length 0, and each child at a non-zero offset hangs from a dof-less connector bone named
+``parent_child`` (as CMU's ``lhipjoint`` joins the root to ``lfemur``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import BvhError
+from .lexer import read_text
+from .skeleton import Motion, Skeleton
+
+_CHANNELS = {
+    f"{axis}{kind}": f"{'r' if kind == 'rotation' else 't'}{axis.lower()}"
+    for axis in "XYZ"
+    for kind in ("rotation", "position")
+}
+_CHANNEL_LIST = "Xposition Yposition Zposition Xrotation Yrotation Zrotation"
+
+
+@dataclass
+class _Joint:
+    name: str
+    line: int
+    parent: int
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    channels: list[str] = field(default_factory=list)
+    children: list[int] = field(default_factory=list)
+    end_site: np.ndarray | None = None
+
+
+class _Hierarchy:
+    """The recursive-descent reader of the HIERARCHY section (token stream with lines)."""
+
+    def __init__(self, path: str | None, lines: list[str]):
+        self.path = path
+        self.lines = lines
+        self.tokens: list[tuple[int, str]] = []
+        self.pos = 0
+        self.joints: list[_Joint] = []
+        self.warnings: list[str] = []
+
+    def error(self, line: int, msg: str) -> BvhError:
+        return BvhError(msg, self.path, line)
+
+    def tokenize(self, first: int) -> int:
+        """Tokens of lines ``first``.. up to the MOTION line; returns MOTION's index."""
+        for i in range(first, len(self.lines)):
+            raw = self.lines[i].replace("{", " { ").replace("}", " } ")
+            toks = raw.split()
+            if toks and toks[0].upper() == "MOTION":
+                self.tokens.extend((i + 1, t) for t in toks[:1])
+                return i
+            self.tokens.extend((i + 1, t) for t in toks)
+        return len(self.lines)
+
+    def peek(self) -> tuple[int, str]:
+        if self.pos < len(self.tokens):
+            return self.tokens[self.pos]
+        return max(len(self.lines), 1), ""
+
+    def take(self, what: str) -> tuple[int, str]:
+        line, tok = self.peek()
+        if not tok:
+            raise self.error(line, f"expected {what}, found end of file (truncated?)")
+        self.pos += 1
+        return line, tok
+
+    def expect(self, word: str, what: str | None = None) -> int:
+        line, tok = self.take(what or f"'{word}'")
+        if tok.upper() != word.upper():
+            raise self.error(line, f"expected {what or repr(word)}, found {tok!r}")
+        return line
+
+    def numbers(self, count: int, what: str) -> np.ndarray:
+        out = np.empty(count)
+        for k in range(count):
+            line, tok = self.take(f"{count} numbers after {what}")
+            v = _finite(tok)
+            if v is None:
+                raise self.error(line, f"{what}: expected a finite number, found {tok!r}")
+            out[k] = v
+        return out
+
+    def joint_name(self, line: int) -> str:
+        parts = []
+        while True:
+            ln, tok = self.peek()
+            if ln != line or not tok or tok == "{":
+                break
+            parts.append(tok)
+            self.pos += 1
+        if not parts:
+            raise self.error(line, "expected a joint name, found " + (repr(tok) if tok else "none"))
+        if len(parts) > 1:
+            self.warnings.append(
+                f"{self.path or '<input>'}:{line}: joint name {' '.join(parts)!r} has spaces; "
+                "read with '_'"
+            )
+        return "_".join(parts)
+
+    def parse_joint(self, line: int, parent: int) -> int:
+        name = self.joint_name(line)
+        j = _Joint(name=name, line=line, parent=parent)
+        self.joints.append(j)
+        index = len(self.joints) - 1
+        self.expect("{", f"'{{' after joint {name!r}")
+        seen_offset = seen_channels = False
+        while True:
+            ln, tok = self.take(f"'}}' closing joint {name!r} (begun at line {line})")
+            key = tok.upper()
+            if key == "}":
+                break
+            if key == "OFFSET" and not seen_offset:
+                j.offset, seen_offset = self.numbers(3, "OFFSET"), True
+            elif key == "CHANNELS" and not seen_channels:
+                j.channels, seen_channels = self.parse_channels(ln), True
+            elif key == "JOINT":
+                j.children.append(self.parse_joint(ln, index))
+            elif key == "END":
+                self.expect("Site", "'Site' after 'End'")
+                self.parse_end_site(ln, j)
+            else:
+                raise self.error(
+                    ln,
+                    f"joint {name!r}: expected OFFSET, CHANNELS, JOINT, End Site or '}}', "
+                    f"found {tok!r}" + (" (given twice)" if key in ("OFFSET", "CHANNELS") else ""),
+                )
+        if not seen_offset:
+            raise self.error(line, f"joint {name!r}: expected an OFFSET, found none")
+        return index
+
+    def parse_channels(self, line: int) -> list[str]:
+        ln, tok = self.take("a channel count after CHANNELS")
+        if not tok.isdigit() or int(tok) > 6:
+            raise self.error(ln, f"CHANNELS: expected a count from 0 to 6, found {tok!r}")
+        out: list[str] = []
+        for _ in range(int(tok)):
+            ln, tok = self.take(f"{_CHANNEL_LIST.replace(' ', ', ')}")
+            dof = _CHANNELS.get(tok[:1].upper() + tok[1:].lower())
+            if dof is None:
+                raise self.error(ln, f"CHANNELS: expected one of {_CHANNEL_LIST}, found {tok!r}")
+            if dof in out:
+                raise self.error(ln, f"CHANNELS: channel {tok!r} is listed twice")
+            out.append(dof)
+        return out
+
+    def parse_end_site(self, line: int, j: _Joint) -> None:
+        self.expect("{", "'{' after End Site")
+        self.expect("OFFSET", "OFFSET in End Site")
+        site = self.numbers(3, "OFFSET")
+        self.expect("}", "'}' closing End Site")
+        if j.end_site is not None:
+            raise self.error(line, f"joint {j.name!r}: expected one End Site, found two")
+        j.end_site = site
+
+
+def _finite(tok: str) -> float | None:
+    try:
+        v = float(tok)
+    except ValueError:
+        return None
+    return v if math.isfinite(v) else None
+
+
+# ----- building the skeleton ------------------------------------------------------------
+@dataclass
+class _Bone:
+    name: str
+    parent: int  # index into the bone list, -1 for the root
+    vector: np.ndarray  # rest vector (direction * length)
+    joint: int  # index of the BVH joint whose channels it carries, -1 for a connector
+
+
+def _unique(name: str, taken: set[str]) -> str:
+    out, k = name, 1
+    while out.lower() in taken:
+        k += 1
+        out = f"{name}_{k}"
+    taken.add(out.lower())
+    return out
+
+
+def _bones(joints: list[_Joint], warn) -> list[_Bone]:
+    """Bones in BVH file order (parent before child), connectors before their child."""
+    taken = {j.name.lower() for j in joints}
+    bones: list[_Bone] = []
+    bone_of: dict[int, int] = {}
+
+    def segment(j: _Joint) -> tuple[np.ndarray, bool]:
+        """(rest vector of joint j's bone, children attach at its end directly)."""
+        points = [joints[c].offset for c in j.children]
+        if j.end_site is not None:
+            if points:
+                warn(j.line, f"joint {j.name!r} has children and an End Site: End Site ignored")
+            else:
+                points = [j.end_site]
+        if not points:
+            return np.zeros(3), True
+        if all(np.array_equal(p, points[0]) for p in points[1:]):
+            return points[0].copy(), True
+        return np.zeros(3), False
+
+    def visit(ji: int, parent_bone: int) -> None:
+        j = joints[ji]
+        vec, direct = segment(j) if ji else (np.zeros(3), False)
+        bones.append(_Bone(j.name, parent_bone, vec, ji))
+        me = len(bones) - 1
+        bone_of[ji] = me
+        for c in j.children:
+            off = joints[c].offset
+            if direct or not off.any():
+                visit(c, me)
+            else:
+                name = _unique(f"{j.name}_{joints[c].name}", taken)
+                bones.append(_Bone(name, me, off.copy(), -1))
+                visit(c, len(bones) - 1)
+
+    visit(0, -1)
+    return bones
+
+
+def _skeleton(joints: list[_Joint], bones: list[_Bone], path, warnings) -> Skeleton:
+    # breadth-first order
+    kids: dict[int, list[int]] = {}
+    for i, b in enumerate(bones):
+        kids.setdefault(b.parent, []).append(i)
+    order, queue = [], deque([0])
+    while queue:
+        i = queue.popleft()
+        order.append(i)
+        queue.extend(kids.get(i, []))
+    bfs = {src: k for k, src in enumerate(order)}
+    dirs, lens, dofs = [], [], []
+    for src in order:
+        b = bones[src]
+        n = float(np.linalg.norm(b.vector))
+        lens.append(n)
+        dirs.append(b.vector / n if n > 0 else np.zeros(3))
+        dofs.append(_dofs(joints[b.joint].channels) if b.joint >= 0 else ())
+    n_dofs = sum(len(d) for d in dofs)
+    return Skeleton(
+        names=tuple(bones[src].name for src in order),
+        parents=np.array([bfs[bones[s].parent] if bones[s].parent >= 0 else -1 for s in order]),
+        directions=np.array(dirs).reshape(-1, 3),
+        lengths=np.array(lens),
+        axis_angles=np.zeros((len(order), 3)),
+        axis_orders=("XYZ",) * len(order),
+        dofs=tuple(dofs),
+        limits=np.tile([-math.inf, math.inf], (n_dofs, 1)),
+        root_position=joints[0].offset.copy(),
+        angle_unit="deg",
+        file_order=tuple(bfs[i] for i in range(len(bones))),
+        warnings=warnings,
+        path=path,
+    )
+
+
+def _dofs(channels: list[str]) -> tuple[str, ...]:
+    """ASF dofs of BVH channels: translations in channel order, then the rotations
+    reversed (BVH ``Z X Y`` = ``Rz Rx Ry`` = ASF ``dof ry rx rz``)."""
+    return tuple(
+        [c for c in channels if c[0] == "t"] + [c for c in reversed(channels) if c[0] == "r"]
+    )
+
+
+def _columns(joints: list[_Joint], sk: Skeleton) -> np.ndarray:
+    """For each BVH channel column (file order), its column in the pose vector."""
+    cols = []
+    for j in joints:
+        b = sk.bone_index(j.name)
+        start = int(sk.dof_start[b])
+        layout = sk.dofs[b]
+        cols.extend(start + layout.index(c) for c in j.channels)
+    return np.array(cols, dtype=np.int64)
+
+
+# ----- the MOTION section ---------------------------------------------------------------
+def _header_value(lines: list[str], i: int, key: str, path) -> tuple[str, int]:
+    """The value after ``key:`` on the next non-blank line from ``i``; (value, index)."""
+    while i < len(lines) and not lines[i].strip():
+        i += 1
+    if i >= len(lines):
+        raise BvhError(f"expected '{key}:', found end of file (truncated?)", path, len(lines))
+    raw = lines[i].strip()
+    head, sep, rest = raw.partition(":")
+    if not sep or " ".join(head.split()).lower() != key.lower():
+        raise BvhError(f"expected '{key}:', found {raw[:40]!r}", path, i + 1)
+    value = rest.split()
+    if len(value) != 1:
+        raise BvhError(f"'{key}:' expected one number, found {rest.strip()!r}", path, i + 1)
+    return value[0], i
+
+
+def _motion_values(lines, first, n_frames, n_ch, path, frames_line) -> np.ndarray:
+    """(n_frames, n_ch) float64 from the frame lines starting at index ``first``."""
+    if n_ch == 0:
+        return np.zeros((n_frames, 0))
+    body = "\n".join(lines[first:])
+    toks = body.split()
+    if len(toks) == n_frames * n_ch:
+        try:
+            flat = np.array(toks, dtype=np.float64)
+        except ValueError:
+            flat = None
+        if flat is not None and np.isfinite(flat).all():
+            return flat.reshape(n_frames, n_ch)
+    # slow path: find the first bad line and say what is wrong with it
+    k = 0
+    for i in range(first, len(lines)):
+        row = lines[i].split()
+        if not row:
+            continue
+        if k == n_frames:
+            raise BvhError(
+                f"expected {n_frames} frames (Frames: at line {frames_line}), found more data",
+                path,
+                i + 1,
+            )
+        if len(row) != n_ch:
+            raise BvhError(
+                f"frame {k + 1}: expected {n_ch} values (one per channel), found {len(row)}",
+                path,
+                i + 1,
+            )
+        for t in row:
+            if _finite(t) is None:
+                raise BvhError(f"frame {k + 1}: expected a finite number, found {t!r}", path, i + 1)
+        k += 1
+    raise BvhError(
+        f"expected {n_frames} frames (Frames: at line {frames_line}), found {k} (truncated?)",
+        path,
+        max(len(lines), 1),
+    )
+
+
+def _frames(lines, motion_index, path) -> tuple[int, float, int, int, list[str]]:
+    """(frame count, frame rate, index after the header, line of Frames:, warnings)."""
+    warnings: list[str] = []
+    where = path or "<input>"
+    if motion_index >= len(lines):
+        raise BvhError("expected MOTION after the hierarchy, found end of file", path, len(lines))
+    extra = lines[motion_index].split()[1:]
+    if extra:
+        raise BvhError(
+            f"expected MOTION alone on its line, found {' '.join(extra)!r}", path, motion_index + 1
+        )
+    tok, i = _header_value(lines, motion_index + 1, "Frames", path)
+    if not tok.isdigit():
+        raise BvhError(f"Frames: expected a whole number, found {tok!r}", path, i + 1)
+    n_frames, frames_line = int(tok), i + 1
+    tok, i = _header_value(lines, i + 1, "Frame Time", path)
+    dt = _finite(tok)
+    if dt is None or dt < 0:
+        raise BvhError(f"Frame Time: expected a number of seconds > 0, found {tok!r}", path, i + 1)
+    if dt == 0:
+        warnings.append(f"{where}:{i + 1}: Frame Time 0: frame rate set to 120")
+        rate = 120.0
+    else:
+        rate = 1.0 / dt
+        if abs(rate - round(rate)) < 1e-9 * rate:
+            rate = float(round(rate))
+    return n_frames, rate, i + 1, frames_line, warnings
+
+
+def parse_bvh(text: str, path: str | Path | None = None) -> tuple[Skeleton, Motion | None]:
+    """Parse BVH text into ``(skeleton, motion)``; motion is None when ``Frames: 0``.
+
+    Rotations become radians; positions stay in the file's units. ``path`` only names the
+    source in errors and warnings. Raises :class:`BvhError` (``file:line: expected ...,
+    found ...``) on bad input, and no other exception.
+    """
+    where = str(path) if path is not None else None
+    lines = text.splitlines()
+    first = next((i for i, s in enumerate(lines) if s.strip()), None)
+    if first is None:
+        raise BvhError("empty file: expected HIERARCHY", where, 1)
+    if lines[first].split()[0].upper() != "HIERARCHY":
+        raise BvhError(f"expected HIERARCHY, found {lines[first].split()[0]!r}", where, first + 1)
+    reader = _Hierarchy(where, lines)
+    tail = lines[first].split()[1:]
+    if tail:
+        raise BvhError(f"expected HIERARCHY alone on its line, found {tail[0]!r}", where, first + 1)
+    motion_index = reader.tokenize(first + 1)
+    line = reader.expect("ROOT", "ROOT")
+    reader.parse_joint(line, -1)
+    ln, tok = reader.peek()
+    if tok.upper() != "MOTION":
+        raise BvhError(
+            "expected MOTION after the root joint, found " + (repr(tok) or "end of file"), where, ln
+        )
+    joints = reader.joints
+
+    def warn(line: int, msg: str) -> None:
+        reader.warnings.append(f"{where or '<input>'}:{line}: {msg}")
+
+    _check_names(joints, where)
+    bones = _bones(joints, warn)
+    sk = _skeleton(joints, bones, where, reader.warnings)
+    n_frames, rate, body, frames_line, more = _frames(lines, motion_index, where)
+    reader.warnings.extend(more)
+    n_ch = sum(len(j.channels) for j in joints)
+    raw = _motion_values(lines, body, n_frames, n_ch, where, frames_line)
+    if n_frames == 0:
+        return sk, None
+    values = np.zeros((n_frames, sk.n_dofs))
+    values[:, _columns(joints, sk)] = raw
+    values[:, sk.rotation_mask] *= math.pi / 180.0
+    motion = Motion(skeleton=sk, values=values, frame_rate=rate, angle_unit="deg", path=where)
+    return sk, motion
+
+
+def _check_names(joints: list[_Joint], path) -> None:
+    seen: dict[str, int] = {}
+    for j in joints:
+        k = j.name.lower()
+        if k in seen:
+            raise BvhError(
+                f"expected a new joint name, found {j.name!r} again (first at line {seen[k]})",
+                path,
+                j.line,
+            )
+        seen[k] = j.line
+
+
+def load_bvh(path: str | Path) -> tuple[Skeleton, Motion | None]:
+    """Read a BVH file: ``(skeleton, motion)`` (see :func:`parse_bvh`)."""
+    try:
+        text = read_text(path)
+    except OSError as exc:
+        raise BvhError(f"cannot read file: {exc.strerror or exc}", path) from None
+    return parse_bvh(text, path)

@@ -1,0 +1,219 @@
+"""Writing any skeleton and motion as BVH (conventions: ``docs/conventions.md``, BVH).
+
+A joint per bone, at the bone's start. Its OFFSET is the rest vector ``d_p * length_p`` of
+the parent bone (root children: 0); a leaf bone's End Site is its own rest vector. The
+rotation channels hold the bone's motion expressed in BVH's world-aligned rest frame,
+``C @ M @ C^-1`` (root: ``M_root @ O``), as intrinsic Euler angles in the chosen order. The
+root's position channels hold ``position + t`` (its OFFSET is 0). A bone with translation
+dofs gets position channels holding its whole offset (OFFSET written 0, so readers that add
+the channels to the OFFSET and readers that replace it agree).
+
+Bones with no dofs whose joint would coincide with its parent joint (zero OFFSET, e.g.
+CMU's ``lhipjoint``) add nothing and are left out unless ``keep_empty_joints``: their
+children hang from the nearest written ancestor with the summed offset.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .files import write_atomic
+from .rotations import AXIS_INDEX
+from .skeleton import Motion, Skeleton
+
+ORDERS = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+
+
+def _axis_rotations(axis: int, angles: np.ndarray) -> np.ndarray:
+    """(F, 3, 3) rotations about ``axis`` by ``angles`` (F,) radians."""
+    c, s = np.cos(angles), np.sin(angles)
+    r = np.zeros((angles.shape[0], 3, 3))
+    r[:, axis, axis] = 1.0
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    r[:, i, i] = c
+    r[:, j, j] = c
+    r[:, i, j] = -s
+    r[:, j, i] = s
+    return r
+
+
+def _motion_matrices(sk: Skeleton, values: np.ndarray, bone: int) -> np.ndarray:
+    """(F, 3, 3) motion matrix M of ``bone`` (its rotation dofs, first listed acts first)."""
+    m = np.broadcast_to(np.eye(3), (values.shape[0], 3, 3)).copy()
+    start = int(sk.dof_start[bone])
+    for k, tok in enumerate(sk.dofs[bone]):
+        if tok[0] == "r":
+            m = _axis_rotations(AXIS_INDEX[tok[1]], values[:, start + k]) @ m
+    return m
+
+
+def euler_from_matrices(r: np.ndarray, order: str) -> np.ndarray:
+    """(F, 3) angles (a, b, c) in radians with ``R = R_A(a) @ R_B(b) @ R_C(c)`` for the
+    intrinsic ``order`` "ABC" (e.g. "ZYX"), from rotations ``r`` (F, 3, 3).
+
+    ``a`` comes from the third column, ``c`` and ``b`` from ``R_A(a)^T @ R``, so the angles
+    rebuild ``r`` to rounding error even at gimbal lock."""
+    i, j, k = (AXIS_INDEX[a] for a in order.lower())
+    s = 1.0 if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
+    a = np.arctan2(-s * r[:, j, k], r[:, k, k])
+    n = np.swapaxes(_axis_rotations(i, a), 1, 2) @ r
+    c = np.arctan2(s * n[:, j, i], n[:, j, j])
+    b = np.arctan2(s * n[:, i, k], n[:, k, k])
+    return np.stack([a, b, c], axis=1)
+
+
+def _check(sk: Skeleton, order: str, decimals: int | None) -> str:
+    order = str(order).upper()
+    if order not in ORDERS:
+        raise InputError(f"rotation order must be one of {', '.join(ORDERS)}, got {order!r}")
+    if decimals is not None and not (isinstance(decimals, int) and 0 <= decimals <= 17):
+        raise InputError(f"decimals must be a whole number from 0 to 17, got {decimals!r}")
+    for i in range(sk.n_bones):
+        if "l" in sk.dofs[i]:
+            raise InputError(f"bone {sk.names[i]!r} has a length dof 'l', which BVH cannot hold")
+    return order
+
+
+def _layout(sk: Skeleton, keep_empty: bool):
+    """(written bones in depth-first file order, their written parent, OFFSET of each)."""
+    vec = sk.directions * sk.lengths[:, None]
+    written: list[int] = []
+    parent: dict[int, int] = {}
+    offset: dict[int, np.ndarray] = {}
+    kids = {i: sorted(sk.children[i], key=sk.file_order.index) for i in range(sk.n_bones)}
+
+    def visit(i: int, wp: int, off: np.ndarray) -> None:
+        empty = i > 0 and sk.dof_count[i] == 0 and not off.any()
+        if empty and not keep_empty and (kids[i] or not vec[i].any()):
+            for c in kids[i]:
+                visit(c, wp, off + vec[i])
+            return
+        written.append(i)
+        parent[i] = wp
+        offset[i] = off
+        for c in kids[i]:
+            visit(c, i, vec[i].copy())
+
+    visit(0, -1, np.zeros(3))
+    return written, parent, offset, vec
+
+
+def _channels(sk: Skeleton, i: int, order: str) -> list[str]:
+    dofs = sk.dofs[i]
+    out = []
+    if i == 0 or any(t[0] == "t" for t in dofs):
+        out += ["Xposition", "Yposition", "Zposition"]
+    if i == 0 or any(t[0] == "r" for t in dofs):
+        out += [f"{a}rotation" for a in order]
+    return out
+
+
+def _bone_columns(sk, values, i, order, offset) -> list[np.ndarray]:
+    """The channel columns (each (F,)) of bone ``i``: positions then rotations (degrees)."""
+    nf = values.shape[0]
+    dofs = sk.dofs[i]
+    start = int(sk.dof_start[i])
+    t = np.zeros((nf, 3))
+    for k, tok in enumerate(dofs):
+        if tok[0] == "t":
+            t[:, "xyz".index(tok[1])] += values[:, start + k]
+    cols: list[np.ndarray] = []
+    m = _motion_matrices(sk, values, i)
+    if i == 0:
+        pos = sk.root_position + t
+        cols += [pos[:, 0], pos[:, 1], pos[:, 2]]
+        rot = m @ sk.root_frame
+    else:
+        c = sk.frames[i]
+        if any(tok[0] == "t" for tok in dofs):
+            pos = offset + t @ c.T
+            cols += [pos[:, 0], pos[:, 1], pos[:, 2]]
+        rot = c @ m @ c.T
+    if i == 0 or any(tok[0] == "r" for tok in dofs):
+        ang = np.degrees(euler_from_matrices(rot, order))
+        cols += [ang[:, 0], ang[:, 1], ang[:, 2]]
+    return cols
+
+
+def _fmt(decimals: int | None):
+    if decimals is None:
+        return lambda v: repr(v + 0.0)  # shortest text that reads back exactly; no "-0.0"
+    return lambda v: f"{v + 0.0:.{decimals}f}"
+
+
+def format_bvh(
+    skeleton: Skeleton,
+    motion: Motion | None = None,
+    order: str = "ZYX",
+    decimals: int | None = None,
+    frame_rate: float | None = None,
+    keep_empty_joints: bool = False,
+) -> str:
+    """BVH text (LF line ends) of ``skeleton`` with ``motion`` (None: one rest-pose frame).
+
+    ``order``: rotation channel order of every joint, e.g. "ZYX" (``R = Rz @ Ry @ Rx``);
+    ``decimals``: digits after the point (None: the shortest text that reads back as the
+    same float); ``frame_rate``: frames per second for ``Frame Time`` (default: the
+    motion's); ``keep_empty_joints``: also write dof-less bones at zero offset."""
+    order = _check(skeleton, order, decimals)
+    sk = skeleton
+    if motion is not None and motion.skeleton is not sk:
+        sk.check_pose(motion.values, "motion values")
+    values = sk.rest_pose()[None] if motion is None else motion.values
+    rate = frame_rate if frame_rate is not None else (motion.frame_rate if motion else 120.0)
+    if not (isinstance(rate, int | float) and math.isfinite(rate) and rate > 0):
+        raise InputError(f"frame rate must be a positive number, got {rate!r}")
+    written, parent, offset, vec = _layout(sk, keep_empty_joints)
+    num = _fmt(decimals)
+    out = ["HIERARCHY"]
+    kids: dict[int, list[int]] = {i: [] for i in written}
+    for i in written[1:]:
+        kids[parent[i]].append(i)
+    columns: list[np.ndarray] = []
+
+    def emit(i: int, depth: int) -> None:
+        pad = "  " * depth
+        ch = _channels(sk, i, order)
+        moved = any(c.endswith("position") for c in ch)
+        off = np.zeros(3) if moved else offset[i]
+        out.append(f"{pad}{'ROOT' if i == 0 else 'JOINT'} {sk.names[i]}")
+        out.append(pad + "{")
+        out.append(f"{pad}  OFFSET {' '.join(num(float(v)) for v in off)}")
+        out.append(f"{pad}  CHANNELS {len(ch)}" + "".join(" " + c for c in ch))
+        columns.extend(_bone_columns(sk, values, i, order, offset[i]))
+        for c in kids[i]:
+            emit(c, depth + 1)
+        if not kids[i]:
+            site = vec[i] if i else np.zeros(3)
+            out.extend([f"{pad}  End Site", f"{pad}  {{"])
+            out.extend([f"{pad}    OFFSET {' '.join(num(float(v)) for v in site)}", f"{pad}  }}"])
+        out.append(pad + "}")
+
+    emit(0, 0)
+    out += ["MOTION", f"Frames: {values.shape[0]}", f"Frame Time: {1.0 / rate!r}"]
+    table = np.stack(columns, axis=1) if columns else np.zeros((values.shape[0], 0))
+    if decimals is None:
+        out += [" ".join(map(num, row)) for row in table.tolist()]
+    else:
+        line = " ".join([f"%.{decimals}f"] * table.shape[1])
+        out += [line % tuple(row) for row in (table + 0.0).tolist()]
+    return "\n".join(out) + "\n"
+
+
+def save_bvh(
+    skeleton: Skeleton,
+    motion: Motion | None,
+    path: str | Path,
+    order: str = "ZYX",
+    decimals: int | None = None,
+    frame_rate: float | None = None,
+    keep_empty_joints: bool = False,
+) -> None:
+    """Write ``skeleton`` and ``motion`` to ``path`` as BVH, atomically (see
+    :func:`format_bvh` for the options)."""
+    text = format_bvh(skeleton, motion, order, decimals, frame_rate, keep_empty_joints)
+    write_atomic(path, text)
