@@ -21,12 +21,9 @@ EXIT_BAD_INPUT = 2
 
 
 def _load(asf: str, amc: str | None, frame_rate: float = 120.0):
-    from .core.amc import load_motion
-    from .core.asf import load_skeleton
+    from .core.formats import load_files
 
-    sk = load_skeleton(asf)
-    mo = load_motion(amc, sk, frame_rate=frame_rate) if amc else None
-    return sk, mo
+    return load_files(asf, amc, frame_rate)
 
 
 def _print_warnings(*objs) -> None:
@@ -150,24 +147,68 @@ def cmd_fk(args) -> int:
 
 # ----- convert ------------------------------------------------------------------------
 def cmd_convert(args) -> int:
-    from .core.amc import load_motion, save_motion
-    from .core.asf import load_skeleton, save_skeleton
+    from .core.formats import is_bvh, load_files
 
-    src = Path(args.input)
-    unit = {"degrees": "deg", "radians": "rad", None: None}[args.angles]
-    if src.suffix.lower() == ".asf":
-        sk = load_skeleton(src)
-        _print_warnings(sk)
-        save_skeleton(sk, args.output, unit)
-    else:
+    src, dst = Path(args.input), Path(args.output)
+    if src.suffix.lower() == ".amc":
         if not args.skeleton:
-            raise InputError("convert: an AMC file needs --skeleton FILE.asf")
-        sk = load_skeleton(args.skeleton)
-        mo = load_motion(src, sk)
-        _print_warnings(sk, mo)
-        save_motion(mo, args.output, unit)
-    print(f"wrote {args.output}")
+            raise InputError("convert: an AMC file needs --skeleton FILE.asf (or FILE.bvh)")
+        sk, mo = load_files(args.skeleton, src, args.fps)
+    else:
+        sk, mo = load_files(src)
+    _print_warnings(sk, mo)
+    if args.fps is not None and mo is not None:
+        if not (math.isfinite(args.fps) and args.fps > 0):
+            raise InputError(f"--fps must be a positive number, got {args.fps}")
+        mo.frame_rate = args.fps
+    if is_bvh(dst):
+        from .core.bvh_write import save_bvh
+
+        save_bvh(sk, mo, dst, order=args.order, decimals=args.decimals)
+    elif dst.suffix.lower() == ".asf" or src.suffix.lower() == ".asf":
+        from .core.asf import save_skeleton
+        from .core.formats import acclaim_skeleton
+
+        save_skeleton(acclaim_skeleton(sk), dst, _angle_unit(args))
+    else:
+        _convert_to_amc(args, sk, mo, dst)
+    print(f"wrote {dst}")
     return 0
+
+
+def _angle_unit(args) -> str | None:
+    return {"degrees": "deg", "radians": "rad", None: None}[args.angles]
+
+
+def _convert_to_amc(args, sk, mo, dst: Path) -> None:
+    """The motion as AMC; from a BVH, also its skeleton as ASF beside it, unless
+    --skeleton names an ASF with the same bones and dofs."""
+    from .core.amc import save_motion
+    from .core.asf import load_skeleton, save_skeleton
+    from .core.formats import acclaim_motion, acclaim_skeleton, is_bvh
+
+    if mo is None:
+        raise InputError(f"convert: {args.input} has no frames to write as AMC")
+    if is_bvh(args.input):
+        target = acclaim_skeleton(sk)
+        if args.skeleton:
+            given = load_skeleton(args.skeleton)
+            if (
+                tuple(n.lower() for n in given.names) != tuple(n.lower() for n in target.names)
+                or given.dofs != target.dofs
+                or not np.array_equal(given.parents, target.parents)
+            ):
+                raise InputError(
+                    f"convert: {args.skeleton} does not match the skeleton of {args.input} "
+                    "(bones, parents or dofs differ); leave out --skeleton to write one"
+                )
+            target = given
+        else:
+            asf = dst.with_suffix(".asf")
+            save_skeleton(target, asf, _angle_unit(args))
+            print(f"wrote {asf}")
+        mo = acclaim_motion(mo, target)
+    save_motion(mo, dst, _angle_unit(args))
 
 
 # ----- solve --------------------------------------------------------------------------
@@ -262,12 +303,29 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print JSON")
     sp.set_defaults(func=cmd_fk)
 
-    sp = sub.add_parser("convert", help="re-write an ASF or AMC file canonically")
-    sp.add_argument("input", help="ASF or AMC file")
-    sp.add_argument("output", help="file to write (atomically)")
-    sp.add_argument("--skeleton", help="the ASF an AMC input belongs to")
+    sp = sub.add_parser(
+        "convert", help="convert between ASF/AMC and BVH, or re-write a file canonically"
+    )
+    sp.add_argument("input", help="ASF, AMC or BVH file")
+    sp.add_argument("output", help="file to write (atomically): .asf, .amc or .bvh")
+    sp.add_argument("--skeleton", help="the ASF (or BVH) an AMC input belongs to")
     sp.add_argument(
         "--angles", choices=["degrees", "radians"], help="angle unit to write (default: as read)"
+    )
+    sp.add_argument(
+        "--fps", type=float, help="frame rate of the motion (default: the BVH's; AMC: 120)"
+    )
+    sp.add_argument(
+        "--order",
+        default="ZYX",
+        type=str.upper,
+        choices=["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"],
+        help="BVH output: rotation channel order of every joint (default ZYX)",
+    )
+    sp.add_argument(
+        "--decimals",
+        type=int,
+        help="BVH output: digits after the point (default: the shortest exact text)",
     )
     sp.set_defaults(func=cmd_convert)
 

@@ -1,0 +1,87 @@
+"""One loader for every file format: ``.asf``/``.amc`` (Acclaim) and ``.bvh``.
+
+The extension (case-insensitive) picks the reader. A ``.bvh`` holds a skeleton and a motion,
+so it can stand in for the ASF, for the AMC, or for both.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from ..errors import InputError
+from .amc import load_motion
+from .asf import load_skeleton
+from .bvh import load_bvh
+from .skeleton import Motion, Skeleton
+
+
+def is_bvh(path: str | Path) -> bool:
+    """True when ``path`` names a BVH file (by its extension, case-insensitive)."""
+    return Path(path).suffix.lower() == ".bvh"
+
+
+def load_files(
+    skeleton_path: str | Path,
+    motion_path: str | Path | None = None,
+    frame_rate: float | None = None,
+) -> tuple[Skeleton, Motion | None]:
+    """``(skeleton, motion)`` from an ASF (+ AMC) or a BVH (+ an AMC or BVH motion).
+
+    - ``.asf`` [+ ``.amc``]: the Acclaim pair; the AMC's rate is ``frame_rate`` (default 120).
+    - ``.bvh`` alone: its skeleton and motion (None if it has no frames); rate from
+      ``Frame Time``.
+    - ``.bvh`` + ``.amc``: an AMC written for that skeleton (e.g. by ``convert``).
+    - ``.bvh`` + ``.bvh``: the second file's motion on the first's skeleton; both must have
+      the same joints and channels.
+
+    Other extensions read as ASF and AMC. Raises the readers' errors, or InputError.
+    """
+    rate = 120.0 if frame_rate is None else frame_rate
+    if is_bvh(skeleton_path):
+        sk, mo = load_bvh(skeleton_path)
+    else:
+        sk, mo = load_skeleton(skeleton_path), None
+        if motion_path is not None and is_bvh(motion_path):
+            raise InputError(
+                f"{motion_path}: a BVH holds its own skeleton; give it in place of the ASF"
+            )
+    if motion_path is None:
+        return sk, mo
+    if not is_bvh(motion_path):
+        return sk, load_motion(motion_path, sk, frame_rate=rate)
+    sk2, mo2 = load_bvh(motion_path)
+    if sk2.names != sk.names or sk2.dofs != sk.dofs:
+        raise InputError(
+            f"{motion_path}: its joints or channels differ from those of {skeleton_path}"
+        )
+    if mo2 is None:
+        return sk, None
+    return sk, replace(mo2, skeleton=sk)
+
+
+def acclaim_skeleton(skeleton: Skeleton) -> Skeleton:
+    """``skeleton`` with its root named ``root``, as ASF and AMC files need (a BVH root is
+    usually called ``Hips``); the same object when it already is. Another bone called
+    ``root`` becomes ``root_2`` (or ``root_3``...)."""
+    if skeleton.names[0] == "root":
+        return skeleton
+    taken = {n.lower() for n in skeleton.names[1:]}
+    names = list(skeleton.names)
+    for i in range(1, len(names)):
+        if names[i].lower() == "root":
+            k = 2
+            while f"root_{k}" in taken:
+                k += 1
+            names[i] = f"root_{k}"
+            taken.add(names[i])
+    names[0] = "root"
+    return replace(skeleton, names=tuple(names), warnings=list(skeleton.warnings))
+
+
+def acclaim_motion(motion: Motion, skeleton: Skeleton) -> Motion:
+    """``motion`` moved onto ``skeleton`` (same dof layout, e.g. :func:`acclaim_skeleton`'s
+    result). Raises InputError when the layouts differ."""
+    if skeleton.dofs != motion.skeleton.dofs:
+        raise InputError("the motion's dofs differ from the skeleton's")
+    return replace(motion, skeleton=skeleton)
