@@ -14,16 +14,20 @@ Importing this package imports only numpy and numba (no GL).
 
 from .core.amc import format_amc, load_motion, parse_amc, save_motion
 from .core.asf import format_asf, load_skeleton, parse_asf, save_skeleton
+from .core.bvh import load_bvh, parse_bvh
+from .core.bvh_write import format_bvh, save_bvh
 from .core.fk import FKResult, forward_kinematics
+from .core.formats import load_files
 from .core.ik import IKResult, IKSolver, solve_ik
 from .core.skeleton import Motion, Skeleton
-from .errors import AmcError, AsfError, IkViewerError, InputError, ParseError
+from .errors import AmcError, AsfError, BvhError, IkViewerError, InputError, ParseError
 
 __version__ = "0.1.0"
 
 __all__ = [
     "AmcError",
     "AsfError",
+    "BvhError",
     "FKResult",
     "IKResult",
     "IKSolver",
@@ -35,11 +39,16 @@ __all__ = [
     "__version__",
     "format_amc",
     "format_asf",
+    "format_bvh",
     "forward_kinematics",
+    "load_bvh",
+    "load_files",
     "load_motion",
     "load_skeleton",
     "parse_amc",
     "parse_asf",
+    "parse_bvh",
+    "save_bvh",
     "save_motion",
     "save_skeleton",
     "solve_ik",
