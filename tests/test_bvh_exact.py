@@ -101,7 +101,7 @@ def test_bvhio_reads_the_written_bvh_at_the_source_positions(source, tmp_path):
 def test_rounded_bvh_stays_within_its_bound(source, decimals):
     sk, mo = source
     back_sk, back_mo = ik.parse_bvh(ik.format_bvh(sk, mo, decimals=decimals))
-    assert _max_error(sk, mo, back_sk, back_mo) < 10.0 ** -decimals * sk.height()
+    assert _max_error(sk, mo, back_sk, back_mo) < 10.0**-decimals * sk.height()
 
 
 def test_bvh_through_asf_amc_back_to_bvh_keeps_the_positions(source, tmp_path):
@@ -128,6 +128,7 @@ def test_bvh_read_and_written_again_keeps_the_positions(source):
     sk, mo = source
     text = ik.format_bvh(sk, mo)
     again = ik.format_bvh(*ik.parse_bvh(text))
+
     def words(t: str) -> list[str]:  # the hierarchy without its numbers
         return [w for w in t.split("MOTION")[0].split() if not w[-1].isdigit()]
 

@@ -31,6 +31,8 @@ _CHANNELS = {
     for axis in "XYZ"
     for kind in ("rotation", "position")
 }
+_MAX_EMPTY_FRAMES = 100_000
+_MAX_DEPTH = 300  # the readers recurse per level
 _CHANNEL_LIST = "Xposition Yposition Zposition Xrotation Yrotation Zrotation"
 
 
@@ -115,7 +117,9 @@ class _Hierarchy:
             )
         return "_".join(parts)
 
-    def parse_joint(self, line: int, parent: int) -> int:
+    def parse_joint(self, line: int, parent: int, depth: int = 0) -> int:
+        if depth > _MAX_DEPTH:
+            raise self.error(line, f"expected joints nested at most {_MAX_DEPTH} deep, found more")
         name = self.joint_name(line)
         j = _Joint(name=name, line=line, parent=parent)
         self.joints.append(j)
@@ -132,7 +136,7 @@ class _Hierarchy:
             elif key == "CHANNELS" and not seen_channels:
                 j.channels, seen_channels = self.parse_channels(ln), True
             elif key == "JOINT":
-                j.children.append(self.parse_joint(ln, index))
+                j.children.append(self.parse_joint(ln, index, depth + 1))
             elif key == "END":
                 self.expect("Site", "'Site' after 'End'")
                 self.parse_end_site(ln, j)
@@ -148,7 +152,7 @@ class _Hierarchy:
 
     def parse_channels(self, line: int) -> list[str]:
         ln, tok = self.take("a channel count after CHANNELS")
-        if not tok.isdigit() or int(tok) > 6:
+        if not (tok.isascii() and tok.isdigit()) or int(tok) > 6:
             raise self.error(ln, f"CHANNELS: expected a count from 0 to 6, found {tok!r}")
         out: list[str] = []
         for _ in range(int(tok)):
@@ -311,6 +315,13 @@ def _header_value(lines: list[str], i: int, key: str, path) -> tuple[str, int]:
 def _motion_values(lines, first, n_frames, n_ch, path, frames_line) -> np.ndarray:
     """(n_frames, n_ch) float64 from the frame lines starting at index ``first``."""
     if n_ch == 0:
+        if n_frames > _MAX_EMPTY_FRAMES or any(s.strip() for s in lines[first:]):
+            raise BvhError(
+                f"no joint has channels, so expected at most {_MAX_EMPTY_FRAMES} frames "
+                "and no data",
+                path,
+                frames_line,
+            )
         return np.zeros((n_frames, 0))
     body = "\n".join(lines[first:])
     toks = body.split()
@@ -362,7 +373,7 @@ def _frames(lines, motion_index, path) -> tuple[int, float, int, int, list[str]]
             f"expected MOTION alone on its line, found {' '.join(extra)!r}", path, motion_index + 1
         )
     tok, i = _header_value(lines, motion_index + 1, "Frames", path)
-    if not tok.isdigit():
+    if not (tok.isascii() and tok.isdigit()):
         raise BvhError(f"Frames: expected a whole number, found {tok!r}", path, i + 1)
     n_frames, frames_line = int(tok), i + 1
     tok, i = _header_value(lines, i + 1, "Frame Time", path)
