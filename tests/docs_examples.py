@@ -7,7 +7,7 @@ Three forms count as examples:
   ``...`` inside a line for any text;
 - a fenced ``python`` block: run as a script; when the next fenced block is an
   ``output`` block, what the script prints must match it (ellipsis as above);
-- an inline code span that starts with ``ikviewer ``, has arguments and names no
+- an inline code span that starts with ``ikviewer ``, names a file and no
   placeholder (no upper-case file names such as ``SKELETON.asf``, no ``[``): run, it
   must exit 0.
 
@@ -22,6 +22,7 @@ from pathlib import Path
 
 _FENCE = re.compile(r"^```(\w*)\s*$")
 _INLINE = re.compile(r"`(ikviewer [^`]+)`")
+_FILE = re.compile(r"\S\.(asf|amc|bvh|json|png)\b", re.I)
 _PLACEHOLDER = re.compile(r"\[|\b[A-Z][A-Z_]+\.[a-zA-Z]+\b|\bN\b|\.\.\.|\|")
 
 
@@ -81,8 +82,8 @@ def _inline(path: Path, text: str) -> list[Example]:
         if any(a <= m.start() < b for a, b in fenced):
             continue
         cmd = " ".join(m.group(1).split())
-        # `ikviewer render` in prose names a command; an example has arguments
-        if len(cmd.split()) < 3 or _PLACEHOLDER.search(cmd):
+        # `ikviewer solve --preset natural` in prose names an option; an example names a file
+        if not _FILE.search(cmd) or _PLACEHOLDER.search(cmd):
             continue
         line = text.count("\n", 0, m.start()) + 1
         found.append(Example(path, line, "inline", commands=[(cmd, "")]))

@@ -97,4 +97,4 @@ def test_documented_example_runs_as_shown(ex: Example, tmp_path: Path) -> None:
 
 def test_the_documents_hold_examples() -> None:
     kinds = {ex.kind for ex in EXAMPLES}
-    assert {"python", "inline"} <= kinds
+    assert {"console", "python", "inline"} <= kinds
