@@ -76,6 +76,9 @@ def bench_parse(d, repeats):
     asf, amc = d / "01.asf", d / "01_01.amc"
     rows = []
     sk = ikviewer.load_skeleton(asf)
+    # repeated reads in one process use the compiled scanner once it is loaded (a one-shot
+    # read skips it: bench_startup.py times that as a whole process)
+    ikviewer.load_motion(amc, sk, fast=True)
     t_ik_asf = median_time(lambda: ikviewer.load_skeleton(asf), repeats * 3)
     t_ik_amc = median_time(lambda: ikviewer.load_motion(amc, sk), repeats)
     nf = ikviewer.load_motion(amc, sk).n_frames

@@ -287,7 +287,7 @@ def test_missing_file_is_a_package_error(tmp_path):
 def test_fast_and_careful_amc_readers_agree(data_file, asf, amc):
     sk = ik.load_skeleton(data_file(asf))
     text = data_file(amc).read_bytes().decode("latin-1")
-    fast = ik.parse_amc(text, sk)
+    fast = ik.parse_amc(text, sk, fast=True)
     careful = ik.parse_amc(text, sk, fast=False)
     assert np.array_equal(fast.values, careful.values)
     assert np.array_equal(fast.frame_numbers, careful.frame_numbers)

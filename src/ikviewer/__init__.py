@@ -9,38 +9,53 @@ The API a script or notebook uses::
     res = ik.solve_ik(sk, mo.pose(0), "lowerback", "rfingers", target=(5, 15, 5))
     ik.save_motion(mo, "copy.amc")
 
-Importing this package imports only numpy and numba (no GL).
+Importing this package imports no numpy, numba or GL: each name is imported from its
+module at first use (PEP 562), so ``import ikviewer`` and the command line start fast and
+a one-shot script loads only what it uses. To export a new name, add it to ``_EXPORTS``
+below (name -> module, relative to this package); ``__all__`` follows from the table
+(the error types, light, are imported at once).
 """
 
-from .core.amc import format_amc, load_motion, parse_amc, save_motion
-from .core.asf import format_asf, load_skeleton, parse_asf, save_skeleton
-from .core.fk import FKResult, forward_kinematics
-from .core.ik import IKResult, IKSolver, solve_ik
-from .core.skeleton import Motion, Skeleton
-from .errors import AmcError, AsfError, IkViewerError, InputError, ParseError
+from __future__ import annotations
+
+import importlib
+
+from .errors import AmcError, AsfError, IkViewerError, InputError, ParseError  # noqa: F401
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "AmcError",
-    "AsfError",
-    "FKResult",
-    "IKResult",
-    "IKSolver",
-    "IkViewerError",
-    "InputError",
-    "Motion",
-    "ParseError",
-    "Skeleton",
-    "__version__",
-    "format_amc",
-    "format_asf",
-    "forward_kinematics",
-    "load_motion",
-    "load_skeleton",
-    "parse_amc",
-    "parse_asf",
-    "save_motion",
-    "save_skeleton",
-    "solve_ik",
-]
+#: public name -> the module that defines it
+_EXPORTS = {
+    "format_amc": ".core.amc",
+    "load_motion": ".core.amc",
+    "parse_amc": ".core.amc",
+    "save_motion": ".core.amc",
+    "format_asf": ".core.asf",
+    "load_skeleton": ".core.asf",
+    "parse_asf": ".core.asf",
+    "save_skeleton": ".core.asf",
+    "FKResult": ".core.fk",
+    "forward_kinematics": ".core.fk",
+    "IKResult": ".core.ik",
+    "IKSolver": ".core.ik",
+    "solve_ik": ".core.ik",
+    "Motion": ".core.skeleton",
+    "Skeleton": ".core.skeleton",
+}
+
+__all__ = sorted(
+    [*_EXPORTS, "AmcError", "AsfError", "IkViewerError", "InputError", "ParseError", "__version__"]
+)
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'ikviewer' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value  # later lookups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))

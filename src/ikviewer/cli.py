@@ -15,8 +15,6 @@ import re
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from .errors import IkViewerError, InputError
 
 EXIT_BAD_INPUT = 2
@@ -38,7 +36,7 @@ def _print_warnings(*objs) -> None:
 
 
 def _deg(v: float) -> str:
-    return "inf" if np.isinf(v) and v > 0 else "-inf" if np.isinf(v) else f"{np.degrees(v):g}"
+    return "inf" if v == math.inf else "-inf" if v == -math.inf else f"{math.degrees(v):g}"
 
 
 # ----- info ---------------------------------------------------------------------------
@@ -55,7 +53,7 @@ def cmd_info(args) -> int:
     print(
         f"  root: order {' '.join(t.upper() for t in sk.dofs[0])}, axis "
         f"{sk.root_axis_order}, position {' '.join(f'{v:g}' for v in sk.root_position)}, "
-        f"orientation {' '.join(f'{np.degrees(v):g}' for v in sk.root_orientation)} deg"
+        f"orientation {' '.join(f'{math.degrees(v):g}' for v in sk.root_orientation)} deg"
     )
     width = max(len(n) for n in sk.names)
     print(f"  {'bone':<{width}}  {'parent':<{width}}  {'length':>9}  dofs (limits, deg)")
@@ -64,7 +62,7 @@ def cmd_info(args) -> int:
         lims = sk.limits[sk.dof_slice(i)]
         dofs = []
         for t, (lo, hi) in zip(sk.dofs[i], lims, strict=True):
-            if i == 0 or np.all(np.isinf([lo, hi])):
+            if i == 0 or (math.isinf(lo) and math.isinf(hi)):
                 dofs.append(t)
             elif t in ("rx", "ry", "rz"):
                 dofs.append(f"{t} [{_deg(lo)}, {_deg(hi)}]")

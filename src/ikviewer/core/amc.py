@@ -4,17 +4,25 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import AmcError, InputError
-from ._amc_kernel import scan_frames
 from .files import write_atomic
 from .floattext import texts
 from .lexer import parse_float, read_text
 from .skeleton import Motion, Skeleton
+
+#: once a process has read this many characters of AMC (this file included), regular
+#: files go to the compiled scanner: loading numba and the cached kernel costs ~0.3 s,
+#: the careful reader ~35 ms per MB more than the scanner, so a one-shot read of a usual
+#: file is quicker without the scanner and a batch of files soon pays for loading it
+SCANNER_MIN_CHARS = 8_000_000
+_SCANNER = __name__.rsplit(".", 1)[0] + "._amc_kernel"
+_careful_chars = 0
 
 #: a frame-number line: ASCII digits only (``int()`` would also take "²" or "١")
 _FRAME_NUMBER = re.compile(r"[+-]?[0-9]+")
@@ -28,13 +36,15 @@ def parse_amc(
     frame_rate: float = 120.0,
     progress: Callable[[float], None] | None = None,
     *,
-    fast: bool = True,
+    fast: bool | None = None,
 ) -> Motion:
     """Parse AMC text for ``skeleton``. ``path`` only names the source in messages;
     ``progress`` (optional) is called with the fraction of lines read so far.
 
-    ``fast=False`` skips the compiled scanner and reads every file line by line; the
-    result (frames or error) is the same either way, only slower."""
+    ``fast``: whether the compiled scanner may read a regular file (True), never (False),
+    or, by default, once it is loaded or the process has read ``SCANNER_MIN_CHARS`` of
+    AMC text: a one-shot read of a usual file is quicker without loading it. The result
+    (frames or error) is the same either way."""
     where = str(path) if path is not None else None
 
     def error(line: int, msg: str) -> AmcError:
@@ -75,10 +85,14 @@ def parse_amc(
             raise error(1, "empty file: expected an AMC header and frames")
         raise error(len(lines), "expected a frame number after the header, found end of file")
 
+    global _careful_chars
+    if fast is None:
+        fast = _SCANNER in sys.modules or _careful_chars + len(text) >= SCANNER_MIN_CHARS
     regular = _parse_regular(text, lines, i, skeleton) if fast else None
     if regular is not None:
         values, nums = regular
     else:
+        _careful_chars += len(text)
         values, nums = _parse_careful(lines, i, skeleton, error, warn, progress)
     if angle_unit == "deg":
         values[:, skeleton.rotation_mask] *= math.pi / 180.0
@@ -251,6 +265,10 @@ def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
     max_frames = len(body) // (len(names) + 1) + 1
     values = np.zeros((max_frames, skeleton.n_dofs))
     nums = np.zeros(max_frames, dtype=np.int64)
+    from ._amc_kernel import scan_frames
+    from .warmup import announce_if_cold
+
+    announce_if_cold()
     nf = scan_frames(
         buf, np.frombuffer(b"".join(encoded), dtype=np.uint8), name_off, counts, cols, values, nums
     )
@@ -291,14 +309,17 @@ def load_motion(
     skeleton: Skeleton,
     frame_rate: float = 120.0,
     progress: Callable[[float], None] | None = None,
+    *,
+    fast: bool | None = None,
 ) -> Motion:
     """Read an AMC file for ``skeleton``. Raises :class:`AmcError` (file:line: message)
-    on bad input; odd but legal content loads, with messages in ``motion.warnings``."""
+    on bad input; odd but legal content loads, with messages in ``motion.warnings``.
+    ``fast``: as for :func:`parse_amc`."""
     try:
         text = read_text(path)
     except OSError as exc:
         raise AmcError(f"cannot read file: {exc.strerror or exc}", path) from None
-    return parse_amc(text, skeleton, path, frame_rate, progress)
+    return parse_amc(text, skeleton, path, frame_rate, progress, fast=fast)
 
 
 def format_amc(motion: Motion, angle_unit: str | None = None) -> str:

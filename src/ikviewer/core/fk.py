@@ -13,7 +13,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ._kernels import fk_frames, pack_skeleton
 from .skeleton import Skeleton
 
 
@@ -34,6 +33,10 @@ class FKResult:
 def kernel_data(skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The skeleton packed for the compiled kernels, cached on the skeleton."""
     if skeleton._kernel_data is None:
+        from ._kernels import pack_skeleton
+        from .warmup import announce_if_cold
+
+        announce_if_cold()
         skeleton._kernel_data = pack_skeleton(skeleton)
     return skeleton._kernel_data
 
@@ -44,6 +47,9 @@ def forward_kinematics(skeleton: Skeleton, pose) -> FKResult:
     Rotations in radians, translations in file length units; returns an :class:`FKResult`
     whose arrays have a leading frame axis exactly when ``pose`` has one.
     """
+    from ._kernels import fk_frames  # numba: loaded at the first FK, not at import
+
+    ip, fp, kind = kernel_data(skeleton)
     n = skeleton.n_dofs
     if (
         type(pose) is np.ndarray
@@ -56,7 +62,6 @@ def forward_kinematics(skeleton: Skeleton, pose) -> FKResult:
         values = np.ascontiguousarray(skeleton.check_pose(pose))
     single = values.ndim == 1
     v2 = values.reshape(-1, n)
-    ip, fp, kind = kernel_data(skeleton)
     nf, b = v2.shape[0], skeleton.n_bones
     rot = np.empty((nf, b, 3, 3))
     pos = np.empty((nf, b, 2, 3))
@@ -65,3 +70,21 @@ def forward_kinematics(skeleton: Skeleton, pose) -> FKResult:
     if single:
         return FKResult(rot[0], pos[0, :, 0], pos[0, :, 1])
     return FKResult(rot, pos[:, :, 0], pos[:, :, 1])
+
+
+def rest_positions(skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray]:
+    """(starts, ends), each (B, 3) file length units: FK of the rest pose without the
+    compiled kernels (plain numpy, for one-shot uses such as ``ikviewer info``).
+
+    With every dof zero, ``G_i @ C_i^-1 = G_p @ C_p^-1 = ... = O`` (the root's pre-set
+    orientation), so each end is its parent's end plus ``O @ d_i * length_i``.
+    """
+    o = skeleton.root_frame
+    step = (skeleton.directions * skeleton.lengths[:, None]) @ o.T
+    ends = np.empty((skeleton.n_bones, 3))
+    starts = np.empty((skeleton.n_bones, 3))
+    ends[0] = starts[0] = skeleton.root_position
+    for i in range(1, skeleton.n_bones):  # parents come first (breadth-first order)
+        starts[i] = ends[skeleton.parents[i]]
+        ends[i] = starts[i] + step[i]
+    return starts, ends

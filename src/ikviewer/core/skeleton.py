@@ -182,11 +182,10 @@ class Skeleton:
 
     def height(self) -> float:
         """Rest-pose extent along the world Y axis, file length units (for framing)."""
-        from .fk import forward_kinematics
+        from .fk import rest_positions  # plain numpy: no compiled kernel needed
 
-        fk = forward_kinematics(self, self.rest_pose())
-        pts = np.concatenate([fk.starts, fk.ends])
-        return float(np.ptp(pts[:, 1]))
+        starts, ends = rest_positions(self)
+        return float(np.ptp(np.concatenate([starts, ends])[:, 1]))
 
 
 def to_file_units(skeleton: Skeleton, values: np.ndarray, angle_unit: str) -> np.ndarray:

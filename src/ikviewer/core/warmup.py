@@ -9,7 +9,64 @@ for exactly the argument types the package uses.
 
 from __future__ import annotations
 
+import os
+import sys
 import time
+from pathlib import Path
+
+#: the modules of compiled kernels (add a new kernel module here): their cache is checked
+#: before first use, so that a cold start says it is compiling rather than look hung
+KERNEL_MODULES = ("_kernels", "_ik_kernel", "_amc_kernel")
+_announced = False
+
+
+def cache_is_cold() -> bool:
+    """True when some kernel module has no numba cache index newer than its source
+    (then its first call compiles, ~10 s in all)."""
+    here = Path(__file__).parent
+    places = [here / "__pycache__"]
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        places.append(Path(os.environ["NUMBA_CACHE_DIR"]))
+    for name in KERNEL_MODULES:
+        src = here / f"{name}.py"
+        try:
+            newest_src = src.stat().st_mtime
+        except OSError:
+            continue
+        found = False
+        for place in places:
+            pattern = f"{name}.*.nbi"
+            hits = place.glob(pattern) if place.name == "__pycache__" else place.rglob(pattern)
+            if any(_mtime(p) >= newest_src for p in hits):
+                found = True
+                break
+        if not found:
+            return True
+    return False
+
+
+def _mtime(p: Path) -> float:
+    try:
+        return p.stat().st_mtime
+    except OSError:
+        return 0.0
+
+
+def announce_if_cold() -> None:
+    """Say once on stderr that the kernels are being compiled, when numba's cache is
+    empty or stale (``IKVIEWER_QUIET=1`` silences it)."""
+    global _announced
+    if _announced:
+        return
+    _announced = True
+    if os.environ.get("IKVIEWER_QUIET") or not cache_is_cold():
+        return
+    print(
+        "ikviewer: first use: compiling the numba kernels (about 10 s, once; cached afterwards)",
+        file=sys.stderr,
+        flush=True,
+    )
+
 
 _ASF = """:version 1.10
 :units
@@ -53,7 +110,7 @@ def compile_all() -> float:
 
     t0 = time.perf_counter()
     sk = parse_asf(_ASF)
-    mo = parse_amc(_AMC * 1, sk)
+    mo = parse_amc(_AMC * 1, sk, fast=True)
     forward_kinematics(sk, mo.values)
     forward_kinematics(sk, mo.values[0])
     solver = IKSolver(sk, "a", "b")
