@@ -259,6 +259,7 @@ def test_every_bad_invocation_is_one_line_and_exit_2(bad_invocation_files, capsy
     assert status == 2
     lines = out.err.splitlines()
     assert len(lines) == 1 and lines[0].startswith("ikviewer: "), out.err
+    assert not lines[0].startswith("ikviewer: ikviewer")
     assert "Traceback" not in out.err and out.out == ""
 
 
@@ -297,3 +298,38 @@ def test_convert_writes_a_file_with_the_umask_mode(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "w.amc").stat().st_mode & 0o777 == 0o644
+
+
+# ----- the same commands on the bundled files (a clone without ../shared tests them) ------
+def test_info_on_the_bundled_files(capsys):
+    from ikviewer.cli import main
+
+    assert main(["info", ASF, AMC]) == 0
+    out = capsys.readouterr().out
+    assert "bones: 31" in out and "frames: 480" in out and "angle deg" in out
+
+
+def test_convert_of_the_bundled_files_reads_back_bit_for_bit(tmp_path, capsys):
+    from ikviewer.cli import main
+
+    assert main(["convert", ASF, str(tmp_path / "s.asf"), "--angles", "radians"]) == 0
+    args = ["convert", AMC, str(tmp_path / "m.amc"), "--skeleton", ASF, "--angles", "radians"]
+    assert main(args) == 0
+    sk = ik.load_skeleton(ASF)
+    back_sk = ik.load_skeleton(tmp_path / "s.asf")
+    assert back_sk.axis_angles.tobytes() == sk.axis_angles.tobytes()
+    assert back_sk.limits.tobytes() == sk.limits.tobytes()
+    back = ik.load_motion(tmp_path / "m.amc", back_sk)
+    assert back.values.tobytes() == ik.load_motion(AMC, sk).values.tobytes()
+
+
+def test_solve_on_the_bundled_skeleton_reaches_a_near_target(capsys):
+    from ikviewer.cli import main
+
+    sk = ik.load_skeleton(ASF)
+    end = ik.forward_kinematics(sk, sk.rest_pose()).ends[sk.bone_index("rhand")]
+    target = [f"{v:.6f}" for v in end + [0.5, 0.5, 0.5]]
+    argv = ["solve", ASF, "--start", "lowerback", "--end", "rhand", "--target", *target]
+    assert main([*argv, "--epsilon", "1e-4", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["status"] == "converged" and doc["error"] < 1e-4

@@ -293,7 +293,8 @@ class _Parser(argparse.ArgumentParser):
     ``--help`` is for)."""
 
     def error(self, message: str):
-        raise _UsageError(f"{self.prog.removeprefix('ikviewer ') or 'ikviewer'}: {message}")
+        command = self.prog.partition(" ")[2]  # "" for the top level
+        raise _UsageError(f"{command}: {message}" if command else message)
 
 
 # ----- parser -------------------------------------------------------------------------
