@@ -76,9 +76,24 @@ def test_rest_positions_follow_a_turned_and_moved_root():
 def test_a_fresh_copy_of_the_package_knows_its_kernel_cache_is_cold(tmp_path):
     src = Path(ik.__file__).parent
     shutil.copytree(src, tmp_path / "ikviewer", ignore=shutil.ignore_patterns("__pycache__"))
-    code = "from ikviewer.core.warmup import cache_is_cold\nprint(cache_is_cold())"
+    code = (
+        "from ikviewer.core.warmup import announce_if_cold, cache_is_cold\n"
+        "print(cache_is_cold())\nannounce_if_cold()\nannounce_if_cold()"
+    )
     env = {"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"}
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60
     )
     assert out.stdout.strip() == "True", out.stderr
+    lines = out.stderr.splitlines()
+    assert len(lines) == 1 and "compiling the numba kernels" in lines[0]
+
+
+def test_the_installed_tree_with_a_warm_cache_says_nothing():
+    from ikviewer.core.warmup import cache_is_cold
+
+    if cache_is_cold():
+        pytest.skip("numba's cache is cold here (run python -m ikviewer.core.warmup)")
+    code = "from ikviewer.core.warmup import announce_if_cold\nannounce_if_cold()"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.stderr == ""
