@@ -55,31 +55,7 @@ def parse_amc(
 
     lines = text.splitlines()
     warnings: list[str] = []
-    header: list[str] = []
-    angle_unit = skeleton.angle_unit
-    i = 0
-    # header: comment and ':' keyword lines, in any number
-    while i < len(lines):
-        s = lines[i].strip()
-        if not s or s.startswith("#"):
-            if s:
-                header.append(s)
-            i += 1
-            continue
-        if s.startswith(":"):
-            key = s.split()[0].upper()
-            if key == ":DEGREES":
-                angle_unit = "deg"
-            elif key == ":RADIANS":
-                angle_unit = "rad"
-            elif key != ":FULLY-SPECIFIED":
-                warnings.append(
-                    f"{where or '<input>'}:{i + 1}: unknown header keyword {s.split()[0]!r} ignored"
-                )
-            header.append(s)
-            i += 1
-            continue
-        break
+    i, header, angle_unit = _read_header(lines, skeleton.angle_unit, warn)
     if i >= len(lines):
         if not any(line.strip() for line in lines):
             raise error(1, "empty file: expected an AMC header and frames")
@@ -110,6 +86,29 @@ def parse_amc(
         warnings=warnings,
         path=where,
     )
+
+
+def _read_header(lines: list[str], angle_unit: str, warn) -> tuple[int, list[str], str]:
+    """Comment and ':' keyword lines, in any number: (index of the first other line, the
+    header lines kept, the angle unit they set)."""
+    header: list[str] = []
+    i = 0
+    while i < len(lines):
+        s = lines[i].strip()
+        if s.startswith(":"):
+            key = s.split()[0].upper()
+            if key == ":DEGREES":
+                angle_unit = "deg"
+            elif key == ":RADIANS":
+                angle_unit = "rad"
+            elif key != ":FULLY-SPECIFIED":
+                warn(i + 1, f"unknown header keyword {s.split()[0]!r} ignored")
+        elif s and not s.startswith("#"):
+            break
+        if s:
+            header.append(s)
+        i += 1
+    return i, header, angle_unit
 
 
 def _parse_careful(lines: list[str], i: int, skeleton: Skeleton, error, warn, progress):
@@ -204,6 +203,14 @@ def _parse_careful(lines: list[str], i: int, skeleton: Skeleton, error, warn, pr
         raise error(total, "expected at least one frame, found none")
     close_frame(True)
 
+    values = _place_values(tokens, dest, ncount, entry_line, (cur + 1, n_dofs), error)
+    return values, np.asarray(frame_numbers, dtype=np.int64)
+
+
+def _place_values(tokens, dest, ncount, entry_line, shape, error) -> np.ndarray:
+    """The (F, D) array of the number tokens, entry k (``ncount[k]`` tokens from line
+    ``entry_line[k]``) going to flat index ``dest[k]`` on; the first bad or non-finite
+    number is an error at its line."""
     try:
         flat = np.array(tokens, dtype=np.float64)
         bad = ~np.isfinite(flat)
@@ -211,14 +218,12 @@ def _parse_careful(lines: list[str], i: int, skeleton: Skeleton, error, warn, pr
         bad = None
     if bad is None or bad.any():
         _raise_bad_number(tokens, ncount, entry_line, error)
-    nf = cur + 1
-    values = np.zeros(nf * n_dofs)
+    values = np.zeros(shape[0] * shape[1])
     if flat.size:
         cnt = np.asarray(ncount, dtype=np.int64)
         offsets = np.repeat(np.asarray(dest, dtype=np.int64) - np.cumsum(cnt) + cnt, cnt)
         values[offsets + np.arange(flat.size)] = flat
-    values = values.reshape(nf, n_dofs)
-    return values, np.asarray(frame_numbers, dtype=np.int64)
+    return values.reshape(shape)
 
 
 def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
