@@ -94,9 +94,10 @@ class Skeleton:
         )
         self.frames[0] = np.eye(3)
         self.root_frame = axis_frame(self.root_axis_order, self.root_orientation)
-        self.children: tuple[tuple[int, ...], ...] = tuple(
-            tuple(int(j) for j in np.nonzero(self.parents == i)[0]) for i in range(b)
-        )
+        kids: list[list[int]] = [[] for _ in range(b)]
+        for i, p in enumerate(self.parents.tolist()[1:], start=1):
+            kids[p].append(i)  # one pass: a skeleton of many bones builds in linear time
+        self.children: tuple[tuple[int, ...], ...] = tuple(tuple(k) for k in kids)
         self._kernel_data: tuple | None = None
 
     # ----- lookup -------------------------------------------------------------------
