@@ -190,6 +190,8 @@ def _angle_unit(args) -> str | None:
 def _convert_to_amc(args, sk, mo, dst: Path) -> None:
     """The motion as AMC; from a BVH, also its skeleton as ASF beside it, unless
     --skeleton names an ASF with the same bones and dofs."""
+    import numpy as np
+
     from .core.amc import save_motion
     from .core.asf import load_skeleton, save_skeleton
     from .core.formats import acclaim_motion, acclaim_skeleton, is_bvh
