@@ -187,21 +187,7 @@ class IKSolver:
         homework). ``"natural"``: the trunk, neck and clavicles stiff (0.1), the limbs free
         (1), which looks like a person reaching. A dict {bone name: weight > 0} sets the
         bones it names (others 1)."""
-        sk = self.skeleton
-        w = np.ones(self.columns.size)
-        if isinstance(weights, str):
-            if weights == "natural":
-                for c, d in enumerate(self.columns):
-                    if _is_trunk(sk.names[sk.dof_bone[d]]):
-                        w[c] = NATURAL_TRUNK_WEIGHT
-            elif weights != "uniform":
-                raise InputError(f"weights must be 'uniform', 'natural' or a dict, got {weights!r}")
-        elif weights is not None:
-            for name, value in dict(weights).items():
-                b = sk.bone_index(name)
-                if not (math.isfinite(float(value)) and float(value) > 0):
-                    raise InputError(f"weight of bone {name!r} must be > 0, got {value}")
-                w[sk.dof_bone[self.columns] == b] = float(value)
+        w = dof_weights(self.skeleton, self.columns, weights)
         self.weights = w
         self._sqrt_weights[:] = np.sqrt(w)
         self._weights_name = (
@@ -379,6 +365,37 @@ _TRUNK = (
     "spine",
     "chest",
 )
+
+
+def dof_weights(skeleton: Skeleton, columns: np.ndarray, weights) -> np.ndarray:
+    """(K,) weight of each dof in ``columns`` for ``weights`` (``None``/"uniform",
+    "natural" or a dict {bone: weight > 0}; see :meth:`IKSolver.set_weights`)."""
+    sk = skeleton
+    w = np.ones(columns.size)
+    if isinstance(weights, str):
+        if weights == "natural":
+            for c, d in enumerate(columns):
+                if _is_trunk(sk.names[sk.dof_bone[d]]):
+                    w[c] = NATURAL_TRUNK_WEIGHT
+        elif weights != "uniform":
+            raise InputError(f"weights must be 'uniform', 'natural' or a dict, got {weights!r}")
+    elif weights is not None:
+        try:
+            items = dict(weights).items()
+        except (TypeError, ValueError):
+            raise InputError(
+                f"weights must be 'uniform', 'natural' or a dict, got {weights!r}"
+            ) from None
+        for name, value in items:
+            b = sk.bone_index(name)
+            try:
+                v = float(value)
+            except (TypeError, ValueError):
+                v = math.nan
+            if not (math.isfinite(v) and v > 0):
+                raise InputError(f"weight of bone {name!r} must be > 0, got {value}")
+            w[sk.dof_bone[columns] == b] = v
+    return w
 
 
 def _is_trunk(name: str) -> bool:

@@ -22,6 +22,9 @@ from ..errors import InputError
 METHODS: tuple[str, ...] = ("pinv", "dls", "dls-adaptive")
 #: the joint-weight presets (a dict {bone: weight} is also accepted by the solver)
 WEIGHTS: tuple[str, ...] = ("uniform", "natural")
+#: how a full-body solve ranks its effectors: "strict" (pins, then goals, then posture,
+#: each in what the levels above leave free) or "weighted" (one weighted sum)
+PRIORITIES: tuple[str, ...] = ("strict", "weighted")
 #: the largest iteration budget a call may ask for (buffers are sized by it)
 MAX_ITERATIONS_LIMIT = 1_000_000
 
@@ -41,6 +44,9 @@ class SolverOptions:
     - ``use_limits``: keep the moving dofs within their ASF limits
     - ``max_angle``: trust region, radians per dof per iteration (> 0; ``inf`` = none)
     - ``weights``: one of :data:`WEIGHTS`
+    - ``angle_epsilon``: full-body solves: an orientation goal is converged when its
+      error is below this, radians, >= 0
+    - ``priorities``: full-body solves: one of :data:`PRIORITIES`
     """
 
     method: str = "pinv"
@@ -52,6 +58,8 @@ class SolverOptions:
     use_limits: bool = True
     max_angle: float = 1.0
     weights: str = "uniform"
+    angle_epsilon: float = 1e-3
+    priorities: str = "strict"
 
     def __post_init__(self) -> None:
         check_options(self)
@@ -61,7 +69,8 @@ class SolverOptions:
         return dataclasses.replace(self, **changes)
 
     def solve_kwargs(self) -> dict:
-        """The keyword arguments of ``IKSolver.solve`` (everything but ``weights``)."""
+        """The keyword arguments of ``IKSolver.solve`` (everything but ``weights`` and the
+        full-body fields)."""
         return {
             "step": self.step,
             "epsilon": self.epsilon,
@@ -95,6 +104,10 @@ def check_options(o: SolverOptions) -> None:
         raise InputError(
             f"max_iterations must be an integer in [0, {MAX_ITERATIONS_LIMIT}], got {m!r}"
         )
+    if not (_is_real(o.angle_epsilon) and o.angle_epsilon >= 0 and math.isfinite(o.angle_epsilon)):
+        raise InputError(f"angle_epsilon must be a number >= 0 (radians), got {o.angle_epsilon!r}")
+    if o.priorities not in PRIORITIES:
+        raise InputError(f"priorities must be one of {', '.join(PRIORITIES)}, got {o.priorities!r}")
     if not isinstance(o.use_limits, bool):
         raise InputError(f"use_limits must be True or False, got {o.use_limits!r}")
 

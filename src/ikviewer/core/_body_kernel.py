@@ -1,0 +1,611 @@
+"""The compiled full-body IK loop (numba). ``body.py`` explains the method and packs the
+arguments; ``docs/ik.md`` has the maths.
+
+Rows of the task: each effector has 3 position rows and/or 3 orientation rows, pins first
+(rows ``0 .. m1``), then goals (``m1 .. M``). Columns: the K moving dofs. Everything is in
+the skeleton's units: positions in file length units, angles in radians.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ._kernels import bone_step
+
+# indices into the float parameter vector
+(
+    Q_EPS,
+    Q_AEPS,
+    Q_MAXIT,
+    Q_DAMP,
+    Q_SIGMA0,
+    Q_CUTOFF,
+    Q_METHOD,
+    Q_LIMITS,
+    Q_MAXANG,
+    Q_STRICT,
+    Q_PINTOL,
+    Q_PINATOL,
+    Q_POSTURE,
+    Q_STEP,
+) = range(14)
+Q_SIZE = 14
+STATUS_CONVERGED, STATUS_UNREACHABLE, STATUS_MAX_ITERATIONS = 0, 1, 2
+METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = 0, 1, 2
+#: a step that lowers the merit by less than this fraction counts as no progress
+STALL = 1e-9
+#: weight of the posture term in the merit the line search lowers (it only breaks ties)
+POSTURE_MERIT = 1e-6
+#: pin-only Newton corrections that end every call at most (pins exact on return)
+PIN_POLISH = 6
+#: rounds of "a dof at its limit leaves the problem, re-solve" per iteration
+LIMIT_ROUNDS = 8
+
+
+@nb.njit(cache=True)
+def fk_all(q, ip, fp, kind, A, G, S, E, m, cs):
+    """FK of every bone: A, G (B, 3, 3), S, E (B, 3); cosines and sines in cs (D, 2)."""
+    for i in range(ip.shape[0]):
+        p = ip[i, 0]
+        if p < 0:
+            p = 0
+        bone_step(i, q, ip, fp, kind, G[p], E[p], m, A[i], G[i], S[i], E[i], cs)
+
+
+@nb.njit(cache=True)
+def rotation_vector(r, out):
+    """out (3,) <- the rotation vector (axis x angle, radians) of the rotation r (3, 3)."""
+    v0 = 0.5 * (r[2, 1] - r[1, 2])
+    v1 = 0.5 * (r[0, 2] - r[2, 0])
+    v2 = 0.5 * (r[1, 0] - r[0, 1])
+    s = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)  # sin(angle)
+    c = 0.5 * (r[0, 0] + r[1, 1] + r[2, 2] - 1.0)  # cos(angle)
+    ang = math.atan2(s, c)
+    if c > -0.99:
+        f = ang / s if s > 1e-300 else 1.0
+        out[0] = v0 * f
+        out[1] = v1 * f
+        out[2] = v2 * f
+        return
+    # near a half turn: the axis from the symmetric part, its sign from the skew part
+    k = 0
+    for i in range(1, 3):
+        if r[i, i] > r[k, k]:
+            k = i
+    a0 = 0.5 * (r[0, k] + r[k, 0])
+    a1 = 0.5 * (r[1, k] + r[k, 1])
+    a2 = 0.5 * (r[2, k] + r[k, 2])
+    if k == 0:
+        a0 = r[0, 0] - c
+    elif k == 1:
+        a1 = r[1, 1] - c
+    else:
+        a2 = r[2, 2] - c
+    n = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+    if a0 * v0 + a1 * v1 + a2 * v2 < 0.0:
+        n = -n
+    out[0] = a0 / n * ang
+    out[1] = a1 / n * ang
+    out[2] = a2 / n * ang
+
+
+@nb.njit(cache=True)
+def task_errors(G, E, eb, ef, er, tp, tr, rw, e, perr, rerr, t3, v3):
+    """The weighted error vector e (M,) and each effector's position error perr (E,)
+    (length) and orientation error rerr (E,) (radians, the angle of R_goal R^T)."""
+    for k in range(eb.shape[0]):
+        b = eb[k]
+        r = er[k]
+        perr[k] = 0.0
+        rerr[k] = 0.0
+        if ef[k] & 1:
+            d0 = tp[k, 0] - E[b, 0]
+            d1 = tp[k, 1] - E[b, 1]
+            d2 = tp[k, 2] - E[b, 2]
+            perr[k] = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            e[r] = rw[r] * d0
+            e[r + 1] = rw[r + 1] * d1
+            e[r + 2] = rw[r + 2] * d2
+            r += 3
+        if ef[k] & 2:
+            for i in range(3):
+                for j in range(3):
+                    t3[i, j] = tr[k, i, 0] * G[b, j, 0] + tr[k, i, 1] * G[b, j, 1]
+                    t3[i, j] += tr[k, i, 2] * G[b, j, 2]
+            rotation_vector(t3, v3)
+            rerr[k] = math.sqrt(v3[0] * v3[0] + v3[1] * v3[1] + v3[2] * v3[2])
+            e[r] = rw[r] * v3[0]
+            e[r + 1] = rw[r + 1] * v3[1]
+            e[r + 2] = rw[r + 2] * v3[2]
+
+
+@nb.njit(cache=True)
+def body_jacobian(cs, A, S, E, ip, kind, col_of_dof, eb, ef, er, rw, anc, sw, J, t):
+    """J (M, K): d(weighted error)/d(scaled dof), position rows ``a x (p - joint)``,
+    orientation rows the world axis ``a`` (rotation dofs); root translations move every
+    position by their world axis. Columns are scaled by sw (sqrt of the dof weights)."""
+    J[:, :] = 0.0
+    for j in range(ip.shape[0]):
+        k0 = ip[j, 1]
+        n = ip[j, 2]
+        for r in range(3):
+            for c in range(3):
+                t[r, c] = 1.0 if r == c else 0.0
+        for kk in range(k0 + n - 1, k0 - 1, -1):
+            code = kind[kk]
+            col = col_of_dof[kk]
+            if code >= 3:
+                if col >= 0 and code <= 5 and j == 0:
+                    for k in range(eb.shape[0]):
+                        if anc[k, j] and ef[k] & 1:
+                            rr = er[k] + code - 3
+                            J[rr, col] = rw[rr] * sw[col]
+                continue
+            if col >= 0:
+                ax0 = t[0, code]
+                ax1 = t[1, code]
+                ax2 = t[2, code]
+                if j != 0:
+                    b0 = A[j, 0, 0] * ax0 + A[j, 0, 1] * ax1 + A[j, 0, 2] * ax2
+                    b1 = A[j, 1, 0] * ax0 + A[j, 1, 1] * ax1 + A[j, 1, 2] * ax2
+                    b2 = A[j, 2, 0] * ax0 + A[j, 2, 1] * ax1 + A[j, 2, 2] * ax2
+                    ax0, ax1, ax2 = b0, b1, b2
+                s = sw[col]
+                for k in range(eb.shape[0]):
+                    if not anc[k, j]:
+                        continue
+                    rr = er[k]
+                    if ef[k] & 1:
+                        b = eb[k]
+                        r0 = E[b, 0] - S[j, 0]
+                        r1 = E[b, 1] - S[j, 1]
+                        r2 = E[b, 2] - S[j, 2]
+                        J[rr, col] = rw[rr] * s * (ax1 * r2 - ax2 * r1)
+                        J[rr + 1, col] = rw[rr + 1] * s * (ax2 * r0 - ax0 * r2)
+                        J[rr + 2, col] = rw[rr + 2] * s * (ax0 * r1 - ax1 * r0)
+                        rr += 3
+                    if ef[k] & 2:
+                        J[rr, col] = rw[rr] * s * ax0
+                        J[rr + 1, col] = rw[rr + 1] * s * ax1
+                        J[rr + 2, col] = rw[rr + 2] * s * ax2
+            # t <- t @ R_code(q)
+            cth = cs[kk, 0]
+            sth = cs[kk, 1]
+            if code == 0:
+                a_, b_ = 1, 2
+            elif code == 1:
+                a_, b_ = 2, 0
+            else:
+                a_, b_ = 0, 1
+            for r in range(3):
+                x = t[r, a_]
+                y = t[r, b_]
+                t[r, a_] = cth * x + sth * y
+                t[r, b_] = -sth * x + cth * y
+
+
+@nb.njit(cache=True)
+def chol_inverse(a, out):
+    """out <- a^-1 for a symmetric positive definite a (m, m), by Cholesky; returns the
+    lower bound 1 / |a^-1|_F of a's smallest eigenvalue, or 0.0 when a is not positive
+    definite (out is then undefined)."""
+    m = a.shape[0]
+    L = np.zeros((m, m))
+    for j in range(m):
+        s = a[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if not s > 0.0:
+            return 0.0
+        d = math.sqrt(s)
+        L[j, j] = d
+        for i in range(j + 1, m):
+            t = a[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / d
+    # inverse of L (lower triangular), then a^-1 = L^-T L^-1
+    li = np.zeros((m, m))
+    for j in range(m):
+        li[j, j] = 1.0 / L[j, j]
+        for i in range(j + 1, m):
+            t = 0.0
+            for k in range(j, i):
+                t -= L[i, k] * li[k, j]
+            li[i, j] = t / L[i, i]
+    fro = 0.0
+    for r in range(m):
+        for c in range(r, m):
+            t = 0.0
+            for k in range(c, m):
+                t += li[k, r] * li[k, c]
+            out[r, c] = t
+            out[c, r] = t
+            fro += t * t if r == c else 2.0 * t * t
+    return 1.0 / math.sqrt(fro) if fro > 0.0 else 0.0
+
+
+@nb.njit(cache=True)
+def level_inverse(X, method, damp2, cutoff, sigma0, F, H):
+    """For one priority level's (projected) Jacobian X (m, K): F (m, m) with X^T F the
+    level's damped pseudo-inverse, H (m, m) with X^T H X the projector onto its row space.
+
+    Singular values below ``sigma0`` are damped smoothly (dls-adaptive), every one by
+    ``damp2`` (dls), or cut below ``cutoff`` x the largest (pinv); H drops directions the
+    inverse ignores or damps to nearly nothing. A well-conditioned level (the usual case,
+    certified by a bound on its smallest eigenvalue) takes a Cholesky inverse instead of
+    the eigen decomposition."""
+    m = X.shape[0]
+    if m == 0:
+        return
+    g = X @ X.T
+    tr = 0.0
+    for i in range(m):
+        tr += g[i, i]
+    if tr <= 0.0:
+        F[:, :] = 0.0
+        H[:, :] = 0.0
+        return
+    lmin = chol_inverse(g, H)
+    if method == METHOD_PINV:
+        well = lmin > cutoff * cutoff * tr
+    elif method == METHOD_DLS_ADAPTIVE:
+        well = lmin > sigma0 * sigma0
+    else:
+        well = lmin > 1e-6 * damp2 and lmin > 1e-14 * tr
+    if well:
+        if method == METHOD_DLS:
+            for i in range(m):
+                g[i, i] += damp2
+            chol_inverse(g, F)
+        else:
+            F[:, :] = H
+        return
+    g = X @ X.T
+    w, v = np.linalg.eigh(g)
+    wmax = max(w[m - 1], 0.0)
+    f = np.zeros(m)
+    h = np.zeros(m)
+    lcut = cutoff * cutoff * wmax
+    rank_cut = max(1e-20 * wmax, 1e-300)
+    for i in range(m):
+        lam = w[i]
+        if lam <= rank_cut:
+            continue
+        if method == METHOD_PINV:
+            if lam > lcut:
+                f[i] = 1.0 / lam
+                h[i] = 1.0 / lam
+        else:
+            d2 = damp2
+            if method == METHOD_DLS_ADAPTIVE:
+                sv = math.sqrt(lam)
+                d2 = damp2 * (1.0 - (sv / sigma0) ** 2) if sv < sigma0 else 0.0
+            f[i] = 1.0 / (lam + d2)
+            if lam > 1e-6 * d2:
+                h[i] = 1.0 / lam
+    for r in range(m):
+        for c in range(m):
+            sf = 0.0
+            sh = 0.0
+            for i in range(m):
+                x = v[r, i] * v[c, i]
+                sf += x * f[i]
+                sh += x * h[i]
+            F[r, c] = sf
+            H[r, c] = sh
+
+
+@nb.njit(cache=True)
+def priority_step(J, e, m1, free, strict, posture, upost, method, damp2, cutoff, sigma0, u):
+    """u (K,) <- the scaled step: pins (rows 0..m1) first, goals (m1..M) in what the pins
+    leave free, the posture pull upost (K,) in what both leave (strict); or one weighted
+    least-squares level over all rows. Columns with free[c] == 0 take no part."""
+    mrows, k = J.shape
+    X = J.copy()
+    for c in range(k):
+        if not free[c]:
+            X[:, c] = 0.0
+    u[:] = 0.0
+    if not strict:
+        m1 = 0
+    X1 = X[:m1]
+    X2 = X[m1:].copy()
+    F1 = np.zeros((m1, m1))
+    H1 = np.zeros((m1, m1))
+    if m1 > 0:
+        level_inverse(X1, method, damp2, cutoff, sigma0, F1, H1)
+        u += X1.T @ (F1 @ e[:m1])
+        if X2.shape[0] > 0:
+            X2 -= (X2 @ X1.T) @ (H1 @ X1)
+    m2 = mrows - m1
+    F2 = np.zeros((m2, m2))
+    H2 = np.zeros((m2, m2))
+    if m2 > 0:
+        r2 = e[m1:] - X[m1:] @ u
+        level_inverse(X2, method, damp2, cutoff, sigma0, F2, H2)
+        u += X2.T @ (F2 @ r2)
+    if posture:
+        v = upost - u
+        for c in range(k):
+            if not free[c]:
+                v[c] = 0.0
+        if m1 > 0:
+            v -= X1.T @ (H1 @ (X1 @ v))
+        if m2 > 0:
+            v -= X2.T @ (H2 @ (X2 @ v))
+        u += v
+
+
+@nb.njit(cache=True)
+def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, dq):
+    """dq (K,) <- the step with hard limits: a dof the step would push past a limit is
+    set onto that limit, leaves the problem, and the step is solved again without it."""
+    k = cols.shape[0]
+    limits = prm[Q_LIMITS] > 0.0
+    strict = prm[Q_STRICT] > 0.0
+    damp2 = prm[Q_DAMP] * prm[Q_DAMP]
+    free = np.ones(k, dtype=np.uint8)
+    fixed = np.zeros(k)
+    eres = e.copy()
+    u = np.zeros(k)
+    upost = np.zeros(k)
+    for c in range(k):
+        upost[c] = (qref[cols[c]] - q[cols[c]]) / sw[c]
+    for _round in range(LIMIT_ROUNDS):
+        priority_step(
+            J,
+            eres,
+            m1,
+            free,
+            strict,
+            posture,
+            upost,
+            method,
+            damp2,
+            prm[Q_CUTOFF],
+            prm[Q_SIGMA0],
+            u,
+        )
+        if not limits:
+            break
+        changed = False
+        for c in range(k):
+            if not free[c]:
+                continue
+            d = cols[c]
+            v = q[d] + sw[c] * u[c]
+            if v < lo[c] or v > hi[c]:
+                lim = lo[c] if v < lo[c] else hi[c]
+                free[c] = 0
+                fixed[c] = lim - q[d]
+                changed = True
+                uf = fixed[c] / sw[c]
+                for r in range(eres.shape[0]):
+                    eres[r] -= J[r, c] * uf
+        if not changed:
+            break
+    for c in range(k):
+        dq[c] = sw[c] * u[c] if free[c] else fixed[c]
+
+
+@nb.njit(cache=True)
+def merits(e, m1, q, qref, cols, sw, posture):
+    """(pin part, goal part, posture part) of the squared errors."""
+    mp = 0.0
+    mg = 0.0
+    for r in range(e.shape[0]):
+        if r < m1:
+            mp += e[r] * e[r]
+        else:
+            mg += e[r] * e[r]
+    mq = 0.0
+    if posture:
+        for c in range(cols.shape[0]):
+            x = (qref[cols[c]] - q[cols[c]]) / sw[c]
+            mq += x * x
+    return mp, mg, mq
+
+
+@nb.njit(cache=True)
+def done(perr, rerr, ef, prm):
+    """True when every effector is within epsilon (position) and angle epsilon."""
+    for k in range(perr.shape[0]):
+        if (ef[k] & 1) and not perr[k] < prm[Q_EPS]:
+            return False
+        if (ef[k] & 2) and not rerr[k] < prm[Q_AEPS]:
+            return False
+    return True
+
+
+@nb.njit(cache=True)
+def pins_ok(perr, rerr, ef, npins, prm):
+    """True when every pin is within the pin tolerance."""
+    for k in range(npins):
+        if (ef[k] & 1) and not perr[k] < prm[Q_PINTOL]:
+            return False
+        if (ef[k] & 2) and not rerr[k] < prm[Q_PINATOL]:
+            return False
+    return True
+
+
+@nb.njit(cache=True)
+def trust_region(dq, cols, kind, maxang):
+    """Scale dq down so that no rotation dof turns by more than maxang radians."""
+    mx = 0.0
+    for c in range(dq.shape[0]):
+        if kind[cols[c]] < 3:
+            mx = max(mx, abs(dq[c]))
+    if mx > maxang:
+        dq *= maxang / mx
+
+
+@nb.njit(cache=True)
+def gradient_step(J, e, free_all, sw, dq):
+    """dq <- the steepest-descent (Cauchy) step of the weighted squared error."""
+    g = J.T @ e
+    jg = J @ g
+    gg = g @ g
+    jj = jg @ jg
+    alpha = gg / jj if jj > 0.0 else 0.0
+    for c in range(dq.shape[0]):
+        dq[c] = alpha * g[c] * sw[c]
+    return gg > 0.0 and jj > 0.0
+
+
+@nb.njit(cache=True)
+def evaluate(qt, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, ws):
+    """FK and task errors of the pose qt into the work set ws; returns its merits."""
+    A, G, S, E, C, m, t3, v3, e, perr, rerr = ws
+    fk_all(qt, ip, fp, kind, A, G, S, E, m, C)
+    task_errors(G, E, eb, ef, er, tp, tr, rw, e, perr, rerr, t3, v3)
+    return merits(e, m1, qt, qref, cols, sw, posture)
+
+
+@nb.njit(cache=True)
+def work_set(nb_, nd, mrows, ne):
+    """Arrays for one pose's FK and task errors."""
+    return (
+        np.zeros((nb_, 3, 3)),
+        np.zeros((nb_, 3, 3)),
+        np.zeros((nb_, 3)),
+        np.zeros((nb_, 3)),
+        np.zeros((nd, 2)),
+        np.zeros((3, 3)),
+        np.zeros((3, 3)),
+        np.zeros(3),
+        np.zeros(mrows),
+        np.zeros(ne),
+        np.zeros(ne),
+    )
+
+
+@nb.njit(cache=True)
+def body_solve(
+    q,
+    ip,
+    fp,
+    kind,
+    cols,
+    col_of_dof,
+    lo,
+    hi,
+    sw,
+    eb,
+    ef,
+    er,
+    rw,
+    tp,
+    tr,
+    anc,
+    npins,
+    m1,
+    qref,
+    prm,
+    hist,
+):
+    """Run the full-body loop in place on q (D,). Returns (status, iterations, error) and
+    leaves each effector's errors, end point and rotation to :func:`body_report`.
+
+    hist (max_iterations + 1,) receives the weighted error of all effectors before each
+    iteration and after the last."""
+    nb_ = ip.shape[0]
+    nd = q.shape[0]
+    k = cols.shape[0]
+    mrows = rw.shape[0]
+    ne = eb.shape[0]
+    limits = prm[Q_LIMITS] > 0.0
+    posture = prm[Q_POSTURE] > 0.0
+    maxit = int(prm[Q_MAXIT])
+    method = int(prm[Q_METHOD])
+    cur = work_set(nb_, nd, mrows, ne)
+    tri = work_set(nb_, nd, mrows, ne)
+    J = np.zeros((mrows, k))
+    dq = np.zeros(k)
+    t3 = np.zeros((3, 3))
+    qt = q.copy()
+    if limits:
+        for c in range(k):
+            q[cols[c]] = min(max(q[cols[c]], lo[c]), hi[c])
+            qt[cols[c]] = q[cols[c]]
+    mp, mg, mq = evaluate(q, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, cur)
+    phi = mp + mg + POSTURE_MERIT * mq
+    hist[0] = math.sqrt(mp + mg)
+    it = 0
+    status = STATUS_MAX_ITERATIONS
+    while True:
+        if done(cur[9], cur[10], ef, prm):
+            status = STATUS_CONVERGED
+            break
+        if it >= maxit:
+            break
+        body_jacobian(
+            cur[4], cur[0], cur[2], cur[3], ip, kind, col_of_dof, eb, ef, er, rw, anc, sw, J, t3
+        )
+        accepted = False
+        for attempt in range(2):
+            if attempt == 0:
+                limited_step(q, J, cur[8], m1, cols, lo, hi, sw, qref, prm, posture, method, dq)
+            elif not gradient_step(J, cur[8], True, sw, dq):
+                break
+            trust_region(dq, cols, kind, prm[Q_MAXANG])
+            alpha = prm[Q_STEP] if attempt == 0 else 1.0
+            for _half in range(11):
+                for c in range(k):
+                    v = q[cols[c]] + alpha * dq[c]
+                    qt[cols[c]] = min(max(v, lo[c]), hi[c]) if limits else v
+                mpt, mgt, mqt = evaluate(
+                    qt, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, tri
+                )
+                phit = mpt + mgt + POSTURE_MERIT * mqt
+                if phit < phi * (1.0 - STALL) and math.isfinite(phit):
+                    accepted = True
+                    break
+                alpha *= 0.5
+            if accepted:
+                break
+        if not accepted:
+            status = STATUS_UNREACHABLE
+            break
+        for c in range(k):
+            q[cols[c]] = qt[cols[c]]
+        cur, tri = tri, cur
+        mp, mg, mq, phi = mpt, mgt, mqt, phit
+        it += 1
+        hist[it] = math.sqrt(mp + mg)
+    # pins exact on return: a few pin-only Newton corrections
+    if npins > 0:
+        for _polish in range(PIN_POLISH):
+            if pins_ok(cur[9], cur[10], ef, npins, prm):
+                break
+            body_jacobian(
+                cur[4], cur[0], cur[2], cur[3], ip, kind, col_of_dof, eb, ef, er, rw, anc, sw, J, t3
+            )
+            limited_step(
+                q, J[:m1], cur[8][:m1], m1, cols, lo, hi, sw, qref, prm, False, METHOD_PINV, dq
+            )
+            alpha = 1.0
+            ok = False
+            for _half in range(11):
+                for c in range(k):
+                    v = q[cols[c]] + alpha * dq[c]
+                    qt[cols[c]] = min(max(v, lo[c]), hi[c]) if limits else v
+                mpt, mgt, mqt = evaluate(
+                    qt, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, tri
+                )
+                if mpt < mp and math.isfinite(mpt + mgt):
+                    ok = True
+                    break
+                alpha *= 0.5
+            if not ok:
+                break
+            for c in range(k):
+                q[cols[c]] = qt[cols[c]]
+            cur, tri = tri, cur
+            mp, mg, mq = mpt, mgt, mqt
+        if status == STATUS_CONVERGED and not done(cur[9], cur[10], ef, prm):
+            status = STATUS_UNREACHABLE  # (a polish cannot undo a goal, but be sure)
+    return status, it, math.sqrt(mp + mg), cur[3], cur[1], cur[9], cur[10]

@@ -1,0 +1,317 @@
+"""Full-body inverse kinematics: several effectors, pins held exactly, orientation goals,
+strict priorities, a posture pull, hard joint limits (``docs/ik.md`` explains the method).
+
+Which dofs move: the rotations of every bone on the paths from the effectors up to the
+root, plus the root's rotations (``root="rotate"``) and translations (``root="free"``);
+translation and length dofs of other bones never. The compiled loop is in
+``_body_kernel.py``; this module checks and packs what it is given.
+"""
+
+from __future__ import annotations
+
+import threading
+import weakref
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..errors import InputError
+from . import _body_kernel as K
+from .effectors import BodyResult, Effector, EffectorResult
+from .fk import forward_kinematics, kernel_data
+from .ik import dof_weights
+from .options import SolverOptions
+from .skeleton import Skeleton
+
+#: the root modes: the root holds still, may rotate, or may rotate and translate
+ROOT_MODES: tuple[str, ...] = ("fixed", "rotate", "free")
+_METHOD = {"pinv": K.METHOD_PINV, "dls": K.METHOD_DLS, "dls-adaptive": K.METHOD_DLS_ADAPTIVE}
+_STATUS = ("converged", "unreachable", "max_iterations")
+#: pins are held to this fraction of the skeleton's height (and this many radians)
+PIN_TOLERANCE = 1e-12
+#: an orientation error of 1 radian counts like a position error of this x height
+ORIENTATION_LENGTH = 0.1
+_DEFAULT = SolverOptions()
+
+
+class BodySolver:
+    """The full-body solver for one skeleton, root mode and set of dof weights.
+
+    Set-up that depends only on these is done here; :meth:`solve` takes the effectors
+    (any number, any bones) and keeps the set-up of the last set of effector bones.
+    """
+
+    def __init__(
+        self,
+        skeleton: Skeleton,
+        root: str = "free",
+        weights: str | dict[str, float] | None = None,
+    ):
+        if root not in ROOT_MODES:
+            raise InputError(f"root must be one of {', '.join(ROOT_MODES)}, got {root!r}")
+        self.skeleton = skeleton
+        self.root = root
+        self.weights = weights
+        self.height = max(float(skeleton.height()), 1e-9)
+        self._ip, self._fp, self._kind = kernel_data(skeleton)
+        self._layout_key: tuple | None = None
+
+    def columns_for(self, bones: Sequence[int]) -> np.ndarray:
+        """(K,) int64 pose indices of the dofs that move for effectors on ``bones``."""
+        sk = self.skeleton
+        moving = sorted({b for bone in bones for b in sk.ancestors(bone) if b != 0})
+        cols = []
+        if self.root != "fixed" and sk.dof_count[0]:
+            for d in range(int(sk.dof_start[0]), int(sk.dof_start[0] + sk.dof_count[0])):
+                if sk.dof_kind[d] < 3 or (self.root == "free" and sk.dof_kind[d] < 6):
+                    cols.append(d)
+        for b in moving:
+            start = int(sk.dof_start[b])
+            cols += [d for d in range(start, start + int(sk.dof_count[b])) if sk.dof_kind[d] < 3]
+        return np.array(cols, dtype=np.int64)
+
+    def _layout(self, bones: tuple[int, ...], flags: tuple[int, ...]):
+        """Index arrays for these effector bones and goal kinds (cached for the last)."""
+        key = (bones, flags)
+        if key == self._layout_key:
+            return self._lay
+        sk = self.skeleton
+        cols = self.columns_for(bones)
+        col_of_dof = np.full(sk.n_dofs, -1, dtype=np.int64)
+        col_of_dof[cols] = np.arange(cols.size)
+        anc = np.zeros((len(bones), sk.n_bones), dtype=np.uint8)
+        for k, b in enumerate(bones):
+            anc[k, sk.ancestors(b)] = 1
+        rows = np.cumsum([0] + [3 * ((f & 1) + (f >> 1)) for f in flags])
+        sw = np.sqrt(dof_weights(sk, cols, self.weights))
+        lo = np.ascontiguousarray(sk.limits[cols, 0])
+        hi = np.ascontiguousarray(sk.limits[cols, 1])
+        self._lay = (cols, col_of_dof, anc, rows.astype(np.int64), sw, lo, hi)
+        self._layout_key = key
+        return self._lay
+
+    def solve(
+        self,
+        pose,
+        effectors: Sequence[Effector],
+        options: SolverOptions | None = None,
+        *,
+        posture=None,
+        **overrides,
+    ) -> BodyResult:
+        """Move the body so the effectors reach their goals, pins first.
+
+        - ``pose``: (D,) start pose, radians (not modified)
+        - ``effectors``: a sequence of :class:`Effector`; each bone at most once
+        - ``options``: :class:`SolverOptions` (``epsilon`` for positions, ``angle_epsilon``
+          for orientations, ``priorities``, ``method``, limits, budget ...);
+          ``overrides`` change single fields
+        - ``posture``: (D,) reference pose or ``None``: at the lowest priority, dofs the
+          effectors do not need are pulled toward it
+        """
+        sk = self.skeleton
+        o = _options(options, overrides)
+        q0 = sk.check_pose(pose)
+        if q0.ndim != 1:
+            raise InputError(f"pose must have shape ({sk.n_dofs},), got {q0.shape}")
+        if not np.isfinite(q0).all():
+            raise InputError("pose holds NaN or infinite values")
+        q = np.array(q0, dtype=np.float64)
+        qref = np.zeros(sk.n_dofs)
+        if posture is not None:
+            qref = np.array(sk.check_pose(posture), dtype=np.float64)
+            if qref.shape != (sk.n_dofs,) or not np.isfinite(qref).all():
+                raise InputError(f"posture must be a finite pose of shape ({sk.n_dofs},)")
+        task = _task(sk, q0, effectors, self.height)
+        order, bones, flags, tp, tr, rw = task
+        cols, col_of_dof, anc, rows, sw, lo, hi = self._layout(bones, flags)
+        npins = sum(1 for i in order if effectors[i].kind == "pin")
+        m1 = int(rows[npins])
+        prm = self._params(o, posture is not None)
+        hist_parts, it, status = [], 0, K.STATUS_MAX_ITERATIONS
+        while True:
+            chunk = min(o.max_iterations - it, 512)
+            prm[K.Q_MAXIT] = chunk
+            hist = np.empty(chunk + 1)
+            ef = np.array(flags, dtype=np.int64)
+            status, n, err, ends, rots, perr, rerr = K.body_solve(
+                q, self._ip, self._fp, self._kind, cols, col_of_dof, lo, hi, sw,
+                np.array(bones, dtype=np.int64), ef, rows[:-1], rw, tp, tr, anc, npins, m1,
+                qref, prm, hist,
+            )  # fmt: skip
+            hist_parts.append(hist[: n + 1] if not hist_parts else hist[1 : n + 1])
+            it += n
+            if status != K.STATUS_MAX_ITERATIONS or it >= o.max_iterations or n == 0:
+                break
+        history = np.concatenate(hist_parts)
+        results = [None] * len(order)
+        for k, i in enumerate(order):
+            results[i] = _effector_result(
+                sk, effectors[i], bones[k], flags[k], tp[k], tr[k], ends, rots, perr[k],
+                rerr[k], o, _STATUS[status],
+            )  # fmt: skip
+        return BodyResult(q, _STATUS[status], it, float(err), history, tuple(results))
+
+    def _params(self, o: SolverOptions, posture: bool) -> np.ndarray:
+        h = self.height
+        prm = np.zeros(K.Q_SIZE)
+        prm[K.Q_EPS] = o.epsilon
+        prm[K.Q_AEPS] = o.angle_epsilon
+        prm[K.Q_DAMP] = o.damping * h
+        prm[K.Q_SIGMA0] = 0.1 * h
+        prm[K.Q_CUTOFF] = o.cutoff
+        prm[K.Q_METHOD] = _METHOD[o.method]
+        prm[K.Q_LIMITS] = 1.0 if o.use_limits else 0.0
+        prm[K.Q_MAXANG] = o.max_angle
+        prm[K.Q_STRICT] = 1.0 if o.priorities == "strict" else 0.0
+        prm[K.Q_PINTOL] = PIN_TOLERANCE * h
+        prm[K.Q_PINATOL] = PIN_TOLERANCE
+        prm[K.Q_POSTURE] = 1.0 if posture else 0.0
+        prm[K.Q_STEP] = o.step
+        return prm
+
+    def jacobian(self, pose, effectors: Sequence[Effector]) -> np.ndarray:
+        """(M, K) float64: d(task)/d(dof) at ``pose`` for the effectors in the order given,
+        unweighted: 3 position rows (file units per radian or per unit of root
+        translation) then 3 orientation rows (radians per radian) per effector, as it has
+        goals; columns are :meth:`columns_for` the effectors' bones."""
+        sk = self.skeleton
+        q = np.array(sk.check_pose(pose), dtype=np.float64)
+        bones, flags = [], []
+        for e in effectors:
+            bones.append(sk.bone_index(e.bone))
+            flags.append(_flags(e))
+        cols = self.columns_for(bones)
+        col_of_dof = np.full(sk.n_dofs, -1, dtype=np.int64)
+        col_of_dof[cols] = np.arange(cols.size)
+        anc = np.zeros((len(bones), sk.n_bones), dtype=np.uint8)
+        for k, b in enumerate(bones):
+            anc[k, sk.ancestors(b)] = 1
+        rows = np.cumsum([0] + [3 * ((f & 1) + (f >> 1)) for f in flags]).astype(np.int64)
+        nb_ = sk.n_bones
+        a, g = np.zeros((nb_, 3, 3)), np.zeros((nb_, 3, 3))
+        s, e = np.zeros((nb_, 3)), np.zeros((nb_, 3))
+        cs = np.zeros((sk.n_dofs, 2))
+        K.fk_all(q, self._ip, self._fp, self._kind, a, g, s, e, np.zeros((3, 3)), cs)
+        jac = np.zeros((int(rows[-1]), cols.size))
+        K.body_jacobian(
+            cs, a, s, e, self._ip, self._kind, col_of_dof, np.array(bones, dtype=np.int64),
+            np.array(flags, dtype=np.int64), rows[:-1], np.ones(int(rows[-1])), anc,
+            np.ones(cols.size), jac, np.zeros((3, 3)),
+        )  # fmt: skip
+        return jac
+
+
+def _options(options, overrides) -> SolverOptions:
+    base = _DEFAULT if options is None else options
+    if not isinstance(base, SolverOptions):
+        raise InputError(f"options must be a SolverOptions, got {type(base).__name__}")
+    try:
+        return base.replace(**overrides) if overrides else base
+    except TypeError:
+        raise InputError(f"unknown solve option(s): {', '.join(sorted(overrides))}") from None
+
+
+def _flags(e: Effector) -> int:
+    """bit 0: a position goal, bit 1: an orientation goal (a bare pin holds both)."""
+    if not isinstance(e, Effector):
+        raise InputError(f"effectors must be Effector objects, got {type(e).__name__}")
+    f = (e.position is not None) | (e.orientation is not None) << 1
+    return int(f) if f else 3
+
+
+def _task(sk: Skeleton, q0, effectors, height):
+    """Effectors checked and packed, pins first: (order, bones, flags, tp (E, 3),
+    tr (E, 3, 3), rw (M,) row weights)."""
+    effectors = list(effectors)
+    seen: dict[int, int] = {}
+    bones, flags = [], []
+    for i, e in enumerate(effectors):
+        f = _flags(e)
+        b = sk.bone_index(e.bone)
+        if b in seen:
+            raise InputError(
+                f"bone {sk.names[b]!r} is given twice (effectors {seen[b] + 1} and {i + 1})"
+            )
+        seen[b] = i
+        bones.append(b)
+        flags.append(f)
+    order = sorted(range(len(effectors)), key=lambda i: effectors[i].kind != "pin")
+    fk = None
+    n = len(order)
+    tp, tr = np.zeros((n, 3)), np.zeros((n, 3, 3))
+    rw = []
+    olen = ORIENTATION_LENGTH * height
+    for k, i in enumerate(order):
+        e, b, f = effectors[i], bones[i], flags[i]
+        if f & 1:
+            if e.position is None:
+                fk = fk or forward_kinematics(sk, q0)
+                tp[k] = fk.ends[b]
+            else:
+                tp[k] = e.position
+            rw += [e.position_weight] * 3
+        if f & 2:
+            if e.orientation is None:
+                fk = fk or forward_kinematics(sk, q0)
+                tr[k] = fk.rotations[b]
+            else:
+                tr[k] = e.orientation
+            rw += [e.orientation_weight * olen] * 3
+    return (
+        order,
+        tuple(bones[i] for i in order),
+        tuple(flags[i] for i in order),
+        tp,
+        tr,
+        np.array(rw, dtype=np.float64),
+    )
+
+
+def _effector_result(sk, e, b, f, tp, tr, ends, rots, perr, rerr, o, status):
+    ok = (not f & 1 or perr < o.epsilon) and (not f & 2 or rerr < o.angle_epsilon)
+    return EffectorResult(
+        bone=sk.names[b],
+        kind=e.kind,
+        target=tp.copy() if f & 1 else None,
+        target_orientation=tr.copy() if f & 2 else None,
+        position=ends[b].copy(),
+        rotation=rots[b].copy(),
+        error=float(perr) if f & 1 else 0.0,
+        orientation_error=float(rerr) if f & 2 else None,
+        status="converged" if ok else status,
+    )
+
+
+_CACHE = threading.local()
+
+
+def solve_body(
+    skeleton: Skeleton,
+    pose,
+    effectors: Sequence[Effector],
+    *,
+    root: str = "free",
+    weights: str | dict[str, float] | None = None,
+    options: SolverOptions | None = None,
+    posture=None,
+    **overrides,
+) -> BodyResult:
+    """The one full-body entry point: ``BodySolver(skeleton, root, weights).solve(pose,
+    effectors, options, posture=posture, **overrides)``, with the solver kept per
+    skeleton, root mode, weights and thread. ``weights`` defaults to ``options.weights``.
+    """
+    w = weights if weights is not None else (options.weights if options else "uniform")
+    key = (root, w if isinstance(w, str) else None)
+    if key[1] is None:
+        return BodySolver(skeleton, root, w).solve(
+            pose, effectors, options, posture=posture, **overrides
+        )
+    per = getattr(_CACHE, "solvers", None)
+    if per is None:
+        per = _CACHE.solvers = weakref.WeakKeyDictionary()
+    solvers = per.setdefault(skeleton, {})
+    solver = solvers.get(key)
+    if solver is None:
+        solver = solvers[key] = BodySolver(skeleton, root, w)
+    return solver.solve(pose, effectors, options, posture=posture, **overrides)
