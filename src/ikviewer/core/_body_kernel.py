@@ -35,12 +35,18 @@ from ._kernels import bone_step
 Q_SIZE = 14
 STATUS_CONVERGED, STATUS_UNREACHABLE, STATUS_MAX_ITERATIONS = 0, 1, 2
 METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = 0, 1, 2
-#: a step that lowers the merit by less than this fraction counts as no progress
-STALL = 1e-9
-#: weight of the posture term in the merit the line search lowers (it only breaks ties)
-POSTURE_MERIT = 1e-6
+#: a step that lowers the merit, and every effector's error, by less than this fraction
+#: counts as no progress
+STALL = 1e-5
+#: weight of the pins' squared error in the merit the line search lowers
+PIN_MERIT = 1e8
 #: pin-only Newton corrections that end every call at most (pins exact on return)
 PIN_POLISH = 6
+#: a step aims at most this far (x height) and this many radians toward each goal
+CLAMP_LENGTH = 0.1
+CLAMP_ANGLE = 0.5
+#: the goals' smallest Levenberg-Marquardt damping, x (0.1 x height)^2
+LM_MIN = 1e-8
 #: rounds of "a dof at its limit leaves the problem, re-solve" per iteration
 LIMIT_ROUNDS = 8
 
@@ -300,10 +306,14 @@ def level_inverse(X, method, damp2, cutoff, sigma0, F, H):
 
 
 @nb.njit(cache=True)
-def priority_step(J, e, m1, free, strict, posture, upost, method, damp2, cutoff, sigma0, u):
+def priority_step(
+    J, e, m1, free, strict, posture, upost, method, damp2, cutoff, sigma0, lm, u
+):  # fmt: skip
     """u (K,) <- the scaled step: pins (rows 0..m1) first, goals (m1..M) in what the pins
     leave free, the posture pull upost (K,) in what both leave (strict); or one weighted
-    least-squares level over all rows. Columns with free[c] == 0 take no part."""
+    least-squares level over all rows. Columns with free[c] == 0 take no part. The pins
+    use ``method``; the goals Levenberg-Marquardt damping ``lm`` (lambda^2), adapted by
+    the caller."""
     mrows, k = J.shape
     X = J.copy()
     for c in range(k):
@@ -326,7 +336,7 @@ def priority_step(J, e, m1, free, strict, posture, upost, method, damp2, cutoff,
     H2 = np.zeros((m2, m2))
     if m2 > 0:
         r2 = e[m1:] - X[m1:] @ u
-        level_inverse(X2, method, damp2, cutoff, sigma0, F2, H2)
+        level_inverse(X2, METHOD_DLS, lm, cutoff, sigma0, F2, H2)
         u += X2.T @ (F2 @ r2)
     if posture:
         v = upost - u
@@ -341,7 +351,7 @@ def priority_step(J, e, m1, free, strict, posture, upost, method, damp2, cutoff,
 
 
 @nb.njit(cache=True)
-def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, dq):
+def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, dq):
     """dq (K,) <- the step with hard limits: a dof the step would push past a limit is
     set onto that limit, leaves the problem, and the step is solved again without it."""
     k = cols.shape[0]
@@ -368,6 +378,7 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, dq):
             damp2,
             prm[Q_CUTOFF],
             prm[Q_SIGMA0],
+            lm,
             u,
         )
         if not limits:
@@ -419,6 +430,41 @@ def done(perr, rerr, ef, prm):
         if (ef[k] & 2) and not rerr[k] < prm[Q_AEPS]:
             return False
     return True
+
+
+@nb.njit(cache=True)
+def clamp_errors(e, perr, rerr, ef, er, dmax, amax, out):
+    """out <- e with each effector's position error shortened to at most dmax and its
+    orientation error to at most amax radians: a far goal asks for a step toward a point
+    on the way, where the linear model holds, instead of one the line search must cut."""
+    for r in range(e.shape[0]):
+        out[r] = e[r]
+    for k in range(ef.shape[0]):
+        r = er[k]
+        if ef[k] & 1:
+            if perr[k] > dmax:
+                f = dmax / perr[k]
+                out[r] *= f
+                out[r + 1] *= f
+                out[r + 2] *= f
+            r += 3
+        if (ef[k] & 2) and rerr[k] > amax:
+            f = amax / rerr[k]
+            out[r] *= f
+            out[r + 1] *= f
+            out[r + 2] *= f
+
+
+@nb.njit(cache=True)
+def progress(perr, rerr, perr_t, rerr_t, ef):
+    """True when some effector's own error falls by more than the STALL fraction (a small
+    effector still improving counts, however large the others' errors are)."""
+    for k in range(perr.shape[0]):
+        if (ef[k] & 1) and perr_t[k] < perr[k] * (1.0 - STALL):
+            return True
+        if (ef[k] & 2) and rerr_t[k] < rerr[k] * (1.0 - STALL):
+            return True
+    return False
 
 
 @nb.njit(cache=True)
@@ -484,34 +530,28 @@ def work_set(nb_, nd, mrows, ne):
 
 
 @nb.njit(cache=True)
-def body_solve(
-    q,
-    ip,
-    fp,
-    kind,
-    cols,
-    col_of_dof,
-    lo,
-    hi,
-    sw,
-    eb,
-    ef,
-    er,
-    rw,
-    tp,
-    tr,
-    anc,
-    npins,
-    m1,
-    qref,
-    prm,
-    hist,
-):
-    """Run the full-body loop in place on q (D,). Returns (status, iterations, error) and
-    leaves each effector's errors, end point and rotation to :func:`body_report`.
+def set_trial(q, qt, dq, alpha, cols, lo, hi, limits):
+    """qt <- q + alpha dq on the moving dofs, clamped into the limits."""
+    for c in range(cols.shape[0]):
+        v = q[cols[c]] + alpha * dq[c]
+        qt[cols[c]] = min(max(v, lo[c]), hi[c]) if limits else v
 
-    hist (max_iterations + 1,) receives the weighted error of all effectors before each
-    iteration and after the last."""
+
+@nb.njit(cache=True)
+def body_solve(
+    q, ip, fp, kind, cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1,
+    qref, prm, hist,
+):  # fmt: skip
+    """Run the full-body loop in place on q (D,). Returns (status, iterations, error,
+    E (B, 3) end points, G (B, 3, 3) rotations, position errors (E,), orientation errors
+    (E,)) of the final pose.
+
+    Each iteration: the prioritized, limited step (or, when it fails, the gradient step),
+    a line search on the merit ``PIN_MERIT |e_pins|^2 + |e_goals|^2`` in which
+    every trial pose first gets one Newton correction of the pins (so a long goal step
+    is not refused for the pins' second-order drift). hist (max_iterations + 1,)
+    receives the weighted error of all effectors before each iteration and after the
+    last."""
     nb_ = ip.shape[0]
     nd = q.shape[0]
     k = cols.shape[0]
@@ -519,20 +559,36 @@ def body_solve(
     ne = eb.shape[0]
     limits = prm[Q_LIMITS] > 0.0
     posture = prm[Q_POSTURE] > 0.0
+    strict = prm[Q_STRICT] > 0.0
     maxit = int(prm[Q_MAXIT])
     method = int(prm[Q_METHOD])
+    soc = strict and npins > 0
+    band = prm[Q_PINTOL] * prm[Q_PINTOL]
     cur = work_set(nb_, nd, mrows, ne)
     tri = work_set(nb_, nd, mrows, ne)
     J = np.zeros((mrows, k))
+    J1 = np.zeros((m1, k))
+    ec = np.zeros(mrows)
+    dmax = CLAMP_LENGTH * prm[Q_SIGMA0] * 10.0
     dq = np.zeros(k)
+    dq1 = np.zeros(k)
     t3 = np.zeros((3, 3))
+    pe, pf, pr, pw, pa = eb[:npins], ef[:npins], er[:npins], rw[:m1], anc[:npins]
     qt = q.copy()
     if limits:
         for c in range(k):
             q[cols[c]] = min(max(q[cols[c]], lo[c]), hi[c])
             qt[cols[c]] = q[cols[c]]
+    # the goals' Levenberg-Marquardt damping (lambda^2): from damping x height, down after
+    # a full step, up after a shortened one
+    lm0 = prm[Q_DAMP] * prm[Q_DAMP]
+    lm_min = LM_MIN * prm[Q_SIGMA0] * prm[Q_SIGMA0]
+    lm = max(lm0, lm_min)
     mp, mg, mq = evaluate(q, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, cur)
-    phi = mp + mg + POSTURE_MERIT * mq
+    # the merit the line search lowers: the pins first (strict), posture not at all (it
+    # moves only where the tasks leave freedom)
+    pin_merit = PIN_MERIT if strict else 1.0
+    phi = pin_merit * mp + mg
     hist[0] = math.sqrt(mp + mg)
     it = 0
     status = STATUS_MAX_ITERATIONS
@@ -548,23 +604,39 @@ def body_solve(
         accepted = False
         for attempt in range(2):
             if attempt == 0:
-                limited_step(q, J, cur[8], m1, cols, lo, hi, sw, qref, prm, posture, method, dq)
+                clamp_errors(cur[8], cur[9], cur[10], ef, er, dmax, CLAMP_ANGLE, ec)
+                limited_step(q, J, ec, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, dq)
             elif not gradient_step(J, cur[8], True, sw, dq):
                 break
             trust_region(dq, cols, kind, prm[Q_MAXANG])
             alpha = prm[Q_STEP] if attempt == 0 else 1.0
-            for _half in range(11):
-                for c in range(k):
-                    v = q[cols[c]] + alpha * dq[c]
-                    qt[cols[c]] = min(max(v, lo[c]), hi[c]) if limits else v
+            for half in range(11):  # noqa: B007 - used after the loop
+                set_trial(q, qt, dq, alpha, cols, lo, hi, limits)
                 mpt, mgt, mqt = evaluate(
                     qt, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, tri
                 )
-                phit = mpt + mgt + POSTURE_MERIT * mqt
-                if phit < phi * (1.0 - STALL) and math.isfinite(phit):
+                if soc and mpt > band:
+                    body_jacobian(
+                        tri[4], tri[0], tri[2], tri[3], ip, kind, col_of_dof, pe, pf, pr, pw,
+                        pa, sw, J1, t3,
+                    )  # fmt: skip
+                    limited_step(
+                        qt, J1, tri[8][:m1], m1, cols, lo, hi, sw, qref, prm, False,
+                        METHOD_PINV, 0.0, dq1,
+                    )  # fmt: skip
+                    set_trial(qt, qt, dq1, 1.0, cols, lo, hi, limits)
+                    mpt, mgt, mqt = evaluate(
+                        qt, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, tri
+                    )
+                phit = pin_merit * mpt + mgt
+                if phit < phi and (
+                    phit < phi * (1.0 - STALL) or progress(cur[9], cur[10], tri[9], tri[10], ef)
+                ):
                     accepted = True
                     break
                 alpha *= 0.5
+            if attempt == 0:
+                lm = max(lm / 3.0, lm_min) if accepted and half == 0 else lm * 4.0 ** (half + 1)
             if accepted:
                 break
         if not accepted:
@@ -573,39 +645,38 @@ def body_solve(
         for c in range(k):
             q[cols[c]] = qt[cols[c]]
         cur, tri = tri, cur
-        mp, mg, mq, phi = mpt, mgt, mqt, phit
+        mp, mg, phi = mpt, mgt, phit
         it += 1
         hist[it] = math.sqrt(mp + mg)
+    for c in range(k):
+        qt[cols[c]] = q[cols[c]]
     # pins exact on return: a few pin-only Newton corrections
-    if npins > 0:
-        for _polish in range(PIN_POLISH):
-            if pins_ok(cur[9], cur[10], ef, npins, prm):
-                break
-            body_jacobian(
-                cur[4], cur[0], cur[2], cur[3], ip, kind, col_of_dof, eb, ef, er, rw, anc, sw, J, t3
+    for _polish in range(PIN_POLISH if soc else 0):
+        if pins_ok(cur[9], cur[10], ef, npins, prm):
+            break
+        body_jacobian(
+            cur[4], cur[0], cur[2], cur[3], ip, kind, col_of_dof, pe, pf, pr, pw, pa, sw, J1, t3
+        )
+        limited_step(
+            q, J1, cur[8][:m1], m1, cols, lo, hi, sw, qref, prm, False, METHOD_PINV, 0.0, dq1
+        )
+        alpha = 1.0
+        ok = False
+        for _half in range(11):
+            set_trial(q, qt, dq1, alpha, cols, lo, hi, limits)
+            mpt, mgt, mqt = evaluate(
+                qt, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, tri
             )
-            limited_step(
-                q, J[:m1], cur[8][:m1], m1, cols, lo, hi, sw, qref, prm, False, METHOD_PINV, dq
-            )
-            alpha = 1.0
-            ok = False
-            for _half in range(11):
-                for c in range(k):
-                    v = q[cols[c]] + alpha * dq[c]
-                    qt[cols[c]] = min(max(v, lo[c]), hi[c]) if limits else v
-                mpt, mgt, mqt = evaluate(
-                    qt, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, tri
-                )
-                if mpt < mp and math.isfinite(mpt + mgt):
-                    ok = True
-                    break
-                alpha *= 0.5
-            if not ok:
+            if mpt < mp and math.isfinite(mpt + mgt):
+                ok = True
                 break
-            for c in range(k):
-                q[cols[c]] = qt[cols[c]]
-            cur, tri = tri, cur
-            mp, mg, mq = mpt, mgt, mqt
-        if status == STATUS_CONVERGED and not done(cur[9], cur[10], ef, prm):
-            status = STATUS_UNREACHABLE  # (a polish cannot undo a goal, but be sure)
+            alpha *= 0.5
+        if not ok:
+            break
+        for c in range(k):
+            q[cols[c]] = qt[cols[c]]
+        cur, tri = tri, cur
+        mp, mg = mpt, mgt
+    if status == STATUS_CONVERGED and not done(cur[9], cur[10], ef, prm):
+        status = STATUS_UNREACHABLE
     return status, it, math.sqrt(mp + mg), cur[3], cur[1], cur[9], cur[10]
