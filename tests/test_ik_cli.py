@@ -69,3 +69,62 @@ def test_far_target_is_one_line_and_exit_2(default_asf):
     proc = run(*_chain(default_asf, "--target", "1e300", 0, 0), check=False)
     assert proc.returncode == 2 and "within" in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_effectors_pins_and_orientation_json(default_asf, assets_dir, tmp_path):
+    amc = assets_dir / "wave.amc"
+    out = tmp_path / "pose.amc"
+    sk = ik.load_skeleton(default_asf)
+    mo = ik.load_motion(amc, sk)
+    fk = ik.forward_kinematics(sk, mo.pose(30))
+    goal = fk.ends[sk.bone_index("rhand")] + [1.0, 1.0, 0.0]
+    args = ["solve", default_asf, "--motion", amc, "--frame", "30", "--pin", "lfoot"]
+    args += ["--pin", "rfoot", "--effector", "rhand", *goal, "--orient", "rhand", 10, 20, 30]
+    args += ["--root", "free", "--epsilon", "1e-6", "--json", "--out", out]
+    doc = json.loads(run(*args).stdout)
+    assert set(doc) == {"status", "iterations", "effectors", "pose"}
+    assert doc["status"] == "converged"
+    assert [e["bone"] for e in doc["effectors"]] == ["lfoot", "rfoot", "rhand"]
+    keys = {"bone", "kind", "target", "orientation", "position", "error"}
+    keys |= {"orientation_error_deg", "status"}
+    for e in doc["effectors"]:
+        assert set(e) == keys
+    rhand = doc["effectors"][2]
+    assert rhand["kind"] == "goal" and np.allclose(rhand["target"], goal)
+    assert np.allclose(rhand["orientation"], [10, 20, 30])
+    assert rhand["orientation_error_deg"] < 0.06
+    assert set(doc["pose"]) == set(sk.names)  # every bone, [] for those without dofs
+    pose = sk.pose_from_dict({k: v for k, v in doc["pose"].items() if v}, "deg")
+    now = ik.forward_kinematics(sk, pose)
+    assert np.allclose(now.ends[sk.bone_index("rhand")], goal, atol=1e-5)
+    assert np.allclose(now.ends[sk.bone_index("lfoot")], fk.ends[sk.bone_index("lfoot")])
+    a = np.radians([10, 20, 30])
+    assert np.allclose(
+        now.rotations[sk.bone_index("rhand")],
+        ik.Effector("rhand", orientation=a).orientation,
+        atol=1e-3,
+    )
+    assert np.allclose(ik.load_motion(out, sk).values[0], pose, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "extra,words",
+    [
+        (["--effector", "nose", 1, 2, 3], "unknown bone 'nose'"),
+        (["--pin", "rhand", "--effector", "rhand", 1, 2, 3], "both as a pin and as a goal"),
+        (["--effector", "rhand", 1, 2, 3, "--effector", "RHAND", 1, 2, 3], "given twice"),
+        (["--pin", "lfoot", "--pin", "lfoot"], "given twice"),
+        (["--effector", "rhand", "nan", 2, 3], "finite"),
+        (["--orient", "rhand", 1, "x", 3], "expected a number"),
+        (["--effector", "rhand", 1, 2], "expected 4 arguments"),
+        (["--pin", "rhand", "--start", "lowerback"], "either"),
+        (["--pin", "rhand", "--root", "loose"], "invalid choice"),
+        ([], "needs"),
+    ],
+)
+def test_bad_effector_arguments_are_one_line_and_exit_2(default_asf, extra, words):
+    proc = run("solve", default_asf, *extra, check=False)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and words in lines[0], proc.stderr
+    assert lines[0].startswith("ikviewer: ")

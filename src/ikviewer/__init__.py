@@ -14,16 +14,26 @@ Importing this package imports only numpy and numba (no GL).
 
 from .core.amc import format_amc, load_motion, parse_amc, save_motion
 from .core.asf import format_asf, load_skeleton, parse_asf, save_skeleton
+from .core.body import BodySolver, solve_body
+from .core.effectors import BodyResult, Effector, EffectorResult
 from .core.fk import FKResult, forward_kinematics
 from .core.ik import IKResult, IKSolver, solve_ik
+from .core.options import PRESETS, SolverOptions
 from .core.skeleton import Motion, Skeleton
 from .errors import AmcError, AsfError, IkViewerError, InputError, ParseError
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "PRESETS",
     "AmcError",
     "AsfError",
+    "BodyResult",
+    "BodySolver",
+    "Effector",
+    "EffectorResult",
+    "SolverOptions",
+    "solve_body",
     "FKResult",
     "IKResult",
     "IKSolver",

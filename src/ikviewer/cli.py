@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -171,141 +170,11 @@ def cmd_convert(args) -> int:
 
 
 # ----- solve --------------------------------------------------------------------------
-def _max_angle(degrees: float) -> float:
-    if not degrees > 0:
-        raise InputError(f"--max-angle must be a number of degrees > 0, got {degrees}")
-    return math.radians(degrees)
-
-
-def _budget(text: str):
-    """--max-iterations as given: an integer, else a float SolverOptions refuses clearly."""
-    try:
-        return int(text)
-    except ValueError:
-        try:
-            return float(text)
-        except ValueError:
-            raise InputError(f"--max-iterations must be an integer, got {text!r}") from None
-
-
-def _solve_options(args):
-    """The SolverOptions of a ``solve`` call: ``--preset`` (default ``"default"``) with
-    the options given on the command line applied (their defaults come from the preset)."""
-    from .core.options import PRESETS
-
-    changes = {
-        "step": args.step,
-        "epsilon": args.epsilon,
-        "max_iterations": None if args.max_iterations is None else _budget(args.max_iterations),
-        "method": args.method,
-        "damping": args.damping,
-        "weights": args.weights,
-        "max_angle": None if args.max_angle is None else _max_angle(args.max_angle),
-    }
-    if args.no_limits:
-        changes["use_limits"] = False
-    return PRESETS[args.preset].replace(**{k: v for k, v in changes.items() if v is not None})
-
-
-def _start_pose(args, sk, mo):
-    if mo is not None:
-        if not 0 <= args.frame < mo.n_frames:
-            raise InputError(f"--frame {args.frame} out of range 0..{mo.n_frames - 1}")
-        return mo.pose(args.frame), mo.angle_unit
-    return sk.rest_pose(), sk.angle_unit
-
-
 def cmd_solve(args) -> int:
-    from .core.amc import save_motion
-    from .core.ik import IKSolver
-    from .core.skeleton import Motion
+    """``ikviewer solve``: see ``cli_solve.py`` and docs/cli.md."""
+    from .cli_solve import run_solve
 
-    sk, mo = _load(args.skeleton, args.motion)
-    _print_warnings(sk, mo)
-    pose, unit = _start_pose(args, sk, mo)
-    options = _solve_options(args)
-    solver = IKSolver(sk, args.start, args.end, include_root=args.include_root)
-    res = solver.solve(pose, args.target, options)
-    if args.out:
-        save_motion(Motion(skeleton=sk, values=res.pose[None], angle_unit=unit), args.out)
-    if args.json:
-        doc = {
-            "status": res.status,
-            "iterations": res.iterations,
-            "error": res.error,
-            "end_position": res.end_position.tolist(),
-            "chain": list(solver.chain_names),
-            "pose": sk.pose_to_dict(res.pose, unit),
-        }
-        json.dump(doc, sys.stdout)
-        sys.stdout.write("\n")
-    else:
-        p = res.end_position
-        print(f"status: {res.status}  iterations: {res.iterations}  error: {res.error:.6g}")
-        print(f"end position: {p[0]:.6g} {p[1]:.6g} {p[2]:.6g}")
-        print(f"chain: {' -> '.join(solver.chain_names)}")
-        for name, vals in sk.pose_to_dict(res.pose, unit).items():
-            print(f"  {name} {' '.join(f'{v:.6g}' for v in vals)}")
-        if args.out:
-            print(f"wrote {args.out}")
-    return 0
-
-
-def _add_solve_parser(sub) -> None:
-    from .core.options import METHODS, PRESETS, WEIGHTS, SolverOptions
-
-    d = SolverOptions()
-    sp = sub.add_parser("solve", help="solve IK for a chain and a target")
-    sp.add_argument("skeleton", help="ASF skeleton file")
-    sp.add_argument("--motion", help="AMC file whose frame is the start pose")
-    sp.add_argument("--frame", type=int, default=0, help="0-based frame index (default 0)")
-    sp.add_argument("--frame-rate", type=float, default=120.0, help=argparse.SUPPRESS)
-    sp.add_argument("--start", required=True, help="start bone (the last bone that moves)")
-    sp.add_argument("--end", required=True, help="end bone (its end point reaches the target)")
-    sp.add_argument(
-        "--target",
-        required=True,
-        type=float,
-        nargs=3,
-        metavar=("X", "Y", "Z"),
-        help="target, in the file's length units",
-    )
-    sp.add_argument(
-        "--preset",
-        choices=list(PRESETS),
-        default="default",
-        help="named solver options that the options below change (default: default)",
-    )
-    sp.add_argument("--step", type=float, help=f"fraction of the step taken (default {d.step})")
-    sp.add_argument(
-        "--epsilon", type=float, help=f"converged below this error, file units ({d.epsilon})"
-    )
-    sp.add_argument(
-        "--max-iterations", metavar="N", help=f"iteration budget (default {d.max_iterations})"
-    )
-    sp.add_argument("--method", choices=list(METHODS), help=f"(default {d.method})")
-    sp.add_argument(
-        "--damping",
-        type=float,
-        help=f"damped least squares: lambda as a fraction of the chain length ({d.damping})",
-    )
-    sp.add_argument("--include-root", action="store_true", help="let the root rotate too")
-    sp.add_argument(
-        "--weights",
-        choices=list(WEIGHTS),
-        help=f"joint weights (default {d.weights}): uniform, the plain minimum-norm step, or "
-        "natural, trunk, neck and clavicles stiff",
-    )
-    sp.add_argument("--no-limits", action="store_true", help="ignore the ASF joint limits")
-    sp.add_argument(
-        "--max-angle",
-        type=float,
-        help="largest turn of any dof in one iteration, degrees (default "
-        f"{math.degrees(d.max_angle):.3g}; inf for the plain step)",
-    )
-    sp.add_argument("--json", action="store_true", help="print JSON")
-    sp.add_argument("--out", help="write the solved pose as a one-frame AMC")
-    sp.set_defaults(func=cmd_solve)
+    return run_solve(args)
 
 
 # ----- parser -------------------------------------------------------------------------
@@ -349,7 +218,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sp.set_defaults(func=cmd_convert)
 
-    _add_solve_parser(sub)
+    from .cli_solve import add_solve_parser
+
+    add_solve_parser(sub, cmd_solve)
     try:
         from .app import commands as app_commands
     except ImportError:
