@@ -51,6 +51,13 @@ _EXPORTS = {
     "format_bvh": ".core.bvh_write",
     "save_bvh": ".core.bvh_write",
     "load_files": ".core.formats",
+    "BodySolver": ".core.body",
+    "solve_body": ".core.body",
+    "BodyResult": ".core.effectors",
+    "Effector": ".core.effectors",
+    "EffectorResult": ".core.effectors",
+    "PRESETS": ".core.options",
+    "SolverOptions": ".core.options",
     "Motion": ".core.skeleton",
     "Skeleton": ".core.skeleton",
 }
