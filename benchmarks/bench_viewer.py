@@ -122,13 +122,13 @@ def launch_times(repeats: int, env) -> dict:
 
 # ------------------------------------------------------------------- frame cases
 def make_app(case: str):
+    from ikviewer.app.document import state_from_files
     from ikviewer.app.settings import Settings
-    from ikviewer.app.state import AppState
     from ikviewer.app.viewer import ViewerApp
 
     if case == "playback":
         d = data_dir()
-        st = AppState.from_files(d / "01.asf", d / "01_01.amc")
+        st = state_from_files(d / "01.asf", d / "01_01.amc")
         st.ik_enabled = True
         st.clock.loop = True
         st.clock.playing = True
@@ -143,7 +143,7 @@ def run_case(case: str, frames: int, full_rate: bool = False) -> dict:
     from imgui_bundle import imgui
 
     app = make_app(case)
-    app.throttle_panels = not full_rate
+    app.tiers.throttle_panels = not full_rate
     presented: list[int] = []
     stamps: list[float] = []
     info = {"drag_frames": 0, "solved_frames": 0, "scene_draws": 0}
@@ -153,8 +153,9 @@ def run_case(case: str, frames: int, full_rate: bool = False) -> dict:
 
     def script(app, frame):
         stamps.append(time.perf_counter())
-        if app._view_cache is not None and frame > WARMUP:
-            presented.append(app._view_cache.presented_pixels)
+        cache = app.presenter.cache if app.presenter is not None else None
+        if cache is not None and frame > WARMUP:
+            presented.append(cache.presented_pixels)
         st = app.state
         if case in ("playback", "idle"):
             if frame == 1 and case == "idle":  # park the mouse away from the skeleton
@@ -171,7 +172,7 @@ def run_case(case: str, frames: int, full_rate: bool = False) -> dict:
             cx, cy = grab["center"]
             a = 2 * math.pi * (frame - 6) / period
             io.add_mouse_pos_event(cx + radius * math.cos(a), cy + radius * math.sin(a))
-            if app.drag is not None and app.drag.kind == "ball":
+            if app.view.ball_dragged:
                 info["drag_frames"] += 1
         if frame == frames - 1:
             io.add_mouse_button_event(0, False)
@@ -186,9 +187,9 @@ def run_case(case: str, frames: int, full_rate: bool = False) -> dict:
 
     app.state.solve_step = counted
     app.run(frames=frames, script=script)
-    info["scene_draws"] = getattr(app, "scene_draws", None)
-    info["panel_draws"] = app.panel_draws
-    info["keeps_back_buffer"] = app.screen_keeps_content
+    info["scene_draws"] = app.presenter.scene_draws
+    info["panel_draws"] = app.presenter.panel_draws
+    info["keeps_back_buffer"] = app.presenter.screen_keeps_content
     info["presented_px_median"] = float(np.median(presented)) if presented else None
     dts = np.diff(np.asarray(stamps))[WARMUP:] * 1000.0
     info["frame_ms"] = dts.tolist()

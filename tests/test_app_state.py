@@ -11,18 +11,29 @@ import numpy as np
 import pytest
 
 import ikviewer
+from ikviewer.app import document
+from ikviewer.app.chains import default_chain
+from ikviewer.app.document import state_from_files
+from ikviewer.app.playback import PlaybackClock
+from ikviewer.app.scene_view import scene_style
 from ikviewer.app.settings import Settings, config_dir
-from ikviewer.app.state import AppState, PlaybackClock, default_chain
+from ikviewer.app.state import AppState
 
 
 @pytest.fixture()
 def state(default_asf):
-    return AppState.from_files(default_asf, default_asf.parent / "default_pose.amc")
+    return state_from_files(default_asf, default_asf.parent / "default_pose.amc")
 
 
 @pytest.fixture()
 def cmu_state(data_file):
-    return AppState.from_files(data_file("01.asf"), data_file("01_01.amc"))
+    return state_from_files(data_file("01.asf"), data_file("01_01.amc"))
+
+
+def finish_jobs(st):
+    for job in list(st.jobs):
+        job.wait(60)
+    st.poll_jobs()
 
 
 # ------------------------------------------------------------------------ defaults
@@ -32,9 +43,9 @@ def test_default_chain_and_reachable_target(state):
     assert sk.names[state.end_bone] == "rhand"
     lo, hi = state.bounds
     assert np.all(state.target >= lo) and np.all(state.target <= hi)
-    state.params.iterations_per_frame = 50
+    state.set_iterations_per_frame(50)
     assert state.solve_until_done(200) == "converged"
-    assert np.linalg.norm(state.end_position - state.target) < 10 * state.params.epsilon + 1e-6
+    assert np.linalg.norm(state.end_position - state.target) < state.options.epsilon
 
 
 def test_default_chain_without_cmu_names():
@@ -95,15 +106,15 @@ def test_ground_grid_stays_put_while_the_arm_reaches_and_the_shadow_follows_the_
     cmu_state,
 ):
     st = cmu_state
-    before = st.scene_style()
+    before = scene_style(st)
     st.set_target(st.end_position + [0.0, 0.2 * st.size, 0.1 * st.size])
-    st.params.iterations_per_frame = 50
+    st.set_iterations_per_frame(50)
     st.solve_until_done(100)
-    assert st.scene_style() == before  # the root did not move: nothing in the style did
+    assert scene_style(st) == before  # the root did not move: nothing in the style did
     st.ik_enabled = False
     st.clock.seek(st.motion.n_frames - 1)  # the walk carries the root forward
     st.update(0.0)
-    late = st.scene_style()
+    late = scene_style(st)
     for key in ("bone_radius", "ground_y", "grid_center", "grid_size"):
         assert late[key] == before[key]
     moved = np.hypot(
@@ -158,25 +169,41 @@ def test_checkpoint_coalesces_identical_snapshots(state):
 
 
 # --------------------------------------------------------------------------- chains
-def test_chain_switching(state):
+def test_a_chain_whose_start_is_not_above_the_end_is_accepted(state):
     sk = state.skeleton
-    assert state.set_chain("thorax", "lhand")
-    assert state.chain[0] == sk.bone_index("lhand") or sk.bone_index("lhand") in state.chain
-    assert sk.bone_index("thorax") in state.chain
-    # the end not under the start: the start follows
+    assert state.set_chain("lhand", "rhand")
+    assert state.start_bone == sk.bone_index("lhand")
+    assert state.end_bone == sk.bone_index("rhand")
+
+
+def test_a_new_start_keeps_the_end_and_a_new_end_keeps_the_start(state):
+    sk = state.skeleton
+    assert state.set_start("lhand")
+    assert sk.names[state.end_bone] == "rhand" and state.notice is None
     assert state.set_end("rfoot")
-    assert sk.bone_index("rfoot") in state.chain
-    assert state.start_bone in sk.ancestors(state.end_bone)
-    # the start not above the end: the end becomes a leaf under the start
-    assert state.set_start("lowerneck")
-    assert state.start_bone == sk.bone_index("lowerneck")
-    assert state.start_bone in sk.ancestors(state.end_bone)
-    # bad choices keep the chain and record the error
+    assert sk.names[state.start_bone] == "lhand" and state.notice is None
+
+
+def test_choosing_the_other_bone_changes_it_and_says_so(state):
+    sk = state.skeleton
+    assert state.set_start("rhand")  # the end bone itself
+    assert sk.names[state.start_bone] == "rhand"
+    assert state.end_bone != state.start_bone
+    assert f"end bone changed to {sk.names[state.end_bone]}" in state.notice
+
+
+def test_a_new_chain_puts_the_ball_at_its_end_effector(state):
+    assert state.set_chain("lfemur", "ltoes")
+    assert np.allclose(state.target, state.end_position)
+
+
+def test_a_bad_chain_keeps_the_old_one_and_records_the_error(state):
     before = state.chain
-    assert not state.set_chain("lhand", "rhand")
-    assert state.chain == before and "not above" in state.error
     assert not state.set_end("no_such_bone")
     assert state.chain == before and "no_such_bone" in state.error
+
+
+def test_include_root(state):
     assert state.set_chain("lowerback", "rhand", include_root=True)
     assert state.include_root
 
@@ -222,7 +249,7 @@ def test_playback_clock_steps_and_loops():
 def test_playback_with_ik_keeps_reaching(cmu_state):
     st = cmu_state
     assert st.motion.n_frames > 100
-    st.params.iterations_per_frame = 100
+    st.set_iterations_per_frame(100)
     st.set_target(st.end_position + [0.0, 2.0, 3.0])
     st.clock.toggle()
     frames = set()
@@ -241,30 +268,30 @@ def test_bad_file_keeps_the_scene_and_records_the_error(state, tmp_path):
     sk, pose, target = state.skeleton, state.pose.copy(), state.target.copy()
     bad = tmp_path / "bad.asf"
     bad.write_text(":version 1.10\n:units\n  mass 1.0\n  length oops\n")
-    assert not state.load_skeleton_file(bad)
+    assert not document.load_skeleton_file(state, bad)
     assert state.skeleton is sk and np.array_equal(state.pose, pose)
     assert np.array_equal(state.target, target)
     assert re.match(rf"{re.escape(str(bad))}:\d+: ", state.error)
     bad_amc = tmp_path / "bad.amc"
     bad_amc.write_text(":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 zz\n")
-    assert not state.load_motion_file(bad_amc)
+    assert not document.load_motion_file(state, bad_amc)
     assert re.match(rf"{re.escape(str(bad_amc))}:\d+: ", state.error)
     assert state.skeleton is sk
-    assert not state.open_path(tmp_path / "notes.txt")
+    assert not document.open_path(state, tmp_path / "notes.txt")
     assert "not an .asf or .amc" in state.error
-    assert not state.open_path(tmp_path / "missing.asf")
+    assert not document.open_path(state, tmp_path / "missing.asf")
     assert state.skeleton is sk
 
 
 def test_unexpected_exception_in_a_load_is_caught(state, monkeypatch, tmp_path):
-    import ikviewer.app.state as mod
+    import ikviewer.app.document as mod
 
     def boom(path):
         raise RuntimeError("disk on fire")
 
     monkeypatch.setattr(mod, "load_skeleton", boom)
     sk = state.skeleton
-    assert not state.load_skeleton_file(tmp_path / "x.asf")
+    assert not document.load_skeleton_file(state, tmp_path / "x.asf")
     assert state.skeleton is sk
     assert "unexpected error: RuntimeError: disk on fire" in state.error
 
@@ -272,26 +299,26 @@ def test_unexpected_exception_in_a_load_is_caught(state, monkeypatch, tmp_path):
 def test_background_motion_load_with_progress(cmu_state, data_file, tmp_path):
     st = cmu_state
     seen = []
-    job = st.load_motion_file(data_file("01_01.amc"), background=True)
+    job = document.load_motion_file(st, data_file("01_01.amc"), background=True)
     while not job.done:
         seen.append(job.progress)
         time.sleep(0.005)
-    st.wait_jobs()
+    finish_jobs(st)
     assert st.error is None and st.motion.n_frames > 100 and not st.jobs
     assert job.progress > 0.9
     # a bad file fails in the thread; the error is reported and the motion stays
     bad = tmp_path / "bad.amc"
     bad.write_text(":DEGREES\n1\nroot 0 0 0\n")
     before = st.motion
-    st.load_motion_file(bad, background=True)
-    st.wait_jobs()
+    document.load_motion_file(st, bad, background=True)
+    finish_jobs(st)
     assert st.motion is before
     assert re.match(rf"{re.escape(str(bad))}:\d+: ", st.error)
 
 
 def test_load_new_skeleton_resets_scene(state, data_file):
     g = state.generation
-    assert state.load_skeleton_file(data_file("01.asf"))
+    assert document.load_skeleton_file(state, data_file("01.asf"))
     assert state.generation == g + 1 and state.motion is None
     assert state.skeleton.names[state.end_bone] == "rhand"
     assert state.error is None
@@ -305,12 +332,12 @@ def test_save_pose_and_baked_motion(cmu_state, tmp_path):
     st.set_target(st.end_position + [1.0, 1.0, 1.0])
     st.solve_until_done(50)
     out = tmp_path / "pose.amc"
-    assert st.save_pose(out)
+    assert document.save_pose(st, out)
     mo = ikviewer.load_motion(out, st.skeleton)
     assert mo.n_frames == 1 and np.allclose(mo.values[0], st.pose, atol=1e-6)
     out2 = tmp_path / "baked.amc"
-    job = st.save_baked_motion(out2, background=True)
-    st.wait_jobs()
+    job = document.save_baked_motion(st, out2, background=True)
+    finish_jobs(st)
     assert job.done and job.exception is None, job.exception
     baked = ikviewer.load_motion(out2, st.skeleton)
     assert baked.n_frames == 20
@@ -323,9 +350,9 @@ def test_recent_files_and_settings_in_config_dir(tmp_path, monkeypatch, default_
     monkeypatch.setenv("IKVIEWER_CONFIG_DIR", str(tmp_path / "cfg"))
     assert config_dir() == tmp_path / "cfg"
     s = Settings.load()
-    st = AppState.from_files(default_asf, settings=s)
+    st = state_from_files(default_asf, settings=s)
     assert s.recent_files[0] == str(default_asf.resolve())
-    st.load_skeleton_file(default_asf)
+    document.load_skeleton_file(st, default_asf)
     assert s.recent_files.count(str(default_asf.resolve())) == 1
     s.window_width = 999
     assert s.save()

@@ -20,8 +20,8 @@ pytest.importorskip("imgui_bundle")
 
 from imgui_bundle import imgui  # noqa: E402
 
+from ikviewer.app.document import state_from_files  # noqa: E402
 from ikviewer.app.settings import Settings  # noqa: E402
-from ikviewer.app.state import AppState  # noqa: E402
 from ikviewer.app.viewer import ViewerApp  # noqa: E402
 
 SIZE = (1280, 720)
@@ -37,7 +37,7 @@ def config_dir(tmp_path, monkeypatch):
 
 @pytest.fixture()
 def app(default_asf):
-    st = AppState.from_files(default_asf, default_asf.parent / "default_pose.amc")
+    st = state_from_files(default_asf, default_asf.parent / "default_pose.amc")
     return ViewerApp(st, size=SIZE, settings=Settings(), save_settings=False)
 
 
@@ -76,7 +76,7 @@ def test_gizmo_arrow_moves_the_target_along_one_world_axis(app):
         for k in range(10, 160, 3):  # walk out along the red arrow until the gizmo has it
             ctx.mouse_move_to_pos(tuple(c + k * d))
             ctx.yield_()
-            if app._gizmo_active and not app.hover_ball:
+            if app.gizmo.active and not app.view.hover_ball:
                 found = c + k * d
                 break
         out["found"] = found is not None
@@ -107,18 +107,18 @@ def test_drag_ball_moves_target_and_end_effector(app):
         out["t0"] = st.target.copy()
         ctx.mouse_move_to_pos((x, y))
         ctx.yield_()
-        out["hover"] = app.hover_ball
+        out["hover"] = app.view.hover_ball
         ctx.mouse_down(0)
         ctx.mouse_move_to_pos((x - 110, y - 70))
         ctx.yield_(2)
-        out["dragging"] = app.drag is not None and app.drag.kind == "ball"
+        out["dragging"] = app.view.drag is not None and app.view.drag.kind == "ball"
         ctx.mouse_up(0)
         out["xy1"] = app.screen_position(st.target)
         out["want"] = (x - 110, y - 70)
         wait_for(ctx, lambda: st.status == "converged")
         out["t1"], out["ee"], out["status"] = st.target.copy(), st.end_position, st.status
-        out["depth0"] = float((out["t0"] - app.camera.eye) @ app.camera.basis()[2])
-        out["depth1"] = float((out["t1"] - app.camera.eye) @ app.camera.basis()[2])
+        out["depth0"] = float((out["t0"] - app.view.camera.eye) @ app.view.camera.basis()[2])
+        out["depth1"] = float((out["t1"] - app.view.camera.eye) @ app.view.camera.basis()[2])
 
         # Shift + drag: along the view axis (screen position kept, depth changes)
         x, y = app.screen_position(st.target)
@@ -201,10 +201,10 @@ def test_panel_step_slider_method_and_bone_switching(app):
         ctx.set_ref("IK")
         ctx.item_input_value("step", 0.5)
         ctx.item_input_value(r"iterations\/frame", 42)
-        ctx.item_click("damped least squares")
-        ctx.item_input_value("damping", 0.25)
+        ctx.combo_click("method/damped least squares")
         ctx.item_click("joint limits")
-        out["params"] = st.params
+        out["params"] = st.options
+        out["per_frame"] = st.iterations_per_frame
         ctx.combo_click("end bone/lhand")
         ctx.yield_()
         out["end"] = st.skeleton.names[st.end_bone]
@@ -244,8 +244,8 @@ def test_panel_step_slider_method_and_bone_switching(app):
     out = run(app, test)
     p = out["params"]
     assert p.step == pytest.approx(0.5)
-    assert p.iterations_per_frame == 42
-    assert p.method == "dls" and p.damping == pytest.approx(0.25, rel=1e-3)
+    assert out["per_frame"] == 42
+    assert p.method == "dls"
     assert p.use_limits is False
     assert out["end"] == "lhand"
     assert out["thorax_shown"] and not out["head_shown"]
@@ -258,7 +258,7 @@ def test_panel_step_slider_method_and_bone_switching(app):
 def test_camera_orbit_pan_zoom_and_panel_keeps_the_mouse(app):
     def test(app, ctx, out):
         ctx.yield_(3)
-        cam = app.camera
+        cam = app.view.camera
         y0, piv0, d0 = cam.yaw, cam.pivot.copy(), cam.distance
         ctx.mouse_move_to_pos((120, 200))  # empty space
         ctx.mouse_down(0)
@@ -454,10 +454,10 @@ def test_open_through_the_system_file_dialog(app, data_file, tmp_path, monkeypat
     fake.write_text(f'#!/bin/sh\necho "$@" >> "{log}"\nsleep 0.3\necho "{data_file("01.asf")}"\n')
     fake.chmod(0o755)
     monkeypatch.setenv("PATH", f"{fake.parent}{os.pathsep}{os.environ['PATH']}")
-    from ikviewer.app.viewer import native_dialogs_available
+    from ikviewer.app.dialogs import native_dialogs_available
 
     assert native_dialogs_available()
-    app.native_dialogs = True
+    app.dialogs.native = True
 
     def test(app, ctx, out):
         ctx.yield_(3)
@@ -473,16 +473,52 @@ def test_open_through_the_system_file_dialog(app, data_file, tmp_path, monkeypat
     assert "--file-selection" in log.read_text()
 
 
-def test_panels_redraw_a_few_times_a_second_unless_in_use_and_stay_on_screen(app, monkeypatch):
-    """With the mouse away from the panels they are redrawn a few times a second (30 as
-    shipped; 10 here, so that a slow machine's frames stay shorter than the period), the 3D
-    view every frame, and the panel's pixels stay as last drawn in between; with the
-    mouse over the panel it is redrawn every frame."""
-    from ikviewer.app import viewer
+class FrameClock:
+    """A clock the script sets: each frame lasts ``period`` seconds."""
 
-    monkeypatch.setattr(viewer, "PANEL_REFRESH_HZ", 10.0)
+    def __init__(self, period: float) -> None:
+        self.period, self.now = period, 0.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def put_pointer(app, x, y):
+    """The mouse at (x, y) (sent each frame: the X pointer's own position may come in
+    later, when the window first sees it)."""
+    imgui.get_io().add_mouse_pos_event(x, y)
+
+
+def throttled_app(default_asf, clock):
+    st = state_from_files(default_asf, default_asf.parent / "default_pose.amc")
+    return ViewerApp(st, size=SIZE, settings=Settings(), save_settings=False, clock=clock)
+
+
+def test_panels_redraw_at_30_hz_while_the_mouse_is_away(default_asf):
+    """Frames of 10 ms (an injected clock): the panels are redrawn every 4th frame (30 Hz
+    allows one each 33.3 ms), the 3D view every frame."""
+    clock = FrameClock(0.01)
+    app = throttled_app(default_asf, clock)
+    live = []
+
+    def script(app, frame):
+        clock.now = frame * clock.period
+        if frame >= 2:
+            put_pointer(app, 60.0, 300.0)  # over the 3D view
+        if 20 <= frame < 120:
+            live.append(app.presenter.panels_live)  # the last frame's decision
+
+    app.run(frames=121, script=script)
+    if not app.presenter.screen_keeps_content:
+        pytest.skip("this window does not keep its back buffer: panels drawn every frame")
+    assert sum(live) == 25
+
+
+def test_panels_keep_their_pixels_between_redraws(default_asf):
+    clock = FrameClock(0.01)
+    app = throttled_app(default_asf, clock)
     w, h = SIZE
-    rec = {"live": [], "same": [], "times": []}
+    same, last = [], {}
 
     def panel_pixels(ctx):
         x0 = int(w - app.panel_width)
@@ -490,31 +526,35 @@ def test_panels_redraw_a_few_times_a_second_unless_in_use_and_stay_on_screen(app
         return np.frombuffer(data, dtype=np.uint8)
 
     def script(app, frame):
-        io = imgui.get_io()
-        if frame == 2:
-            io.add_mouse_pos_event(60.0, 300.0)  # over the 3D view
-        if 10 <= frame < 200:
-            rec["live"].append(app._panels_live)  # the last frame's decision
-            rec["times"].append(time.perf_counter())
-            if not rec["live"][-1] and "last" in rec:
-                # a frame without the panel left the panel's pixels as they were
-                rec["same"].append(np.array_equal(panel_pixels(app.ctx), rec["last"]))
-            if rec["live"][-1]:
-                rec["last"] = panel_pixels(app.ctx)
-        if frame == 200:
-            io.add_mouse_pos_event(w - 120.0, 300.0)  # over the panel
-        if 205 <= frame < 225:
-            rec.setdefault("hover", []).append(app._panels_live)
+        clock.now = frame * clock.period
+        if frame >= 2:
+            put_pointer(app, 60.0, 300.0)
+        if 20 <= frame < 60:
+            if app.presenter.panels_live:
+                last["px"] = panel_pixels(app.ctx)
+            elif "px" in last:
+                same.append(np.array_equal(panel_pixels(app.ctx), last["px"]))
 
-    app.run(frames=226, script=script)
-    if not app.screen_keeps_content:
+    app.run(frames=61, script=script)
+    if not app.presenter.screen_keeps_content:
         pytest.skip("this window does not keep its back buffer: panels drawn every frame")
-    live = np.array(rec["live"])
-    seconds = rec["times"][-1] - rec["times"][0]
-    assert 0 < live.sum() <= 10 * seconds + 3  # ~10 redraws a second at most
-    assert live.sum() < live.size  # some frames skip the panel
-    assert rec["same"] and all(rec["same"])
-    assert all(rec["hover"])
+    assert same and all(same)
+
+
+def test_panels_redraw_every_frame_with_the_mouse_over_them(default_asf):
+    clock = FrameClock(0.01)
+    app = throttled_app(default_asf, clock)
+    live = []
+
+    def script(app, frame):
+        clock.now = frame * clock.period
+        if frame >= 2:
+            put_pointer(app, SIZE[0] - 120.0, 300.0)  # over the panel
+        if 10 <= frame < 30:
+            live.append(app.presenter.panels_live)
+
+    app.run(frames=31, script=script)
+    assert all(live)
 
 
 # ---------------------------------------------------------------- plain frames
@@ -538,7 +578,7 @@ def test_drag_puts_only_the_changed_part_on_screen_and_the_screen_stays_right(ap
     def script(app, frame):
         io = imgui.get_io()
         st = app.state
-        cache = app._view_cache
+        cache = app.presenter.cache
         if frame == 4:
             state["xy"] = app.screen_position(st.target)
             io.add_mouse_pos_event(*state["xy"])
@@ -566,8 +606,8 @@ def test_drag_puts_only_the_changed_part_on_screen_and_the_screen_stays_right(ap
     app.run(frames=66, script=script)
     renderer = app.ctx.info["GL_RENDERER"] if app.ctx is not None else ""
     if "llvmpipe" in renderer:
-        assert app.screen_keeps_content is True
-    if not app.screen_keeps_content:
+        assert app.presenter.screen_keeps_content is True
+    if not app.presenter.screen_keeps_content:
         pytest.skip(f"this window does not keep its back buffer ({renderer})")
     vis_area = (w - app.panel_width) * h
     assert np.median(presented) < 0.3 * vis_area  # the arm and ball, not the whole view
@@ -583,7 +623,7 @@ def test_scripted_frames_settings_and_frame_time(app, config_dir, tmp_path):
 
     app.run(frames=150, script=script)
     assert seen == list(range(150))
-    stats = app.frame_stats(120)
+    stats = app.stats.summary(120)
     print(f"\nidle frame time: median {stats['median_ms']:.2f} ms, p99 {stats['p99_ms']:.2f} ms")
     assert stats["median_ms"] < 60  # generous: CI machines share their cores
     data = json.loads((config_dir / "settings.json").read_text())

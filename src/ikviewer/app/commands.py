@@ -49,7 +49,7 @@ def _apply_chain(state, start: str | None, end: str | None) -> None:
     if not ok:
         raise InputError(state.error or "bad chain")
     state.clear_error()
-    state.target = state.default_target()
+    state.set_target(state.default_target())
 
 
 # ------------------------------------------------------------------------- view
@@ -97,20 +97,21 @@ def _open_state(asf, amc, settings):
     window shows in its banner: the viewer opens anyway, as a user who mistyped a file
     would want, and can open another file from there."""
     from .assets import default_files
-    from .state import AppState, describe_exception
+    from .document import state_from_files
+    from .state import describe_exception
 
     try:
-        return AppState.from_files(asf, amc, settings=settings), None
+        return state_from_files(asf, amc, settings=settings), None
     except IkViewerError as exc:
         error = describe_exception(exc)
     state = None
     if amc is not None:
         try:
-            state = AppState.from_files(asf, None, settings=settings)
+            state = state_from_files(asf, None, settings=settings)
         except IkViewerError:
             state = None
     if state is None:
-        state = AppState.from_files(*default_files(), settings=settings)
+        state = state_from_files(*default_files(), settings=settings)
     state.report_error(error)
     return state, error
 
@@ -132,17 +133,17 @@ def render_image(
     import numpy as np
 
     from ..core.camera import OrbitCamera
-    from ..render import Scene, render_offscreen
-    from .state import AppState
+    from ..render import render_offscreen
+    from .document import state_from_files
+    from .scene_view import scene_for
+    from .view import ViewState
 
-    state = AppState.from_files(asf, amc)
+    state = state_from_files(asf, amc)
     if state.motion is not None:
         n = state.motion.n_frames
         if not 0 <= frame < n:
             raise InputError(f"--frame: index {frame} out of range 0..{n - 1}")
-        state.clock.seek(frame)
-        state.shown_frame = frame
-        state._set_pose(state.motion.pose(frame))
+        state.show_frame(frame)
     elif frame:
         raise InputError("--frame needs a motion file")
     _apply_chain(state, start, end)
@@ -153,21 +154,13 @@ def render_image(
         t = np.asarray(target, dtype=np.float64)
         if t.shape != (3,) or not np.all(np.isfinite(t)):
             raise InputError(f"--target: expected 3 finite numbers, got {target!r}")
-        state.target = t
-        state.touch()
-        state.params.iterations_per_frame = 100
+        state.set_target(t, clamp=False)
+        state.set_iterations_per_frame(state.options.max_iterations)
         state.solve_until_done(max_frames=20)
         if state.result is None:
             raise IkViewerError(state.error or "IK failed")
-    fk = state.fk
-    scene = Scene.from_positions(
-        fk.starts,
-        fk.ends,
-        chain=state.chain if (show_target or start or end) else None,
-        end_effector=state.end_bone if show_target else None,
-        target=state.target if show_target else None,
-        **state.scene_style(),  # the look the viewer gives the same state
-    )
+    view = ViewState(show_target=show_target, show_chain=bool(show_target or start or end))
+    scene = scene_for(state, view)  # the look the viewer gives the same state
     cam = OrbitCamera()
     cam.frame(scene.points(), aspect=size[0] / size[1])
     return render_offscreen(scene, cam, size=size), state

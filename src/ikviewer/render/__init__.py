@@ -1,20 +1,33 @@
 """moderngl rendering of the IK scene: :class:`SceneRenderer` for any context (a window's
-or offscreen), :func:`render_offscreen` / :func:`save_png` for images without a display."""
+or offscreen), :func:`render_offscreen` / :func:`save_png` for images without a display.
 
-from .offscreen import OffscreenTarget, egl_context, render_offscreen, save_png
-from .renderer import SceneRenderer
-from .resources import load_program, load_shader, shader_dir
-from .scene import DEFAULT_COLORS, Scene
+The names are loaded on first use, so ``ikviewer.render.scene`` (the GL-free scene
+description) imports without moderngl.
+"""
 
-__all__ = [
-    "DEFAULT_COLORS",
-    "OffscreenTarget",
-    "Scene",
-    "SceneRenderer",
-    "egl_context",
-    "load_program",
-    "load_shader",
-    "render_offscreen",
-    "save_png",
-    "shader_dir",
-]
+from __future__ import annotations
+
+import importlib
+
+_WHERE = {
+    "OffscreenTarget": "offscreen",
+    "egl_context": "offscreen",
+    "render_offscreen": "offscreen",
+    "save_png": "offscreen",
+    "SceneRenderer": "renderer",
+    "load_program": "resources",
+    "load_shader": "resources",
+    "shader_dir": "resources",
+    "DEFAULT_COLORS": "scene",
+    "Scene": "scene",
+}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str):
+    if name not in _WHERE:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
+    globals()[name] = value
+    return value

@@ -1,0 +1,134 @@
+"""File dialogs: one table of actions (title, save or open, file kinds), shown by the
+system's dialog (portable-file-dialogs) when there is one, else ImGui's ImFileDialog.
+
+A chosen path is handed back as ``(action, path)`` through :meth:`FileDialogs.poll`; a
+folder chosen in the Open dialog (typed + Enter) opens the dialog again in that folder.
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from .document import OPENABLE
+
+
+@dataclass(frozen=True)
+class DialogSpec:
+    title: str
+    save: bool
+    #: (filter name, suffixes with the dot, lower case)
+    kinds: tuple[tuple[str, tuple[str, ...]], ...]
+
+
+DIALOGS: dict[str, DialogSpec] = {
+    "open": DialogSpec("Open skeleton or motion", False, (("Mocap files", tuple(OPENABLE)),)),
+    "save_pose": DialogSpec("Save pose as AMC", True, (("AMC motion", (".amc",)),)),
+    "save_motion": DialogSpec("Save motion with IK as AMC", True, (("AMC motion", (".amc",)),)),
+    "screenshot": DialogSpec("Save screenshot", True, (("PNG image", (".png",)),)),
+}
+
+
+def _cases(suffixes) -> list[str]:
+    out = []
+    for s in suffixes:
+        for v in (s.lower(), s.upper()):
+            if v not in out:
+                out.append(v)
+    return out
+
+
+def imgui_filter(action: str) -> str:
+    """ImFileDialog's filter string: each kind in lower and upper case (its match is
+    case-sensitive), then every file."""
+    parts = []
+    for name, suffixes in DIALOGS[action].kinds:
+        shown = " ".join(f"*{s}" for s in suffixes)
+        parts.append(f"{name} ({shown}){{{','.join(_cases(suffixes))}}}")
+    if not DIALOGS[action].save:
+        parts.append(".*")
+    return ",".join(parts)
+
+
+def native_filters(action: str) -> list[str]:
+    """portable-file-dialogs' filters: name, patterns, ... (both cases)."""
+    out = []
+    for name, suffixes in DIALOGS[action].kinds:
+        out += [f"{name} ({' '.join(suffixes)})", " ".join(f"*{s}" for s in _cases(suffixes))]
+    if not DIALOGS[action].save:
+        out += ["All files", "*"]
+    return out
+
+
+def with_suffix(action: str, path: str) -> str:
+    """A save path with the action's suffix added when the user typed none of it."""
+    if not DIALOGS[action].save:
+        return path
+    suffixes = DIALOGS[action].kinds[0][1]
+    return path if Path(path).suffix.lower() in suffixes else path + suffixes[0]
+
+
+def native_dialogs_available() -> bool:
+    """Whether portable-file-dialogs has a system dialog to show: on Linux it runs
+    zenity, kdialog, matedialog or qarma, so one of them must be installed."""
+    if sys.platform in ("win32", "darwin"):
+        return True
+    return any(shutil.which(p) for p in ("zenity", "kdialog", "matedialog", "qarma"))
+
+
+class FileDialogs:
+    """The open dialogs of a window; ``native`` chooses the system's when there is one."""
+
+    def __init__(self, native: bool | None = None) -> None:
+        self.native = native_dialogs_available() if native is None else native
+        self._native: dict[str, object] = {}  # system dialogs still open, by action
+        self.failure: str | None = None  # why the system dialog was not used, if so
+
+    def show(self, action: str, folder: str = "") -> None:
+        spec = DIALOGS[action]
+        if self.native and action not in self._native and native_dialogs_available():
+            try:
+                from imgui_bundle import portable_file_dialogs as pfd
+
+                kind = pfd.save_file if spec.save else pfd.open_file
+                self._native[action] = kind(spec.title, folder, native_filters(action))
+                return
+            except Exception as exc:  # noqa: BLE001 - fall back to ImGui's dialog
+                self.failure = f"system file dialog failed, using ImGui's: {exc}"
+        from imgui_bundle import im_file_dialog as ifd
+
+        dlg = ifd.FileDialog.instance()
+        if spec.save:
+            dlg.save(action, spec.title, imgui_filter(action), folder)
+        else:
+            dlg.open(action, spec.title, imgui_filter(action), False, folder)
+
+    def poll(self) -> list[tuple[str, str]]:
+        """(action, path) of the dialogs that closed with a choice this frame; an Open
+        that chose a folder is shown again in it."""
+        from imgui_bundle import im_file_dialog as ifd
+
+        got = []
+        for action, native in list(self._native.items()):
+            if native.ready(0):  # system dialogs run in their own process: no waiting
+                del self._native[action]
+                res = native.result()
+                path = res[0] if isinstance(res, list) and res else res
+                if isinstance(path, str) and path:
+                    got.append((action, path))
+        dlg = ifd.FileDialog.instance()
+        for action in DIALOGS:
+            if dlg.is_done(action):
+                path = dlg.get_result().path() if dlg.has_result() else None
+                dlg.close()
+                if path:
+                    got.append((action, str(path)))
+        out = []
+        for action, path in got:
+            if not DIALOGS[action].save and Path(path).is_dir():
+                self.show(action, str(path))
+            else:
+                out.append((action, path))
+        return out

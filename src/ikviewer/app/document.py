@@ -1,0 +1,179 @@
+"""Document operations on an :class:`AppState`: open a file (the one function that maps a
+file to what it loads), save the pose, bake the motion with IK (a cancellable job whose
+inputs are snapshotted on the GUI thread)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..core.amc import load_motion, save_motion
+from ..core.asf import load_skeleton
+from ..core.ik import IKSolver
+from ..core.options import SolverOptions
+from ..core.skeleton import Motion, Skeleton
+from ..errors import InputError
+from .jobs import Job
+from .state import AppState, describe_exception
+
+#: what an opened file holds, by suffix (lower case): the Open dialog's filter is built
+#: from this table too (dialogs.py)
+OPENABLE = {".asf": "skeleton", ".amc": "motion"}
+
+
+def state_from_files(asf: str | Path, amc: str | Path | None = None, *, settings=None) -> AppState:
+    """Load files (raising ikviewer errors) and build a state on them."""
+    sk = load_skeleton(asf)
+    mo = load_motion(amc, sk) if amc else None
+    st = AppState(sk, mo, settings=settings)
+    st.skeleton_path, st.motion_path = str(asf), (str(amc) if amc else None)
+    st.remember(asf)
+    if amc:
+        st.remember(amc)
+    return st
+
+
+def open_path(state: AppState, path: str | Path, background: bool = False) -> bool | Job:
+    """Open a dropped or chosen file by its suffix (see :data:`OPENABLE`); errors go to
+    the banner and the scene stays. A motion loads in a thread with ``background``."""
+    kind = OPENABLE.get(Path(path).suffix.lower())
+    if kind == "skeleton":
+        return load_skeleton_file(state, path)
+    if kind == "motion":
+        return load_motion_file(state, path, background=background)
+    names = " or ".join(OPENABLE)
+    state.report_error(f"{path}: not an {names} file")
+    return False
+
+
+def load_skeleton_file(state: AppState, path: str | Path) -> bool:
+    """Load an ASF (dropping the motion); on any error the scene stays and the error
+    is recorded. True on success."""
+    try:
+        state.set_scene(load_skeleton(path), None)
+    except Exception as exc:  # noqa: BLE001 - the app must not die of bad input
+        state.report_error(describe_exception(exc, path))
+        return False
+    state.skeleton_path, state.motion_path = str(path), None
+    state.clear_error()
+    state.remember(path)
+    return True
+
+
+def _apply_motion(state: AppState, motion: Motion, path: str | Path) -> None:
+    if motion.skeleton is not state.skeleton:
+        raise InputError(f"{path}: the skeleton changed while the motion was loading")
+    state.set_motion(motion)
+    state.motion_path = str(path)
+    state.clear_error()
+    state.remember(path)
+
+
+def load_motion_file(state: AppState, path: str | Path, background: bool = False) -> bool | Job:
+    """Load an AMC for the current skeleton; with ``background`` it runs in a thread
+    (returns the :class:`Job`; ``state.update`` applies it when done)."""
+    sk = state.skeleton
+    if background:
+        job = Job(
+            "load",
+            lambda progress: load_motion(path, sk, progress=progress),
+            lambda motion: _apply_motion(state, motion, path),
+            str(path),
+        )
+        return state.add_job(job)
+    try:
+        _apply_motion(state, load_motion(path, sk), path)
+    except Exception as exc:  # noqa: BLE001
+        state.report_error(describe_exception(exc, path))
+        return False
+    return True
+
+
+def save_pose(state: AppState, path: str | Path) -> bool:
+    """The pose shown now as a one-frame AMC."""
+    try:
+        save_motion(Motion(skeleton=state.skeleton, values=state.pose[None].copy()), path)
+    except Exception as exc:  # noqa: BLE001
+        state.report_error(describe_exception(exc, path))
+        return False
+    state.notice = f"saved the pose to {path}"
+    return True
+
+
+@dataclass(frozen=True)
+class BakeInputs:
+    """What a bake reads, copied on the GUI thread before the worker starts."""
+
+    skeleton: Skeleton
+    motion: Motion
+    start: int
+    end: int
+    include_root: bool
+    target: np.ndarray
+    options: SolverOptions
+
+    @classmethod
+    def of(cls, state: AppState) -> BakeInputs:
+        if state.motion is None:
+            raise InputError("no motion loaded: save the pose instead")
+        return cls(
+            state.skeleton,
+            state.motion,
+            state.start_bone,
+            state.end_bone,
+            state.include_root,
+            state.target.copy(),
+            state.options,
+        )
+
+
+def bake_motion(inp: BakeInputs, progress: Callable[[float], None] | None = None) -> Motion:
+    """The whole motion with the chain solved toward the target on every frame (each
+    frame starts from the motion's pose, as in playback); ``progress(f)`` every 16 frames
+    (it may raise to stop the bake)."""
+    sk, mo = inp.skeleton, inp.motion
+    solver = IKSolver(sk, inp.start, inp.end, include_root=inp.include_root)
+    solver.set_weights(inp.options.weights)
+    kw = inp.options.solve_kwargs()
+    out = mo.values.copy()
+    for f in range(mo.n_frames):
+        if progress is not None and f % 16 == 0:
+            progress(f / mo.n_frames)
+        out[f] = solver.solve(mo.values[f], inp.target, **kw).pose
+    return Motion(
+        skeleton=sk,
+        values=out,
+        frame_numbers=mo.frame_numbers.copy(),
+        frame_rate=mo.frame_rate,
+        angle_unit=mo.angle_unit,
+    )
+
+
+def save_baked_motion(state: AppState, path: str | Path, background: bool = False) -> bool | Job:
+    """Save :func:`bake_motion` of the state as it is now as AMC; in a cancellable thread
+    with ``background``."""
+    try:
+        inputs = BakeInputs.of(state)
+    except InputError as exc:
+        state.report_error(str(exc))
+        return False
+
+    def run(progress):
+        save_motion(bake_motion(inputs, progress), path)
+        return path
+
+    def done(_):
+        state.notice = f"saved the motion with IK to {path}"
+
+    if background:
+        return state.add_job(Job("save", run, done, str(path)))
+    try:
+        run(None)
+    except Exception as exc:  # noqa: BLE001
+        state.report_error(describe_exception(exc, path))
+        return False
+    done(None)
+    return True

@@ -1,0 +1,62 @@
+"""Background work: a function run in a thread, with progress and cancel."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+
+
+class JobCancelled(Exception):
+    """Raised inside a job's function by its progress callback once it is cancelled."""
+
+
+class Job:
+    """``fn(progress)`` run in a daemon thread; ``progress(f)`` reports f in [0, 1] and
+    raises :class:`JobCancelled` once :meth:`cancel` was called, so the work stops at its
+    next report. ``on_done(result)`` is applied on the GUI thread by whoever polls the
+    job (``AppState.poll_jobs``), never for a cancelled or failed job."""
+
+    def __init__(
+        self,
+        label: str,
+        fn: Callable[[Callable[[float], None]], object],
+        on_done: Callable[[object], None],
+        path: str | None = None,
+    ) -> None:
+        self.label = label
+        self.path = path
+        self.progress = 0.0
+        self.result: object = None
+        self.exception: BaseException | None = None
+        self.done = False
+        self.cancelled = False
+        self.on_done = on_done
+        self._fn = fn
+        self._thread = threading.Thread(target=self._run, name=f"ikviewer-{label}", daemon=True)
+
+    def start(self) -> Job:
+        self._thread.start()
+        return self
+
+    def cancel(self) -> None:
+        """Ask the work to stop at its next progress report; its result is dropped."""
+        self.cancelled = True
+
+    def report(self, f: float) -> None:
+        """The progress callback handed to the function."""
+        if self.cancelled:
+            raise JobCancelled(self.label)
+        self.progress = float(min(1.0, max(0.0, f)))
+
+    def _run(self) -> None:
+        try:
+            self.result = self._fn(self.report)
+        except JobCancelled:
+            pass
+        except BaseException as exc:  # noqa: BLE001 - reported in the window
+            self.exception = exc
+        self.done = True
+
+    def wait(self, timeout: float | None = None) -> bool:
+        self._thread.join(timeout)
+        return self.done

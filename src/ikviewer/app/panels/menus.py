@@ -1,0 +1,80 @@
+"""The main menu bar: File, Edit, View, Help. Shortcut texts come from the key map."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from imgui_bundle import imgui
+
+from ..dialogs import native_dialogs_available
+from ..keymap import shortcut
+
+
+def _item(app, label: str, action: str) -> None:
+    if imgui.menu_item_simple(label, shortcut(action), enabled=app.action_enabled(action)):
+        app.do(action)
+
+
+def menu_bar(app) -> None:
+    if not imgui.begin_main_menu_bar():
+        return
+    if imgui.begin_menu("File"):
+        file_menu(app)
+        imgui.end_menu()
+    if imgui.begin_menu("Edit"):
+        for label, action in (
+            ("Undo", "undo"),
+            ("Redo", "redo"),
+            ("Reset pose", "reset_pose"),
+            ("Reset target", "reset_target"),
+        ):
+            _item(app, label, action)
+        imgui.end_menu()
+    if imgui.begin_menu("View"):
+        view_menu(app)
+        imgui.end_menu()
+    if imgui.begin_menu("Help"):
+        _item(app, "Controls", "controls")
+        imgui.end_menu()
+    st = app.state
+    name = Path(st.skeleton_path).name if st.skeleton_path else "skeleton"
+    if st.motion_path:
+        name += f"  +  {Path(st.motion_path).name}"
+    imgui.text_disabled(f"   {name}")
+    imgui.end_main_menu_bar()
+
+
+def file_menu(app) -> None:
+    _item(app, "Open skeleton or motion...", "open")
+    if imgui.begin_menu("Recent files", bool(app.settings.recent_files)):
+        for p in list(app.settings.recent_files):
+            if imgui.menu_item_simple(p):
+                app.open_path(p)
+        imgui.end_menu()
+    imgui.separator()
+    _item(app, "Save pose as AMC...", "save_pose")
+    _item(app, "Save motion with IK as AMC...", "save_motion")
+    _item(app, "Save screenshot (PNG)...", "screenshot")
+    imgui.separator()
+    changed, native = imgui.menu_item(
+        "System file dialogs", "", app.dialogs.native, enabled=native_dialogs_available()
+    )
+    if changed:
+        app.dialogs.native = native
+    _item(app, "Quit", "quit")
+
+
+def view_menu(app) -> None:
+    view, pres = app.view, app.presenter
+    _item(app, "Frame skeleton", "frame")
+    _item(app, "Reset view", "reset_view")
+    _, view.show_grid = imgui.menu_item("Ground grid", "", view.show_grid)
+    _, view.show_gizmo = imgui.menu_item("Translate gizmo", "", view.show_gizmo)
+    changed, full_rate = imgui.menu_item("Panels at full frame rate", "", not pres.throttle_panels)
+    if changed:
+        pres.throttle_panels = not full_rate
+    if imgui.begin_menu("Resolution while moving"):
+        for scale, label in ((1.0, "full"), (0.5, "half (default)"), (0.35, "a third")):
+            if imgui.menu_item(label, "", pres.interactive_scale == scale)[0]:
+                pres.set_interactive_scale(scale)
+        imgui.end_menu()

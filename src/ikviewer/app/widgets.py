@@ -1,0 +1,50 @@
+"""Small ImGui helpers shared by the panels: tooltips, a logarithmic slider that moves
+smoothly with the mouse, the convergence plot's axes (a pure function)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from imgui_bundle import imgui
+
+#: the smallest error the plot shows (log scale)
+PLOT_FLOOR = 1e-12
+
+
+def tip(text: str) -> None:
+    """A tooltip on the last item: what it does and its unit."""
+    imgui.set_item_tooltip(text)
+
+
+def log_slider(label: str, value: float, lo: float, hi: float, shown: str) -> tuple[bool, float]:
+    """A slider over ``[lo, hi]`` (> 0) on a log scale that moves smoothly with the mouse:
+    it slides ``log10(value)`` linearly and shows ``shown`` (already formatted) as its
+    text, so ImGui neither rounds the value to a format nor applies its logarithmic
+    slider's decimal-precision dead zone (which an ``%e`` format sets to 10)."""
+    a, b = math.log10(lo), math.log10(hi)
+    v = min(max(value, lo), hi)
+    text = shown.replace("%", "%%")
+    changed, x = imgui.slider_float(label, math.log10(v), a, b, text)
+    return changed, float(min(max(10.0**x, lo), hi))
+
+
+def plot_axes(history) -> tuple[tuple[float, float], tuple[float, float], list[float]]:
+    """The convergence plot's axes for an error history (iterations since the last
+    change): ``((x0, x1), (y0, y1), y_ticks)`` with x from iteration 0 to at least 1, y a
+    log range of whole decades around the finite positive errors (at least one decade),
+    and a tick at each decade plus the ends, so the axis is labelled even when the error
+    stays within one decade. An empty history gives the decade 1e-3..1."""
+    h = np.asarray(history, dtype=np.float64).ravel()
+    h = h[np.isfinite(h)]
+    h = np.maximum(h, PLOT_FLOOR)
+    x1 = float(max(1, h.size - 1))
+    if h.size == 0:
+        lo, hi = -3, 0
+    else:
+        lo = math.floor(math.log10(float(h.min())))
+        hi = math.ceil(math.log10(float(h.max())))
+        if hi <= lo:
+            hi = lo + 1
+    ticks = [10.0**k for k in range(lo, hi + 1)]
+    return (0.0, x1), (10.0**lo, 10.0**hi), ticks
