@@ -370,3 +370,94 @@ def test_config_dir_defaults(monkeypatch, tmp_path):
     monkeypatch.delenv("XDG_CONFIG_HOME")
     monkeypatch.setenv("HOME", str(tmp_path / "home"))
     assert config_dir() == tmp_path / "home" / ".config" / "ikviewer"
+
+
+# --------------------------------------------------------------- resets (bug 3)
+def stretched(st):
+    """The chain pulled toward a target far out of reach."""
+    st.set_target(st.end_position + [3 * st.size, 0.0, 0.0])
+    st.set_iterations_per_frame(100)
+    st.solve_until_done(50)
+    return st
+
+
+def test_reset_pose_returns_the_motion_pose_with_the_ball_at_its_end_effector(state):
+    st = stretched(state)
+    st.reset_pose()
+    want = st.motion.pose(st.clock.frame)
+    assert np.allclose(st.pose, want)
+    assert np.allclose(st.target, st.end_position)
+
+
+def test_ik_does_not_undo_a_reset_pose(state):
+    st = stretched(state)
+    st.reset_pose()
+    for _ in range(5):
+        st.update(0.0)
+    assert np.allclose(st.pose, st.motion.pose(st.clock.frame))
+
+
+def test_reset_target_puts_the_ball_at_the_current_end_effector(state):
+    st = stretched(state)
+    hand = st.end_position
+    st.reset_target()
+    assert np.allclose(st.target, hand)
+    assert st.solve_until_done(5) == "converged"
+
+
+# ---------------------------------------------------------------- options (bug 10)
+def test_the_viewer_solves_with_the_api_defaults(state):
+    from ikviewer.core.options import SolverOptions
+
+    assert state.options == SolverOptions()
+    assert state.preset == "default"
+
+
+def test_a_preset_sets_its_options(state):
+    from ikviewer.core.options import PRESETS
+
+    state.apply_preset("natural")
+    assert state.options == PRESETS["natural"]
+    assert state.preset == "natural"
+
+
+def test_one_changed_option_makes_the_preset_custom(state):
+    state.set_options(step=0.5)
+    assert state.preset == "custom"
+
+
+def test_iterations_per_frame_caps_each_frame_of_the_solve(state):
+    state.set_iterations_per_frame(1)
+    state.set_target(state.end_position + [0.0, 0.3 * state.size, 0.0])
+    state.update(0.0)
+    assert state.result.iterations <= 1
+
+
+# ----------------------------------------------------------- playback (bug 11)
+def test_playback_duration_is_the_motions(cmu_state):
+    mo = cmu_state.motion
+    assert cmu_state.clock.duration == mo.duration
+
+
+# ------------------------------------------------------------------ baking, jobs
+def test_a_bake_reads_the_target_as_it_was_when_started(state):
+    inputs = document.BakeInputs.of(state)
+    before = inputs.target.copy()
+    state.set_target(state.target + 1.0)
+    assert np.array_equal(inputs.target, before)
+
+
+def test_a_cancelled_save_writes_nothing(state, tmp_path):
+    from ikviewer.app.jobs import Job
+
+    out = tmp_path / "baked.amc"
+    inputs = document.BakeInputs.of(state)
+
+    def run(progress):
+        ikviewer.save_motion(document.bake_motion(inputs, progress), out)
+
+    job = Job("save", run, lambda _: None, str(out))
+    job.cancel()
+    job.start().wait(60)
+    assert job.done and job.exception is None
+    assert not out.exists()

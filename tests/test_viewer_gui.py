@@ -720,3 +720,72 @@ def test_view_command_with_a_bad_file_opens_the_window_and_shows_the_error(
     red = (band[..., 0] > 110) & (band[..., 1] < 60) & (band[..., 2] < 60)
     assert red.mean() > 0.5
     assert px[200:600, 300:800].std() > 5  # and a scene below it
+
+
+# ------------------------------------------------------ bugs of the first minutes
+@pytest.fixture()
+def wave_app(default_asf):
+    st = state_from_files(default_asf, default_asf.parent / "wave.amc")
+    return ViewerApp(st, size=SIZE, settings=Settings(), save_settings=False)
+
+
+def press_and_nudge(ctx, ref, dxs):
+    """Press the mouse on the centre of ``ref`` and move it right by each of ``dxs``
+    pixels in turn (held), yielding the value getter's readings to the caller."""
+    ctx.mouse_move(ref)
+    x0 = imgui.get_io().mouse_pos.x
+    y0 = imgui.get_io().mouse_pos.y
+    ctx.mouse_down(0)
+    for dx in dxs:
+        ctx.mouse_move_to_pos((x0 + dx, y0))
+        ctx.yield_(2)
+        yield dx
+    ctx.mouse_up(0)
+    ctx.yield_()
+
+
+def slider_controls(st):
+    """(ref, value now, lo, hi, log scale) of every slider of the panel and the bar."""
+    lo, hi = st.bounds
+    o = lambda: st.options  # noqa: E731
+    out = [
+        (f"IK/target {a}", (lambda k=k: st.target[k]), lo[k], hi[k], False)
+        for k, a in enumerate("xyz")
+    ]
+    out += [
+        ("IK/step", lambda: o().step, 0.01, 1.0, False),
+        ("IK/epsilon", lambda: o().epsilon, 1e-6, max(1.0, 0.1 * st.size), True),
+        (r"IK/iterations\/frame", lambda: st.iterations_per_frame, 1, 200, False),
+        (r"IK/iterations\/solve", lambda: o().max_iterations, 1, 1000, False),
+        ("IK/cutoff", lambda: o().cutoff, 1e-8, 0.5, True),
+        ("IK/max angle", lambda: o().max_angle, 0.01, 3.14, False),
+        ("IK/damping", lambda: o().damping, 1e-4, 10.0, True),
+        ("Playback/speed", lambda: st.clock.speed, 0.05, 4.0, True),
+        ("Playback/##frame", lambda: st.clock.frame, 0, st.clock.n_frames - 1, False),
+    ]
+    return out
+
+
+def test_every_slider_moves_a_little_with_a_small_drag_and_stays_in_range(wave_app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        st.set_ik_enabled(False)  # the target sliders show what is set, not a solve
+        for ref, get, lo, hi, log in slider_controls(st):
+            if ref == "IK/damping":
+                st.set_options(method="dls")  # damping is for damped least squares
+                ctx.yield_()
+            scale = np.log10 if log else (lambda v: v)
+            a, b = scale(lo), scale(hi)
+            seen = []
+            for _ in press_and_nudge(ctx, ref, (0, 6, 12)):
+                seen.append(float(get()))
+            out[ref] = (seen, [(scale(v) - a) / (b - a) for v in seen], lo, hi)
+
+    out = run(wave_app, test)
+    assert len(out) == len(slider_controls(wave_app.state))
+    for ref, (seen, frac, lo, hi) in out.items():
+        assert all(lo <= v <= hi for v in seen), (ref, seen)
+        steps = np.diff(frac)
+        assert np.all(steps > 0), (ref, seen)  # moving right raises the value ...
+        assert np.all(steps < 0.1), (ref, seen)  # ... by a little: 6 px of a wide track

@@ -99,10 +99,13 @@ def key_rows() -> list[tuple[str, str]]:
     return [(" or ".join(display(c) for c in b.chords), b.help) for b in KEYMAP]
 
 
-def markdown_tables() -> str:
-    """The two tables of docs/controls.md (mouse, keys), as Markdown."""
-    out = ["| Input | Action |", "| --- | --- |"]
-    out += [f"| {k} | {v} |" for k, v in MOUSE]
-    out += ["", "| Key | Action |", "| --- | --- |"]
-    out += [f"| {k} | {v} |" for k, v in key_rows()]
-    return "\n".join(out) + "\n"
+def mouse_table() -> str:
+    """The mouse table of docs/controls.md, as Markdown."""
+    rows = ["| Input | Action |", "| --- | --- |"] + [f"| {k} | {v} |" for k, v in MOUSE]
+    return "\n".join(rows) + "\n"
+
+
+def key_table() -> str:
+    """The key table of docs/controls.md, as Markdown."""
+    rows = ["| Key | Action |", "| --- | --- |"] + [f"| {k} | {v} |" for k, v in key_rows()]
+    return "\n".join(rows) + "\n"

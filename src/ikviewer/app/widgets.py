@@ -31,20 +31,22 @@ def log_slider(label: str, value: float, lo: float, hi: float, shown: str) -> tu
 
 def plot_axes(history) -> tuple[tuple[float, float], tuple[float, float], list[float]]:
     """The convergence plot's axes for an error history (iterations since the last
-    change): ``((x0, x1), (y0, y1), y_ticks)`` with x from iteration 0 to at least 1, y a
-    log range of whole decades around the finite positive errors (at least one decade),
-    and a tick at each decade plus the ends, so the axis is labelled even when the error
-    stays within one decade. An empty history gives the decade 1e-3..1."""
+    change): ``((x0, x1), (y0, y1), y_ticks)``. x runs from iteration 0 to at least 1; y
+    is a log range of whole decades around the finite positive errors (at least one
+    decade); the ticks are labelled values: 1, 2 and 5 per decade over up to two decades
+    (so an error within one decade still has labels), else every decade or so, at most
+    five. An empty history gives the decade 1e-3..1e-2."""
     h = np.asarray(history, dtype=np.float64).ravel()
-    h = h[np.isfinite(h)]
-    h = np.maximum(h, PLOT_FLOOR)
+    h = np.maximum(h[np.isfinite(h)], PLOT_FLOOR)
     x1 = float(max(1, h.size - 1))
     if h.size == 0:
-        lo, hi = -3, 0
+        lo, hi = -3, -2
     else:
         lo = math.floor(math.log10(float(h.min())))
-        hi = math.ceil(math.log10(float(h.max())))
-        if hi <= lo:
-            hi = lo + 1
-    ticks = [10.0**k for k in range(lo, hi + 1)]
+        hi = max(lo + 1, math.ceil(math.log10(float(h.max()))))
+    if hi - lo <= 2:
+        ticks = [m * 10.0**k for k in range(lo, hi) for m in (1, 2, 5)] + [10.0**hi]
+    else:
+        step = math.ceil((hi - lo) / 4)
+        ticks = [10.0**k for k in range(lo, hi + 1, step)]
     return (0.0, x1), (10.0**lo, 10.0**hi), ticks

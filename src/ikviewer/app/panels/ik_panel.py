@@ -87,7 +87,7 @@ def convergence_plot(history) -> None:
     implot.setup_axes("iteration", "error")
     implot.setup_axis_scale(implot.ImAxis_.y1, implot.Scale_.log10)
     implot.setup_axes_limits(x0, x1, y0, y1, implot.Cond_.always)
-    labels = [f"{t:.0e}" for t in ticks]
+    labels = [f"{t:.0e}".replace("e-0", "e-").replace("e+0", "e") for t in ticks]
     implot.setup_axis_ticks(implot.ImAxis_.y1, ticks, labels, False)
     if len(history):
         import numpy as np
