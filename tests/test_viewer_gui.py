@@ -20,6 +20,7 @@ pytest.importorskip("imgui_bundle")
 
 from imgui_bundle import imgui  # noqa: E402
 
+from ikviewer.app import imgui_internals  # noqa: E402
 from ikviewer.app.document import state_from_files  # noqa: E402
 from ikviewer.app.settings import Settings  # noqa: E402
 from ikviewer.app.viewer import ViewerApp  # noqa: E402
@@ -789,3 +790,301 @@ def test_every_slider_moves_a_little_with_a_small_drag_and_stays_in_range(wave_a
         steps = np.diff(frac)
         assert np.all(steps > 0), (ref, seen)  # moving right raises the value ...
         assert np.all(steps < 0.1), (ref, seen)  # ... by a little: 6 px of a wide track
+
+
+def stretch(st):
+    st.set_target(st.end_position + [3 * st.size, 0.0, 0.0])
+
+
+def test_reset_pose_button_gets_out_of_a_stretched_pose(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        stretch(st)
+        wait_for(ctx, lambda: st.status != "iterating")
+        ctx.item_click("IK/Reset pose")
+        ctx.yield_(5)  # IK runs on: it must not pull the arm back out
+        out["pose_is_motion"] = np.allclose(st.pose, st.motion.pose(st.clock.frame))
+        out["ball_at_hand"] = np.allclose(st.target, st.end_position)
+
+    out = run(app, test)
+    assert out["pose_is_motion"] and out["ball_at_hand"]
+
+
+def test_reset_target_button_puts_the_ball_at_the_hand(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        stretch(st)
+        wait_for(ctx, lambda: st.status != "iterating")
+        hand = st.end_position
+        ctx.item_click("IK/Reset target")
+        ctx.yield_(2)
+        out["ball_at_hand"] = np.allclose(st.target, hand, atol=1e-9)
+        out["status"] = st.status
+
+    out = run(app, test)
+    assert out["ball_at_hand"] and out["status"] == "converged"
+
+
+def test_a_start_bone_off_the_end_path_keeps_the_end(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.combo_click("start bone/lhand")
+        ctx.yield_()
+        sk = app.state.skeleton
+        out["chain"] = (sk.names[app.state.start_bone], sk.names[app.state.end_bone])
+
+    out = run(app, test)
+    assert out["chain"] == ("lhand", "rhand")
+
+
+def test_choosing_the_end_bone_as_start_says_the_end_changed(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.combo_click("start bone/rhand")
+        ctx.yield_()
+        out["notice"] = app.state.notice
+
+    out = run(app, test)
+    assert out["notice"].startswith("end bone changed to ")
+
+
+def test_a_new_end_bone_puts_the_ball_at_its_end_effector(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.combo_click("end bone/ltoes")
+        ctx.yield_(2)
+        st = app.state
+        out["gap"] = float(np.linalg.norm(st.target - st.end_position))
+
+    out = run(app, test)
+    assert out["gap"] < 1e-6
+
+
+def test_view_command_takes_a_chain_across_the_body(config_dir, tmp_path, default_asf):
+    env = dict(os.environ, IKVIEWER_CONFIG_DIR=str(config_dir))
+    r = subprocess.run(
+        [sys.executable, "-m", "ikviewer", "view", str(default_asf)]
+        + ["--start", "lhand", "--end", "rhand", "--quit-after-frames", "2"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+        cwd=tmp_path,
+    )
+    assert r.returncode == 0, r.stderr
+
+
+def inside(app, points) -> bool:
+    x0, y0, x1, y1 = app.free_rect()
+    w, h = app.view_size
+    px, depth = app.view.camera.project(points, w, h)
+    return bool(
+        np.all(depth > 0)
+        and np.all((px[:, 0] >= x0) & (px[:, 0] <= x1) & (px[:, 1] >= y0) & (px[:, 1] <= y1))
+    )
+
+
+def test_opening_a_skeleton_and_motion_frames_them_and_the_ball_is_in_reach(app, data_file):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        app.view.camera.pan(2000, 0, 720)  # look away first
+        app.dialog_result("open", str(data_file("01.asf")))
+        ctx.yield_(3)
+        app.dialog_result("open", str(data_file("01_01.amc")))
+        st = app.state
+        wait_for(ctx, lambda: st.motion is not None and st.motion.n_frames > 1 and not st.jobs)
+        ctx.yield_(3)
+        out["framed"] = inside(app, st.scene_points())
+        reach = st.solver.reach
+        out["reach"] = float(np.linalg.norm(st.target - st.fk.ends[0])) / reach
+        out["converged"] = wait_for(ctx, lambda: st.status == "converged")
+
+    out = run(app, test)
+    assert out["framed"] and out["converged"]
+
+
+def test_f_frames_into_the_part_not_covered_by_the_panel(wave_app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        app.view.camera.pan(1500, 300, 720)
+        ctx.mouse_move_to_pos((200, 300))
+        ctx.key_press(imgui.Key.f)
+        ctx.yield_()
+        out["framed"] = inside(app, app.state.scene_points())
+
+    out = run(wave_app, test)
+    assert out["framed"]
+
+
+def test_a_folder_chosen_to_open_opens_the_dialog_there(app, tmp_path):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        app.dialogs.native = False
+        app.dialog_result("open", str(tmp_path))
+        ctx.yield_(3)
+        out["error"] = app.state.error
+        out["open"] = app.dialogs.showing_at("open") == str(tmp_path)
+
+    out = run(app, test)
+    assert out["error"] is None and out["open"]
+
+
+def test_the_method_combo_offers_adaptive_damping(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.combo_click("method/adaptive damped least squares")
+        out["method"] = app.state.options.method
+
+    out = run(app, test)
+    assert out["method"] == "dls-adaptive"
+
+
+def test_the_preset_combo_sets_a_named_preset(app):
+    from ikviewer.core.options import PRESETS
+
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.combo_click("preset/natural")
+        out["options"] = app.state.options
+
+    out = run(app, test)
+    assert out["options"] == PRESETS["natural"]
+
+
+def test_hovering_a_bone_shows_its_name_and_dofs(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        b = st.skeleton.bone_index("ltibia")
+        fk = st.fk
+        ctx.mouse_move_to_pos(app.screen_position(0.5 * (fk.starts[b] + fk.ends[b])))
+        ctx.yield_(2)
+        out["hover"] = app.view.hover_bone == b
+        out["tip"] = app.tooltip_text
+
+    out = run(app, test)
+    assert out["hover"] and out["tip"].startswith("ltibia") and "rx" in out["tip"]
+
+
+def test_help_controls_opens_away_from_the_ball(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.menu_click("##MainMenuBar/Help/Controls")
+        ctx.yield_(2)
+        win = ctx.window_info("//Controls").window
+        x, y = app.screen_position(app.state.target)
+        x0, y0 = win.pos.x, win.pos.y
+        out["over_ball"] = x0 <= x <= x0 + win.size.x and y0 <= y <= y0 + win.size.y
+
+    out = run(app, test)
+    assert out["over_ball"] is False
+
+
+def test_escape_closes_an_open_menu(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.menu_click("##MainMenuBar/File")
+        ctx.yield_()
+        out["open"] = imgui.is_popup_open("", imgui.PopupFlags_.any_popup_id)
+        ctx.key_press(imgui.Key.escape)
+        ctx.yield_(2)
+        out["closed"] = not imgui.is_popup_open("", imgui.PopupFlags_.any_popup_id)
+
+    out = run(app, test)
+    assert out["open"] and out["closed"]
+
+
+def test_cancel_in_the_progress_window_stops_a_save(wave_app, tmp_path, monkeypatch):
+    """A bake that runs until cancelled (it reports progress as the real one does)."""
+    import threading
+
+    from ikviewer.app import document
+
+    out_file = tmp_path / "baked.amc"
+    stop = threading.Event()
+
+    def endless_bake(inputs, progress):
+        while not stop.wait(0.001):
+            progress(0.5)  # raises once the job is cancelled
+        raise AssertionError("not cancelled")
+
+    monkeypatch.setattr(document, "bake_motion", endless_bake)
+
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        st = app.state
+        app.dialog_result("save_motion", str(out_file))
+        wait_for(ctx, lambda: st.busy is not None)
+        ctx.item_click("//##progress/Cancel")
+        out["stopped"] = wait_for(ctx, lambda: st.busy is None, 600)
+        stop.set()
+        out["error"] = st.error
+
+    out = run(wave_app, test)
+    assert out["stopped"] and out["error"] is None and not out_file.exists()
+
+
+PANEL_CONTROLS = (
+    "IK/target x",
+    "IK/drag moves",
+    "IK/Reset target",
+    "IK/Reset pose",
+    "IK/start bone",
+    "IK/end bone",
+    "IK/include root",
+    "IK/stiff trunk",
+    "IK/preset",
+    "IK/IK on",
+    "IK/method",
+    "IK/step",
+    "IK/epsilon",
+    r"IK/iterations\/frame",
+    r"IK/iterations\/solve",
+    "IK/cutoff",
+    "IK/max angle",
+    "IK/joint limits",
+    "Playback/Play",
+    "Playback/##frame",
+    "Playback/speed",
+    "Playback/loop",
+    "Playback/fps",
+)
+
+
+def tooltip_shown() -> bool:
+    return any(name.startswith("##Tooltip") for name, _, _ in imgui_internals.last_frame_windows())
+
+
+def test_every_control_has_a_tooltip(wave_app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        for ref in PANEL_CONTROLS:
+            ctx.mouse_move(ref)
+            out[ref] = wait_for(ctx, tooltip_shown, 120)
+
+    out = run(wave_app, test)
+    assert [ref for ref, shown in out.items() if not shown] == []
+
+
+def test_at_800x600_the_panel_is_narrow_and_the_time_fits(default_asf):
+    st = state_from_files(default_asf, default_asf.parent / "wave.amc")
+    app = ViewerApp(st, size=(800, 600), settings=Settings(), save_settings=False)
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        bar = ctx.window_info("//Playback").window
+        slider = ctx.item_info("//Playback/##frame").rect_full
+        text = imgui.calc_text_size(f"{st.clock.time:.2f} / {st.clock.duration:.2f} s").x
+        out["room"] = bar.pos.x + bar.size.x - slider.max.x - text
+        out["panel"] = app.panel_width
+
+    out = run(app, test)
+    assert out["panel"] <= 320
+    assert out["room"] >= 0

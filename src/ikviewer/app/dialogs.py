@@ -1,8 +1,8 @@
 """File dialogs: one table of actions (title, save or open, file kinds), shown by the
 system's dialog (portable-file-dialogs) when there is one, else ImGui's ImFileDialog.
 
-A chosen path is handed back as ``(action, path)`` through :meth:`FileDialogs.poll`; a
-folder chosen in the Open dialog (typed + Enter) opens the dialog again in that folder.
+A chosen path is handed back as ``(action, path)`` through :meth:`FileDialogs.poll` (the
+window opens a folder chosen in the Open dialog, typed + Enter, in the dialog again).
 """
 
 from __future__ import annotations
@@ -85,6 +85,11 @@ class FileDialogs:
         self.native = native_dialogs_available() if native is None else native
         self._native: dict[str, object] = {}  # system dialogs still open, by action
         self.failure: str | None = None  # why the system dialog was not used, if so
+        self._imgui: dict[str, str] = {}  # ImGui dialogs open, by action: their folder
+
+    def showing_at(self, action: str) -> str | None:
+        """The folder ImGui's dialog for ``action`` is showing, None when it is closed."""
+        return self._imgui.get(action)
 
     def show(self, action: str, folder: str = "") -> None:
         spec = DIALOGS[action]
@@ -100,14 +105,16 @@ class FileDialogs:
         from imgui_bundle import im_file_dialog as ifd
 
         dlg = ifd.FileDialog.instance()
+        if action in self._imgui:
+            dlg.close()
         if spec.save:
             dlg.save(action, spec.title, imgui_filter(action), folder)
         else:
             dlg.open(action, spec.title, imgui_filter(action), False, folder)
+        self._imgui[action] = folder
 
     def poll(self) -> list[tuple[str, str]]:
-        """(action, path) of the dialogs that closed with a choice this frame; an Open
-        that chose a folder is shown again in it."""
+        """(action, path) of the dialogs that closed with a choice this frame."""
         from imgui_bundle import im_file_dialog as ifd
 
         got = []
@@ -123,12 +130,7 @@ class FileDialogs:
             if dlg.is_done(action):
                 path = dlg.get_result().path() if dlg.has_result() else None
                 dlg.close()
+                self._imgui.pop(action, None)
                 if path:
                     got.append((action, str(path)))
-        out = []
-        for action, path in got:
-            if not DIALOGS[action].save and Path(path).is_dir():
-                self.show(action, str(path))
-            else:
-                out.append((action, path))
-        return out
+        return got

@@ -107,6 +107,8 @@ class ViewerApp:
         self.playback_height = 0.0
         self.filters = {"start": "", "end": ""}
         self.show_controls = False
+        #: the bone tooltip shown this frame (None: none)
+        self.tooltip_text: str | None = None
         self.controls_placed = None
         self.frame = 0
         self.presenter = None

@@ -85,8 +85,10 @@ def controls_window(app) -> None:
 def bone_tooltip(app) -> None:
     """The name and dofs of the bone under the mouse."""
     b = app.view.hover_bone
+    app.tooltip_text = None
     if b is None or app.view.drag is not None:
         return
     sk = app.state.skeleton
-    dofs = " ".join(sk.dofs[b]) if sk.dofs[b] else "no dofs"
-    imgui.set_tooltip(f"{sk.names[b]}  (dofs: {dofs})")
+    dofs = " ".join(sk.dofs[b]) if sk.dofs[b] else "none"
+    app.tooltip_text = f"{sk.names[b]}  (dofs: {dofs})"
+    imgui.set_tooltip(app.tooltip_text)
