@@ -8,7 +8,7 @@ this project's machines that is Mesa llvmpipe (no GPU). Window size 1280x720. Se
 
 1. **Launch to first frame.** ``python -m ikviewer view --size 1280x720`` in a subprocess,
    with a tiny wrapper that prints the wall clock when the runner starts its second frame
-   (``_pre_new_frame`` with ``frame == 1``: the first frame has been drawn and swapped);
+   (``pre_new_frame`` with ``frame == 1``: the first frame has been drawn and swapped);
    the parent clocks from just before ``Popen``. One launch first warms numba's cache and
    the OS file cache, then the median of 5 (2 with ``--quick``). Also reported: the whole
    ``ikviewer view --quit-after-frames 1`` run (includes tear-down) and
@@ -54,13 +54,13 @@ P99_TARGET = 20.0  # ms
 _FIRST_FRAME_CHILD = r"""
 import sys, time
 from ikviewer.app import viewer
-_orig = viewer.ViewerApp._pre_new_frame
+_orig = viewer.ViewerApp.pre_new_frame
 def _hook(self):
     if self.frame == 1 and not getattr(self, "_bench_seen", False):
         self._bench_seen = True
         print("BENCH_FIRST_FRAME", repr(time.time()), flush=True)
     _orig(self)
-viewer.ViewerApp._pre_new_frame = _hook
+viewer.ViewerApp.pre_new_frame = _hook
 from ikviewer.cli import main
 sys.exit(main(["view", "--size", "{size}", "--quit-after-frames", "2"]))
 """.replace("{size}", SIZE_ARG)
@@ -219,7 +219,7 @@ def breakdown_case(case: str, frames: int) -> None:
     from ikviewer.app.state import AppState
     from ikviewer.app.viewer import ViewerApp
 
-    spent: dict[str, list[float]] = {"_show_gui": [], "_draw_background": [], "solve_step": []}
+    spent: dict[str, list[float]] = {"show_gui": [], "draw_background": [], "solve_step": []}
 
     def timed(cls, name):
         orig = getattr(cls, name)
@@ -233,8 +233,8 @@ def breakdown_case(case: str, frames: int) -> None:
 
         setattr(cls, name, wrapper)
 
-    timed(ViewerApp, "_show_gui")
-    timed(ViewerApp, "_draw_background")
+    timed(ViewerApp, "show_gui")
+    timed(ViewerApp, "draw_background")
     timed(AppState, "solve_step")
     info = run_case(case, frames)
     a = np.asarray(info["frame_ms"])

@@ -967,7 +967,7 @@ def test_hovering_a_bone_shows_its_name_and_dofs(app):
         ctx.mouse_move_to_pos(app.screen_position(0.5 * (fk.starts[b] + fk.ends[b])))
         ctx.yield_(2)
         out["hover"] = app.view.hover_bone == b
-        out["tip"] = app.tooltip_text
+        out["tip"] = app.ui.tooltip
 
     out = run(app, test)
     assert out["hover"] and out["tip"].startswith("ltibia") and "rx" in out["tip"]

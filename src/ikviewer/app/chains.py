@@ -71,3 +71,16 @@ def other_bone_for(sk: Skeleton, bone: int, role: str) -> int:
             return leaf
         return int(sk.parents[bone]) if bone != 0 else default_chain(sk)[1]
     return int(sk.parents[bone]) if bone != 0 else default_chain(sk)[1]
+
+
+def chain_for_choice(
+    sk: Skeleton, bone: int, role: str, start: int, end: int
+) -> tuple[int, int, int | None]:
+    """The chain after ``bone`` is chosen as ``role`` ("start" or "end") of the chain
+    ``start -> end``: ``(start, end, changed)`` where ``changed`` is the other bone when
+    it had to change too (it was ``bone`` itself), else None."""
+    other = end if role == "start" else start
+    changed = None
+    if other == bone:
+        other = changed = other_bone_for(sk, bone, role)
+    return (bone, other, changed) if role == "start" else (other, bone, changed)

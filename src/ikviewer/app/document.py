@@ -83,7 +83,7 @@ def load_motion_file(state: AppState, path: str | Path, background: bool = False
             lambda motion: _apply_motion(state, motion, path),
             str(path),
         )
-        return state.add_job(job)
+        return state.jobs.add(job)
     try:
         _apply_motion(state, load_motion(path, sk), path)
     except Exception as exc:  # noqa: BLE001
@@ -169,7 +169,7 @@ def save_baked_motion(state: AppState, path: str | Path, background: bool = Fals
         state.notice = f"saved the motion with IK to {path}"
 
     if background:
-        return state.add_job(Job("save", run, done, str(path)))
+        return state.jobs.add(Job("save", run, done, str(path)))
     try:
         run(None)
     except Exception as exc:  # noqa: BLE001

@@ -60,3 +60,31 @@ class Job:
     def wait(self, timeout: float | None = None) -> bool:
         self._thread.join(timeout)
         return self.done
+
+
+class JobQueue(list):
+    """The background jobs of a state, oldest first."""
+
+    def add(self, job: Job) -> Job:
+        self.append(job.start())
+        return job
+
+    @property
+    def busy(self) -> Job | None:
+        """The job a progress window shows (the oldest), None when idle."""
+        return self[0] if self else None
+
+    def poll(self, report_error: Callable[[BaseException, str | None], None]) -> None:
+        """Apply finished jobs (``on_done`` on this thread); failures go to
+        ``report_error(exception, path)``; cancelled jobs are dropped."""
+        for job in [j for j in self if j.done]:
+            self.remove(job)
+            if job.cancelled:
+                continue
+            if job.exception is not None:
+                report_error(job.exception, job.path)
+                continue
+            try:
+                job.on_done(job.result)
+            except Exception as exc:  # noqa: BLE001
+                report_error(exc, job.path)

@@ -64,3 +64,27 @@ def layout_key(state: AppState) -> tuple:
     """What of the look changes the whole picture for a state (the skeleton and motion)."""
     lo, hi = state.extent
     return (state.generation, float(state.size), tuple(np.round(lo, 9)), tuple(np.round(hi, 9)))
+
+
+def view_key(state: AppState, view: ViewState) -> tuple:
+    """What changes the whole picture (the camera, the grid, the look); the rest of
+    :func:`scene_key` only moves content."""
+    c = view.camera
+    return (c.pivot.tobytes(), c.distance, c.yaw, c.pitch, c.fov_y, view.show_grid) + (
+        layout_key(state),
+    )
+
+
+def scene_key(state: AppState, view: ViewState, size: tuple[int, int]) -> tuple:
+    """Everything the picture of ``state`` in ``view`` at ``size`` depends on."""
+    return (
+        size,
+        view_key(state, view),
+        state.pose.tobytes(),
+        state.target.tobytes(),
+        state.chain,
+        state.end_bone,
+        view.hover_bone,
+        view.hover_ball,
+        view.drag is not None and view.drag.kind,
+    )

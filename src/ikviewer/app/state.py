@@ -17,11 +17,11 @@ from ..core.ik import IKResult, IKSolver
 from ..core.options import PRESETS, SolverOptions
 from ..core.skeleton import Motion, Skeleton
 from ..errors import IkViewerError, InputError
-from .chains import chain_reach, default_chain, other_bone_for
-from .jobs import Job
+from .chains import chain_for_choice, chain_reach, default_chain
+from .history import UndoHistory
+from .jobs import Job, JobQueue
 from .playback import PlaybackClock
 
-MAX_UNDO = 200
 MAX_HISTORY = 4000
 #: the viewer's iteration budget per frame (the options' max_iterations is a whole solve's)
 ITERATIONS_PER_FRAME = 10
@@ -34,6 +34,15 @@ def describe_exception(exc: BaseException, path: str | Path | None = None) -> st
         return str(exc)
     where = f"{path}: " if path is not None else ""
     return f"{where}unexpected error: {type(exc).__name__}: {exc}"
+
+
+def covered_space(sk: Skeleton, motion: Motion | None) -> tuple[np.ndarray, np.ndarray]:
+    """(lo (3,), hi (3,)) corners of the box the joints cover over the motion (every
+    ``n // 400``-th frame) or in the rest pose, file units."""
+    values = motion.values[:: max(1, motion.n_frames // 400)] if motion else sk.rest_pose()
+    fk = forward_kinematics(sk, values)
+    pts = np.concatenate([fk.starts.reshape(-1, 3), fk.ends.reshape(-1, 3)])
+    return pts.min(axis=0), pts.max(axis=0)
 
 
 class AppState:
@@ -55,9 +64,8 @@ class AppState:
         self.pick_mode = "none"  # "none" | "start" | "end": what a click on a bone sets
         self.error: str | None = None
         self.notice: str | None = None
-        self.jobs: list[Job] = []
-        self.undo_stack: list[tuple[np.ndarray, np.ndarray]] = []
-        self.redo_stack: list[tuple[np.ndarray, np.ndarray]] = []
+        self.jobs = JobQueue()
+        self.history_of_edits = UndoHistory()
         self.clock = PlaybackClock()
         self.generation = 0  # bumped whenever the skeleton or motion changes
         self.include_root = False
@@ -78,8 +86,7 @@ class AppState:
         pts = np.concatenate([rest.starts, rest.ends])
         self.size = max(float(np.ptp(pts, axis=0).max()), 1e-6)
         self.set_motion(motion)
-        self.undo_stack.clear()
-        self.redo_stack.clear()
+        self.history_of_edits.clear()
 
     def set_motion(self, motion: Motion | None) -> None:
         """Show ``motion`` (None: the rest pose) from its first frame; the ball goes
@@ -89,18 +96,12 @@ class AppState:
             raise InputError("the motion belongs to another skeleton")
         self.motion = motion
         self.generation += 1
-        if motion is not None:
-            self.clock = PlaybackClock(motion.n_frames, motion.frame_rate)
-            fk = forward_kinematics(sk, motion.values[:: max(1, motion.n_frames // 400)])
-            pts = np.concatenate([fk.starts.reshape(-1, 3), fk.ends.reshape(-1, 3)])
-            pose = motion.pose(0)
-        else:
-            self.clock = PlaybackClock(1, 120.0)
-            rest = forward_kinematics(sk, sk.rest_pose())
-            pts = np.concatenate([rest.starts, rest.ends])
-            pose = sk.rest_pose()
+        self.clock = (
+            PlaybackClock(motion.n_frames, motion.frame_rate) if motion else PlaybackClock()
+        )
+        pose = motion.pose(0) if motion is not None else sk.rest_pose()
         #: (lo, hi) corners of the space the skeleton and motion cover, file units
-        self.extent = (pts.min(axis=0), pts.max(axis=0))
+        self.extent = covered_space(sk, motion)
         margin = 0.6 * self.size
         self.bounds = (self.extent[0] - margin, self.extent[1] + margin)
         self.shown_frame = self.clock.frame
@@ -212,14 +213,11 @@ class AppState:
         except InputError as exc:
             self.report_error(str(exc))
             return False
-        other = self.end_bone if role == "start" else self.start_bone
-        changed = other == b
-        if changed:
-            other = other_bone_for(sk, b, role)
-        ok = self.set_chain(b, other) if role == "start" else self.set_chain(other, b)
-        if ok and changed:
+        s, e, changed = chain_for_choice(sk, b, role, self.start_bone, self.end_bone)
+        ok = self.set_chain(s, e)
+        if ok and changed is not None:
             which = "end" if role == "start" else "start"
-            self.notice = f"{which} bone changed to {sk.names[other]} (it was the {role} bone)"
+            self.notice = f"{which} bone changed to {sk.names[changed]} (it was the {role} bone)"
         return ok
 
     def pick(self, bone: int | None, role: str | None = None) -> bool:
@@ -260,39 +258,32 @@ class AppState:
         self.touch()
 
     # ------------------------------------------------------------- undo / redo
-    def _snapshot(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.pose.copy(), self.target.copy()
+    @property
+    def undo_stack(self) -> list:
+        return self.history_of_edits.undo_stack
+
+    @property
+    def redo_stack(self) -> list:
+        return self.history_of_edits.redo_stack
 
     def checkpoint(self) -> None:
         """Remember the pose and target before an edit (a drag start, a slider, a reset)."""
-        snap = self._snapshot()
-        if self.undo_stack:
-            p, t = self.undo_stack[-1]
-            if np.array_equal(p, snap[0]) and np.array_equal(t, snap[1]):
-                return
-        self.undo_stack.append(snap)
-        del self.undo_stack[:-MAX_UNDO]
-        self.redo_stack.clear()
+        self.history_of_edits.checkpoint((self.pose.copy(), self.target.copy()))
 
-    def _restore(self, snap: tuple[np.ndarray, np.ndarray]) -> None:
+    def undo(self) -> bool:
+        return self._restore(self.history_of_edits.undo((self.pose.copy(), self.target.copy())))
+
+    def redo(self) -> bool:
+        return self._restore(self.history_of_edits.redo((self.pose.copy(), self.target.copy())))
+
+    def _restore(self, snap) -> bool:
+        if snap is None:
+            return False
         pose, target = snap
         if pose.shape == self.pose.shape:
             self._set_pose(pose)
         self.target = self.clamp_target(target)
         self.touch()
-
-    def undo(self) -> bool:
-        if not self.undo_stack:
-            return False
-        self.redo_stack.append(self._snapshot())
-        self._restore(self.undo_stack.pop())
-        return True
-
-    def redo(self) -> bool:
-        if not self.redo_stack:
-            return False
-        self.undo_stack.append(self._snapshot())
-        self._restore(self.redo_stack.pop())
         return True
 
     def reset_pose(self) -> None:
@@ -370,24 +361,10 @@ class AppState:
         if self.settings is not None:
             self.settings.add_recent(path)
 
-    def add_job(self, job: Job) -> Job:
-        self.jobs.append(job.start())
-        return job
-
     def poll_jobs(self) -> None:
         """Apply finished background jobs (errors go to the banner)."""
-        for job in [j for j in self.jobs if j.done]:
-            self.jobs.remove(job)
-            if job.cancelled:
-                continue
-            if job.exception is not None:
-                self.report_error(describe_exception(job.exception, job.path))
-                continue
-            try:
-                job.on_done(job.result)
-            except Exception as exc:  # noqa: BLE001
-                self.report_error(describe_exception(exc, job.path))
+        self.jobs.poll(lambda exc, path: self.report_error(describe_exception(exc, path)))
 
     @property
     def busy(self) -> Job | None:
-        return self.jobs[0] if self.jobs else None
+        return self.jobs.busy

@@ -52,3 +52,14 @@ class ViewState:
     @property
     def ball_dragged(self) -> bool:
         return self.drag is not None and self.drag.kind == "ball"
+
+
+@dataclass
+class UiState:
+    """What the panels remember between frames: the bone combos' filter texts, whether
+    Help > Controls is open (and where it was put), the bone tooltip shown."""
+
+    filters: dict = field(default_factory=lambda: {"start": "", "end": ""})
+    show_controls: bool = False
+    controls_placed: tuple | None = None
+    tooltip: str | None = None

@@ -21,38 +21,18 @@ import numpy as np
 
 from ..errors import IkViewerError
 from . import document
-from .dialogs import FileDialogs, with_suffix
+from .actions import action_table
+from .files import FileActions, save_window_png
 from .layout import frame_in_rect, free_rect, home_in_rect, initial_panel_width
 from .presenter import OUT_OF_SIGHT, Tiers
+from .runner import release_current_egl_context, runner_params
 from .settings import Settings
 from .state import AppState, describe_exception
 from .stats import FrameStats
-from .view import ViewState
+from .view import UiState, ViewState
 
 #: longest frame step the playback clock takes (a stall does not jump the motion)
 MAX_DT = 0.25
-
-
-def release_current_egl_context() -> None:
-    """Un-bind an EGL context current on this thread (an offscreen render done earlier in
-    the process): with libglvnd, a thread holding a current EGL context cannot make the
-    window's GLX context current (X error BadAccess in X_GLXMakeCurrent). An offscreen
-    context stays valid; make it current again (``with ctx:``) before using it."""
-    import ctypes
-    import ctypes.util
-
-    name = ctypes.util.find_library("EGL")
-    if not name:
-        return
-    try:
-        egl = ctypes.CDLL(name)
-        egl.eglGetCurrentContext.restype = ctypes.c_void_p
-        egl.eglGetCurrentDisplay.restype = ctypes.c_void_p
-        egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
-        if egl.eglGetCurrentContext():
-            egl.eglMakeCurrent(egl.eglGetCurrentDisplay(), None, None, None)
-    except (OSError, AttributeError):
-        return
 
 
 class ViewerApp:
@@ -78,12 +58,7 @@ class ViewerApp:
     ) -> None:
         self.settings = settings if settings is not None else Settings.load()
         if state is None:
-            if skeleton_path is None:
-                from .assets import default_files
-
-                skeleton_path, pose = default_files()
-                motion_path = motion_path or pose
-            state = document.state_from_files(skeleton_path, motion_path, settings=self.settings)
+            state = _open_files(skeleton_path, motion_path, self.settings)
         state.settings = self.settings
         self.state = state
         if chain is not None and not state.set_chain(*chain):
@@ -101,21 +76,13 @@ class ViewerApp:
         #: the frame-time tricks in use (presenter.py)
         self.tiers = Tiers()
         self.stats = FrameStats()
-        self.dialogs = FileDialogs()
         self.view_size = (float(self.size[0]), float(self.size[1]))
         self.panel_width = initial_panel_width(self.view_size[0])
         self.playback_height = 0.0
-        self.filters = {"start": "", "end": ""}
-        self.show_controls = False
-        #: the bone tooltip shown this frame (None: none)
-        self.tooltip_text: str | None = None
-        self.controls_placed = None
+        self.ui = UiState()
         self.frame = 0
-        self.presenter = None
-        self.gizmo = None
-        self.input = None
-        self.ctx = None
-        self.window = None
+        # made in post_init, once there is a GL context
+        self.ctx = self.presenter = self.gizmo = self.input = self.window = None
         self.runner_params = None
         self._home_centre = None
         self._generation = -1
@@ -124,81 +91,35 @@ class ViewerApp:
         self._script: Callable | None = None
         self._script_error: BaseException | None = None
         self._frames_limit: int | None = None
-        self._pending: list[tuple[str, str]] = []  # (action, path) for the next frame
         self._callbacks = []  # keep glfw callbacks alive
-        self.actions = self._action_table()
+        self.files = FileActions(self)
+        self.dialogs = self.files.dialogs
+        self.actions = action_table(self)
 
     # ============================================================ actions
-    def _action_table(self) -> dict[str, tuple[Callable[[], object], Callable[[], bool]]]:
-        """Every named action: (do it, is it possible now). The key map, the menus and
-        the panels' buttons call these by name."""
-        st = lambda: self.state  # noqa: E731 - the state may be replaced
-        always = lambda: True  # noqa: E731
-        has_motion = lambda: st().motion is not None and st().motion.n_frames > 1  # noqa: E731
-        return {
-            "frame": (self.frame_camera, always),
-            "reset_view": (self.reset_view, always),
-            "play": (lambda: st().clock.toggle(), has_motion),
-            "prev_frame": (lambda: self._step(-1), has_motion),
-            "next_frame": (lambda: self._step(1), has_motion),
-            "undo": (lambda: st().undo(), lambda: bool(st().undo_stack)),
-            "redo": (lambda: st().redo(), lambda: bool(st().redo_stack)),
-            "reset_pose": (lambda: st().reset_pose(), always),
-            "reset_target": (lambda: st().reset_target(), always),
-            "open": (lambda: self.show_dialog("open"), always),
-            "save_pose": (lambda: self.show_dialog("save_pose"), always),
-            "save_motion": (lambda: self.show_dialog("save_motion"), has_motion),
-            "screenshot": (lambda: self.show_dialog("screenshot"), always),
-            "controls": (lambda: setattr(self, "show_controls", True), always),
-            "quit": (self.quit, always),
-            "escape": (self._escape, always),
-        }
-
     def do(self, action: str) -> None:
+        """Do the named action (actions.py)."""
         self.actions[action][0]()
 
     def action_enabled(self, action: str) -> bool:
         return self.actions[action][1]()
 
-    def _step(self, frames: int) -> None:
-        self.state.clock.step(frames)
+    # the test hooks and menu entries of file actions (files.py)
+    def on_glfw_drop(self, _window, paths) -> None:
+        """The window's drop callback: files are opened at the start of the next frame."""
+        self.files.dropped(paths)
 
-    def _escape(self) -> None:
-        from .imgui_internals import close_open_menus
+    def dialog_result(self, action: str, path: str) -> None:
+        """What a file dialog does with its chosen ``path`` (also the test hook)."""
+        self.files.chosen(action, path)
 
-        if not close_open_menus():
-            self.state.clear_error()
+    def open_path(self, path):
+        return self.files.open_path(path)
 
     # ============================================================ running
     def build_runner_params(self):
-        from imgui_bundle import hello_imgui
-
-        rp = hello_imgui.RunnerParams()
-        rp.app_window_params.window_title = self.title
-        rp.app_window_params.window_geometry.size = (int(self.size[0]), int(self.size[1]))
-        rp.app_window_params.restore_previous_geometry = False
-        rp.imgui_window_params.default_imgui_window_type = (
-            hello_imgui.DefaultImGuiWindowType.no_default_window
-        )
-        rp.renderer_backend_options.open_gl_options.anti_aliasing_samples = 0
-        rp.fps_idling.enable_idling = False
-        rp.fps_idling.vsync_to_monitor = False
-        ini = Settings.imgui_ini_path()
-        try:
-            ini.parent.mkdir(parents=True, exist_ok=True)
-            rp.ini_folder_type = hello_imgui.IniFolderType.absolute_path
-            rp.ini_filename = str(ini)
-            rp.ini_filename_use_app_window_title = False
-        except OSError:
-            rp.ini_disable = True
-        cb = rp.callbacks
-        cb.post_init = self._post_init
-        cb.pre_new_frame = self._pre_new_frame
-        cb.show_gui = self._show_gui
-        cb.custom_background = self._draw_background
-        cb.before_exit = self._before_exit
-        self.runner_params = rp
-        return rp
+        self.runner_params = runner_params(self)
+        return self.runner_params
 
     @staticmethod
     def _add_ons():
@@ -223,7 +144,7 @@ class ViewerApp:
         if self._script_error is not None:
             raise self._script_error
         if self.screenshot_path is not None:
-            self._save_final_screenshot(self.screenshot_path)
+            save_window_png(self.screenshot_path)
         return 0
 
     def run_test(self, test: Callable[[ViewerApp, object], None], *, speed: str = "fast") -> None:
@@ -256,7 +177,7 @@ class ViewerApp:
             self.runner_params.app_shall_exit = True
 
     # ============================================================ callbacks
-    def _post_init(self) -> None:
+    def post_init(self) -> None:
         import moderngl
 
         from ..render import SceneRenderer
@@ -278,7 +199,7 @@ class ViewerApp:
         except Exception:  # noqa: BLE001 - drag-and-drop is optional
             self.window = None
 
-    def _pre_new_frame(self) -> None:
+    def pre_new_frame(self) -> None:
         if self._script is not None and self._script_error is None:
             try:
                 self._script(self, self.frame)
@@ -286,7 +207,7 @@ class ViewerApp:
                 self._script_error = exc
                 self.quit()
 
-    def _before_exit(self) -> None:
+    def before_exit(self) -> None:
         for job in self.state.jobs:
             job.cancel()
         if self.window is not None:
@@ -304,7 +225,7 @@ class ViewerApp:
             self.presenter.release()
             self.presenter.renderer.release()
 
-    def _draw_background(self) -> None:
+    def draw_background(self) -> None:
         """The 3D scene behind ImGui (this runs before the frame's panels are built)."""
         if self.presenter is None:
             return
@@ -315,7 +236,7 @@ class ViewerApp:
             self.state.report_error(describe_exception(exc))
 
     # =============================================================== frame
-    def _show_gui(self) -> None:
+    def show_gui(self) -> None:
         from imgui_bundle import imgui
 
         from . import imgui_internals
@@ -345,11 +266,7 @@ class ViewerApp:
         from .panels import ik_panel, menus, overlays, playback
 
         self._follow_generation()
-        for action, path in self._pending:
-            self._run_file_action(action, path)
-        self._pending.clear()
-        for action, path in self.dialogs.poll():
-            self.dialog_result(action, path)
+        self.files.run_pending()
         handle_keys(self)
         self.input.update()
         self.gizmo.update(self)
@@ -370,8 +287,6 @@ class ViewerApp:
         overlays.progress(self)
         overlays.controls_window(self)
         overlays.bone_tooltip(self)
-        if self.dialogs.failure:
-            self.state.notice, self.dialogs.failure = self.dialogs.failure, None
 
     def _follow_generation(self) -> None:
         """A new skeleton or motion: frame it (again the next frame, once the panels'
@@ -413,106 +328,21 @@ class ViewerApp:
         return scene_for(self.state, self.view)
 
     def view_key(self) -> tuple:
-        """What changes the whole picture (the rest only moves content)."""
-        from .scene_view import layout_key
+        from .scene_view import view_key
 
-        c = self.view.camera
-        return (
-            c.pivot.tobytes(),
-            c.distance,
-            c.yaw,
-            c.pitch,
-            c.fov_y,
-            self.view.show_grid,
-            layout_key(self.state),
-        )
+        return view_key(self.state, self.view)
 
     def scene_key(self, w: int, h: int) -> tuple:
-        """Everything the picture depends on."""
-        st, v = self.state, self.view
-        return (
-            w,
-            h,
-            self.view_key(),
-            st.pose.tobytes(),
-            st.target.tobytes(),
-            st.chain,
-            st.end_bone,
-            v.hover_bone,
-            v.hover_ball,
-            v.drag is not None and v.drag.kind,
-        )
+        from .scene_view import scene_key
 
-    # ================================================================ files
-    def on_glfw_drop(self, _window, paths) -> None:
-        """The window's drop callback: files are opened at the start of the next frame."""
-        self._pending.extend(("open", str(p)) for p in paths)
+        return scene_key(self.state, self.view, (w, h))
 
-    def open_path(self, path: str | Path):
-        """Open a file as if dropped on the window or chosen in the dialog."""
-        return document.open_path(self.state, path, background=self.background_loads)
 
-    def show_dialog(self, action: str, folder: str | None = None) -> None:
-        if folder is None:
-            folder = ""
-            for p in (self.state.motion_path, self.state.skeleton_path):
-                if p:
-                    folder = str(Path(p).resolve().parent)
-                    break
-        try:
-            self.dialogs.show(action, folder)
-        except Exception as exc:  # noqa: BLE001
-            self.state.report_error(f"file dialog unavailable: {exc}")
+def _open_files(skeleton_path, motion_path, settings) -> AppState:
+    """A state on the given files, else on the default skeleton and pose."""
+    if skeleton_path is None:
+        from .assets import default_files
 
-    def dialog_result(self, action: str, path: str) -> None:
-        """What a file dialog does with its chosen ``path`` (also the test hook): a folder
-        chosen to open shows the dialog again in it; anything else is done at the start
-        of the next frame, on the GUI thread (GL calls need it)."""
-        if action == "open" and Path(path).is_dir():
-            self.show_dialog(action, str(path))
-        else:
-            self._pending.append((action, path))
-
-    def _run_file_action(self, action: str, path: str) -> None:
-        st = self.state
-        path = with_suffix(action, path)
-        if action == "open":
-            self.open_path(path)
-        elif action == "save_pose":
-            document.save_pose(st, path)
-        elif action == "save_motion":
-            document.save_baked_motion(st, path, background=True)
-        elif action == "screenshot":
-            self.save_view_png(path)
-
-    def save_view_png(self, path: str | Path) -> bool:
-        """Render the 3D view (no panels) at the window's size into a PNG."""
-        from ..render import OffscreenTarget, save_png
-
-        try:
-            from imgui_bundle import imgui
-
-            io = imgui.get_io()
-            w = int(io.display_size.x * io.display_framebuffer_scale.x)
-            h = int(io.display_size.y * io.display_framebuffer_scale.y)
-            target = OffscreenTarget(self.ctx, (w, h))
-            target.render(self.build_scene(), self.view.camera)
-            save_png(target.read(), path)
-            target.renderer.release()
-            target.fbo.release()
-            self.ctx.screen.use()
-        except Exception as exc:  # noqa: BLE001
-            self.state.report_error(describe_exception(exc, path))
-            return False
-        self.state.notice = f"saved a screenshot to {path}"
-        return True
-
-    def _save_final_screenshot(self, path: Path) -> None:
-        from imgui_bundle import hello_imgui
-
-        from ..render import save_png
-
-        img = np.asarray(hello_imgui.final_app_window_screenshot())
-        if img.ndim == 3 and img.shape[2] == 4:
-            img = img[:, :, :3]
-        save_png(np.ascontiguousarray(img, dtype=np.uint8), path)
+        skeleton_path, pose = default_files()
+        motion_path = motion_path or pose
+    return document.state_from_files(skeleton_path, motion_path, settings=settings)

@@ -146,12 +146,12 @@ def bone_combo(app, label: str, key: str, current: int) -> int | None:
     imgui.pop_style_color()
     if opened:
         if imgui.is_window_appearing():
-            app.filters[key] = ""
+            app.ui.filters[key] = ""
             imgui.set_keyboard_focus_here()
-        _, app.filters[key] = imgui.input_text_with_hint(
-            "##filter", "type to filter", app.filters[key]
+        _, app.ui.filters[key] = imgui.input_text_with_hint(
+            "##filter", "type to filter", app.ui.filters[key]
         )
-        f = app.filters[key].strip().lower()
+        f = app.ui.filters[key].strip().lower()
         for i, n in enumerate(names):
             if f and f not in n.lower():
                 continue

@@ -62,15 +62,15 @@ def progress(app) -> None:
 
 
 def controls_window(app) -> None:
-    if not app.show_controls:
+    if not app.ui.show_controls:
         return
     rect = app.free_rect()
     ball = app.screen_position(app.state.target)
-    if imgui.is_window_appearing() or app.controls_placed is None:
-        app.controls_placed = away_from(ball, rect, CONTROLS_SIZE)
-    imgui.set_next_window_pos(app.controls_placed, imgui.Cond_.appearing)
+    if imgui.is_window_appearing() or app.ui.controls_placed is None:
+        app.ui.controls_placed = away_from(ball, rect, CONTROLS_SIZE)
+    imgui.set_next_window_pos(app.ui.controls_placed, imgui.Cond_.appearing)
     imgui.set_next_window_size(CONTROLS_SIZE, imgui.Cond_.appearing)
-    _, app.show_controls = imgui.begin("Controls", True)
+    _, app.ui.show_controls = imgui.begin("Controls", True)
     for rows in (MOUSE, key_rows()):
         for k, v in rows:
             imgui.text(k)
@@ -78,17 +78,17 @@ def controls_window(app) -> None:
             imgui.text_disabled(v)
         imgui.separator()
     imgui.end()
-    if not app.show_controls:
-        app.controls_placed = None
+    if not app.ui.show_controls:
+        app.ui.controls_placed = None
 
 
 def bone_tooltip(app) -> None:
     """The name and dofs of the bone under the mouse."""
     b = app.view.hover_bone
-    app.tooltip_text = None
+    app.ui.tooltip = None
     if b is None or app.view.drag is not None:
         return
     sk = app.state.skeleton
     dofs = " ".join(sk.dofs[b]) if sk.dofs[b] else "none"
-    app.tooltip_text = f"{sk.names[b]}  (dofs: {dofs})"
-    imgui.set_tooltip(app.tooltip_text)
+    app.ui.tooltip = f"{sk.names[b]}  (dofs: {dofs})"
+    imgui.set_tooltip(app.ui.tooltip)
