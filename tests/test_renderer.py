@@ -72,9 +72,9 @@ def is_plain_bone(c) -> bool:
     return c.max() - c.min() < 45 and c.mean() > 100
 
 
-def is_selected(c) -> bool:
+def is_hovered(c) -> bool:
     r, g, b = c
-    return r > 170 and g > 120 and b < 0.6 * g
+    return r > 200 and g > 170 and r > b + 25
 
 
 def test_shader_dir_is_found():
@@ -110,9 +110,9 @@ def test_known_scene_pixels(ctx, size):
     assert img[H - 2, 1].mean() < 90
 
 
-def test_effector_ring_and_selected_bone(ctx):
+def test_effector_ring_and_hovered_bone(ctx):
     size = 30.0
-    scene = chain_scene(size, selected=0)
+    scene = chain_scene(size, hovered=0)
     cam = framed(scene, yaw=0.0)
     img = render_offscreen(scene, cam, size=(W, H))
     right = cam.basis()[0]
@@ -121,7 +121,7 @@ def test_effector_ring_and_selected_bone(ctx):
     c = pixel(img, cam.project(ring_pt, W, H)[0][0])
     assert c[1] > c[0] + 60 and c[1] > c[2] + 20, c  # green ring
     m = cam.project((scene.starts[0] + scene.ends[0]) / 2, W, H)[0][0]
-    assert is_selected(pixel(img, m)), pixel(img, m)
+    assert is_hovered(pixel(img, m)), pixel(img, m)
 
 
 def test_colour_overrides(ctx):
@@ -206,7 +206,7 @@ def test_scene_validation():
     with pytest.raises(InputError):
         Scene.from_positions(np.zeros((3, 3)), np.ones((3, 3)), chain=[5])
     with pytest.raises(InputError):
-        Scene(np.zeros((3, 3)), np.ones((3, 3)), selected=3)
+        Scene(np.zeros((3, 3)), np.ones((3, 3)), hovered=3)
     with pytest.raises(InputError):
         Scene(np.zeros((1, 3)), np.ones((1, 3)), target=(0, np.nan, 0))
     sc = Scene.from_positions([[0, 0, 0]], [[0, 2, 0]], chain=np.array([True]))
@@ -230,7 +230,7 @@ def test_save_png_round_trip(ctx, tmp_path):
 def test_backdrop_cache_gives_the_same_image(ctx):
     from ikviewer.render import OffscreenTarget
 
-    scene = chain_scene(30.0, selected=1)
+    scene = chain_scene(30.0, hovered=1)
     cam = framed(scene, 1280, 720)
     tgt = OffscreenTarget(ctx, (1280, 720))  # large enough for the cache to be used
     try:
@@ -238,18 +238,18 @@ def test_backdrop_cache_gives_the_same_image(ctx):
         for _ in range(3):  # drawn, cached on the 2nd identical frame, copied
             tgt.render(scene, cam)
             frames.append(tgt.read())
-        assert tgt.renderer._bd_key is not None
+        assert tgt.renderer.backdrop.cached
         for f in frames[1:]:
             assert np.array_equal(f, frames[0])
-        tgt.renderer.cache_backdrop = False
+        tgt.renderer.backdrop.cache_backdrop = False
         tgt.render(scene, cam)
         assert np.array_equal(tgt.read(), frames[0])
         # a moved camera does not reuse the old backdrop
-        tgt.renderer.cache_backdrop = True
+        tgt.renderer.backdrop.cache_backdrop = True
         cam.orbit(40, 10)
         tgt.render(scene, cam)
         moved = tgt.read()
-        tgt.renderer.cache_backdrop = False
+        tgt.renderer.backdrop.cache_backdrop = False
         tgt.render(scene, cam)
         assert np.array_equal(tgt.read(), moved)
     finally:
@@ -258,7 +258,7 @@ def test_backdrop_cache_gives_the_same_image(ctx):
     try:
         for _ in range(3):
             small.render(scene, framed(scene))
-        assert small.renderer._bd_key is None
+        assert not small.renderer.backdrop.cached
     finally:
         small.release()
 

@@ -162,62 +162,12 @@ class CachedSceneView:
         vis = int(visible_width) if visible_width is not None and 0 < visible_width < w else w
         s = self.interactive_scale
         low = (max(1, int(w * s)), max(1, int(h * s)))
-        for old in [k for k in self._targets if k not in (full, low)]:
-            tex, fbo = self._targets.pop(old)  # the window was resized
-            fbo.release()
-            tex.release()
-            if self._shown == old:
-                self._shown = None
+        self._drop_targets_but(full, low)
         whole = (0, 0, vis, h)
-        view = (view_key, w, h, vis) if view_key is not None else None
-        changed = key != self._key
         drawn: Rect | None = None  # what changed in the shown image (screen pixels)
-        if changed or self._shown != full:
-            scene: Scene = build_scene()
-            layout = (view, self.renderer.layout_key(scene)) if view is not None else None
-            items = self.renderer.content_items(scene) if layout is not None else None
-            view_changed = layout is None or layout != self._view_key
-            rect = None  # screen rectangle of the changed content, when it can be told
-            if changed and not view_changed and self._items is not None:
-                rect = self._changed_rect(self._items, items, camera, full)
-                rect = clip(rect, vis, h) if rect is not None else None
-            big = rect is not None and area(rect) > PARTIAL_MAX_FRACTION * vis * h
-            if rect is not None and area(rect) == 0:
-                drawn = None  # nothing visible changed (e.g. the pose of a hidden bone)
-            elif rect is not None and not big and self._shown == low and low != full:
-                # content moving under a still camera: redraw its part of the low image
-                drawn = self._redraw_low(scene, camera, rect, full, low, vis)
-            elif rect is not None and area(rect) <= FULL_PARTIAL_MAX_FRACTION * vis * h:
-                # a small change (a highlight, a nudge of the ball): at full resolution
-                _, fbo = self._target(full)
-                x0, y0, x1, y1 = rect
-                self.renderer.render(
-                    scene, camera, (0, 0, w, h), fbo, region=(x0, y0, x1 - x0, y1 - y0)
-                )
-                self.partial_draws += 1
-                drawn = rect
-            else:
-                # changing every frame (an orbit, a drag, playback): low resolution until
-                # it holds still, then once more at full resolution
-                moving = changed and self._key is not None
-                want = low if (s < 1.0 and moving) else full
-                _, fbo = self._target(want)
-                cols = min(want[0], int(vis * want[0] / w) + 2)
-                # the part under the panel is never shown: not drawn either
-                self.renderer.render(
-                    scene,
-                    camera,
-                    viewport=(0, 0, *want),
-                    framebuffer=fbo,
-                    region=(0, 0, cols, want[1]) if cols < want[0] else None,
-                )
-                self._shown = want
-                self.low_draws += want != full
-                drawn = whole
-            self.draws += 1
-            self._key = key
-            self._view_key = layout
-            self._items = items
+        if key != self._key or self._shown != full:
+            view = (view_key, w, h, vis) if view_key is not None else None
+            drawn = self._update(key, build_scene(), camera, view, (full, low, vis))
         if self.screen_keeps_content and self._screen_valid and drawn != whole:
             rects = [clip(r, vis, h) for r in covered]
             if drawn is not None:
@@ -228,6 +178,69 @@ class CachedSceneView:
         self.presented_rects = _merge(rects)
         self.presented_pixels = self.present(destination, size, self.presented_rects)
         self._screen_valid = True
+
+    def _drop_targets_but(self, *sizes) -> None:
+        for old in [k for k in self._targets if k not in sizes]:
+            tex, fbo = self._targets.pop(old)  # the window was resized
+            fbo.release()
+            tex.release()
+            if self._shown == old:
+                self._shown = None
+
+    def _update(self, key, scene: Scene, camera: OrbitCamera, view, sizes) -> Rect | None:
+        """Bring the cached image up to date with ``scene``; the screen rectangle that
+        changed (None: nothing visible did)."""
+        full, low, vis = sizes
+        w, h = full
+        changed = key != self._key
+        layout = (view, self.renderer.layout_key(scene)) if view is not None else None
+        items = self.renderer.content_items(scene) if layout is not None else None
+        view_changed = layout is None or layout != self._view_key
+        rect = None  # screen rectangle of the changed content, when it can be told
+        if changed and not view_changed and self._items is not None:
+            rect = self._changed_rect(self._items, items, camera, full)
+            rect = clip(rect, vis, h) if rect is not None else None
+        big = rect is not None and area(rect) > PARTIAL_MAX_FRACTION * vis * h
+        if rect is not None and area(rect) == 0:
+            drawn = None  # nothing visible changed (e.g. the pose of a hidden bone)
+        elif rect is not None and not big and self._shown == low and low != full:
+            # content moving under a still camera: redraw its part of the low image
+            drawn = self._redraw_low(scene, camera, rect, full, low, vis)
+        elif rect is not None and area(rect) <= FULL_PARTIAL_MAX_FRACTION * vis * h:
+            # a small change (a highlight, a nudge of the ball): at full resolution
+            _, fbo = self._target(full)
+            x0, y0, x1, y1 = rect
+            self.renderer.render(
+                scene, camera, (0, 0, w, h), fbo, region=(x0, y0, x1 - x0, y1 - y0)
+            )
+            self.partial_draws += 1
+            drawn = rect
+        else:
+            drawn = self._redraw_all(scene, camera, changed and self._key is not None, sizes)
+        self.draws += 1
+        self._key = key
+        self._view_key = layout
+        self._items = items
+        return drawn
+
+    def _redraw_all(self, scene: Scene, camera: OrbitCamera, moving: bool, sizes) -> Rect:
+        """The whole visible image again: at low resolution while it changes every frame
+        (an orbit, a drag, playback), once more at full resolution when it holds still."""
+        full, low, vis = sizes
+        want = low if (self.interactive_scale < 1.0 and moving) else full
+        _, fbo = self._target(want)
+        cols = min(want[0], int(vis * want[0] / full[0]) + 2)
+        # the part under the panel is never shown: not drawn either
+        self.renderer.render(
+            scene,
+            camera,
+            viewport=(0, 0, *want),
+            framebuffer=fbo,
+            region=(0, 0, cols, want[1]) if cols < want[0] else None,
+        )
+        self._shown = want
+        self.low_draws += want != full
+        return (0, 0, vis, full[1])
 
     def present(
         self,

@@ -15,7 +15,6 @@ DEFAULT_COLORS: dict[str, tuple[float, float, float]] = {
     "joint": (0.80, 0.82, 0.86),
     "chain": (0.22, 0.62, 0.98),
     "chain_joint": (0.45, 0.76, 1.00),
-    "selected": (1.00, 0.80, 0.22),
     "hovered": (1.00, 0.93, 0.70),
     "target": (1.00, 0.42, 0.08),
     "effector": (0.25, 0.95, 0.55),
@@ -43,7 +42,7 @@ class Scene:
     - ``chain_mask``: (B,) bool, bones of the IK chain (drawn in the chain colour)
     - ``end_effector``: bone index whose *end* point gets the effector ring, or None
     - ``target``: (3,) IK target position (the ball), or None
-    - ``selected``, ``hovered``: bone indices to highlight, or None
+    - ``hovered``: bone index to highlight, or None
     - ``bone_radius``: capsule radius in file units; None derives 2.2 % of the size
     - ``ground_y``: height of the ground grid; None puts it under the lowest joint
     - ``grid_center``: (x, z) centre of the ground grid's fade; None follows the skeleton
@@ -53,7 +52,6 @@ class Scene:
     - ``shadow``: (x, z, radius) of the contact shadow on the ground, file units; None
       puts it under the skeleton's bounding box, sized after its footprint
     - ``colors``: overrides of :data:`DEFAULT_COLORS` entries (sRGB triples)
-    - ``bone_colors``: (B, 3) per-bone sRGB colours replacing ``bone`` / ``chain``
     - ``show_grid``: draw the ground grid
     """
 
@@ -62,7 +60,6 @@ class Scene:
     chain_mask: np.ndarray | None = None
     end_effector: int | None = None
     target: np.ndarray | None = None
-    selected: int | None = None
     hovered: int | None = None
     bone_radius: float | None = None
     ground_y: float | None = None
@@ -70,7 +67,6 @@ class Scene:
     grid_size: float | None = None
     shadow: tuple[float, float, float] | None = None
     colors: Mapping[str, tuple[float, float, float]] | None = None
-    bone_colors: np.ndarray | None = None
     show_grid: bool = True
     _palette: dict = field(default=None, init=False, repr=False, compare=False)
 
@@ -85,7 +81,7 @@ class Scene:
         self.chain_mask = np.asarray(self.chain_mask, dtype=bool)
         if self.chain_mask.shape != (b,):
             raise InputError(f"chain_mask must have shape ({b},), got {self.chain_mask.shape}")
-        for name in ("end_effector", "selected", "hovered"):
+        for name in ("end_effector", "hovered"):
             v = getattr(self, name)
             if v is not None:
                 if not (0 <= int(v) < b):
@@ -98,11 +94,6 @@ class Scene:
             self.target = t
         if self.bone_radius is not None and not (self.bone_radius > 0):
             raise InputError(f"bone_radius must be positive, got {self.bone_radius!r}")
-        if self.bone_colors is not None:
-            bc = np.asarray(self.bone_colors, dtype=np.float64)
-            if bc.shape != (b, 3):
-                raise InputError(f"bone_colors must have shape ({b}, 3), got {bc.shape}")
-            self.bone_colors = bc
         pal = dict(DEFAULT_COLORS)
         for k, v in (self.colors or {}).items():
             if k not in DEFAULT_COLORS:
