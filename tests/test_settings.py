@@ -118,13 +118,13 @@ def test_the_notices_make_one_banner_line_after_any_error():
 
 def test_the_viewer_shows_the_notice_and_uses_the_freed_ini_path(config, default_asf):
     pytest.importorskip("imgui_bundle")
-    from ikviewer.app.state import AppState
+    from ikviewer.app.document import state_from_files
     from ikviewer.app.viewer import ViewerApp
 
     (config / "settings.json").write_text("[" * 100_000)
     _bad_ini("repeated", config / "imgui.ini")
     settings = Settings.load()
-    app = ViewerApp(AppState.from_files(default_asf), settings=settings, save_settings=False)
+    app = ViewerApp(state_from_files(default_asf), settings=settings, save_settings=False)
     params = app.build_runner_params()
     assert params.ini_filename == str(config / "imgui.ini") and not params.ini_disable
     assert "settings.json.bad" in app.state.error and "imgui.ini.bad" in app.state.error

@@ -20,8 +20,9 @@ pytest.importorskip("imgui_bundle")
 
 from imgui_bundle import imgui  # noqa: E402
 
+from ikviewer.app import imgui_internals  # noqa: E402
+from ikviewer.app.document import state_from_files  # noqa: E402
 from ikviewer.app.settings import Settings  # noqa: E402
-from ikviewer.app.state import AppState  # noqa: E402
 from ikviewer.app.viewer import ViewerApp  # noqa: E402
 
 SIZE = (1280, 720)
@@ -37,7 +38,7 @@ def config_dir(tmp_path, monkeypatch):
 
 @pytest.fixture()
 def app(default_asf):
-    st = AppState.from_files(default_asf, default_asf.parent / "default_pose.amc")
+    st = state_from_files(default_asf, default_asf.parent / "default_pose.amc")
     return ViewerApp(st, size=SIZE, settings=Settings(), save_settings=False)
 
 
@@ -76,7 +77,7 @@ def test_gizmo_arrow_moves_the_target_along_one_world_axis(app):
         for k in range(10, 160, 3):  # walk out along the red arrow until the gizmo has it
             ctx.mouse_move_to_pos(tuple(c + k * d))
             ctx.yield_()
-            if app._gizmo_active and not app.hover_ball:
+            if app.gizmo.active and not app.view.hover_ball:
                 found = c + k * d
                 break
         out["found"] = found is not None
@@ -107,18 +108,18 @@ def test_drag_ball_moves_target_and_end_effector(app):
         out["t0"] = st.target.copy()
         ctx.mouse_move_to_pos((x, y))
         ctx.yield_()
-        out["hover"] = app.hover_ball
+        out["hover"] = app.view.hover_ball
         ctx.mouse_down(0)
         ctx.mouse_move_to_pos((x - 110, y - 70))
         ctx.yield_(2)
-        out["dragging"] = app.drag is not None and app.drag.kind == "ball"
+        out["dragging"] = app.view.drag is not None and app.view.drag.kind == "ball"
         ctx.mouse_up(0)
         out["xy1"] = app.screen_position(st.target)
         out["want"] = (x - 110, y - 70)
         wait_for(ctx, lambda: st.status == "converged")
         out["t1"], out["ee"], out["status"] = st.target.copy(), st.end_position, st.status
-        out["depth0"] = float((out["t0"] - app.camera.eye) @ app.camera.basis()[2])
-        out["depth1"] = float((out["t1"] - app.camera.eye) @ app.camera.basis()[2])
+        out["depth0"] = float((out["t0"] - app.view.camera.eye) @ app.view.camera.basis()[2])
+        out["depth1"] = float((out["t1"] - app.view.camera.eye) @ app.view.camera.basis()[2])
 
         # Shift + drag: along the view axis (screen position kept, depth changes)
         x, y = app.screen_position(st.target)
@@ -201,10 +202,10 @@ def test_panel_step_slider_method_and_bone_switching(app):
         ctx.set_ref("IK")
         ctx.item_input_value("step", 0.5)
         ctx.item_input_value(r"iterations\/frame", 42)
-        ctx.item_click("damped least squares")
-        ctx.item_input_value("damping", 0.25)
+        ctx.combo_click("method/damped least squares")
         ctx.item_click("joint limits")
-        out["params"] = st.params
+        out["params"] = st.options
+        out["per_frame"] = st.iterations_per_frame
         ctx.combo_click("end bone/lhand")
         ctx.yield_()
         out["end"] = st.skeleton.names[st.end_bone]
@@ -244,8 +245,8 @@ def test_panel_step_slider_method_and_bone_switching(app):
     out = run(app, test)
     p = out["params"]
     assert p.step == pytest.approx(0.5)
-    assert p.iterations_per_frame == 42
-    assert p.method == "dls" and p.damping == pytest.approx(0.25, rel=1e-3)
+    assert out["per_frame"] == 42
+    assert p.method == "dls"
     assert p.use_limits is False
     assert out["end"] == "lhand"
     assert out["thorax_shown"] and not out["head_shown"]
@@ -258,7 +259,7 @@ def test_panel_step_slider_method_and_bone_switching(app):
 def test_camera_orbit_pan_zoom_and_panel_keeps_the_mouse(app):
     def test(app, ctx, out):
         ctx.yield_(3)
-        cam = app.camera
+        cam = app.view.camera
         y0, piv0, d0 = cam.yaw, cam.pivot.copy(), cam.distance
         ctx.mouse_move_to_pos((120, 200))  # empty space
         ctx.mouse_down(0)
@@ -454,10 +455,10 @@ def test_open_through_the_system_file_dialog(app, data_file, tmp_path, monkeypat
     fake.write_text(f'#!/bin/sh\necho "$@" >> "{log}"\nsleep 0.3\necho "{data_file("01.asf")}"\n')
     fake.chmod(0o755)
     monkeypatch.setenv("PATH", f"{fake.parent}{os.pathsep}{os.environ['PATH']}")
-    from ikviewer.app.viewer import native_dialogs_available
+    from ikviewer.app.dialogs import native_dialogs_available
 
     assert native_dialogs_available()
-    app.native_dialogs = True
+    app.dialogs.native = True
 
     def test(app, ctx, out):
         ctx.yield_(3)
@@ -473,16 +474,52 @@ def test_open_through_the_system_file_dialog(app, data_file, tmp_path, monkeypat
     assert "--file-selection" in log.read_text()
 
 
-def test_panels_redraw_a_few_times_a_second_unless_in_use_and_stay_on_screen(app, monkeypatch):
-    """With the mouse away from the panels they are redrawn a few times a second (30 as
-    shipped; 10 here, so that a slow machine's frames stay shorter than the period), the 3D
-    view every frame, and the panel's pixels stay as last drawn in between; with the
-    mouse over the panel it is redrawn every frame."""
-    from ikviewer.app import viewer
+class FrameClock:
+    """A clock the script sets: each frame lasts ``period`` seconds."""
 
-    monkeypatch.setattr(viewer, "PANEL_REFRESH_HZ", 10.0)
+    def __init__(self, period: float) -> None:
+        self.period, self.now = period, 0.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def put_pointer(app, x, y):
+    """The mouse at (x, y) (sent each frame: the X pointer's own position may come in
+    later, when the window first sees it)."""
+    imgui.get_io().add_mouse_pos_event(x, y)
+
+
+def throttled_app(default_asf, clock):
+    st = state_from_files(default_asf, default_asf.parent / "default_pose.amc")
+    return ViewerApp(st, size=SIZE, settings=Settings(), save_settings=False, clock=clock)
+
+
+def test_panels_redraw_at_30_hz_while_the_mouse_is_away(default_asf):
+    """Frames of 10 ms (an injected clock): the panels are redrawn every 4th frame (30 Hz
+    allows one each 33.3 ms), the 3D view every frame."""
+    clock = FrameClock(0.01)
+    app = throttled_app(default_asf, clock)
+    live = []
+
+    def script(app, frame):
+        clock.now = frame * clock.period
+        if frame >= 2:
+            put_pointer(app, 60.0, 300.0)  # over the 3D view
+        if 20 <= frame < 120:
+            live.append(app.presenter.panels_live)  # the last frame's decision
+
+    app.run(frames=121, script=script)
+    if not app.presenter.screen_keeps_content:
+        pytest.skip("this window does not keep its back buffer: panels drawn every frame")
+    assert sum(live) == 25
+
+
+def test_panels_keep_their_pixels_between_redraws(default_asf):
+    clock = FrameClock(0.01)
+    app = throttled_app(default_asf, clock)
     w, h = SIZE
-    rec = {"live": [], "same": [], "times": []}
+    same, last = [], {}
 
     def panel_pixels(ctx):
         x0 = int(w - app.panel_width)
@@ -490,31 +527,35 @@ def test_panels_redraw_a_few_times_a_second_unless_in_use_and_stay_on_screen(app
         return np.frombuffer(data, dtype=np.uint8)
 
     def script(app, frame):
-        io = imgui.get_io()
-        if frame == 2:
-            io.add_mouse_pos_event(60.0, 300.0)  # over the 3D view
-        if 10 <= frame < 200:
-            rec["live"].append(app._panels_live)  # the last frame's decision
-            rec["times"].append(time.perf_counter())
-            if not rec["live"][-1] and "last" in rec:
-                # a frame without the panel left the panel's pixels as they were
-                rec["same"].append(np.array_equal(panel_pixels(app.ctx), rec["last"]))
-            if rec["live"][-1]:
-                rec["last"] = panel_pixels(app.ctx)
-        if frame == 200:
-            io.add_mouse_pos_event(w - 120.0, 300.0)  # over the panel
-        if 205 <= frame < 225:
-            rec.setdefault("hover", []).append(app._panels_live)
+        clock.now = frame * clock.period
+        if frame >= 2:
+            put_pointer(app, 60.0, 300.0)
+        if 20 <= frame < 60:
+            if app.presenter.panels_live:
+                last["px"] = panel_pixels(app.ctx)
+            elif "px" in last:
+                same.append(np.array_equal(panel_pixels(app.ctx), last["px"]))
 
-    app.run(frames=226, script=script)
-    if not app.screen_keeps_content:
+    app.run(frames=61, script=script)
+    if not app.presenter.screen_keeps_content:
         pytest.skip("this window does not keep its back buffer: panels drawn every frame")
-    live = np.array(rec["live"])
-    seconds = rec["times"][-1] - rec["times"][0]
-    assert 0 < live.sum() <= 10 * seconds + 3  # ~10 redraws a second at most
-    assert live.sum() < live.size  # some frames skip the panel
-    assert rec["same"] and all(rec["same"])
-    assert all(rec["hover"])
+    assert same and all(same)
+
+
+def test_panels_redraw_every_frame_with_the_mouse_over_them(default_asf):
+    clock = FrameClock(0.01)
+    app = throttled_app(default_asf, clock)
+    live = []
+
+    def script(app, frame):
+        clock.now = frame * clock.period
+        if frame >= 2:
+            put_pointer(app, SIZE[0] - 120.0, 300.0)  # over the panel
+        if 10 <= frame < 30:
+            live.append(app.presenter.panels_live)
+
+    app.run(frames=31, script=script)
+    assert all(live)
 
 
 # ---------------------------------------------------------------- plain frames
@@ -538,7 +579,7 @@ def test_drag_puts_only_the_changed_part_on_screen_and_the_screen_stays_right(ap
     def script(app, frame):
         io = imgui.get_io()
         st = app.state
-        cache = app._view_cache
+        cache = app.presenter.cache
         if frame == 4:
             state["xy"] = app.screen_position(st.target)
             io.add_mouse_pos_event(*state["xy"])
@@ -566,8 +607,8 @@ def test_drag_puts_only_the_changed_part_on_screen_and_the_screen_stays_right(ap
     app.run(frames=66, script=script)
     renderer = app.ctx.info["GL_RENDERER"] if app.ctx is not None else ""
     if "llvmpipe" in renderer:
-        assert app.screen_keeps_content is True
-    if not app.screen_keeps_content:
+        assert app.presenter.screen_keeps_content is True
+    if not app.presenter.screen_keeps_content:
         pytest.skip(f"this window does not keep its back buffer ({renderer})")
     vis_area = (w - app.panel_width) * h
     assert np.median(presented) < 0.3 * vis_area  # the arm and ball, not the whole view
@@ -583,7 +624,7 @@ def test_scripted_frames_settings_and_frame_time(app, config_dir, tmp_path):
 
     app.run(frames=150, script=script)
     assert seen == list(range(150))
-    stats = app.frame_stats(120)
+    stats = app.stats.summary(120)
     print(f"\nidle frame time: median {stats['median_ms']:.2f} ms, p99 {stats['p99_ms']:.2f} ms")
     assert stats["median_ms"] < 60  # generous: CI machines share their cores
     data = json.loads((config_dir / "settings.json").read_text())
@@ -680,3 +721,370 @@ def test_view_command_with_a_bad_file_opens_the_window_and_shows_the_error(
     red = (band[..., 0] > 110) & (band[..., 1] < 60) & (band[..., 2] < 60)
     assert red.mean() > 0.5
     assert px[200:600, 300:800].std() > 5  # and a scene below it
+
+
+# ------------------------------------------------------ bugs of the first minutes
+@pytest.fixture()
+def wave_app(default_asf):
+    st = state_from_files(default_asf, default_asf.parent / "wave.amc")
+    return ViewerApp(st, size=SIZE, settings=Settings(), save_settings=False)
+
+
+def press_and_nudge(ctx, ref, dxs):
+    """Press the mouse on the centre of ``ref`` and move it right by each of ``dxs``
+    pixels in turn (held), yielding the value getter's readings to the caller."""
+    ctx.mouse_move(ref)
+    x0 = imgui.get_io().mouse_pos.x
+    y0 = imgui.get_io().mouse_pos.y
+    ctx.mouse_down(0)
+    for dx in dxs:
+        ctx.mouse_move_to_pos((x0 + dx, y0))
+        ctx.yield_(2)
+        yield dx
+    ctx.mouse_up(0)
+    ctx.yield_()
+
+
+def slider_controls(st):
+    """(ref, value now, lo, hi, log scale) of every slider of the panel and the bar."""
+    lo, hi = st.bounds
+    o = lambda: st.options  # noqa: E731
+    out = [
+        (f"IK/target {a}", (lambda k=k: st.target[k]), lo[k], hi[k], False)
+        for k, a in enumerate("xyz")
+    ]
+    out += [
+        ("IK/step", lambda: o().step, 0.01, 1.0, False),
+        ("IK/epsilon", lambda: o().epsilon, 1e-6, max(1.0, 0.1 * st.size), True),
+        (r"IK/iterations\/frame", lambda: st.iterations_per_frame, 1, 200, False),
+        (r"IK/iterations\/solve", lambda: o().max_iterations, 1, 1000, False),
+        ("IK/cutoff", lambda: o().cutoff, 1e-8, 0.5, True),
+        ("IK/max angle", lambda: o().max_angle, 0.01, 3.14, False),
+        ("IK/damping", lambda: o().damping, 1e-4, 10.0, True),
+        ("Playback/speed", lambda: st.clock.speed, 0.05, 4.0, True),
+        ("Playback/##frame", lambda: st.clock.frame, 0, st.clock.n_frames - 1, False),
+    ]
+    return out
+
+
+def test_every_slider_moves_a_little_with_a_small_drag_and_stays_in_range(wave_app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        st.set_ik_enabled(False)  # the target sliders show what is set, not a solve
+        for ref, get, lo, hi, log in slider_controls(st):
+            if ref == "IK/damping":
+                st.set_options(method="dls")  # damping is for damped least squares
+                ctx.yield_()
+            scale = np.log10 if log else (lambda v: v)
+            a, b = scale(lo), scale(hi)
+            seen = []
+            for _ in press_and_nudge(ctx, ref, (0, 6, 12)):
+                seen.append(float(get()))
+            out[ref] = (seen, [(scale(v) - a) / (b - a) for v in seen], lo, hi)
+
+    out = run(wave_app, test)
+    assert len(out) == len(slider_controls(wave_app.state))
+    for ref, (seen, frac, lo, hi) in out.items():
+        assert all(lo <= v <= hi for v in seen), (ref, seen)
+        steps = np.diff(frac)
+        assert np.all(steps > 0), (ref, seen)  # moving right raises the value ...
+        assert np.all(steps < 0.1), (ref, seen)  # ... by a little: 6 px of a wide track
+
+
+def stretch(st):
+    st.set_target(st.end_position + [3 * st.size, 0.0, 0.0])
+
+
+def test_reset_pose_button_gets_out_of_a_stretched_pose(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        stretch(st)
+        wait_for(ctx, lambda: st.status != "iterating")
+        ctx.item_click("IK/Reset pose")
+        ctx.yield_(5)  # IK runs on: it must not pull the arm back out
+        out["pose_is_motion"] = np.allclose(st.pose, st.motion.pose(st.clock.frame))
+        out["ball_at_hand"] = np.allclose(st.target, st.end_position)
+
+    out = run(app, test)
+    assert out["pose_is_motion"] and out["ball_at_hand"]
+
+
+def test_reset_target_button_puts_the_ball_at_the_hand(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        stretch(st)
+        wait_for(ctx, lambda: st.status != "iterating")
+        hand = st.end_position
+        ctx.item_click("IK/Reset target")
+        ctx.yield_(2)
+        out["ball_at_hand"] = np.allclose(st.target, hand, atol=1e-9)
+        out["status"] = st.status
+
+    out = run(app, test)
+    assert out["ball_at_hand"] and out["status"] == "converged"
+
+
+def test_a_start_bone_off_the_end_path_keeps_the_end(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.combo_click("start bone/lhand")
+        ctx.yield_()
+        sk = app.state.skeleton
+        out["chain"] = (sk.names[app.state.start_bone], sk.names[app.state.end_bone])
+
+    out = run(app, test)
+    assert out["chain"] == ("lhand", "rhand")
+
+
+def test_choosing_the_end_bone_as_start_says_the_end_changed(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.combo_click("start bone/rhand")
+        ctx.yield_()
+        out["notice"] = app.state.notice
+
+    out = run(app, test)
+    assert out["notice"].startswith("end bone changed to ")
+
+
+def test_a_new_end_bone_puts_the_ball_at_its_end_effector(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.combo_click("end bone/ltoes")
+        ctx.yield_(2)
+        st = app.state
+        out["gap"] = float(np.linalg.norm(st.target - st.end_position))
+
+    out = run(app, test)
+    assert out["gap"] < 1e-6
+
+
+def test_view_command_takes_a_chain_across_the_body(config_dir, tmp_path, default_asf):
+    env = dict(os.environ, IKVIEWER_CONFIG_DIR=str(config_dir))
+    r = subprocess.run(
+        [sys.executable, "-m", "ikviewer", "view", str(default_asf)]
+        + ["--start", "lhand", "--end", "rhand", "--quit-after-frames", "2"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+        cwd=tmp_path,
+    )
+    assert r.returncode == 0, r.stderr
+
+
+def inside(app, points) -> bool:
+    x0, y0, x1, y1 = app.free_rect()
+    w, h = app.view_size
+    px, depth = app.view.camera.project(points, w, h)
+    return bool(
+        np.all(depth > 0)
+        and np.all((px[:, 0] >= x0) & (px[:, 0] <= x1) & (px[:, 1] >= y0) & (px[:, 1] <= y1))
+    )
+
+
+def test_opening_a_skeleton_and_motion_frames_them_and_the_ball_is_in_reach(app, data_file):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        app.view.camera.pan(2000, 0, 720)  # look away first
+        app.dialog_result("open", str(data_file("01.asf")))
+        ctx.yield_(3)
+        app.dialog_result("open", str(data_file("01_01.amc")))
+        st = app.state
+        wait_for(ctx, lambda: st.motion is not None and st.motion.n_frames > 1 and not st.jobs)
+        ctx.yield_(3)
+        out["framed"] = inside(app, st.scene_points())
+        reach = st.solver.reach
+        out["reach"] = float(np.linalg.norm(st.target - st.fk.ends[0])) / reach
+        out["converged"] = wait_for(ctx, lambda: st.status == "converged")
+
+    out = run(app, test)
+    assert out["framed"] and out["converged"]
+
+
+def test_f_frames_into_the_part_not_covered_by_the_panel(wave_app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        app.view.camera.pan(1500, 300, 720)
+        ctx.mouse_move_to_pos((200, 300))
+        ctx.key_press(imgui.Key.f)
+        ctx.yield_()
+        out["framed"] = inside(app, app.state.scene_points())
+
+    out = run(wave_app, test)
+    assert out["framed"]
+
+
+def test_a_folder_chosen_to_open_opens_the_dialog_there(app, tmp_path):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        app.dialogs.native = False
+        app.dialog_result("open", str(tmp_path))
+        ctx.yield_(3)
+        out["error"] = app.state.error
+        out["open"] = app.dialogs.showing_at("open") == str(tmp_path)
+
+    out = run(app, test)
+    assert out["error"] is None and out["open"]
+
+
+def test_the_method_combo_offers_adaptive_damping(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.combo_click("method/adaptive damped least squares")
+        out["method"] = app.state.options.method
+
+    out = run(app, test)
+    assert out["method"] == "dls-adaptive"
+
+
+def test_the_preset_combo_sets_a_named_preset(app):
+    from ikviewer.core.options import PRESETS
+
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.combo_click("preset/natural")
+        out["options"] = app.state.options
+
+    out = run(app, test)
+    assert out["options"] == PRESETS["natural"]
+
+
+def test_hovering_a_bone_shows_its_name_and_dofs(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        b = st.skeleton.bone_index("ltibia")
+        fk = st.fk
+        ctx.mouse_move_to_pos(app.screen_position(0.5 * (fk.starts[b] + fk.ends[b])))
+        ctx.yield_(2)
+        out["hover"] = app.view.hover_bone == b
+        out["tip"] = app.ui.tooltip
+
+    out = run(app, test)
+    assert out["hover"] and out["tip"].startswith("ltibia") and "rx" in out["tip"]
+
+
+def test_help_controls_opens_away_from_the_ball(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.menu_click("##MainMenuBar/Help/Controls")
+        ctx.yield_(2)
+        win = ctx.window_info("//Controls").window
+        x, y = app.screen_position(app.state.target)
+        x0, y0 = win.pos.x, win.pos.y
+        out["over_ball"] = x0 <= x <= x0 + win.size.x and y0 <= y <= y0 + win.size.y
+
+    out = run(app, test)
+    assert out["over_ball"] is False
+
+
+def test_escape_closes_an_open_menu(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.menu_click("##MainMenuBar/File")
+        ctx.yield_()
+        out["open"] = imgui.is_popup_open("", imgui.PopupFlags_.any_popup_id)
+        ctx.key_press(imgui.Key.escape)
+        ctx.yield_(2)
+        out["closed"] = not imgui.is_popup_open("", imgui.PopupFlags_.any_popup_id)
+
+    out = run(app, test)
+    assert out["open"] and out["closed"]
+
+
+def test_cancel_in_the_progress_window_stops_a_save(wave_app, tmp_path, monkeypatch):
+    """A bake that runs until cancelled (it reports progress as the real one does)."""
+    import threading
+
+    from ikviewer.app import document
+
+    out_file = tmp_path / "baked.amc"
+    stop = threading.Event()
+
+    def endless_bake(inputs, progress):
+        while not stop.wait(0.001):
+            progress(0.5)  # raises once the job is cancelled
+        raise AssertionError("not cancelled")
+
+    monkeypatch.setattr(document, "bake_motion", endless_bake)
+
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        st = app.state
+        app.dialog_result("save_motion", str(out_file))
+        wait_for(ctx, lambda: st.busy is not None)
+        ctx.item_click("//##progress/Cancel")
+        out["stopped"] = wait_for(ctx, lambda: st.busy is None, 600)
+        stop.set()
+        out["error"] = st.error
+
+    out = run(wave_app, test)
+    assert out["stopped"] and out["error"] is None and not out_file.exists()
+
+
+PANEL_CONTROLS = (
+    "IK/target x",
+    "IK/drag moves",
+    "IK/Reset target",
+    "IK/Reset pose",
+    "IK/start bone",
+    "IK/end bone",
+    "IK/include root",
+    "IK/stiff trunk",
+    "IK/preset",
+    "IK/IK on",
+    "IK/method",
+    "IK/step",
+    "IK/epsilon",
+    r"IK/iterations\/frame",
+    r"IK/iterations\/solve",
+    "IK/cutoff",
+    "IK/max angle",
+    "IK/joint limits",
+    "Playback/Play",
+    "Playback/##frame",
+    "Playback/speed",
+    "Playback/loop",
+    "Playback/fps",
+)
+
+
+def tooltip_shown() -> bool:
+    return any(name.startswith("##Tooltip") for name, _, _ in imgui_internals.last_frame_windows())
+
+
+def test_every_control_has_a_tooltip(wave_app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        for ref in PANEL_CONTROLS:
+            ctx.mouse_move(ref)
+            out[ref] = wait_for(ctx, tooltip_shown, 120)
+
+    out = run(wave_app, test)
+    assert [ref for ref, shown in out.items() if not shown] == []
+
+
+def test_at_800x600_the_panel_is_narrow_and_the_time_fits(default_asf):
+    st = state_from_files(default_asf, default_asf.parent / "wave.amc")
+    app = ViewerApp(st, size=(800, 600), settings=Settings(), save_settings=False)
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        bar = ctx.window_info("//Playback").window
+        slider = ctx.item_info("//Playback/##frame").rect_full
+        text = imgui.calc_text_size(f"{st.clock.time:.2f} / {st.clock.duration:.2f} s").x
+        out["room"] = bar.pos.x + bar.size.x - slider.max.x - text
+        out["panel"] = app.panel_width
+
+    out = run(app, test)
+    assert out["panel"] <= 320
+    assert out["room"] >= 0

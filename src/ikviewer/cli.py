@@ -229,7 +229,7 @@ def cmd_solve(args) -> int:
 
 
 # ----- argument checks ----------------------------------------------------------------
-def _iteration_budget(text: str) -> int:
+def iteration_budget(text: str) -> int:
     """``--max-iterations``: a whole number 0..MAX_ITERATIONS_LIMIT (not 1e3, not 2.5)."""
     from .core.options import MAX_ITERATIONS_LIMIT as MAX_ITERATIONS
 

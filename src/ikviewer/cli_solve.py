@@ -12,8 +12,6 @@ import json
 import math
 import sys
 
-import numpy as np
-
 from .errors import InputError
 
 
@@ -21,17 +19,6 @@ def _max_angle(degrees: float) -> float:
     if not degrees > 0:
         raise InputError(f"--max-angle must be a number of degrees > 0, got {degrees}")
     return math.radians(degrees)
-
-
-def _budget(text: str):
-    """--max-iterations as given: an integer, else a float SolverOptions refuses clearly."""
-    try:
-        return int(text)
-    except ValueError:
-        try:
-            return float(text)
-        except ValueError:
-            raise InputError(f"--max-iterations must be an integer, got {text!r}") from None
 
 
 def solve_options(args):
@@ -42,7 +29,7 @@ def solve_options(args):
     changes = {
         "step": args.step,
         "epsilon": args.epsilon,
-        "max_iterations": None if args.max_iterations is None else _budget(args.max_iterations),
+        "max_iterations": args.max_iterations,
         "method": args.method,
         "damping": args.damping,
         "weights": args.weights,
@@ -200,6 +187,8 @@ def _print_pose(sk, pose, unit) -> None:
 
 
 def run_solve(args) -> int:
+    import numpy as np
+
     from .cli import _load, _print_warnings
     from .core.amc import save_motion
     from .core.skeleton import Motion
@@ -228,6 +217,7 @@ def run_solve(args) -> int:
 def add_solve_parser(sub, func) -> None:
     """The ``solve`` subcommand; argparse defaults of the solver options come from
     SolverOptions (shown in the help), never a copy."""
+    from .cli import iteration_budget
     from .core.options import METHODS, PRESETS, PRIORITIES, WEIGHTS, SolverOptions
 
     d = SolverOptions()
@@ -277,7 +267,10 @@ def add_solve_parser(sub, func) -> None:
         "--epsilon", type=float, help=f"converged below this error, file units ({d.epsilon})"
     )
     sp.add_argument(
-        "--max-iterations", metavar="N", help=f"iteration budget (default {d.max_iterations})"
+        "--max-iterations",
+        metavar="N",
+        type=iteration_budget,
+        help=f"iteration budget (default {d.max_iterations})",
     )
     sp.add_argument("--method", choices=list(METHODS), help=f"(default {d.method})")
     sp.add_argument(
@@ -307,10 +300,3 @@ def add_solve_parser(sub, func) -> None:
     sp.add_argument("--json", action="store_true", help="print JSON")
     sp.add_argument("--out", help="write the solved pose as a one-frame AMC")
     sp.set_defaults(func=func)
-    sp.error = _one_line_error
-
-
-def _one_line_error(message: str):
-    """argparse's errors of ``solve`` as one ``ikviewer: ...`` line, exit status 2."""
-    print(f"ikviewer: solve: {message}", file=sys.stderr)
-    sys.exit(2)
