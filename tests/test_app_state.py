@@ -278,7 +278,7 @@ def test_bad_file_keeps_the_scene_and_records_the_error(state, tmp_path):
     assert re.match(rf"{re.escape(str(bad_amc))}:\d+: ", state.error)
     assert state.skeleton is sk
     assert not document.open_path(state, tmp_path / "notes.txt")
-    assert "not an .asf or .amc" in state.error
+    assert "not an .asf, .amc or .bvh file" in state.error
     assert not document.open_path(state, tmp_path / "missing.asf")
     assert state.skeleton is sk
 

@@ -12,7 +12,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from .document import OPENABLE
+from .document import OPENABLE, SAVEABLE
 
 
 @dataclass(frozen=True)
@@ -23,10 +23,12 @@ class DialogSpec:
     kinds: tuple[tuple[str, tuple[str, ...]], ...]
 
 
+_MOTION_KINDS = tuple((name, (suffix,)) for suffix, name in SAVEABLE.items())
+
 DIALOGS: dict[str, DialogSpec] = {
     "open": DialogSpec("Open skeleton or motion", False, (("Mocap files", tuple(OPENABLE)),)),
-    "save_pose": DialogSpec("Save pose as AMC", True, (("AMC motion", (".amc",)),)),
-    "save_motion": DialogSpec("Save motion with IK as AMC", True, (("AMC motion", (".amc",)),)),
+    "save_pose": DialogSpec("Save pose as AMC or BVH", True, _MOTION_KINDS),
+    "save_motion": DialogSpec("Save motion with IK as AMC or BVH", True, _MOTION_KINDS),
     "screenshot": DialogSpec("Save screenshot", True, (("PNG image", (".png",)),)),
 }
 

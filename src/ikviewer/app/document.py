@@ -12,6 +12,8 @@ import numpy as np
 
 from ..core.amc import load_motion, save_motion
 from ..core.asf import load_skeleton
+from ..core.bvh_write import save_bvh
+from ..core.formats import is_bvh, load_files
 from ..core.ik import IKSolver
 from ..core.options import SolverOptions
 from ..core.skeleton import Motion, Skeleton
@@ -21,13 +23,15 @@ from .state import AppState, describe_exception
 
 #: what an opened file holds, by suffix (lower case): the Open dialog's filter is built
 #: from this table too (dialogs.py)
-OPENABLE = {".asf": "skeleton", ".amc": "motion"}
+OPENABLE = {".asf": "skeleton", ".amc": "motion", ".bvh": "skeleton and motion"}
+#: what a motion can be saved as, by suffix (the Save dialogs' filters too)
+SAVEABLE = {".amc": "AMC motion", ".bvh": "BVH motion"}
 
 
 def state_from_files(asf: str | Path, amc: str | Path | None = None, *, settings=None) -> AppState:
-    """Load files (raising ikviewer errors) and build a state on them."""
-    sk = load_skeleton(asf)
-    mo = load_motion(amc, sk) if amc else None
+    """Load files (raising ikviewer errors) and build a state on them: an ASF (+ AMC) or
+    a BVH (its own motion, or the one of ``amc``)."""
+    sk, mo = load_files(asf, amc)
     st = AppState(sk, mo, settings=settings)
     st.skeleton_path, st.motion_path = str(asf), (str(amc) if amc else None)
     st.remember(asf)
@@ -44,7 +48,10 @@ def open_path(state: AppState, path: str | Path, background: bool = False) -> bo
         return load_skeleton_file(state, path)
     if kind == "motion":
         return load_motion_file(state, path, background=background)
-    names = " or ".join(OPENABLE)
+    if kind == "skeleton and motion":
+        return load_bvh_file(state, path)
+    *first, last = OPENABLE
+    names = f"{', '.join(first)} or {last}"
     state.report_error(f"{path}: not an {names} file")
     return False
 
@@ -61,6 +68,30 @@ def load_skeleton_file(state: AppState, path: str | Path) -> bool:
     state.clear_error()
     state.remember(path)
     return True
+
+
+def load_bvh_file(state: AppState, path: str | Path) -> bool:
+    """Load a BVH: its skeleton and its motion (if it has frames) replace the scene."""
+    try:
+        sk, mo = load_files(path)
+        state.set_scene(sk, mo)
+    except Exception as exc:  # noqa: BLE001 - the app must not die of bad input
+        state.report_error(describe_exception(exc, path))
+        return False
+    state.skeleton_path = str(path)
+    state.motion_path = str(path) if mo is not None else None
+    state.clear_error()
+    state.remember(path)
+    return True
+
+
+def write_motion(motion: Motion, path: str | Path) -> None:
+    """Save ``motion`` by the suffix of ``path``: ``.bvh`` as BVH (its skeleton in the
+    header), anything else as AMC."""
+    if is_bvh(path):
+        save_bvh(motion.skeleton, motion, path)
+    else:
+        save_motion(motion, path)
 
 
 def _apply_motion(state: AppState, motion: Motion, path: str | Path) -> None:
@@ -95,7 +126,7 @@ def load_motion_file(state: AppState, path: str | Path, background: bool = False
 def save_pose(state: AppState, path: str | Path) -> bool:
     """The pose shown now as a one-frame AMC."""
     try:
-        save_motion(Motion(skeleton=state.skeleton, values=state.pose[None].copy()), path)
+        write_motion(Motion(skeleton=state.skeleton, values=state.pose[None].copy()), path)
     except Exception as exc:  # noqa: BLE001
         state.report_error(describe_exception(exc, path))
         return False
@@ -162,7 +193,7 @@ def save_baked_motion(state: AppState, path: str | Path, background: bool = Fals
         return False
 
     def run(progress):
-        save_motion(bake_motion(inputs, progress), path)
+        write_motion(bake_motion(inputs, progress), path)
         return path
 
     def done(_):

@@ -28,9 +28,15 @@ KEYMAP: tuple[Binding, ...] = (
     Binding(("RightArrow",), "next_frame", "next frame (pauses)", repeat=True),
     Binding(("Ctrl+Z",), "undo", "undo the last target move or pose edit", always=True),
     Binding(("Ctrl+Shift+Z", "Ctrl+Y"), "redo", "redo", always=True),
-    Binding(("Ctrl+O",), "open", "open a skeleton (.asf) or a motion (.amc)", always=True),
-    Binding(("Ctrl+S",), "save_pose", "save the current pose as a one-frame AMC", always=True),
-    Binding(("Ctrl+Shift+S",), "save_motion", "save the whole motion with IK as AMC", always=True),
+    Binding(
+        ("Ctrl+O",), "open", "open a skeleton (.asf), a motion (.amc) or both (.bvh)", always=True
+    ),
+    Binding(
+        ("Ctrl+S",), "save_pose", "save the current pose as a one-frame AMC or BVH", always=True
+    ),
+    Binding(
+        ("Ctrl+Shift+S",), "save_motion", "save the whole motion with IK as AMC or BVH", always=True
+    ),
     Binding(("F12",), "screenshot", "save a PNG screenshot of the 3D view"),
     Binding(("Ctrl+Q",), "quit", "quit", always=True),
     Binding(("Escape",), "escape", "close an open menu, else dismiss the error banner"),

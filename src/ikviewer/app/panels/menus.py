@@ -52,8 +52,8 @@ def file_menu(app) -> None:
                 app.open_path(p)
         imgui.end_menu()
     imgui.separator()
-    _item(app, "Save pose as AMC...", "save_pose")
-    _item(app, "Save motion with IK as AMC...", "save_motion")
+    _item(app, "Save pose (AMC or BVH)...", "save_pose")
+    _item(app, "Save motion with IK (AMC or BVH)...", "save_motion")
     _item(app, "Save screenshot (PNG)...", "screenshot")
     imgui.separator()
     changed, native = imgui.menu_item(
