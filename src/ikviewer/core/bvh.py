@@ -16,6 +16,7 @@ length 0, and each child at a non-zero offset hangs from a dof-less connector bo
 from __future__ import annotations
 
 import math
+import re
 from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import BvhError
+from ._bvh_kernel import scan_numbers
 from .lexer import read_text
 from .skeleton import Motion, Skeleton
 
@@ -32,6 +34,7 @@ _CHANNELS = {
     for kind in ("rotation", "position")
 }
 _MAX_EMPTY_FRAMES = 100_000
+_MOTION = re.compile(r"^[ \t]*MOTION\b", re.MULTILINE | re.IGNORECASE)
 _MAX_DEPTH = 300  # the readers recurse per level
 _CHANNEL_LIST = "Xposition Yposition Zposition Xrotation Yrotation Zrotation"
 
@@ -312,10 +315,31 @@ def _header_value(lines: list[str], i: int, key: str, path) -> tuple[str, int]:
     return value[0], i
 
 
-def _motion_values(lines, first, n_frames, n_ch, path, frames_line) -> np.ndarray:
-    """(n_frames, n_ch) float64 from the frame lines starting at index ``first``."""
+def _split(text: str) -> tuple[list[str], str]:
+    """(the lines up to the ``Frame Time`` line, the text after it). When no line starts
+    with MOTION (or line ends are bare CRs), all lines and ""."""
+    m = _MOTION.search(text)
+    if m is None:
+        return text.splitlines(), ""
+    lines = text[: m.start()].splitlines()
+    pos, seen = m.start(), 0
+    while seen < 3 and pos < len(text):
+        end = text.find("\n", pos)
+        end = len(text) if end < 0 else end + 1
+        line = text[pos:end].rstrip("\r\n")
+        if "\r" in line:
+            return text.splitlines(), ""
+        lines.append(line)
+        seen += bool(line.strip())
+        pos = end
+    return lines, text[pos:]
+
+
+def _motion_values(body: str, first_line: int, n_frames, n_ch, path, frames_line) -> np.ndarray:
+    """(n_frames, n_ch) float64 from the frame lines ``body``, whose first line is line
+    ``first_line + 1`` of the file."""
     if n_ch == 0:
-        if n_frames > _MAX_EMPTY_FRAMES or any(s.strip() for s in lines[first:]):
+        if n_frames > _MAX_EMPTY_FRAMES or body.strip():
             raise BvhError(
                 f"no joint has channels, so expected at most {_MAX_EMPTY_FRAMES} frames "
                 "and no data",
@@ -323,41 +347,50 @@ def _motion_values(lines, first, n_frames, n_ch, path, frames_line) -> np.ndarra
                 frames_line,
             )
         return np.zeros((n_frames, 0))
-    body = "\n".join(lines[first:])
-    toks = body.split()
-    if len(toks) == n_frames * n_ch:
-        try:
-            flat = np.array(toks, dtype=np.float64)
-        except ValueError:
-            flat = None
-        if flat is not None and np.isfinite(flat).all():
-            return flat.reshape(n_frames, n_ch)
-    # slow path: find the first bad line and say what is wrong with it
+    total = n_frames * n_ch
+    if total <= len(body) // 2 + 1:
+        buf = np.frombuffer(body.encode("latin-1", "replace"), dtype=np.uint8)
+        out = np.empty(total)
+        hard = np.empty((total, 2), dtype=np.int64)
+        count, n_hard, status = scan_numbers(buf, out, hard)
+        if status == 0 and count == total:
+            values = [_finite(body[start:].split(None, 1)[0]) for start in hard[:n_hard, 1]]
+            if None not in values:
+                out[hard[:n_hard, 0]] = values
+                return out.reshape(n_frames, n_ch)
+    _raise_motion_error(body.splitlines(), first_line, n_frames, n_ch, path, frames_line)
+    raise AssertionError  # pragma: no cover (the call above always raises)
+
+
+def _raise_motion_error(lines, first_line, n_frames, n_ch, path, frames_line) -> None:
+    """Find the first bad frame line and say what is wrong with it."""
     k = 0
-    for i in range(first, len(lines)):
-        row = lines[i].split()
+    for i, line in enumerate(lines, start=first_line + 1):
+        row = line.split()
         if not row:
             continue
         if k == n_frames:
             raise BvhError(
                 f"expected {n_frames} frames (Frames: at line {frames_line}), found more data",
                 path,
-                i + 1,
+                i,
             )
         if len(row) != n_ch:
             raise BvhError(
                 f"frame {k + 1}: expected {n_ch} values (one per channel), found {len(row)}",
                 path,
-                i + 1,
+                i,
             )
         for t in row:
             if _finite(t) is None:
-                raise BvhError(f"frame {k + 1}: expected a finite number, found {t!r}", path, i + 1)
+                raise BvhError(f"frame {k + 1}: expected a finite number, found {t!r}", path, i)
         k += 1
+    if k == n_frames:  # every line is right but the numbers run across lines oddly
+        raise BvhError("expected one frame per line", path, first_line + 1)
     raise BvhError(
         f"expected {n_frames} frames (Frames: at line {frames_line}), found {k} (truncated?)",
         path,
-        max(len(lines), 1),
+        first_line + len(lines),
     )
 
 
@@ -398,7 +431,7 @@ def parse_bvh(text: str, path: str | Path | None = None) -> tuple[Skeleton, Moti
     found ...``) on bad input, and no other exception.
     """
     where = str(path) if path is not None else None
-    lines = text.splitlines()
+    lines, rest = _split(text)
     first = next((i for i, s in enumerate(lines) if s.strip()), None)
     if first is None:
         raise BvhError("empty file: expected HIERARCHY", where, 1)
@@ -424,10 +457,12 @@ def parse_bvh(text: str, path: str | Path | None = None) -> tuple[Skeleton, Moti
     _check_names(joints, where)
     bones = _bones(joints, warn)
     sk = _skeleton(joints, bones, where, reader.warnings)
-    n_frames, rate, body, frames_line, more = _frames(lines, motion_index, where)
+    n_frames, rate, first_data, frames_line, more = _frames(lines, motion_index, where)
     reader.warnings.extend(more)
     n_ch = sum(len(j.channels) for j in joints)
-    raw = _motion_values(lines, body, n_frames, n_ch, where, frames_line)
+    extra = lines[first_data:]
+    body = "\n".join(extra) + "\n" + rest if extra else rest
+    raw = _motion_values(body, first_data, n_frames, n_ch, where, frames_line)
     if n_frames == 0:
         return sk, None
     values = np.zeros((n_frames, sk.n_dofs))
