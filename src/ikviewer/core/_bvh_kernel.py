@@ -64,10 +64,11 @@ def _divide(w, k, hi, lo):
     return v, True
 
 
-@nb.njit(cache=True)
-def _number(buf, pos, end, pow10, hi, lo):
-    """(value, status) of the token buf[pos:end]: status 0 ok, 1 hard (use float()),
-    2 not a decimal number."""
+@nb.njit(cache=True, inline="always")
+def _number(buf, pos, pow10, hi, lo):
+    """(value, status, end) of the token at ``pos`` (it ends at ``end``, the next blank):
+    status 0 ok, 1 hard (use float()), 2 not a decimal number."""
+    end = buf.shape[0]
     neg = False
     if buf[pos] == 45 or buf[pos] == 43:  # - +
         neg = buf[pos] == 45
@@ -99,7 +100,7 @@ def _number(buf, pos, end, pow10, hi, lo):
             digits += 1
             pos += 1
     if digits == 0:
-        return 0.0, 2
+        return 0.0, 2, pos
     if pos < end and (buf[pos] == 101 or buf[pos] == 69):  # e E
         pos += 1
         eneg = False
@@ -114,14 +115,14 @@ def _number(buf, pos, end, pow10, hi, lo):
             ed += 1
             pos += 1
         if ed == 0:
-            return 0.0, 2
+            return 0.0, 2, pos
         exp10 += -e if eneg else e
-    if pos != end:
-        return 0.0, 2
+    if pos < end and not _is_space(buf[pos]):
+        return 0.0, 2, pos
     if w == 0:
-        return (-0.0 if neg else 0.0), 0
+        return (-0.0 if neg else 0.0), 0, pos
     if sig > 18 or w >= _MAX_W:
-        return 0.0, 1
+        return 0.0, 1, pos
     if w <= _TWO53 and 0 <= exp10 <= 22:
         v = float(w) * pow10[exp10]
     elif w <= _TWO53 and -22 <= exp10 < 0:
@@ -131,10 +132,10 @@ def _number(buf, pos, end, pow10, hi, lo):
     elif -_MAX_K <= exp10 < 0:
         v, ok = _divide(w, -exp10, hi, lo)
         if not ok:
-            return 0.0, 1
+            return 0.0, 1, pos
     else:
-        return 0.0, 1
-    return (-v if neg else v), 0
+        return 0.0, 1, pos
+    return (-v if neg else v), 0, pos
 
 
 @nb.njit(cache=True)
@@ -154,11 +155,9 @@ def scan_numbers(buf, out, hard):
         if pos >= n:
             return k, nh, 0
         start = pos
-        while pos < n and not _is_space(buf[pos]):
-            pos += 1
         if k >= out.shape[0]:
             return k, nh, 1
-        v, status = _number(buf, start, pos, _POW10, _POW10_HI, _POW10_LO)
+        v, status, pos = _number(buf, start, _POW10, _POW10_HI, _POW10_LO)
         if status == 2:
             return k, nh, 2
         if status == 1:

@@ -465,9 +465,10 @@ def parse_bvh(text: str, path: str | Path | None = None) -> tuple[Skeleton, Moti
     raw = _motion_values(body, first_data, n_frames, n_ch, where, frames_line)
     if n_frames == 0:
         return sk, None
-    values = np.zeros((n_frames, sk.n_dofs))
-    values[:, _columns(joints, sk)] = raw
-    values[:, sk.rotation_mask] *= math.pi / 180.0
+    # every dof is one channel: gather the columns into pose order, degrees to radians
+    order = np.argsort(_columns(joints, sk))
+    values = raw[:, order]
+    values *= np.where(sk.rotation_mask, math.pi / 180.0, 1.0)
     motion = Motion(skeleton=sk, values=values, frame_rate=rate, angle_unit="deg", path=where)
     return sk, motion
 
