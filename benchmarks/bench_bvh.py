@@ -34,7 +34,8 @@ def make_file(folder: Path, decimals: int | None) -> Path:
     reps = -(-FRAMES // mo.n_frames)
     values = np.concatenate([mo.values] * reps)[:FRAMES]
     path = folder / f"cmu01_{FRAMES}_{decimals or 'exact'}.bvh"
-    ik.save_bvh(sk, ik.Motion(skeleton=sk, values=values), path, decimals=decimals)
+    motion = ik.Motion(skeleton=sk, values=values)
+    ik.save_bvh(sk, motion, path, decimals=decimals, keep_empty_joints=True)  # all 31
     return path
 
 

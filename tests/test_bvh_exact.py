@@ -161,3 +161,11 @@ def test_euler_angles_rebuild_the_matrix_even_at_gimbal_lock(order):
     got = euler_from_matrices(mats, order)
     back = np.stack([euler_matrix(order[::-1].lower(), a[::-1]) for a in got])
     assert np.abs(back - mats).max() < 1e-14
+
+
+def test_written_angles_do_not_jump_by_whole_turns(data_file):
+    sk, mo = ik.load_files(data_file("01.asf"), data_file("01_01.amc"))
+    text = ik.format_bvh(sk, mo)
+    rows = np.array([r.split() for r in text.split("Frame Time:")[1].splitlines()[1:]], float)
+    rotations = rows[:, 3:]  # after the root's 3 position channels
+    assert np.abs(np.diff(rotations, axis=0)).max() < 180

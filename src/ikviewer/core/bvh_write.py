@@ -134,7 +134,8 @@ def _bone_columns(sk, values, i, order, offset) -> list[np.ndarray]:
             cols += [pos[:, 0], pos[:, 1], pos[:, 2]]
         rot = c @ m @ c.T
     if i == 0 or any(tok[0] == "r" for tok in dofs):
-        ang = np.degrees(euler_from_matrices(rot, order))
+        # whole turns added where an angle wraps, so players interpolate the short way
+        ang = np.degrees(np.unwrap(euler_from_matrices(rot, order), axis=0))
         cols += [ang[:, 0], ang[:, 1], ang[:, 2]]
     return cols
 
