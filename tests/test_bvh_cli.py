@@ -113,3 +113,23 @@ def test_a_bad_bvh_is_one_line_on_stderr(tmp_path):
     proc = run("info", bad, check=False)
     assert proc.returncode == 2
     assert proc.stderr == f"ikviewer: {bad}:4: OFFSET: expected a finite number, found 'zero'\n"
+
+
+def test_convert_asf_to_bvh_writes_the_rest_pose(tmp_path, default_asf):
+    run("convert", default_asf, tmp_path / "rest.bvh")
+    sk, mo = ik.load_bvh(tmp_path / "rest.bvh")
+    src = ik.load_skeleton(default_asf)
+    assert mo.n_frames == 1 and "Frames: 1" in (tmp_path / "rest.bvh").read_text()
+    a = ik.forward_kinematics(src, src.rest_pose()).ends
+    b = ik.forward_kinematics(sk, mo.values[0]).ends
+    rows = [i for i, n in enumerate(src.names) if n.lower() in sk._index]
+    assert np.abs(a[rows] - b[[sk.bone_index(src.names[i]) for i in rows]]).max() < 1e-12
+
+
+def test_convert_rejects_bad_decimals_in_one_line(tmp_path, assets_dir):
+    proc = run(
+        "convert", assets_dir / "wave.amc", tmp_path / "o.bvh", "--skeleton",
+        assets_dir / "default.asf", "--decimals", "40", check=False,
+    )  # fmt: skip
+    assert proc.returncode == 2 and proc.stderr.startswith("ikviewer: decimals must be")
+    assert not (tmp_path / "o.bvh").exists()

@@ -169,3 +169,31 @@ def test_written_angles_do_not_jump_by_whole_turns(data_file):
     rows = np.array([r.split() for r in text.split("Frame Time:")[1].splitlines()[1:]], float)
     rotations = rows[:, 3:]  # after the root's 3 position channels
     assert np.abs(np.diff(rotations, axis=0)).max() < 180
+
+
+def test_failed_bvh_save_keeps_the_old_file(tmp_path, monkeypatch, default_asf):
+    import os
+
+    sk = ik.load_skeleton(default_asf)
+    target = tmp_path / "keep.bvh"
+    target.write_text("old contents\n")
+
+    def broken_replace(src, dst):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "replace", broken_replace)
+    with pytest.raises(ik.IkViewerError, match="No space left"):
+        ik.save_bvh(sk, None, target)
+    assert target.read_text() == "old contents\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.bvh"]
+
+
+def test_dofless_bones_on_their_parent_joint_are_left_out_unless_asked(data_file):
+    sk = ik.load_skeleton(data_file("01.asf"))
+    lean = ik.format_bvh(sk)
+    full = ik.format_bvh(sk, keep_empty_joints=True)
+    assert "JOINT lhipjoint" not in lean and "JOINT lfemur" in lean
+    assert "JOINT lhipjoint" in full and "CHANNELS 0" in full
+    assert lean.count("JOINT") == sk.n_bones - 3 and full.count("JOINT") == sk.n_bones - 1
+    leaves = sum(1 for c in sk.children if not c)
+    assert lean.count("End Site") == leaves

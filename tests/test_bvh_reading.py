@@ -291,3 +291,19 @@ def test_reader_raises_only_bvh_errors_on_random_text(text):
         ik.parse_bvh("HIERARCHY\nROOT a\n" + text, "fuzz.bvh")
     except BvhError:
         pass
+
+
+def test_numbers_split_by_other_whitespace_still_read():
+    # a no-break space separates numbers for Python's split(), not for the compiled
+    # scanner: the careful reader takes over and gives the same values
+    text = _mixed(frames=2)
+    head, body = text.split("Frame Time: 0.04\n")
+    odd = head + "Frame Time: 0.04\n" + body.replace(" ", "\xa0", 5)
+    assert np.array_equal(ik.parse_bvh(odd)[1].values, ik.parse_bvh(text)[1].values)
+
+
+def test_python_only_number_forms_are_refused():
+    for bad in ("1_0", "\u0661"):  # float() takes both
+        text = HEAD + TAIL + f"1 2 3\n4 5 {bad}\n"
+        with pytest.raises(BvhError, match="expected a finite number"):
+            ik.parse_bvh(text)

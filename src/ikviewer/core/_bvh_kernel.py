@@ -119,23 +119,28 @@ def _number(buf, pos, pow10, hi, lo):
         exp10 += -e if eneg else e
     if pos < end and not _is_space(buf[pos]):
         return 0.0, 2, pos
+    v, status = _compose(w, sig, exp10, hi, lo, pow10)
+    return (-v if neg else v), status, pos
+
+
+@nb.njit(cache=True, inline="always")
+def _compose(w, sig, exp10, hi, lo, pow10):
+    """(w * 10**exp10, status) for the digits ``w`` (``sig`` significant ones): status 0
+    ok, 1 hard (use float())."""
     if w == 0:
-        return (-0.0 if neg else 0.0), 0, pos
+        return 0.0, 0
     if sig > 18 or w >= _MAX_W:
-        return 0.0, 1, pos
+        return 0.0, 1
     if w <= _TWO53 and 0 <= exp10 <= 22:
-        v = float(w) * pow10[exp10]
-    elif w <= _TWO53 and -22 <= exp10 < 0:
-        v = float(w) / pow10[-exp10]
-    elif exp10 == 0:
-        v = float(w)
-    elif -_MAX_K <= exp10 < 0:
+        return float(w) * pow10[exp10], 0
+    if w <= _TWO53 and -22 <= exp10 < 0:
+        return float(w) / pow10[-exp10], 0
+    if exp10 == 0:
+        return float(w), 0
+    if -_MAX_K <= exp10 < 0:
         v, ok = _divide(w, -exp10, hi, lo)
-        if not ok:
-            return 0.0, 1, pos
-    else:
-        return 0.0, 1, pos
-    return (-v if neg else v), 0, pos
+        return v, (0 if ok else 1)
+    return 0.0, 1
 
 
 @nb.njit(cache=True)

@@ -179,6 +179,8 @@ class _Hierarchy:
 
 
 def _finite(tok: str) -> float | None:
+    if not tok.isascii() or "_" in tok:  # float() also takes 1_000 and other digits
+        return None
     try:
         v = float(tok)
     except ValueError:
@@ -358,13 +360,13 @@ def _motion_values(body: str, first_line: int, n_frames, n_ch, path, frames_line
             if None not in values:
                 out[hard[:n_hard, 0]] = values
                 return out.reshape(n_frames, n_ch)
-    _raise_motion_error(body.splitlines(), first_line, n_frames, n_ch, path, frames_line)
-    raise AssertionError  # pragma: no cover (the call above always raises)
+    return _careful_values(body.splitlines(), first_line, n_frames, n_ch, path, frames_line)
 
 
-def _raise_motion_error(lines, first_line, n_frames, n_ch, path, frames_line) -> None:
-    """Find the first bad frame line and say what is wrong with it."""
+def _careful_values(lines, first_line, n_frames, n_ch, path, frames_line) -> np.ndarray:
+    """The frame lines read one by one: the values, or an error naming the first bad line."""
     k = 0
+    rows: list[list[float]] = []
     for i, line in enumerate(lines, start=first_line + 1):
         row = line.split()
         if not row:
@@ -381,12 +383,14 @@ def _raise_motion_error(lines, first_line, n_frames, n_ch, path, frames_line) ->
                 path,
                 i,
             )
-        for t in row:
-            if _finite(t) is None:
-                raise BvhError(f"frame {k + 1}: expected a finite number, found {t!r}", path, i)
+        values = [_finite(t) for t in row]
+        if None in values:
+            t = row[values.index(None)]
+            raise BvhError(f"frame {k + 1}: expected a finite number, found {t!r}", path, i)
+        rows.append(values)
         k += 1
-    if k == n_frames:  # every line is right but the numbers run across lines oddly
-        raise BvhError("expected one frame per line", path, first_line + 1)
+    if k == n_frames:
+        return np.array(rows, dtype=np.float64).reshape(n_frames, n_ch)
     raise BvhError(
         f"expected {n_frames} frames (Frames: at line {frames_line}), found {k} (truncated?)",
         path,

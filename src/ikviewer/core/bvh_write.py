@@ -86,19 +86,17 @@ def _layout(sk: Skeleton, keep_empty: bool):
     offset: dict[int, np.ndarray] = {}
     kids = {i: sorted(sk.children[i], key=sk.file_order.index) for i in range(sk.n_bones)}
 
-    def visit(i: int, wp: int, off: np.ndarray) -> None:
+    stack = [(0, -1, np.zeros(3))]  # depth-first without recursion: any depth
+    while stack:
+        i, wp, off = stack.pop()
         empty = i > 0 and sk.dof_count[i] == 0 and not off.any()
         if empty and not keep_empty and (kids[i] or not vec[i].any()):
-            for c in kids[i]:
-                visit(c, wp, off + vec[i])
-            return
+            stack.extend((c, wp, off + vec[i]) for c in reversed(kids[i]))
+            continue
         written.append(i)
         parent[i] = wp
         offset[i] = off
-        for c in kids[i]:
-            visit(c, i, vec[i].copy())
-
-    visit(0, -1, np.zeros(3))
+        stack.extend((c, i, vec[i].copy()) for c in reversed(kids[i]))
     return written, parent, offset, vec
 
 
@@ -175,26 +173,27 @@ def format_bvh(
     for i in written[1:]:
         kids[parent[i]].append(i)
     columns: list[np.ndarray] = []
-
-    def emit(i: int, depth: int) -> None:
+    stack: list[tuple[bool, int, int]] = [(True, 0, 0)]  # (opening?, bone, depth)
+    while stack:
+        opening, i, depth = stack.pop()
         pad = "  " * depth
-        ch = _channels(sk, i, order)
-        moved = any(c.endswith("position") for c in ch)
-        off = np.zeros(3) if moved else offset[i]
-        out.append(f"{pad}{'ROOT' if i == 0 else 'JOINT'} {sk.names[i]}")
-        out.append(pad + "{")
-        out.append(f"{pad}  OFFSET {' '.join(num(float(v)) for v in off)}")
-        out.append(f"{pad}  CHANNELS {len(ch)}" + "".join(" " + c for c in ch))
-        columns.extend(_bone_columns(sk, values, i, order, offset[i]))
-        for c in kids[i]:
-            emit(c, depth + 1)
+        if opening:
+            ch = _channels(sk, i, order)
+            moved = any(c.endswith("position") for c in ch)
+            off = np.zeros(3) if moved else offset[i]
+            out.append(f"{pad}{'ROOT' if i == 0 else 'JOINT'} {sk.names[i]}")
+            out.append(pad + "{")
+            out.append(f"{pad}  OFFSET {' '.join(num(float(v)) for v in off)}")
+            out.append(f"{pad}  CHANNELS {len(ch)}" + "".join(" " + c for c in ch))
+            columns.extend(_bone_columns(sk, values, i, order, offset[i]))
+            stack.append((False, i, depth))
+            stack.extend((True, c, depth + 1) for c in reversed(kids[i]))
+            continue
         if not kids[i]:
             site = vec[i] if i else np.zeros(3)
-            out.extend([f"{pad}  End Site", f"{pad}  {{"])
-            out.extend([f"{pad}    OFFSET {' '.join(num(float(v)) for v in site)}", f"{pad}  }}"])
+            out += [f"{pad}  End Site", f"{pad}  {{"]
+            out += [f"{pad}    OFFSET {' '.join(num(float(v)) for v in site)}", f"{pad}  }}"]
         out.append(pad + "}")
-
-    emit(0, 0)
     out += ["MOTION", f"Frames: {values.shape[0]}", f"Frame Time: {1.0 / rate!r}"]
     table = np.stack(columns, axis=1) if columns else np.zeros((values.shape[0], 0))
     if decimals is None:
