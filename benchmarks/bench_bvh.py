@@ -69,8 +69,8 @@ def main() -> None:
         rows = []
         for path in files:
             sk, mo = ik.load_bvh(path)
-            label = f"{path.stat().st_size / 1e6:.1f} MB, {mo.n_frames} frames x "
-            label += f"{sum(len(d) for d in sk.dofs)} channels"
+            label = f"{path.stat().st_size / 1e6:.1f} MB, {mo.n_frames} frames, "
+            label += f"{sk.n_bones} joints, {sk.n_dofs} channels"
             times = {}
             for name, fn in readers(args.quick):
                 n = 1 if "1 run" in name else repeats
