@@ -20,13 +20,6 @@ def _take(sk, mo, frames=FRAMES) -> ik.Motion:
     return ik.Motion(skeleton=sk, values=mo.values[::step][:frames], frame_rate=mo.frame_rate)
 
 
-def _sources(data_file, assets_dir):
-    for asf, amc in PAIRS:
-        yield data_file(asf), data_file(amc)
-    for amc in ("default_pose.amc", "wave.amc"):
-        yield assets_dir / "default.asf", assets_dir / amc
-
-
 def _pair(request, data_file, assets_dir):
     asf, amc = request.param
     base = assets_dir if asf == "default.asf" else None
