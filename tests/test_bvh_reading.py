@@ -307,3 +307,22 @@ def test_python_only_number_forms_are_refused():
         text = HEAD + TAIL + f"1 2 3\n4 5 {bad}\n"
         with pytest.raises(BvhError, match="expected a finite number"):
             ik.parse_bvh(text)
+
+
+def test_save_motion_file_writes_by_extension_and_reloads(tmp_path):
+    from ikviewer.core.formats import save_motion_file
+
+    p = tmp_path / "take.bvh"
+    p.write_text(_mixed())
+    sk, mo = ik.load_files(p)
+    save_motion_file(mo, tmp_path / "out.BVH", order="XYZ", decimals=8)
+    save_motion_file(mo, tmp_path / "out.amc")
+    assert "CHANNELS 3 Xrotation Yrotation Zrotation" in (tmp_path / "out.BVH").read_text()
+    _, amc = ik.load_files(p, tmp_path / "out.amc")
+    assert np.allclose(amc.values, mo.values, rtol=1e-9, atol=1e-12)
+    bsk, bmo = ik.load_files(tmp_path / "out.BVH")
+    # every joint in place (bone starts; the rest end of Leg, whose child Foot has
+    # position channels, is not a joint: the writer gives Foot OFFSET 0, see conventions)
+    a = ik.forward_kinematics(sk, mo.values).starts
+    b = ik.forward_kinematics(bsk, bmo.values).starts
+    assert np.abs(a - b[:, [bsk.bone_index(n) for n in sk.names]]).max() < 1e-6

@@ -10,9 +10,10 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..errors import InputError
-from .amc import load_motion
+from .amc import load_motion, save_motion
 from .asf import load_skeleton
 from .bvh import load_bvh
+from .bvh_write import save_bvh
 from .skeleton import Motion, Skeleton
 
 
@@ -85,3 +86,20 @@ def acclaim_motion(motion: Motion, skeleton: Skeleton) -> Motion:
     if skeleton.dofs != motion.skeleton.dofs:
         raise InputError("the motion's dofs differ from the skeleton's")
     return replace(motion, skeleton=skeleton)
+
+
+def save_motion_file(
+    motion: Motion,
+    path: str | Path,
+    order: str = "ZYX",
+    decimals: int | None = None,
+    angle_unit: str | None = None,
+) -> None:
+    """Write ``motion`` atomically by the extension of ``path``: ``.bvh`` (any case) as
+    BVH with its skeleton (``order``, ``decimals``: see :func:`format_bvh`), anything else as
+    AMC for ``motion.skeleton`` with its bone names as they are (so it reloads with the file
+    that skeleton came from; ``angle_unit``: "deg" or "rad", default as read)."""
+    if is_bvh(path):
+        save_bvh(motion.skeleton, motion, path, order=order, decimals=decimals)
+    else:
+        save_motion(motion, path, angle_unit)
