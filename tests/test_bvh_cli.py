@@ -51,9 +51,10 @@ def test_convert_order_and_decimals_options(tmp_path, assets_dir):
     out = tmp_path / "o.bvh"
     run(
         "convert", assets_dir / "wave.amc", out, "--skeleton", assets_dir / "default.asf",
-        "--order", "zxy", "--decimals", "3",
+        "--order", "zxy", "--decimals", "3", "--keep-empty-joints",
     )  # fmt: skip
     text = out.read_text()
+    assert "JOINT lhipjoint" in text
     assert "CHANNELS 3 Zrotation Xrotation Yrotation" in text
     row = text.split("Frame Time:")[1].splitlines()[1].split()
     assert all(len(v.split(".")[1]) == 3 for v in row)

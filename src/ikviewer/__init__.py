@@ -17,7 +17,7 @@ from .core.asf import format_asf, load_skeleton, parse_asf, save_skeleton
 from .core.bvh import load_bvh, parse_bvh
 from .core.bvh_write import format_bvh, save_bvh
 from .core.fk import FKResult, forward_kinematics
-from .core.formats import load_files
+from .core.formats import load_files, save_motion_file
 from .core.ik import IKResult, IKSolver, solve_ik
 from .core.skeleton import Motion, Skeleton
 from .errors import AmcError, AsfError, BvhError, IkViewerError, InputError, ParseError
@@ -50,6 +50,7 @@ __all__ = [
     "parse_bvh",
     "save_bvh",
     "save_motion",
+    "save_motion_file",
     "save_skeleton",
     "solve_ik",
 ]

@@ -164,7 +164,14 @@ def cmd_convert(args) -> int:
     if is_bvh(dst):
         from .core.bvh_write import save_bvh
 
-        save_bvh(sk, mo, dst, order=args.order, decimals=args.decimals)
+        save_bvh(
+            sk,
+            mo,
+            dst,
+            order=args.order,
+            decimals=args.decimals,
+            keep_empty_joints=args.keep_empty_joints,
+        )
     elif dst.suffix.lower() == ".asf" or src.suffix.lower() == ".asf":
         from .core.asf import save_skeleton
         from .core.formats import acclaim_skeleton
@@ -326,6 +333,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--decimals",
         type=int,
         help="BVH output: digits after the point (default: the shortest exact text)",
+    )
+    sp.add_argument(
+        "--keep-empty-joints",
+        action="store_true",
+        help="BVH output: also write dof-less bones that sit on their parent's joint "
+        "(e.g. CMU's lhipjoint), which are left out by default",
     )
     sp.set_defaults(func=cmd_convert)
 
