@@ -190,3 +190,55 @@ def test_dofless_bones_on_their_parent_joint_are_left_out_unless_asked(data_file
     assert lean.count("JOINT") == sk.n_bones - 3 and full.count("JOINT") == sk.n_bones - 1
     leaves = sum(1 for c in sk.children if not c)
     assert lean.count("End Site") == leaves
+
+
+ODD_BONES = """begin
+name a
+direction 0 1 0
+length 2
+axis 10 -20 30 ZYX
+dof rz rx
+end
+begin
+name b
+direction 1 1 0
+length 1.5
+axis -40 15 5 XZY
+dof tx ty tz rx
+end
+begin
+name c
+direction 0 0 1
+length 1
+axis 0 90 0 XYZ
+dof ry rx rz
+end
+begin
+name d
+direction 1 0 0
+length 0.5
+axis 0 0 0 XYZ
+end"""
+
+
+def test_odd_asf_frames_orders_presets_and_translations_are_written_exactly():
+    from helpers import asf_text
+
+    root = "order RZ TX RX TY RY TZ\naxis ZYX\nposition 1 2 3\norientation 10 20 30"
+    sk = ik.parse_asf(asf_text(ODD_BONES, "root a d\na b\nb c", root=root))
+    rng = np.random.default_rng(3)
+    values = rng.uniform(-2, 2, (25, sk.n_dofs))
+    mo = ik.Motion(skeleton=sk, values=values)
+    text = ik.format_bvh(sk, mo, order="YXZ")
+    where, sites, _ = reference_bvh_fk(text)
+    fk = ik.forward_kinematics(sk, values)
+    for name in ("a", "b", "c", "d"):
+        i = sk.bone_index(name)
+        assert np.abs(where[name] - fk.starts[:, i]).max() < 1e-12, name
+    for name in ("c", "d"):  # the leaves' End Sites at their ends
+        assert np.abs(sites[name] - fk.ends[:, sk.bone_index(name)]).max() < 1e-12, name
+    back_sk, back_mo = ik.parse_bvh(text)
+    back = ik.forward_kinematics(back_sk, back_mo.values)
+    for name in ("a", "b", "c", "d"):
+        i, j = sk.bone_index(name), back_sk.bone_index(name)
+        assert np.abs(back.starts[:, j] - fk.starts[:, i]).max() < 1e-12, name

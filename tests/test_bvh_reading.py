@@ -326,3 +326,14 @@ def test_save_motion_file_writes_by_extension_and_reloads(tmp_path):
     a = ik.forward_kinematics(sk, mo.values).starts
     b = ik.forward_kinematics(bsk, bmo.values).starts
     assert np.abs(a - b[:, [bsk.bone_index(n) for n in sk.names]]).max() < 1e-6
+
+
+def test_acclaim_skeleton_names_the_root_root_and_moves_a_clash_aside(tmp_path):
+    from ikviewer.core.formats import acclaim_skeleton
+
+    text = _mixed().replace("JOINT Leg", "JOINT Root")
+    sk, _ = ik.parse_bvh(text)
+    ask = acclaim_skeleton(sk)
+    assert ask.names[0] == "root" and "root_2" in ask.names and "Root" not in ask.names
+    ik.save_skeleton(ask, tmp_path / "s.asf")
+    assert ik.load_skeleton(tmp_path / "s.asf").names == ask.names
