@@ -20,13 +20,6 @@ def _take(sk, mo, frames=FRAMES) -> ik.Motion:
     return ik.Motion(skeleton=sk, values=mo.values[::step][:frames], frame_rate=mo.frame_rate)
 
 
-def _sources(data_file, assets_dir):
-    for asf, amc in PAIRS:
-        yield data_file(asf), data_file(amc)
-    for amc in ("default_pose.amc", "wave.amc"):
-        yield assets_dir / "default.asf", assets_dir / amc
-
-
 def _pair(request, data_file, assets_dir):
     asf, amc = request.param
     base = assets_dir if asf == "default.asf" else None
@@ -161,3 +154,91 @@ def test_euler_angles_rebuild_the_matrix_even_at_gimbal_lock(order):
     got = euler_from_matrices(mats, order)
     back = np.stack([euler_matrix(order[::-1].lower(), a[::-1]) for a in got])
     assert np.abs(back - mats).max() < 1e-14
+
+
+def test_written_angles_do_not_jump_by_whole_turns(data_file):
+    sk, mo = ik.load_files(data_file("01.asf"), data_file("01_01.amc"))
+    text = ik.format_bvh(sk, mo)
+    rows = np.array([r.split() for r in text.split("Frame Time:")[1].splitlines()[1:]], float)
+    rotations = rows[:, 3:]  # after the root's 3 position channels
+    assert np.abs(np.diff(rotations, axis=0)).max() < 180
+
+
+def test_failed_bvh_save_keeps_the_old_file(tmp_path, monkeypatch, default_asf):
+    import os
+
+    sk = ik.load_skeleton(default_asf)
+    target = tmp_path / "keep.bvh"
+    target.write_text("old contents\n")
+
+    def broken_replace(src, dst):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "replace", broken_replace)
+    with pytest.raises(ik.IkViewerError, match="No space left"):
+        ik.save_bvh(sk, None, target)
+    assert target.read_text() == "old contents\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.bvh"]
+
+
+def test_dofless_bones_on_their_parent_joint_are_left_out_unless_asked(data_file):
+    sk = ik.load_skeleton(data_file("01.asf"))
+    lean = ik.format_bvh(sk)
+    full = ik.format_bvh(sk, keep_empty_joints=True)
+    assert "JOINT lhipjoint" not in lean and "JOINT lfemur" in lean
+    assert "JOINT lhipjoint" in full and "CHANNELS 0" in full
+    assert lean.count("JOINT") == sk.n_bones - 3 and full.count("JOINT") == sk.n_bones - 1
+    leaves = sum(1 for c in sk.children if not c)
+    assert lean.count("End Site") == leaves
+
+
+ODD_BONES = """begin
+name a
+direction 0 1 0
+length 2
+axis 10 -20 30 ZYX
+dof rz rx
+end
+begin
+name b
+direction 1 1 0
+length 1.5
+axis -40 15 5 XZY
+dof tx ty tz rx
+end
+begin
+name c
+direction 0 0 1
+length 1
+axis 0 90 0 XYZ
+dof ry rx rz
+end
+begin
+name d
+direction 1 0 0
+length 0.5
+axis 0 0 0 XYZ
+end"""
+
+
+def test_odd_asf_frames_orders_presets_and_translations_are_written_exactly():
+    from helpers import asf_text
+
+    root = "order RZ TX RX TY RY TZ\naxis ZYX\nposition 1 2 3\norientation 10 20 30"
+    sk = ik.parse_asf(asf_text(ODD_BONES, "root a d\na b\nb c", root=root))
+    rng = np.random.default_rng(3)
+    values = rng.uniform(-2, 2, (25, sk.n_dofs))
+    mo = ik.Motion(skeleton=sk, values=values)
+    text = ik.format_bvh(sk, mo, order="YXZ")
+    where, sites, _ = reference_bvh_fk(text)
+    fk = ik.forward_kinematics(sk, values)
+    for name in ("a", "b", "c", "d"):
+        i = sk.bone_index(name)
+        assert np.abs(where[name] - fk.starts[:, i]).max() < 1e-12, name
+    for name in ("c", "d"):  # the leaves' End Sites at their ends
+        assert np.abs(sites[name] - fk.ends[:, sk.bone_index(name)]).max() < 1e-12, name
+    back_sk, back_mo = ik.parse_bvh(text)
+    back = ik.forward_kinematics(back_sk, back_mo.values)
+    for name in ("a", "b", "c", "d"):
+        i, j = sk.bone_index(name), back_sk.bone_index(name)
+        assert np.abs(back.starts[:, j] - fk.starts[:, i]).max() < 1e-12, name

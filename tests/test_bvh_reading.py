@@ -291,3 +291,49 @@ def test_reader_raises_only_bvh_errors_on_random_text(text):
         ik.parse_bvh("HIERARCHY\nROOT a\n" + text, "fuzz.bvh")
     except BvhError:
         pass
+
+
+def test_numbers_split_by_other_whitespace_still_read():
+    # a no-break space separates numbers for Python's split(), not for the compiled
+    # scanner: the careful reader takes over and gives the same values
+    text = _mixed(frames=2)
+    head, body = text.split("Frame Time: 0.04\n")
+    odd = head + "Frame Time: 0.04\n" + body.replace(" ", "\xa0", 5)
+    assert np.array_equal(ik.parse_bvh(odd)[1].values, ik.parse_bvh(text)[1].values)
+
+
+def test_python_only_number_forms_are_refused():
+    for bad in ("1_0", "\u0661"):  # float() takes both
+        text = HEAD + TAIL + f"1 2 3\n4 5 {bad}\n"
+        with pytest.raises(BvhError, match="expected a finite number"):
+            ik.parse_bvh(text)
+
+
+def test_save_motion_file_writes_by_extension_and_reloads(tmp_path):
+    from ikviewer.core.formats import save_motion_file
+
+    p = tmp_path / "take.bvh"
+    p.write_text(_mixed())
+    sk, mo = ik.load_files(p)
+    save_motion_file(mo, tmp_path / "out.BVH", order="XYZ", decimals=8)
+    save_motion_file(mo, tmp_path / "out.amc")
+    assert "CHANNELS 3 Xrotation Yrotation Zrotation" in (tmp_path / "out.BVH").read_text()
+    _, amc = ik.load_files(p, tmp_path / "out.amc")
+    assert np.allclose(amc.values, mo.values, rtol=1e-9, atol=1e-12)
+    bsk, bmo = ik.load_files(tmp_path / "out.BVH")
+    # every joint in place (bone starts; the rest end of Leg, whose child Foot has
+    # position channels, is not a joint: the writer gives Foot OFFSET 0, see conventions)
+    a = ik.forward_kinematics(sk, mo.values).starts
+    b = ik.forward_kinematics(bsk, bmo.values).starts
+    assert np.abs(a - b[:, [bsk.bone_index(n) for n in sk.names]]).max() < 1e-6
+
+
+def test_acclaim_skeleton_names_the_root_root_and_moves_a_clash_aside(tmp_path):
+    from ikviewer.core.formats import acclaim_skeleton
+
+    text = _mixed().replace("JOINT Leg", "JOINT Root")
+    sk, _ = ik.parse_bvh(text)
+    ask = acclaim_skeleton(sk)
+    assert ask.names[0] == "root" and "root_2" in ask.names and "Root" not in ask.names
+    ik.save_skeleton(ask, tmp_path / "s.asf")
+    assert ik.load_skeleton(tmp_path / "s.asf").names == ask.names

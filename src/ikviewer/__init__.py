@@ -51,6 +51,7 @@ _EXPORTS = {
     "format_bvh": ".core.bvh_write",
     "save_bvh": ".core.bvh_write",
     "load_files": ".core.formats",
+    "save_motion_file": ".core.formats",
     "BodySolver": ".core.body",
     "solve_body": ".core.body",
     "BodyResult": ".core.effectors",

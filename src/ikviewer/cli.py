@@ -70,7 +70,7 @@ def cmd_info(args) -> int:
             f"{', '.join(dofs) or '-'}"
         )
     if mo is not None:
-        print(f"motion: {args.motion}")
+        print(f"motion: {args.motion or args.skeleton}")
         print(
             f"  frames: {mo.n_frames} (numbers {mo.frame_numbers[0]}..{mo.frame_numbers[-1]})"
             f", frame rate: {mo.frame_rate:g} Hz, duration: {mo.duration:.3f} s, "
@@ -171,7 +171,14 @@ def cmd_convert(args) -> int:
     if is_bvh(dst):
         from .core.bvh_write import save_bvh
 
-        save_bvh(sk, mo, dst, order=args.order, decimals=args.decimals)
+        save_bvh(
+            sk,
+            mo,
+            dst,
+            order=args.order,
+            decimals=args.decimals,
+            keep_empty_joints=args.keep_empty_joints,
+        )
     elif dst.suffix.lower() == ".asf" or src.suffix.lower() == ".asf":
         from .core.asf import save_skeleton
         from .core.formats import acclaim_skeleton
@@ -342,6 +349,12 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         help="BVH output: digits after the point (default: the shortest exact text)",
     )
+    sp.add_argument(
+        "--keep-empty-joints",
+        action="store_true",
+        help="BVH output: also write dof-less bones that sit on their parent's joint "
+        "(e.g. CMU's lhipjoint), which are left out by default",
+    )
     sp.set_defaults(func=cmd_convert)
 
     from .cli_solve import add_solve_parser
@@ -357,13 +370,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def with_default_command(argv: list[str]) -> list[str]:
-    """``view`` is the default: ``ikviewer``, ``ikviewer FILE.asf [FILE.amc]`` and
+    """``view`` is the default: ``ikviewer``, ``ikviewer FILE.asf [FILE.amc]``,
+    ``ikviewer FILE.bvh`` and
     ``ikviewer --option ...`` all open the viewer."""
     known = {"view", "render", "info", "fk", "solve", "convert", "-h", "--help"}
     if (
         not argv
         or argv[0] not in known
-        and (argv[0].startswith("-") or argv[0].lower().endswith((".asf", ".amc")))
+        and (argv[0].startswith("-") or argv[0].lower().endswith((".asf", ".amc", ".bvh")))
     ):
         return ["view", *argv]
     return list(argv)

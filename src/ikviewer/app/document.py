@@ -10,10 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.amc import load_motion, save_motion
+from ..core.amc import load_motion
 from ..core.asf import load_skeleton
-from ..core.bvh_write import save_bvh
-from ..core.formats import is_bvh, load_files
+from ..core.formats import load_files, save_motion_file
 from ..core.ik import IKSolver
 from ..core.options import SolverOptions
 from ..core.skeleton import Motion, Skeleton
@@ -85,15 +84,6 @@ def load_bvh_file(state: AppState, path: str | Path) -> bool:
     return True
 
 
-def write_motion(motion: Motion, path: str | Path) -> None:
-    """Save ``motion`` by the suffix of ``path``: ``.bvh`` as BVH (its skeleton in the
-    header), anything else as AMC."""
-    if is_bvh(path):
-        save_bvh(motion.skeleton, motion, path)
-    else:
-        save_motion(motion, path)
-
-
 def _apply_motion(state: AppState, motion: Motion, path: str | Path) -> None:
     if motion.skeleton is not state.skeleton:
         raise InputError(f"{path}: the skeleton changed while the motion was loading")
@@ -126,7 +116,7 @@ def load_motion_file(state: AppState, path: str | Path, background: bool = False
 def save_pose(state: AppState, path: str | Path) -> bool:
     """The pose shown now as a one-frame AMC."""
     try:
-        write_motion(Motion(skeleton=state.skeleton, values=state.pose[None].copy()), path)
+        save_motion_file(Motion(skeleton=state.skeleton, values=state.pose[None].copy()), path)
     except Exception as exc:  # noqa: BLE001
         state.report_error(describe_exception(exc, path))
         return False
@@ -193,7 +183,7 @@ def save_baked_motion(state: AppState, path: str | Path, background: bool = Fals
         return False
 
     def run(progress):
-        write_motion(bake_motion(inputs, progress), path)
+        save_motion_file(bake_motion(inputs, progress), path)
         return path
 
     def done(_):

@@ -16,7 +16,7 @@ from pathlib import Path
 
 #: the modules of compiled kernels (add a new kernel module here): their cache is checked
 #: before first use, so that a cold start says it is compiling rather than look hung
-KERNEL_MODULES = ("_kernels", "_ik_kernel", "_amc_kernel")
+KERNEL_MODULES = ("_kernels", "_ik_kernel", "_amc_kernel", "_body_kernel", "_bvh_kernel")
 _announced = False
 
 
@@ -105,6 +105,10 @@ def compile_all() -> float:
     """Run every kernel once; returns the seconds it took."""
     from .amc import parse_amc
     from .asf import parse_asf
+    from .body import solve_body
+    from .bvh import parse_bvh
+    from .bvh_write import format_bvh
+    from .effectors import Effector
     from .fk import forward_kinematics
     from .ik import IKSolver
 
@@ -116,6 +120,8 @@ def compile_all() -> float:
     solver = IKSolver(sk, "a", "b")
     solver.jacobian(mo.values[0])
     solver.solve(mo.values[0], [0.5, 1.2, 0.3])
+    solve_body(sk, mo.values[0], [Effector("b", position=[0.5, 1.2, 0.3])])
+    parse_bvh(format_bvh(sk, mo))
     return time.perf_counter() - t0
 
 
