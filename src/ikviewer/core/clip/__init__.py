@@ -1,0 +1,40 @@
+"""Editing whole clips: constraints over time, foot contacts, foot-skate cleanup.
+
+Pure functions on arrays (a timeline can draw ``Contact`` ranges and constraint weights
+and preview ``ClipEdit.values``); ``docs/clip-editing.md`` explains the method.
+"""
+
+from .cleanup import Cleanup, cleanup_feet, contact_constraints, max_dof_steps
+from .constraints import Constraint, Key, constraint_weights, held_track
+from .contacts import (
+    DEFAULT_FEET,
+    Contact,
+    ContactThresholds,
+    contact_signals,
+    contact_slide,
+    default_feet,
+    detect_contacts,
+)
+from .goals import GoalSolver
+from .solve import ClipEdit, solve_clip
+
+__all__ = [
+    "DEFAULT_FEET",
+    "ClipEdit",
+    "Cleanup",
+    "Constraint",
+    "Contact",
+    "ContactThresholds",
+    "GoalSolver",
+    "Key",
+    "cleanup_feet",
+    "constraint_weights",
+    "contact_constraints",
+    "contact_signals",
+    "contact_slide",
+    "default_feet",
+    "detect_contacts",
+    "held_track",
+    "max_dof_steps",
+    "solve_clip",
+]

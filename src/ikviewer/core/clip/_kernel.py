@@ -1,0 +1,336 @@
+"""Compiled per-frame solve of several effector goals (numba).
+
+The bones that matter are the effector bones and their ancestors (a sub-tree, indices
+increasing, parents first). One frame's solve is damped, weighted Gauss-Newton on the
+stacked residual ``w * (goal - effector)`` (positions) and ``w * rotvec(goal G^T)``
+(orientations, scaled by a length so both are length units), with a forward-difference
+Jacobian over the moving dofs (FK of the sub-tree only, a few microseconds); a step that
+does not lower the cost is halved. ``solve_frames`` runs the frames in order, each one
+starting from the previous frame's change against the source.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from .._kernels import bone_step
+
+# params vector layout
+P_TOL, P_TOL_ORI, P_MAXIT, P_DAMP, P_MAXSTEP, P_ORI_SCALE = 0, 1, 2, 3, 4, 5
+N_PARAMS = 6
+#: steps taken even when the start already meets the goals: each one pulls the dofs the
+#: goals leave free back toward the source (no drift from the warm start)
+MIN_ITERATIONS = 2
+
+
+@nb.njit(cache=True)
+def subtree_fk(q, bones, par, ip, fp, kind, G, S, E, m, a, cs):
+    """FK of the sub-tree ``bones`` (parents first; ``par`` their parent's position)."""
+    for j in range(bones.shape[0]):
+        pj = par[j]
+        if pj < 0:
+            pj = 0
+        bone_step(bones[j], q, ip, fp, kind, G[pj], E[pj], m, a, G[j], S[j], E[j], cs)
+
+
+@nb.njit(cache=True)
+def residual(G, E, eff, goal_p, goal_r, wp, wr, ori_scale, r):
+    """Fill r (6 * n_eff,): weighted position and orientation residuals; returns the
+    largest unweighted position error and orientation error (radians) of active goals."""
+    ne = eff.shape[0]
+    pmax = 0.0
+    omax = 0.0
+    for k in range(ne):
+        j = eff[k]
+        d2 = 0.0
+        for c in range(3):
+            d = goal_p[k, c] - E[j, c]
+            r[6 * k + c] = wp[k] * d
+            d2 += d * d
+        if wp[k] > 0 and d2 > pmax * pmax:
+            pmax = math.sqrt(d2)
+        # 0.5 * sum_i g_i x h_i: the rotation vector from G to the goal for small angles
+        o0 = 0.0
+        o1 = 0.0
+        o2 = 0.0
+        for i in range(3):
+            g0, g1, g2 = G[j, 0, i], G[j, 1, i], G[j, 2, i]
+            h0, h1, h2 = goal_r[k, 0, i], goal_r[k, 1, i], goal_r[k, 2, i]
+            o0 += g1 * h2 - g2 * h1
+            o1 += g2 * h0 - g0 * h2
+            o2 += g0 * h1 - g1 * h0
+        o0 *= 0.5
+        o1 *= 0.5
+        o2 *= 0.5
+        s = wr[k] * ori_scale
+        r[6 * k + 3] = s * o0
+        r[6 * k + 4] = s * o1
+        r[6 * k + 5] = s * o2
+        if wr[k] > 0:
+            on = math.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
+            if on > omax:
+                omax = on
+    return pmax, omax
+
+
+@nb.njit(cache=True)
+def cholesky_solve(A, b, x):
+    """x <- A^-1 b for a symmetric positive definite A (overwritten by its factor)."""
+    n = A.shape[0]
+    for i in range(n):
+        for j in range(i + 1):
+            s = A[i, j]
+            for k in range(j):
+                s -= A[i, k] * A[j, k]
+            if i == j:
+                A[i, i] = math.sqrt(s) if s > 1e-300 else 1e-150
+            else:
+                A[i, j] = s / A[j, j]
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= A[i, k] * x[k]
+        x[i] = s / A[i, i]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for k in range(i + 1, n):
+            s -= A[k, i] * x[k]
+        x[i] = s / A[i, i]
+
+
+@nb.njit(cache=True)
+def cost_at(q, bones, par, ip, fp, kind, G, S, E, m, a, cs, eff, gp, gr, wp, wr, osc, r):
+    subtree_fk(q, bones, par, ip, fp, kind, G, S, E, m, a, cs)
+    pm, om = residual(G, E, eff, gp, gr, wp, wr, osc, r)
+    c = 0.0
+    for i in range(r.shape[0]):
+        c += r[i] * r[i]
+    return c, pm, om
+
+
+@nb.njit(cache=True)
+def prior_cost(q, cols, sw, src, lam2):
+    """lam2 * |(q - src) / sw|^2 over the moving dofs: the pull toward the source pose."""
+    c = 0.0
+    for k in range(cols.shape[0]):
+        d = (q[cols[k]] - src[cols[k]]) / sw[k]
+        c += d * d
+    return lam2 * c
+
+
+@nb.njit(cache=True)
+def solve_one(q, src, cols, sw, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, prm):
+    """Solve one frame in place (q (D,) is the start and the result; ``src`` (D,) the
+    source pose). Minimises ``|r|^2 + lam^2 |(q - src) / sw|^2``: the goals, and among the
+    poses that meet them the one nearest the source (the small ``lam`` leaves the goals'
+    error negligible but pulls every dof the goals do not need back to the source, so
+    the solution does not drift from frame to frame). Returns the iterations taken, the
+    final position error and orientation error."""
+    nb_ = bones.shape[0]
+    nk = cols.shape[0]
+    nr = 6 * eff.shape[0]
+    G = np.empty((nb_, 3, 3))
+    S = np.empty((nb_, 3))
+    E = np.empty((nb_, 3))
+    m = np.empty((3, 3))
+    a = np.empty((3, 3))
+    cs = np.empty((q.shape[0], 2))
+    r = np.empty(nr)
+    r2 = np.empty(nr)
+    J = np.empty((nr, nk))
+    A = np.empty((nk, nk))
+    g = np.empty(nk)
+    dz = np.empty(nk)
+    q0 = np.empty(nk)
+    tol, tol_o, osc = prm[P_TOL], prm[P_TOL_ORI], prm[P_ORI_SCALE]
+    lam2 = prm[P_DAMP] * prm[P_DAMP]
+    maxstep = prm[P_MAXSTEP]
+    h = 1e-7
+    cost, pm, om = cost_at(
+        q, bones, par, ip, fp, kind, G, S, E, m, a, cs, eff, gp, gr, wp, wr, osc, r
+    )
+    cost += prior_cost(q, cols, sw, src, lam2)
+    it = 0
+    while it < int(prm[P_MAXIT]) and (pm >= tol or om >= tol_o or it < MIN_ITERATIONS):
+        for k in range(nk):
+            c = cols[k]
+            v = q[c]
+            q[c] = v + h
+            cost_at(q, bones, par, ip, fp, kind, G, S, E, m, a, cs, eff, gp, gr, wp, wr, osc, r2)
+            q[c] = v
+            for i in range(nr):
+                J[i, k] = (r2[i] - r[i]) / h * sw[k]
+        for k in range(nk):
+            s = 0.0
+            for i in range(nr):
+                s -= J[i, k] * r[i]
+            g[k] = s + lam2 * (src[cols[k]] - q[cols[k]]) / sw[k]
+            for l2 in range(k + 1):
+                s = 0.0
+                for i in range(nr):
+                    s += J[i, k] * J[i, l2]
+                A[k, l2] = s
+                A[l2, k] = s
+            A[k, k] += lam2
+        cholesky_solve(A, g, dz)
+        big = 0.0
+        for k in range(nk):
+            dz[k] *= sw[k]
+            if abs(dz[k]) > big:
+                big = abs(dz[k])
+        scale = maxstep / big if big > maxstep else 1.0
+        for k in range(nk):
+            q0[k] = q[cols[k]]
+        accepted = False
+        for _ in range(8):
+            for k in range(nk):
+                q[cols[k]] = q0[k] + scale * dz[k]
+            c2, pm2, om2 = cost_at(
+                q, bones, par, ip, fp, kind, G, S, E, m, a, cs, eff, gp, gr, wp, wr, osc, r2
+            )
+            c2 += prior_cost(q, cols, sw, src, lam2)
+            if c2 < cost:
+                accepted = True
+                break
+            scale *= 0.5
+        it += 1
+        if not accepted:
+            for k in range(nk):
+                q[cols[k]] = q0[k]
+            break
+        cost, pm, om = c2, pm2, om2
+        for i in range(nr):
+            r[i] = r2[i]
+    return it, pm, om
+
+
+@nb.njit(cache=True)
+def rot_log(r, v):
+    """v <- the rotation vector (radians) of the 3x3 rotation r."""
+    c = (r[0, 0] + r[1, 1] + r[2, 2] - 1.0) * 0.5
+    c = min(1.0, max(-1.0, c))
+    ang = math.acos(c)
+    x, y, z = r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]
+    sn = math.sin(ang)
+    f = 0.5 if sn < 1e-9 else ang / (2.0 * sn)
+    v[0], v[1], v[2] = x * f, y * f, z * f
+
+
+@nb.njit(cache=True)
+def rot_exp(v, r):
+    """r <- the rotation of rotation vector v (Rodrigues)."""
+    ang = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    for i in range(3):
+        for j in range(3):
+            r[i, j] = 1.0 if i == j else 0.0
+    if ang < 1e-15:
+        return
+    x, y, z = v[0] / ang, v[1] / ang, v[2] / ang
+    s, c1 = math.sin(ang), 1.0 - math.cos(ang)
+    r[0, 0] -= c1 * (y * y + z * z)
+    r[1, 1] -= c1 * (x * x + z * z)
+    r[2, 2] -= c1 * (x * x + y * y)
+    r[0, 1] += -s * z + c1 * x * y
+    r[1, 0] += s * z + c1 * x * y
+    r[0, 2] += s * y + c1 * x * z
+    r[2, 0] += -s * y + c1 * x * z
+    r[1, 2] += -s * x + c1 * y * z
+    r[2, 1] += s * x + c1 * y * z
+
+
+@nb.njit(cache=True)
+def blend_goals(q, bones, par, ip, fp, kind, eff, gp, gr, bw, gp2, gr2):
+    """Goals of the effectors whose blend weight ``bw`` is in (0, 1): ``bw`` of the way
+    from where the pose ``q`` has them to what they hold (positions linearly,
+    orientations along one axis); the others keep their goal."""
+    nb_ = bones.shape[0]
+    G = np.empty((nb_, 3, 3))
+    S = np.empty((nb_, 3))
+    E = np.empty((nb_, 3))
+    m = np.empty((3, 3))
+    a = np.empty((3, 3))
+    cs = np.empty((q.shape[0], 2))
+    subtree_fk(q, bones, par, ip, fp, kind, G, S, E, m, a, cs)
+    rel = np.empty((3, 3))
+    v = np.empty(3)
+    for k in range(eff.shape[0]):
+        w = bw[k]
+        for i in range(3):
+            gp2[k, i] = gp[k, i]
+            for j in range(3):
+                gr2[k, i, j] = gr[k, i, j]
+        if w <= 0.0 or w >= 1.0:
+            continue
+        j0 = eff[k]
+        for i in range(3):
+            gp2[k, i] = E[j0, i] + w * (gp[k, i] - E[j0, i])
+        # rel = goal @ G^T, turned by w, applied to G
+        for i in range(3):
+            for j in range(3):
+                rel[i, j] = (
+                    gr[k, i, 0] * G[j0, j, 0]
+                    + gr[k, i, 1] * G[j0, j, 1]
+                    + gr[k, i, 2] * G[j0, j, 2]
+                )
+        rot_log(rel, v)
+        for i in range(3):
+            v[i] *= w
+        rot_exp(v, rel)
+        for i in range(3):
+            for j in range(3):
+                gr2[k, i, j] = (
+                    rel[i, 0] * G[j0, 0, j] + rel[i, 1] * G[j0, 1, j] + rel[i, 2] * G[j0, 2, j]
+                )
+
+
+@nb.njit(cache=True)
+def solve_frames(
+    src, frames, cols, sw, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, bw, prm, disp, err
+):
+    """Solve ``frames`` (N,) of ``src`` (F, D) in order. A frame right after a solved one
+    starts from that frame's change against the source (over ``cols``); the first frame
+    of a run starts from the source. ``bw`` (N, E) is each effector's blend weight: the
+    goals at 1 are solved first, then, if some are in (0, 1), those join with goals
+    ``bw`` of the way from where the first solve left them (so a goal fading in or out
+    pulls gradually). Writes disp (N, K) (solution - source over cols) and err (N, 2)
+    (position and orientation error). Returns the total iterations."""
+    nk = cols.shape[0]
+    ne = eff.shape[0]
+    q = np.empty(src.shape[1])
+    wp1 = np.empty(ne)
+    wr1 = np.empty(ne)
+    gp2 = np.empty((ne, 3))
+    gr2 = np.empty((ne, 3, 3))
+    total = 0
+    for n in range(frames.shape[0]):
+        f = frames[n]
+        for c in range(src.shape[1]):
+            q[c] = src[f, c]
+        if n > 0 and frames[n - 1] == f - 1:
+            for k in range(nk):
+                q[cols[k]] += disp[n - 1, k]
+        partial = False
+        for k in range(ne):
+            full = bw[n, k] >= 1.0
+            wp1[k] = wp[n, k] if full else 0.0
+            wr1[k] = wr[n, k] if full else 0.0
+            if 0.0 < bw[n, k] < 1.0:
+                partial = True
+        it, pm, om = solve_one(
+            q, src[f], cols, sw, bones, par, ip, fp, kind, eff, gp[n], gr[n], wp1, wr1, prm
+        )
+        total += it
+        if partial:
+            blend_goals(q, bones, par, ip, fp, kind, eff, gp[n], gr[n], bw[n], gp2, gr2)
+            it, pm, om = solve_one(
+                q, src[f], cols, sw, bones, par, ip, fp, kind, eff, gp2, gr2, wp[n], wr[n], prm
+            )
+            total += it
+        for k in range(nk):
+            disp[n, k] = q[cols[k]] - src[f, cols[k]]
+        err[n, 0] = pm
+        err[n, 1] = om
+    return total
