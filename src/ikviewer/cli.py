@@ -315,6 +315,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print JSON")
     sp.add_argument("--out", help="write the solved pose as a one-frame AMC")
     sp.set_defaults(func=cmd_solve)
+    from . import cli_clip
+
+    cli_clip.add_parsers(sub)
     try:
         from .app import commands as app_commands
     except ImportError:
@@ -327,7 +330,7 @@ def build_parser() -> argparse.ArgumentParser:
 def with_default_command(argv: list[str]) -> list[str]:
     """``view`` is the default: ``ikviewer``, ``ikviewer FILE.asf [FILE.amc]`` and
     ``ikviewer --option ...`` all open the viewer."""
-    known = {"view", "render", "info", "fk", "solve", "convert", "-h", "--help"}
+    known = {"view", "render", "info", "fk", "solve", "convert", "edit", "batch", "-h", "--help"}
     if (
         not argv
         or argv[0] not in known

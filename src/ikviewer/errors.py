@@ -41,3 +41,7 @@ class AmcError(ParseError):
 
 class InputError(IkViewerError, ValueError):
     """A bad argument given to the API (an unknown bone, a NaN target, a wrong shape...)."""
+
+
+class ConstraintsError(ParseError):
+    """A bad constraints JSON file (``docs/clip-editing.md``); the message names the field."""

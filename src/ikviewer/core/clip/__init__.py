@@ -16,6 +16,13 @@ from .contacts import (
     detect_contacts,
 )
 from .goals import GoalSolver
+from .jsonio import (
+    constraints_path,
+    constraints_to_dict,
+    load_constraints,
+    parse_constraints,
+    save_constraints,
+)
 from .solve import ClipEdit, solve_clip
 
 __all__ = [
@@ -29,6 +36,11 @@ __all__ = [
     "Key",
     "cleanup_feet",
     "constraint_weights",
+    "constraints_path",
+    "constraints_to_dict",
+    "load_constraints",
+    "parse_constraints",
+    "save_constraints",
     "contact_constraints",
     "contact_signals",
     "contact_slide",

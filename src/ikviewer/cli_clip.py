@@ -1,0 +1,264 @@
+"""``ikviewer edit`` and ``ikviewer batch``: whole-clip editing from the command line.
+
+``edit`` cleans one take (foot contacts pinned) and/or applies a constraints file;
+``batch`` cleans every ASF/AMC pair under a folder in parallel (``docs/cli.md``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .errors import IkViewerError, InputError
+
+#: exit status of ``batch`` when some files failed (bad input, like every CLI failure)
+EXIT_FAILED = 2
+
+
+def add_parsers(sub) -> None:
+    """Register ``edit`` and ``batch`` on the ``ikviewer`` subparsers."""
+    sp = sub.add_parser("edit", help="edit a whole clip: foot-skate cleanup, constraints")
+    sp.add_argument("skeleton", help="ASF skeleton file")
+    sp.add_argument("motion", help="AMC motion file")
+    sp.add_argument("--cleanup-feet", action="store_true", help="pin every foot contact")
+    sp.add_argument(
+        "--feet",
+        help="comma-separated foot/toe bones (default: lfoot,ltoes,rfoot,rtoes when present)",
+    )
+    sp.add_argument("--constraints", help="constraints JSON file (docs/clip-editing.md)")
+    sp.add_argument("--out", required=True, help="edited AMC to write")
+    sp.add_argument("--report", help="write a JSON report of contacts, slide and steps")
+    sp.set_defaults(func=cmd_edit)
+
+    sp = sub.add_parser("batch", help="clean up the feet of every ASF/AMC pair under a folder")
+    sp.add_argument("input", help="folder of ASF/AMC files (CMU layout)")
+    sp.add_argument("--cleanup-feet", action="store_true", help="pin every foot contact")
+    sp.add_argument("--out", required=True, help="output folder (mirrors the input's layout)")
+    sp.add_argument("--jobs", type=int, help="parallel processes (default: all cores)")
+    sp.set_defaults(func=cmd_batch)
+
+
+# ----- edit ---------------------------------------------------------------------------
+def _feet(sk, spec: str | None) -> tuple[str, ...]:
+    from .core.clip import default_feet
+
+    if spec is None:
+        return default_feet(sk)
+    names = [s.strip() for s in spec.split(",") if s.strip()]
+    if not names:
+        raise InputError("--feet: expected bone names like lfoot,rfoot")
+    for n in names:
+        try:
+            sk.bone_index(n)
+        except InputError:
+            raise InputError(f"--feet: no bone {n!r} in the skeleton") from None
+    return tuple(sk.names[sk.bone_index(n)] for n in names)
+
+
+def edit_clip(sk, mo, cleanup: bool, feet, constraints=()):
+    """The edit of ``edit``: returns (edited values, contacts, all constraints, slide
+    before, slide after, seconds)."""
+    from .core.clip import contact_constraints, contact_slide, detect_contacts, solve_clip
+    from .core.fk import forward_kinematics
+
+    t0 = time.perf_counter()
+    fk = forward_kinematics(sk, mo.values)
+    contacts = detect_contacts(sk, fk.ends, feet, mo.frame_rate) if feet else []
+    cons = list(constraints)
+    if cleanup:
+        cons = contact_constraints(sk, mo.values, contacts, mo.frame_rate, fk=fk) + cons
+    edit = solve_clip(sk, mo.values, cons)
+    seconds = time.perf_counter() - t0
+    after = forward_kinematics(sk, edit.values)
+    before_s = contact_slide(fk.ends, sk, contacts)
+    after_s = contact_slide(after.ends, sk, contacts)
+    return edit.values, contacts, cons, before_s, after_s, seconds
+
+
+def _check_frames(constraints, n_frames: int, path: str) -> None:
+    from .errors import ConstraintsError
+
+    for i, c in enumerate(constraints):
+        if c.start >= n_frames:
+            raise ConstraintsError(
+                f"constraints[{i}].frames: first frame {c.start} is past the motion's last "
+                f"frame {n_frames - 1}",
+                path,
+            )
+
+
+def max_rotation_step_deg(sk, values: np.ndarray) -> float:
+    """Largest frame-to-frame change of any rotation dof, degrees."""
+    if values.shape[0] < 2:
+        return 0.0
+    rot = values[:, sk.rotation_mask]
+    return float(np.degrees(np.abs(np.diff(rot, axis=0)).max())) if rot.size else 0.0
+
+
+def cmd_edit(args) -> int:
+    from .core.amc import load_motion, save_motion
+    from .core.asf import load_skeleton
+    from .core.clip import constraints_path, load_constraints, save_constraints
+    from .core.skeleton import Motion
+
+    sk = load_skeleton(args.skeleton)
+    mo = load_motion(args.motion, sk)
+    feet = _feet(sk, args.feet)
+    if args.cleanup_feet and not feet:
+        raise InputError("this skeleton has none of lfoot, ltoes, rfoot, rtoes: give --feet")
+    if not args.cleanup_feet and not args.constraints:
+        raise InputError("edit: nothing to do; give --cleanup-feet and/or --constraints")
+    cons = []
+    if args.constraints:
+        cons = load_constraints(args.constraints, sk)
+        _check_frames(cons, mo.n_frames, args.constraints)
+    values, contacts, used, before, after, seconds = edit_clip(
+        sk, mo, args.cleanup_feet, feet, cons
+    )
+    out = Motion(sk, values, mo.frame_numbers, mo.frame_rate, mo.angle_unit)
+    save_motion(out, args.out)
+    save_constraints(used, constraints_path(args.out), Path(args.out).name)
+    if args.report:
+        report = {
+            "frames": mo.n_frames,
+            "contacts": [c.as_dict() for c in contacts],
+            "slide_before": before,
+            "slide_after": after,
+            "max_dof_step_deg": {
+                "source": max_rotation_step_deg(sk, mo.values),
+                "edited": max_rotation_step_deg(sk, values),
+            },
+            "seconds": seconds,
+        }
+        _write_json(args.report, report)
+    worst_b = max(before, default=0.0)
+    worst_a = max(after, default=0.0)
+    print(
+        f"wrote {args.out}: {mo.n_frames} frames, {len(contacts)} contacts, "
+        f"largest slide {worst_b:.4g} -> {worst_a:.4g} file units, {len(used)} constraints"
+    )
+    return 0
+
+
+def _write_json(path: str, doc) -> None:
+    from .core.files import write_atomic
+
+    write_atomic(path, json.dumps(doc, indent=2) + "\n")
+
+
+# ----- batch --------------------------------------------------------------------------
+def find_pairs(root: Path) -> tuple[list[tuple[Path, Path]], list[tuple[Path, str]]]:
+    """Every (ASF, AMC) pair under ``root``: an AMC takes the ASF beside it when there is
+    one, else the one whose name is the longest prefix of its own (``01.asf`` for
+    ``01_02.amc``). Returns the pairs and the AMCs without an ASF (with the reason)."""
+    pairs, orphans = [], []
+    for folder, _dirs, files in sorted(os.walk(root)):
+        folder_p = Path(folder)
+        asfs = sorted(f for f in files if f.lower().endswith(".asf"))
+        for f in sorted(f for f in files if f.lower().endswith(".amc")):
+            stem = Path(f).stem.lower()
+            if len(asfs) == 1:
+                pairs.append((folder_p / asfs[0], folder_p / f))
+                continue
+            match = [a for a in asfs if stem.startswith(Path(a).stem.lower())]
+            if match:
+                best = max(match, key=lambda a: len(Path(a).stem))
+                pairs.append((folder_p / best, folder_p / f))
+            elif asfs:
+                orphans.append((folder_p / f, "several ASF files beside it, none named like it"))
+            else:
+                orphans.append((folder_p / f, "no ASF file beside it"))
+    return pairs, orphans
+
+
+def _clean_one(task: tuple[str, str, str]) -> tuple[str, int, str | None]:
+    """Worker: clean one pair; returns (AMC, frames, error message or None)."""
+    from .core.amc import load_motion, save_motion
+    from .core.asf import load_skeleton
+    from .core.clip import default_feet
+    from .core.skeleton import Motion
+
+    asf, amc, out = task
+    try:
+        sk = load_skeleton(asf)
+        mo = load_motion(amc, sk)
+        feet = default_feet(sk)
+        if not feet:
+            raise InputError("the skeleton has none of lfoot, ltoes, rfoot, rtoes")
+        values = edit_clip(sk, mo, True, feet)[0]
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+        save_motion(Motion(sk, values, mo.frame_numbers, mo.frame_rate, mo.angle_unit), out)
+        return amc, mo.n_frames, None
+    except IkViewerError as exc:
+        return amc, 0, str(exc)
+    except (OSError, ValueError, MemoryError) as exc:
+        return amc, 0, f"{amc}: {exc}"
+
+
+def _up_to_date(out: Path, inputs: tuple[Path, ...]) -> bool:
+    try:
+        t = out.stat().st_mtime
+    except OSError:
+        return False
+    return all(t > p.stat().st_mtime for p in inputs)
+
+
+def cmd_batch(args) -> int:
+    from tqdm import tqdm
+
+    root, dest = Path(args.input), Path(args.out)
+    if not args.cleanup_feet:
+        raise InputError("batch: nothing to do; give --cleanup-feet")
+    if not root.is_dir():
+        raise InputError(f"{root}: not a folder")
+    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
+    if jobs < 1:
+        raise InputError(f"--jobs must be at least 1, got {jobs}")
+    pairs, orphans = find_pairs(root)
+    tasks, skipped = [], 0
+    for asf, amc in pairs:
+        out = dest / amc.relative_to(root)
+        if _up_to_date(out, (asf, amc)):
+            skipped += 1
+        else:
+            tasks.append((str(asf), str(amc), str(out)))
+    failed = [(str(p), f"{p}: {why}") for p, why in orphans]
+    frames, done, t0 = 0, 0, time.perf_counter()
+    bar = tqdm(total=len(tasks), unit="file", file=sys.stderr, dynamic_ncols=True)
+    for amc, n, error in _run(tasks, jobs):
+        if error is None:
+            frames += n
+            done += 1
+        else:
+            failed.append((amc, error))
+        bar.update(1)
+        bar.set_postfix_str(f"{frames / max(time.perf_counter() - t0, 1e-9):.0f} frames/s")
+    bar.close()
+    seconds = time.perf_counter() - t0
+    print(
+        f"cleaned {done} clips ({frames} frames) in {seconds:.1f} s "
+        f"({frames / max(seconds, 1e-9):.0f} frames/s, {jobs} jobs); "
+        f"{skipped} up to date; {len(failed)} failed"
+    )
+    for _amc, msg in failed:
+        print(f"ikviewer: {msg}", file=sys.stderr)
+    return EXIT_FAILED if failed else 0
+
+
+def _run(tasks, jobs: int):
+    """Yield each task's result as it finishes (in this process when ``jobs`` is 1)."""
+    if jobs == 1 or len(tasks) <= 1:
+        for t in tasks:
+            yield _clean_one(t)
+        return
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(_clean_one, t) for t in tasks]
+        for fut in as_completed(futures):
+            yield fut.result()

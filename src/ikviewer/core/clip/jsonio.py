@@ -1,0 +1,219 @@
+"""A clip's constraints as JSON (the format is described exactly in docs/clip-editing.md).
+
+The file sits beside the AMC: ``walk.amc`` -> ``walk.constraints.json``
+(:func:`constraints_path`). Positions are file length units, frames 0-based, blends in
+frames, orientations XYZ Euler angles in degrees (world axes, x applied first:
+``R = Rz @ Ry @ Rx``). A bad file raises :class:`~ikviewer.errors.ConstraintsError`
+naming the file and the field (``constraints[2].frames: ...``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ...errors import ConstraintsError, InputError
+from ..files import write_atomic
+from ..rotations import euler_matrix
+from ..skeleton import Skeleton
+from .constraints import HOLDS, KINDS, Constraint, Key
+
+FORMAT = "ikviewer-constraints"
+VERSION = 1
+_FIELDS = {
+    "bone", "kind", "frames", "blend_in", "blend_out", "hold", "position", "orientation",
+    "orient", "keys", "offset",
+}  # fmt: skip
+_KEY_FIELDS = {"frame", "position", "orientation"}
+
+
+def constraints_path(motion_path: str | Path) -> Path:
+    """Where a motion's constraints live: ``NAME.amc`` -> ``NAME.constraints.json``."""
+    p = Path(motion_path)
+    return p.with_name(p.stem + ".constraints.json")
+
+
+def euler_degrees(r: np.ndarray) -> list[float]:
+    """XYZ Euler angles in degrees of a rotation ``R = Rz @ Ry @ Rx``."""
+    ry = math.asin(max(-1.0, min(1.0, -float(r[2, 0]))))
+    if abs(r[2, 0]) < 1.0 - 1e-12:
+        rx = math.atan2(r[2, 1], r[2, 2])
+        rz = math.atan2(r[1, 0], r[0, 0])
+    else:  # gimbal lock: put the whole turn about z
+        rx = 0.0
+        rz = math.atan2(-r[0, 1], r[1, 1])
+    return [math.degrees(rx), math.degrees(ry), math.degrees(rz)]
+
+
+def constraints_to_dict(constraints, motion: str | None = None) -> dict:
+    """The JSON document (a dict) of ``constraints``."""
+    out = []
+    for c in constraints:
+        d: dict = {"bone": c.bone, "kind": c.kind, "frames": [c.start, c.end]}
+        d["blend_in"], d["blend_out"], d["hold"] = c.blend_in, c.blend_out, c.hold
+        if c.hold == "fixed":
+            if c.position is not None:
+                d["position"] = [float(v) for v in c.position]
+            if c.orientation is not None:
+                d["orientation"] = euler_degrees(c.orientation)
+            d["orient"] = bool(c.orient)
+        elif c.hold == "keyframes":
+            d["keys"] = [_key_dict(k) for k in c.keys]
+        else:
+            d["offset"] = [float(v) for v in c.offset]
+            d["orient"] = bool(c.orient)
+        out.append(d)
+    doc: dict = {"format": FORMAT, "version": VERSION}
+    if motion is not None:
+        doc["motion"] = motion
+    doc["constraints"] = out
+    return doc
+
+
+def _key_dict(k: Key) -> dict:
+    d: dict = {"frame": k.frame, "position": [float(v) for v in k.position]}
+    if k.orientation is not None:
+        d["orientation"] = euler_degrees(k.orientation)
+    return d
+
+
+def save_constraints(constraints, path: str | Path, motion: str | None = None) -> None:
+    """Write ``constraints`` as JSON to ``path`` (atomically)."""
+    text = json.dumps(constraints_to_dict(constraints, motion), indent=2) + "\n"
+    write_atomic(path, text)
+
+
+def load_constraints(path: str | Path, skeleton: Skeleton | None = None) -> list[Constraint]:
+    """Read a constraints file; with ``skeleton``, every bone must be one of its bones."""
+    where = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConstraintsError(f"cannot read: {exc}", where) from None
+    return parse_constraints(text, skeleton, where)
+
+
+def parse_constraints(text: str, skeleton: Skeleton | None = None, path: str | None = None):
+    """Constraints from JSON text; ``path`` only names the source in messages."""
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ConstraintsError(f"not valid JSON: {exc.msg}", path, exc.lineno) from None
+    if not isinstance(doc, dict):
+        raise ConstraintsError("expected a JSON object at the top", path)
+    if doc.get("format") != FORMAT:
+        raise ConstraintsError(f"format: expected {FORMAT!r}, found {doc.get('format')!r}", path)
+    if doc.get("version") != VERSION:
+        raise ConstraintsError(f"version: expected {VERSION}, found {doc.get('version')!r}", path)
+    extra = set(doc) - {"format", "version", "motion", "constraints"}
+    if extra:
+        raise ConstraintsError(f"unknown field {sorted(extra)[0]!r}", path)
+    items = doc.get("constraints")
+    if not isinstance(items, list):
+        raise ConstraintsError("constraints: expected a list", path)
+    return [_constraint(item, f"constraints[{i}]", skeleton, path) for i, item in enumerate(items)]
+
+
+def _constraint(d, where: str, skeleton, path) -> Constraint:
+    def err(field: str, msg: str) -> ConstraintsError:
+        return ConstraintsError(f"{where}.{field}: {msg}" if field else f"{where}: {msg}", path)
+
+    if not isinstance(d, dict):
+        raise err("", "expected an object")
+    extra = set(d) - _FIELDS
+    if extra:
+        raise err(sorted(extra)[0], "unknown field")
+    bone = d.get("bone")
+    if not isinstance(bone, str) or not bone:
+        raise err("bone", f"expected a bone name, found {bone!r}")
+    if skeleton is not None:
+        try:
+            bone = skeleton.names[skeleton.bone_index(bone)]
+        except InputError:
+            raise err("bone", f"no bone {bone!r} in the skeleton") from None
+        if skeleton.bone_index(bone) == 0:
+            raise err("bone", "the root has no end point to hold")
+    kind = d.get("kind", "pin")
+    if kind not in KINDS:
+        raise err("kind", f"expected one of {', '.join(KINDS)}, found {kind!r}")
+    frames = d.get("frames")
+    if not (isinstance(frames, list) and len(frames) == 2 and all(_is_int(f) for f in frames)):
+        raise err("frames", f"expected [first, last] frame indices, found {frames!r}")
+    start, end = frames
+    if start < 0 or end < start:
+        raise err("frames", f"expected 0 <= first <= last, found {frames!r}")
+    blends = []
+    for name in ("blend_in", "blend_out"):
+        v = d.get(name, 0)
+        if not _is_int(v) or v < 0:
+            raise err(name, f"expected a whole number of frames >= 0, found {v!r}")
+        blends.append(v)
+    hold = d.get("hold", "fixed")
+    if hold not in HOLDS:
+        raise err("hold", f"expected one of {', '.join(HOLDS)}, found {hold!r}")
+    orient = d.get("orient", False)
+    if not isinstance(orient, bool):
+        raise err("orient", f"expected true or false, found {orient!r}")
+    allowed = {"fixed": {"position", "orientation", "orient"}, "keyframes": {"keys"},
+               "follow": {"offset", "orient"}}[hold]  # fmt: skip
+    for f in ("position", "orientation", "orient", "keys", "offset"):
+        if f in d and f not in allowed:
+            raise err(f, f"not used by hold {hold!r}")
+    pos = _vec(d["position"], err, "position") if "position" in d else None
+    ori = _euler(d["orientation"], err, "orientation") if "orientation" in d else None
+    offset = _vec(d.get("offset", [0, 0, 0]), err, "offset")
+    keys = ()
+    if hold == "keyframes":
+        keys = _keys(d.get("keys"), err)
+    try:
+        return Constraint(
+            bone, int(start), int(end), kind, int(blends[0]), int(blends[1]), hold,
+            orient or ori is not None, pos, ori, keys, offset,
+        )  # fmt: skip
+    except InputError as exc:
+        raise err("", str(exc)) from None
+
+
+def _keys(items, err) -> tuple[Key, ...]:
+    if not isinstance(items, list) or not items:
+        raise err("keys", "expected a non-empty list of {frame, position[, orientation]}")
+    out, seen = [], set()
+    for i, k in enumerate(items):
+        name = f"keys[{i}]"
+        if not isinstance(k, dict):
+            raise err(name, "expected an object")
+        extra = set(k) - _KEY_FIELDS
+        if extra:
+            raise err(f"{name}.{sorted(extra)[0]}", "unknown field")
+        f = k.get("frame")
+        if not _is_int(f) or f < 0:
+            raise err(f"{name}.frame", f"expected a frame index >= 0, found {f!r}")
+        if f in seen:
+            raise err(f"{name}.frame", f"a second key on frame {f}")
+        seen.add(f)
+        if "position" not in k:
+            raise err(f"{name}.position", "missing")
+        pos = _vec(k["position"], err, f"{name}.position")
+        ori = _euler(k["orientation"], err, f"{name}.orientation") if "orientation" in k else None
+        out.append(Key(int(f), pos, ori))
+    return tuple(out)
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _vec(v, err, field: str) -> np.ndarray:
+    ok = isinstance(v, list) and len(v) == 3
+    ok = ok and all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
+    if not ok or not all(math.isfinite(x) for x in v):
+        raise err(field, f"expected 3 finite numbers [x, y, z], found {v!r}")
+    return np.array(v, dtype=np.float64)
+
+
+def _euler(v, err, field: str) -> np.ndarray:
+    a = _vec(v, err, field)
+    return euler_matrix("xyz", np.radians(a))
