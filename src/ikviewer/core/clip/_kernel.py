@@ -124,11 +124,42 @@ def prior_cost(q, cols, sw, src, lam2):
 @nb.njit(cache=True)
 def solve_one(q, src, cols, sw, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, prm):
     """Solve one frame in place (q (D,) is the start and the result; ``src`` (D,) the
-    source pose). Minimises ``|r|^2 + lam^2 |(q - src) / sw|^2``: the goals, and among the
-    poses that meet them the one nearest the source (the small ``lam`` leaves the goals'
-    error negligible but pulls every dof the goals do not need back to the source, so
-    the solution does not drift from frame to frame). Returns the iterations taken, the
-    final position error and orientation error."""
+    source pose). Minimises ``|r|^2 + lam^2 |(q - src) / sw|^2``: the goals, and among
+    the poses that meet them the one nearest the source (``lam`` pulls every dof the goals
+    do not need back to the source, so the solution does not drift from frame to frame;
+    it leaves position goals ~1e-5 heights off, but holds the weak orientation goals only
+    to ~1e-2 radians). Returns the steps taken, the final position and orientation
+    error."""
+    lam = prm[P_DAMP]
+    return gauss_newton(
+        q,
+        src,
+        cols,
+        sw,
+        bones,
+        par,
+        ip,
+        fp,
+        kind,
+        eff,
+        gp,
+        gr,
+        wp,
+        wr,
+        prm,
+        lam * lam,
+        int(prm[P_MAXIT]),
+        MIN_ITERATIONS,
+    )
+
+
+@nb.njit(cache=True)
+def gauss_newton(
+    q, src, cols, sw, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, prm, lam2, maxit, min_it
+):
+    """Damped Gauss-Newton on ``|r|^2 + lam2 |(q - src) / sw|^2`` from q (in place), at
+    most ``maxit`` steps, at least ``min_it``; stops early when every goal is met or a
+    step no longer lowers the cost by a relative 1e-12."""
     nb_ = bones.shape[0]
     nk = cols.shape[0]
     nr = 6 * eff.shape[0]
@@ -146,7 +177,6 @@ def solve_one(q, src, cols, sw, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, p
     dz = np.empty(nk)
     q0 = np.empty(nk)
     tol, tol_o, osc = prm[P_TOL], prm[P_TOL_ORI], prm[P_ORI_SCALE]
-    lam2 = prm[P_DAMP] * prm[P_DAMP]
     maxstep = prm[P_MAXSTEP]
     h = 1e-7
     cost, pm, om = cost_at(
@@ -154,7 +184,7 @@ def solve_one(q, src, cols, sw, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, p
     )
     cost += prior_cost(q, cols, sw, src, lam2)
     it = 0
-    while it < int(prm[P_MAXIT]) and (pm >= tol or om >= tol_o or it < MIN_ITERATIONS):
+    while it < maxit and (pm >= tol or om >= tol_o or it < min_it):
         for k in range(nk):
             c = cols[k]
             v = q[c]
@@ -201,9 +231,12 @@ def solve_one(q, src, cols, sw, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, p
             for k in range(nk):
                 q[cols[k]] = q0[k]
             break
+        small = cost - c2 < 1e-12 * cost
         cost, pm, om = c2, pm2, om2
         for i in range(nr):
             r[i] = r2[i]
+        if small and it >= min_it:
+            break
     return it, pm, om
 
 

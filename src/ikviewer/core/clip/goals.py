@@ -27,8 +27,7 @@ from . import _kernel as K
 #: skeleton height / 2 per radian (small: hip height changes only where the legs need it)
 ROOT_WEIGHT = 0.1
 #: how strongly an orientation goal pulls: one radian of its error weighs like this many
-#: skeleton heights of position error. Soft on purpose: where a foot and its toes are both
-#: pinned, the positions win
+#: skeleton heights of position error
 ORIENTATION_SCALE = 0.01
 #: the orientation error below which a goal counts as met, radians
 ORIENTATION_EPSILON = 1e-3
