@@ -40,40 +40,45 @@ def subtree_fk(q, bones, par, ip, fp, kind, G, S, E, m, a, cs):
 def residual(G, E, eff, goal_p, goal_r, wp, wr, ori_scale, r):
     """Fill r (6 * n_eff,): weighted position and orientation residuals; returns the
     largest unweighted position error and orientation error (radians) of active goals."""
-    ne = eff.shape[0]
     pmax = 0.0
     omax = 0.0
-    for k in range(ne):
-        j = eff[k]
-        d2 = 0.0
-        for c in range(3):
-            d = goal_p[k, c] - E[j, c]
-            r[6 * k + c] = wp[k] * d
-            d2 += d * d
-        if wp[k] > 0 and d2 > pmax * pmax:
-            pmax = math.sqrt(d2)
-        # 0.5 * sum_i g_i x h_i: the rotation vector from G to the goal for small angles
-        o0 = 0.0
-        o1 = 0.0
-        o2 = 0.0
-        for i in range(3):
-            g0, g1, g2 = G[j, 0, i], G[j, 1, i], G[j, 2, i]
-            h0, h1, h2 = goal_r[k, 0, i], goal_r[k, 1, i], goal_r[k, 2, i]
-            o0 += g1 * h2 - g2 * h1
-            o1 += g2 * h0 - g0 * h2
-            o2 += g0 * h1 - g1 * h0
-        o0 *= 0.5
-        o1 *= 0.5
-        o2 *= 0.5
-        s = wr[k] * ori_scale
-        r[6 * k + 3] = s * o0
-        r[6 * k + 4] = s * o1
-        r[6 * k + 5] = s * o2
-        if wr[k] > 0:
-            on = math.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
-            if on > omax:
-                omax = on
+    for k in range(eff.shape[0]):
+        pe, oe = effector_residual(G, E, eff, k, goal_p, goal_r, wp, wr, ori_scale, r)
+        if wp[k] > 0 and pe > pmax:
+            pmax = pe
+        if wr[k] > 0 and oe > omax:
+            omax = oe
     return pmax, omax
+
+
+@nb.njit(cache=True, inline="always")
+def effector_residual(G, E, eff, k, goal_p, goal_r, wp, wr, ori_scale, r):
+    """Rows 6k..6k+5 of the residual (effector k); returns its position and orientation
+    error (unweighted)."""
+    j = eff[k]
+    d2 = 0.0
+    for c in range(3):
+        d = goal_p[k, c] - E[j, c]
+        r[6 * k + c] = wp[k] * d
+        d2 += d * d
+    # 0.5 * sum_i g_i x h_i: the rotation vector from G to the goal for small angles
+    o0 = 0.0
+    o1 = 0.0
+    o2 = 0.0
+    for i in range(3):
+        g0, g1, g2 = G[j, 0, i], G[j, 1, i], G[j, 2, i]
+        h0, h1, h2 = goal_r[k, 0, i], goal_r[k, 1, i], goal_r[k, 2, i]
+        o0 += g1 * h2 - g2 * h1
+        o1 += g2 * h0 - g0 * h2
+        o2 += g0 * h1 - g1 * h0
+    o0 *= 0.5
+    o1 *= 0.5
+    o2 *= 0.5
+    s = wr[k] * ori_scale
+    r[6 * k + 3] = s * o0
+    r[6 * k + 4] = s * o1
+    r[6 * k + 5] = s * o2
+    return math.sqrt(d2), math.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
 
 
 @nb.njit(cache=True)
@@ -122,7 +127,7 @@ def prior_cost(q, cols, sw, src, lam2):
 
 
 @nb.njit(cache=True)
-def solve_one(q, src, cols, sw, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, prm):
+def solve_one(q, src, cols, sw, moves, reaches, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, prm):
     """Solve one frame in place (q (D,) is the start and the result; ``src`` (D,) the
     source pose). Minimises ``|r|^2 + lam^2 |(q - src) / sw|^2``: the goals, and among
     the poses that meet them the one nearest the source (``lam`` pulls every dof the goals
@@ -136,6 +141,8 @@ def solve_one(q, src, cols, sw, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, p
         src,
         cols,
         sw,
+        moves,
+        reaches,
         bones,
         par,
         ip,
@@ -155,7 +162,26 @@ def solve_one(q, src, cols, sw, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, p
 
 @nb.njit(cache=True)
 def gauss_newton(
-    q, src, cols, sw, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, prm, lam2, maxit, min_it
+    q,
+    src,
+    cols,
+    sw,
+    moves,
+    reaches,
+    bones,
+    par,
+    ip,
+    fp,
+    kind,
+    eff,
+    gp,
+    gr,
+    wp,
+    wr,
+    prm,
+    lam2,
+    maxit,
+    min_it,
 ):
     """Damped Gauss-Newton on ``|r|^2 + lam2 |(q - src) / sw|^2`` from q (in place), at
     most ``maxit`` steps, at least ``min_it``; stops early when every goal is met or a
@@ -176,6 +202,10 @@ def gauss_newton(
     g = np.empty(nk)
     dz = np.empty(nk)
     q0 = np.empty(nk)
+    G2 = np.empty((nb_, 3, 3))
+    S2 = np.empty((nb_, 3))
+    E2 = np.empty((nb_, 3))
+    ne = eff.shape[0]
     tol, tol_o, osc = prm[P_TOL], prm[P_TOL_ORI], prm[P_ORI_SCALE]
     maxstep = prm[P_MAXSTEP]
     h = 1e-7
@@ -185,14 +215,42 @@ def gauss_newton(
     cost += prior_cost(q, cols, sw, src, lam2)
     it = 0
     while it < maxit and (pm >= tol or om >= tol_o or it < min_it):
+        # forward differences; a dof moves only the bones below it (``moves``) and the
+        # effectors among them (``reaches``): only those are recomputed
+        for j in range(nb_):
+            for i in range(3):
+                S2[j, i] = S[j, i]
+                E2[j, i] = E[j, i]
+                for i2 in range(3):
+                    G2[j, i, i2] = G[j, i, i2]
         for k in range(nk):
             c = cols[k]
             v = q[c]
             q[c] = v + h
-            cost_at(q, bones, par, ip, fp, kind, G, S, E, m, a, cs, eff, gp, gr, wp, wr, osc, r2)
+            for j in range(nb_):
+                if moves[k, j]:
+                    pj = par[j]
+                    if pj < 0:
+                        pj = 0
+                    bone_step(
+                        bones[j], q, ip, fp, kind, G2[pj], E2[pj], m, a, G2[j], S2[j], E2[j], cs
+                    )
             q[c] = v
-            for i in range(nr):
-                J[i, k] = (r2[i] - r[i]) / h * sw[k]
+            for e in range(ne):
+                if reaches[k, e]:
+                    effector_residual(G2, E2, eff, e, gp, gr, wp, wr, osc, r2)
+                    for i in range(6 * e, 6 * e + 6):
+                        J[i, k] = (r2[i] - r[i]) / h * sw[k]
+                else:
+                    for i in range(6 * e, 6 * e + 6):
+                        J[i, k] = 0.0
+            for j in range(nb_):
+                if moves[k, j]:
+                    for i in range(3):
+                        S2[j, i] = S[j, i]
+                        E2[j, i] = E[j, i]
+                        for i2 in range(3):
+                            G2[j, i, i2] = G[j, i, i2]
         for k in range(nk):
             s = 0.0
             for i in range(nr):
@@ -321,15 +379,35 @@ def blend_goals(q, bones, par, ip, fp, kind, eff, gp, gr, bw, gp2, gr2):
 
 @nb.njit(cache=True)
 def solve_frames(
-    src, frames, cols, sw, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, bw, prm, disp, err
+    src,
+    frames,
+    cols,
+    sw,
+    moves,
+    reaches,
+    bones,
+    par,
+    ip,
+    fp,
+    kind,
+    eff,
+    gp,
+    gr,
+    wp,
+    wr,
+    bw,
+    prm,
+    disp,
+    err,
 ):
     """Solve ``frames`` (N,) of ``src`` (F, D) in order. A frame right after a solved one
     starts from that frame's change against the source (over ``cols``); the first frame
     of a run starts from the source. ``bw`` (N, E) is each effector's blend weight: the
     goals at 1 are solved first, then, if some are in (0, 1), those join with goals
     ``bw`` of the way from where the first solve left them (so a goal fading in or out
-    pulls gradually). Writes disp (N, K) (solution - source over cols) and err (N, 2)
-    (position and orientation error). Returns the total iterations."""
+    pulls gradually). ``moves`` (K, nb) and ``reaches`` (K, E) say which sub-tree bones
+    and effectors each moving dof displaces. Writes disp (N, K) (solution - source over
+    cols) and err (N, 2) (position and orientation error). Returns the total iterations."""
     nk = cols.shape[0]
     ne = eff.shape[0]
     q = np.empty(src.shape[1])
@@ -353,13 +431,45 @@ def solve_frames(
             if 0.0 < bw[n, k] < 1.0:
                 partial = True
         it, pm, om = solve_one(
-            q, src[f], cols, sw, bones, par, ip, fp, kind, eff, gp[n], gr[n], wp1, wr1, prm
+            q,
+            src[f],
+            cols,
+            sw,
+            moves,
+            reaches,
+            bones,
+            par,
+            ip,
+            fp,
+            kind,
+            eff,
+            gp[n],
+            gr[n],
+            wp1,
+            wr1,
+            prm,
         )
         total += it
         if partial:
             blend_goals(q, bones, par, ip, fp, kind, eff, gp[n], gr[n], bw[n], gp2, gr2)
             it, pm, om = solve_one(
-                q, src[f], cols, sw, bones, par, ip, fp, kind, eff, gp2, gr2, wp[n], wr[n], prm
+                q,
+                src[f],
+                cols,
+                sw,
+                moves,
+                reaches,
+                bones,
+                par,
+                ip,
+                fp,
+                kind,
+                eff,
+                gp2,
+                gr2,
+                wp[n],
+                wr[n],
+                prm,
             )
             total += it
         for k in range(nk):

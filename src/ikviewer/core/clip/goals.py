@@ -75,6 +75,13 @@ class GoalSolver:
         #: (K,) int64, the dofs this solver may change (pose vector indices)
         self.columns = np.array(cols, dtype=np.int64)
         self._sw = np.array(sw, dtype=np.float64)
+        # which sub-tree bones and effectors each dof moves (its bone and those below it)
+        below = [set(b2 for b2 in bones if b in sk.ancestors(b2)) for b in range(sk.n_bones)]
+        owner = sk.dof_bone[self.columns]
+        self._moves = np.array([[b in below[int(o)] for b in bones] for o in owner], dtype=np.bool_)
+        self._reaches = np.array(
+            [[e in below[int(o)] for e in self.effectors] for o in owner], dtype=np.bool_
+        )
         self._ip, self._fp, self._kind = kernel_data(sk)
         o = self.options
         prm = np.zeros(K.N_PARAMS)
@@ -122,6 +129,8 @@ class GoalSolver:
             np.ascontiguousarray(frames, dtype=np.int64),
             self.columns,
             self._sw,
+            self._moves,
+            self._reaches,
             self._bones,
             self._par,
             self._ip,
