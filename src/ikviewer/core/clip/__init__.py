@@ -14,6 +14,7 @@ from .contacts import (
     contact_slide,
     default_feet,
     detect_contacts,
+    point_speed,
 )
 from .goals import GoalSolver
 from .jsonio import (
@@ -48,5 +49,6 @@ __all__ = [
     "detect_contacts",
     "held_track",
     "max_dof_steps",
+    "point_speed",
     "solve_clip",
 ]
