@@ -95,7 +95,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats and copies")
     args = ap.parse_args()
-    repeats, copies = (3, 1) if args.quick else (7, 3)
+    repeats, copies = (3, 1) if args.quick else (7, 8)
     d = data_dir()
     print(machine())
     try:

@@ -230,14 +230,20 @@ def cmd_batch(args) -> int:
     failed = [(str(p), f"{p}: {why}") for p, why in orphans]
     frames, done, t0 = 0, 0, time.perf_counter()
     bar = tqdm(total=len(tasks), unit="file", file=sys.stderr, dynamic_ncols=True)
-    for amc, n, error in _run(tasks, jobs):
-        if error is None:
-            frames += n
-            done += 1
-        else:
-            failed.append((amc, error))
-        bar.update(1)
-        bar.set_postfix_str(f"{frames / max(time.perf_counter() - t0, 1e-9):.0f} frames/s")
+    try:
+        for amc, n, error in _run(tasks, jobs):
+            if error is None:
+                frames += n
+                done += 1
+            else:
+                failed.append((amc, error))
+            bar.update(1)
+            bar.set_postfix_str(f"{frames / max(time.perf_counter() - t0, 1e-9):.0f} frames/s")
+    except KeyboardInterrupt:
+        bar.close()
+        raise InputError(
+            f"stopped after {done} clips; run the same command again to go on"
+        ) from None
     bar.close()
     seconds = time.perf_counter() - t0
     print(
