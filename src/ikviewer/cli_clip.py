@@ -196,8 +196,8 @@ def _clean_one(task: tuple[str, str, str]) -> tuple[str, int, str | None]:
         return amc, mo.n_frames, None
     except IkViewerError as exc:
         return amc, 0, str(exc)
-    except (OSError, ValueError, MemoryError) as exc:
-        return amc, 0, f"{amc}: {exc}"
+    except Exception as exc:  # one bad take must not end the batch: report it, go on
+        return amc, 0, f"{amc}: {type(exc).__name__}: {exc}"
 
 
 def _up_to_date(out: Path, inputs: tuple[Path, ...]) -> bool:

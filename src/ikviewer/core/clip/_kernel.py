@@ -203,6 +203,7 @@ def gauss_newton(
     dz = np.empty(nk)
     q0 = np.empty(nk)
     G2 = np.empty((nb_, 3, 3))
+    rows = np.empty(nr, dtype=np.int64)
     S2 = np.empty((nb_, 3))
     E2 = np.empty((nb_, 3))
     ne = eff.shape[0]
@@ -224,6 +225,14 @@ def gauss_newton(
                 for i2 in range(3):
                     G2[j, i, i2] = G[j, i, i2]
         for k in range(nk):
+            live = False
+            for e in range(ne):
+                if reaches[k, e] and (wp[e] > 0 or wr[e] > 0):
+                    live = True
+            if not live:  # this dof moves no active goal: its column is 0
+                for i in range(nr):
+                    J[i, k] = 0.0
+                continue
             c = cols[k]
             v = q[c]
             q[c] = v + h
@@ -251,15 +260,21 @@ def gauss_newton(
                         E2[j, i] = E[j, i]
                         for i2 in range(3):
                             G2[j, i, i2] = G[j, i, i2]
+        na = 0  # the rows of active goals (the others are 0)
+        for e in range(ne):
+            if wp[e] > 0 or wr[e] > 0:
+                for i in range(6 * e, 6 * e + 6):
+                    rows[na] = i
+                    na += 1
         for k in range(nk):
             s = 0.0
-            for i in range(nr):
-                s -= J[i, k] * r[i]
+            for ii in range(na):
+                s -= J[rows[ii], k] * r[rows[ii]]
             g[k] = s + lam2 * (src[cols[k]] - q[cols[k]]) / sw[k]
             for l2 in range(k + 1):
                 s = 0.0
-                for i in range(nr):
-                    s += J[i, k] * J[i, l2]
+                for ii in range(na):
+                    s += J[rows[ii], k] * J[rows[ii], l2]
                 A[k, l2] = s
                 A[l2, k] = s
             A[k, k] += lam2
