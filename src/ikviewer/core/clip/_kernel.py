@@ -107,7 +107,11 @@ def cholesky_solve(A, b, x):
 
 
 @nb.njit(cache=True)
-def cost_at(q, bones, par, ip, fp, kind, G, S, E, m, a, cs, eff, gp, gr, wp, wr, osc, r):
+def cost_at(q, tree, goal, osc, G, S, E, m, a, cs, r):
+    """FK of the sub-tree at q, the residual r, and (|r|^2, position error, orientation
+    error). ``tree`` = (bones, par, ip, fp, kind, eff); ``goal`` = (gp, gr, wp, wr)."""
+    bones, par, ip, fp, kind, eff = tree
+    gp, gr, wp, wr = goal
     subtree_fk(q, bones, par, ip, fp, kind, G, S, E, m, a, cs)
     pm, om = residual(G, E, eff, gp, gr, wp, wr, osc, r)
     c = 0.0
@@ -127,173 +131,126 @@ def prior_cost(q, cols, sw, src, lam2):
 
 
 @nb.njit(cache=True)
-def solve_one(q, src, cols, sw, moves, reaches, bones, par, ip, fp, kind, eff, gp, gr, wp, wr, prm):
+def solve_one(q, src, dofs, tree, goal, prm):
     """Solve one frame in place (q (D,) is the start and the result; ``src`` (D,) the
-    source pose). Minimises ``|r|^2 + lam^2 |(q - src) / sw|^2``: the goals, and among
-    the poses that meet them the one nearest the source (``lam`` pulls every dof the goals
-    do not need back to the source, so the solution does not drift from frame to frame;
-    it leaves position goals ~1e-5 heights off, but holds the weak orientation goals only
-    to ~1e-2 radians). Returns the steps taken, the final position and orientation
-    error."""
+    source pose; ``dofs`` = (cols, sw, moves, reaches)). Minimises
+    ``|r|^2 + lam^2 |(q - src) / sw|^2``: the goals, and among the poses that meet them
+    the one nearest the source (``lam`` pulls every dof the goals do not need back to the
+    source, so the solution does not drift from frame to frame; it leaves position goals
+    ~1e-5 heights off, but holds the weak orientation goals only to ~1e-2 radians).
+    Returns the steps taken, the final position and orientation error."""
     lam = prm[P_DAMP]
-    return gauss_newton(
-        q,
-        src,
-        cols,
-        sw,
-        moves,
-        reaches,
-        bones,
-        par,
-        ip,
-        fp,
-        kind,
-        eff,
-        gp,
-        gr,
-        wp,
-        wr,
-        prm,
-        lam * lam,
-        int(prm[P_MAXIT]),
-        MIN_ITERATIONS,
-    )
+    return gauss_newton(q, src, dofs, tree, goal, prm, lam * lam, int(prm[P_MAXIT]))
+
+
+@nb.njit(cache=True, inline="always")
+def copy_bone(G, S, E, G2, S2, E2, j):
+    """Bone j's rotation, start and end from (G, S, E) into (G2, S2, E2)."""
+    for i in range(3):
+        S2[j, i] = S[j, i]
+        E2[j, i] = E[j, i]
+        for i2 in range(3):
+            G2[j, i, i2] = G[j, i, i2]
 
 
 @nb.njit(cache=True)
-def gauss_newton(
-    q,
-    src,
-    cols,
-    sw,
-    moves,
-    reaches,
-    bones,
-    par,
-    ip,
-    fp,
-    kind,
-    eff,
-    gp,
-    gr,
-    wp,
-    wr,
-    prm,
-    lam2,
-    maxit,
-    min_it,
-):
-    """Damped Gauss-Newton on ``|r|^2 + lam2 |(q - src) / sw|^2`` from q (in place), at
-    most ``maxit`` steps, at least ``min_it``; stops early when every goal is met or a
-    step no longer lowers the cost by a relative 1e-12."""
-    nb_ = bones.shape[0]
-    nk = cols.shape[0]
-    nr = 6 * eff.shape[0]
-    G = np.empty((nb_, 3, 3))
-    S = np.empty((nb_, 3))
-    E = np.empty((nb_, 3))
-    m = np.empty((3, 3))
-    a = np.empty((3, 3))
-    cs = np.empty((q.shape[0], 2))
-    r = np.empty(nr)
-    r2 = np.empty(nr)
-    J = np.empty((nr, nk))
-    A = np.empty((nk, nk))
-    g = np.empty(nk)
-    dz = np.empty(nk)
-    q0 = np.empty(nk)
-    G2 = np.empty((nb_, 3, 3))
-    rows = np.empty(nr, dtype=np.int64)
-    S2 = np.empty((nb_, 3))
-    E2 = np.empty((nb_, 3))
-    ne = eff.shape[0]
-    tol, tol_o, osc = prm[P_TOL], prm[P_TOL_ORI], prm[P_ORI_SCALE]
-    maxstep = prm[P_MAXSTEP]
+def fd_jacobian(q, dofs, tree, goal, osc, G, S, E, G2, S2, E2, m, a, cs, r, r2, J):
+    """J (R, K) <- d r / d z by forward differences (``z = dq / sw``) at q, whose FK is in
+    G, S, E and residual in r. A dof moves only the bones below it (``moves``) and the
+    effectors among them (``reaches``): only those are recomputed, in G2, S2, E2; the
+    column of a dof that moves no active goal is 0."""
+    cols, sw, moves, reaches = dofs
+    bones, par, ip, fp, kind, eff = tree
+    gp, gr, wp, wr = goal
+    nb_, ne, nr = bones.shape[0], eff.shape[0], r.shape[0]
+    for j in range(nb_):
+        copy_bone(G, S, E, G2, S2, E2, j)
     h = 1e-7
-    cost, pm, om = cost_at(
-        q, bones, par, ip, fp, kind, G, S, E, m, a, cs, eff, gp, gr, wp, wr, osc, r
-    )
-    cost += prior_cost(q, cols, sw, src, lam2)
-    it = 0
-    while it < maxit and (pm >= tol or om >= tol_o or it < min_it):
-        # forward differences; a dof moves only the bones below it (``moves``) and the
-        # effectors among them (``reaches``): only those are recomputed
-        for j in range(nb_):
-            for i in range(3):
-                S2[j, i] = S[j, i]
-                E2[j, i] = E[j, i]
-                for i2 in range(3):
-                    G2[j, i, i2] = G[j, i, i2]
-        for k in range(nk):
-            live = False
-            for e in range(ne):
-                if reaches[k, e] and (wp[e] > 0 or wr[e] > 0):
-                    live = True
-            if not live:  # this dof moves no active goal: its column is 0
-                for i in range(nr):
-                    J[i, k] = 0.0
-                continue
-            c = cols[k]
-            v = q[c]
-            q[c] = v + h
-            for j in range(nb_):
-                if moves[k, j]:
-                    pj = par[j]
-                    if pj < 0:
-                        pj = 0
-                    bone_step(
-                        bones[j], q, ip, fp, kind, G2[pj], E2[pj], m, a, G2[j], S2[j], E2[j], cs
-                    )
-            q[c] = v
-            for e in range(ne):
-                if reaches[k, e]:
-                    effector_residual(G2, E2, eff, e, gp, gr, wp, wr, osc, r2)
-                    for i in range(6 * e, 6 * e + 6):
-                        J[i, k] = (r2[i] - r[i]) / h * sw[k]
-                else:
-                    for i in range(6 * e, 6 * e + 6):
-                        J[i, k] = 0.0
-            for j in range(nb_):
-                if moves[k, j]:
-                    for i in range(3):
-                        S2[j, i] = S[j, i]
-                        E2[j, i] = E[j, i]
-                        for i2 in range(3):
-                            G2[j, i, i2] = G[j, i, i2]
-        na = 0  # the rows of active goals (the others are 0)
+    for k in range(cols.shape[0]):
+        live = False
         for e in range(ne):
-            if wp[e] > 0 or wr[e] > 0:
+            if reaches[k, e] and (wp[e] > 0 or wr[e] > 0):
+                live = True
+        for i in range(nr):
+            J[i, k] = 0.0
+        if not live:
+            continue
+        c = cols[k]
+        v = q[c]
+        q[c] = v + h
+        for j in range(nb_):
+            if moves[k, j]:
+                pj = max(par[j], 0)
+                bone_step(bones[j], q, ip, fp, kind, G2[pj], E2[pj], m, a, G2[j], S2[j], E2[j], cs)
+        q[c] = v
+        for e in range(ne):
+            if reaches[k, e]:
+                effector_residual(G2, E2, eff, e, gp, gr, wp, wr, osc, r2)
                 for i in range(6 * e, 6 * e + 6):
-                    rows[na] = i
-                    na += 1
-        for k in range(nk):
+                    J[i, k] = (r2[i] - r[i]) / h * sw[k]
+        for j in range(nb_):
+            if moves[k, j]:
+                copy_bone(G, S, E, G2, S2, E2, j)
+
+
+@nb.njit(cache=True)
+def normal_equations(J, r, q, src, dofs, wp, wr, lam2, rows, A, g):
+    """A <- J^T J + lam2 I and g <- -J^T r + lam2 (src - q) / sw, over the rows of the
+    active goals only (the others are 0)."""
+    cols, sw, _moves, _reaches = dofs
+    na = 0
+    for e in range(wp.shape[0]):
+        if wp[e] > 0 or wr[e] > 0:
+            for i in range(6 * e, 6 * e + 6):
+                rows[na] = i
+                na += 1
+    for k in range(cols.shape[0]):
+        s = 0.0
+        for ii in range(na):
+            s -= J[rows[ii], k] * r[rows[ii]]
+        g[k] = s + lam2 * (src[cols[k]] - q[cols[k]]) / sw[k]
+        for l2 in range(k + 1):
             s = 0.0
             for ii in range(na):
-                s -= J[rows[ii], k] * r[rows[ii]]
-            g[k] = s + lam2 * (src[cols[k]] - q[cols[k]]) / sw[k]
-            for l2 in range(k + 1):
-                s = 0.0
-                for ii in range(na):
-                    s += J[rows[ii], k] * J[rows[ii], l2]
-                A[k, l2] = s
-                A[l2, k] = s
-            A[k, k] += lam2
+                s += J[rows[ii], k] * J[rows[ii], l2]
+            A[k, l2] = s
+            A[l2, k] = s
+        A[k, k] += lam2
+
+
+@nb.njit(cache=True)
+def gauss_newton(q, src, dofs, tree, goal, prm, lam2, maxit):
+    """Damped Gauss-Newton on ``|r|^2 + lam2 |(q - src) / sw|^2`` from q (in place): at
+    most ``maxit`` steps and at least :data:`MIN_ITERATIONS`; stops early when every goal
+    is met or a step no longer lowers the cost by a relative 1e-12. A step is clamped to
+    ``max_step`` per dof and halved (up to 8 times) until it lowers the cost."""
+    cols, sw, _moves, _reaches = dofs
+    nb_, nk, nr = tree[0].shape[0], cols.shape[0], 6 * tree[5].shape[0]
+    G, G2 = np.empty((nb_, 3, 3)), np.empty((nb_, 3, 3))
+    S, S2, E, E2 = np.empty((nb_, 3)), np.empty((nb_, 3)), np.empty((nb_, 3)), np.empty((nb_, 3))
+    m, a, cs = np.empty((3, 3)), np.empty((3, 3)), np.empty((q.shape[0], 2))
+    r, r2, rows = np.empty(nr), np.empty(nr), np.empty(nr, dtype=np.int64)
+    J, A = np.empty((nr, nk)), np.empty((nk, nk))
+    g, dz, q0 = np.empty(nk), np.empty(nk), np.empty(nk)
+    tol, tol_o, osc, maxstep = prm[P_TOL], prm[P_TOL_ORI], prm[P_ORI_SCALE], prm[P_MAXSTEP]
+    cost, pm, om = cost_at(q, tree, goal, osc, G, S, E, m, a, cs, r)
+    cost += prior_cost(q, cols, sw, src, lam2)
+    it = 0
+    while it < maxit and (pm >= tol or om >= tol_o or it < MIN_ITERATIONS):
+        fd_jacobian(q, dofs, tree, goal, osc, G, S, E, G2, S2, E2, m, a, cs, r, r2, J)
+        normal_equations(J, r, q, src, dofs, goal[2], goal[3], lam2, rows, A, g)
         cholesky_solve(A, g, dz)
         big = 0.0
         for k in range(nk):
             dz[k] *= sw[k]
-            if abs(dz[k]) > big:
-                big = abs(dz[k])
-        scale = maxstep / big if big > maxstep else 1.0
-        for k in range(nk):
+            big = max(big, abs(dz[k]))
             q0[k] = q[cols[k]]
+        scale = maxstep / big if big > maxstep else 1.0
         accepted = False
         for _ in range(8):
             for k in range(nk):
                 q[cols[k]] = q0[k] + scale * dz[k]
-            c2, pm2, om2 = cost_at(
-                q, bones, par, ip, fp, kind, G, S, E, m, a, cs, eff, gp, gr, wp, wr, osc, r2
-            )
+            c2, pm2, om2 = cost_at(q, tree, goal, osc, G, S, E, m, a, cs, r2)
             c2 += prior_cost(q, cols, sw, src, lam2)
             if c2 < cost:
                 accepted = True
@@ -303,12 +260,13 @@ def gauss_newton(
         if not accepted:
             for k in range(nk):
                 q[cols[k]] = q0[k]
+            cost_at(q, tree, goal, osc, G, S, E, m, a, cs, r)
             break
         small = cost - c2 < 1e-12 * cost
         cost, pm, om = c2, pm2, om2
         for i in range(nr):
             r[i] = r2[i]
-        if small and it >= min_it:
+        if small and it >= MIN_ITERATIONS:
             break
     return it, pm, om
 
@@ -348,10 +306,11 @@ def rot_exp(v, r):
 
 
 @nb.njit(cache=True)
-def blend_goals(q, bones, par, ip, fp, kind, eff, gp, gr, bw, gp2, gr2):
+def blend_goals(q, tree, gp, gr, bw, gp2, gr2):
     """Goals of the effectors whose blend weight ``bw`` is in (0, 1): ``bw`` of the way
     from where the pose ``q`` has them to what they hold (positions linearly,
     orientations along one axis); the others keep their goal."""
+    bones, par, ip, fp, kind, eff = tree
     nb_ = bones.shape[0]
     G = np.empty((nb_, 3, 3))
     S = np.empty((nb_, 3))
@@ -393,48 +352,25 @@ def blend_goals(q, bones, par, ip, fp, kind, eff, gp, gr, bw, gp2, gr2):
 
 
 @nb.njit(cache=True)
-def solve_frames(
-    src,
-    frames,
-    cols,
-    sw,
-    moves,
-    reaches,
-    bones,
-    par,
-    ip,
-    fp,
-    kind,
-    eff,
-    gp,
-    gr,
-    wp,
-    wr,
-    bw,
-    prm,
-    disp,
-    err,
-):
+def solve_frames(src, frames, dofs, tree, gp, gr, wp, wr, bw, prm, disp, err):
     """Solve ``frames`` (N,) of ``src`` (F, D) in order. A frame right after a solved one
     starts from that frame's change against the source (over ``cols``); the first frame
     of a run starts from the source. ``bw`` (N, E) is each effector's blend weight: the
     goals at 1 are solved first, then, if some are in (0, 1), those join with goals
     ``bw`` of the way from where the first solve left them (so a goal fading in or out
-    pulls gradually). ``moves`` (K, nb) and ``reaches`` (K, E) say which sub-tree bones
-    and effectors each moving dof displaces. Writes disp (N, K) (solution - source over
+    pulls gradually). ``dofs`` = (cols, sw, moves, reaches): the moving dofs, their
+    weights, and which sub-tree bones and effectors each moves; ``tree`` = (bones, par,
+    ip, fp, kind, eff). Writes disp (N, K) (solution - source over
     cols) and err (N, 2) (position and orientation error). Returns the total iterations."""
-    nk = cols.shape[0]
-    ne = eff.shape[0]
+    cols = dofs[0]
+    nk, ne = cols.shape[0], tree[5].shape[0]
     q = np.empty(src.shape[1])
-    wp1 = np.empty(ne)
-    wr1 = np.empty(ne)
-    gp2 = np.empty((ne, 3))
-    gr2 = np.empty((ne, 3, 3))
+    wp1, wr1 = np.empty(ne), np.empty(ne)
+    gp2, gr2 = np.empty((ne, 3)), np.empty((ne, 3, 3))
     total = 0
     for n in range(frames.shape[0]):
         f = frames[n]
-        for c in range(src.shape[1]):
-            q[c] = src[f, c]
+        q[:] = src[f]
         if n > 0 and frames[n - 1] == f - 1:
             for k in range(nk):
                 q[cols[k]] += disp[n - 1, k]
@@ -443,49 +379,12 @@ def solve_frames(
             full = bw[n, k] >= 1.0
             wp1[k] = wp[n, k] if full else 0.0
             wr1[k] = wr[n, k] if full else 0.0
-            if 0.0 < bw[n, k] < 1.0:
-                partial = True
-        it, pm, om = solve_one(
-            q,
-            src[f],
-            cols,
-            sw,
-            moves,
-            reaches,
-            bones,
-            par,
-            ip,
-            fp,
-            kind,
-            eff,
-            gp[n],
-            gr[n],
-            wp1,
-            wr1,
-            prm,
-        )
+            partial = partial or 0.0 < bw[n, k] < 1.0
+        it, pm, om = solve_one(q, src[f], dofs, tree, (gp[n], gr[n], wp1, wr1), prm)
         total += it
         if partial:
-            blend_goals(q, bones, par, ip, fp, kind, eff, gp[n], gr[n], bw[n], gp2, gr2)
-            it, pm, om = solve_one(
-                q,
-                src[f],
-                cols,
-                sw,
-                moves,
-                reaches,
-                bones,
-                par,
-                ip,
-                fp,
-                kind,
-                eff,
-                gp2,
-                gr2,
-                wp[n],
-                wr[n],
-                prm,
-            )
+            blend_goals(q, tree, gp[n], gr[n], bw[n], gp2, gr2)
+            it, pm, om = solve_one(q, src[f], dofs, tree, (gp2, gr2, wp[n], wr[n]), prm)
             total += it
         for k in range(nk):
             disp[n, k] = q[cols[k]] - src[f, cols[k]]

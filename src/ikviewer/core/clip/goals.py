@@ -124,28 +124,14 @@ class GoalSolver:
         disp = np.zeros((n, self.columns.size))
         err = np.zeros((n, 2))
         bw = np.ones(np.shape(wp)) if bw is None else bw
+        dofs = (self.columns, self._sw, self._moves, self._reaches)
+        tree = (self._bones, self._par, self._ip, self._fp, self._kind, self._eff)
+        goals = [np.ascontiguousarray(x, dtype=np.float64) for x in (gp, gr, wp, wr, bw)]
         steps = K.solve_frames(
             np.ascontiguousarray(source, dtype=np.float64),
             np.ascontiguousarray(frames, dtype=np.int64),
-            self.columns,
-            self._sw,
-            self._moves,
-            self._reaches,
-            self._bones,
-            self._par,
-            self._ip,
-            self._fp,
-            self._kind,
-            self._eff,
-            np.ascontiguousarray(gp, dtype=np.float64),
-            np.ascontiguousarray(gr, dtype=np.float64),
-            np.ascontiguousarray(wp, dtype=np.float64),
-            np.ascontiguousarray(wr, dtype=np.float64),
-            np.ascontiguousarray(bw, dtype=np.float64),
-            self._prm,
-            disp,
-            err,
-        )
+            dofs, tree, *goals, self._prm, disp, err,
+        )  # fmt: skip
         return disp, err, int(steps)
 
     def _goals(self, positions, orientations, wpos, wori, n):
