@@ -52,3 +52,22 @@ __all__ = [
     "point_speed",
     "solve_clip",
 ]
+
+
+def warm_up() -> float:
+    """Compile (or load from numba's cache) the clip kernels on a tiny clip; returns the
+    seconds it took. ``ikviewer.core.warmup`` should call this too."""
+    import time
+
+    import numpy as np
+
+    from ..asf import parse_asf
+    from ..warmup import _ASF
+
+    t0 = time.perf_counter()
+    sk = parse_asf(_ASF)
+    values = np.zeros((4, sk.n_dofs))
+    values[:, -1] = np.linspace(0.0, 0.3, 4)
+    pin = Constraint("b", 1, 2, "pin", 1, 1, orient=True)
+    solve_clip(sk, values, [pin, Constraint("b", 3, 3, "goal")])
+    return time.perf_counter() - t0
