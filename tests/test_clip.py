@@ -252,3 +252,19 @@ def test_a_bad_constraints_file_names_the_file_and_the_field(tmp_path, data_file
 def test_parse_constraints_reads_text_without_a_skeleton():
     text = '{"format": "ikviewer-constraints", "version": 1, "constraints": []}'
     assert parse_constraints(text) == []
+
+
+def test_the_per_frame_goal_solver_reaches_goals_and_moves_only_their_chains(data_file):
+    from ikviewer.core.clip import GoalSolver
+
+    sk, values, fk, hand = _hand_setup(data_file)
+    solver = GoalSolver(sk, ["lhand", "rfoot"])
+    goal = fk.ends[0, hand] + [1.0, 1.0, 0.0]
+    foot = fk.ends[0, sk.bone_index("rfoot")]
+    pose, err = solver.solve(values[0], [goal, foot])
+    after = ik.forward_kinematics(sk, pose).ends
+    assert np.linalg.norm(after[hand] - goal) < 1e-3
+    assert np.linalg.norm(after[sk.bone_index("rfoot")] - foot) < 1e-3
+    assert err[0] < 1e-3
+    others = np.setdiff1d(np.arange(sk.n_dofs), solver.columns)
+    assert np.array_equal(pose[others], values[0][others])
