@@ -163,3 +163,12 @@ def test_batch_output_equals_edit_output(tmp_path, data_file):
     run("edit", root / "course" / "skeleton.asf", root / "course" / "walk.amc",
         "--cleanup-feet", "--out", one)  # fmt: skip
     assert one.read_text() == (out / "course" / "walk.amc").read_text()
+
+
+def test_batch_into_a_folder_inside_its_input_leaves_the_outputs_alone(tmp_path, data_file):
+    root = _tree(tmp_path, data_file)
+    out = root / "clean"
+    run("batch", root, "--cleanup-feet", "--out", out, "--jobs", "1", check=False)
+    proc = run("batch", root, "--cleanup-feet", "--out", out, "--jobs", "1", check=False)
+    assert "2 up to date; 2 failed" in proc.stdout  # the broken and the orphan AMC only
+    assert not (out / "clean").exists()

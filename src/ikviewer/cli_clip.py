@@ -152,13 +152,18 @@ def _write_json(path: str, doc) -> None:
 
 
 # ----- batch --------------------------------------------------------------------------
-def find_pairs(root: Path) -> tuple[list[tuple[Path, Path]], list[tuple[Path, str]]]:
-    """Every (ASF, AMC) pair under ``root``: an AMC takes the ASF beside it when there is
-    one, else the one whose name is the longest prefix of its own (``01.asf`` for
-    ``01_02.amc``). Returns the pairs and the AMCs without an ASF (with the reason)."""
+def find_pairs(
+    root: Path, skip: Path | None = None
+) -> tuple[list[tuple[Path, Path]], list[tuple[Path, str]]]:
+    """Every (ASF, AMC) pair under ``root`` (not looking inside ``skip``, the output
+    folder): an AMC takes the only ASF beside it, else the one whose name is the longest
+    prefix of its own (``01.asf`` for ``01_02.amc``). Returns the pairs and the AMCs
+    without an ASF (with the reason)."""
     pairs, orphans = [], []
-    for folder, _dirs, files in sorted(os.walk(root)):
+    skip_r = skip.resolve() if skip is not None else None
+    for folder, dirs, files in os.walk(root):
         folder_p = Path(folder)
+        dirs[:] = sorted(d for d in dirs if (folder_p / d).resolve() != skip_r)
         asfs = sorted(f for f in files if f.lower().endswith(".asf"))
         for f in sorted(f for f in files if f.lower().endswith(".amc")):
             stem = Path(f).stem.lower()
@@ -219,7 +224,7 @@ def cmd_batch(args) -> int:
     jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
     if jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {jobs}")
-    pairs, orphans = find_pairs(root)
+    pairs, orphans = find_pairs(root, dest)
     tasks, skipped = [], 0
     for asf, amc in pairs:
         out = dest / amc.relative_to(root)
