@@ -140,7 +140,7 @@ def cmd_edit(args) -> int:
     worst_a = max(after, default=0.0)
     print(
         f"wrote {args.out}: {mo.n_frames} frames, {len(contacts)} contacts, "
-        f"largest slide {worst_b:.4g} -> {worst_a:.4g} file units, {len(used)} constraints"
+        f"largest slide {worst_b:.3g} -> {worst_a:.3g} file units, {len(used)} constraints"
     )
     return 0
 
