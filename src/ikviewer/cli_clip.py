@@ -267,9 +267,16 @@ def _run(tasks, jobs: int):
         for t in tasks:
             yield _clean_one(t)
         return
+    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    from .core.clip import warm_up
+
+    ctx = None
+    if "fork" in multiprocessing.get_all_start_methods():
+        warm_up()  # load the kernels once here: forked workers start with them loaded
+        ctx = multiprocessing.get_context("fork")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
         futures = [pool.submit(_clean_one, t) for t in tasks]
         for fut in as_completed(futures):
             yield fut.result()
