@@ -102,6 +102,8 @@ def parse_constraints(text: str, skeleton: Skeleton | None = None, path: str | N
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
         raise ConstraintsError(f"not valid JSON: {exc.msg}", path, exc.lineno) from None
+    except RecursionError:
+        raise ConstraintsError("not valid JSON: nested too deeply", path) from None
     if not isinstance(doc, dict):
         raise ConstraintsError("expected a JSON object at the top", path)
     if doc.get("format") != FORMAT:
