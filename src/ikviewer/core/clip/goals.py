@@ -29,7 +29,8 @@ ROOT_WEIGHT = 0.1
 #: how strongly an orientation goal pulls: one radian of its error weighs like this many
 #: skeleton heights of position error
 ORIENTATION_SCALE = 0.01
-#: the orientation error below which a goal counts as met, radians
+#: the orientation error below which a goal counts as met, radians (when the options
+#: have no ``angle_epsilon``)
 ORIENTATION_EPSILON = 1e-3
 #: ``lam`` of the pull toward the source pose, times the skeleton height: small enough that
 #: the goals' error it leaves is ~1e-5 heights, large enough to keep free dofs at the source
@@ -86,7 +87,8 @@ class GoalSolver:
         o = self.options
         prm = np.zeros(K.N_PARAMS)
         prm[K.P_TOL] = o.epsilon
-        prm[K.P_TOL_ORI] = ORIENTATION_EPSILON
+        # SolverOptions.angle_epsilon where the options have it (the full-body IK's field)
+        prm[K.P_TOL_ORI] = getattr(o, "angle_epsilon", ORIENTATION_EPSILON)
         prm[K.P_MAXIT] = o.max_iterations
         prm[K.P_DAMP] = DAMPING * height
         prm[K.P_MAXSTEP] = min(o.max_angle, 1e6)
