@@ -268,3 +268,15 @@ def test_the_per_frame_goal_solver_reaches_goals_and_moves_only_their_chains(dat
     assert err[0] < 1e-3
     others = np.setdiff1d(np.arange(sk.n_dofs), solver.columns)
     assert np.array_equal(pose[others], values[0][others])
+
+
+def test_a_solve_reports_progress_and_stops_when_asked(data_file):
+    from ikviewer.errors import Cancelled
+
+    sk, values = _load(data_file, "11.asf", "11_01.amc")
+    seen: list[float] = []
+    res = cleanup_feet(sk, values, progress=seen.append)
+    assert seen == sorted(seen) and seen[-1] == 1.0 and len(seen) > 1
+    assert np.array_equal(res.values, cleanup_feet(sk, values).values)  # chunks change nothing
+    with pytest.raises(Cancelled):
+        cleanup_feet(sk, values, progress=lambda f: f < 0.5)

@@ -45,3 +45,7 @@ class InputError(IkViewerError, ValueError):
 
 class ConstraintsError(ParseError):
     """A bad constraints JSON file (``docs/clip-editing.md``); the message names the field."""
+
+
+class Cancelled(IkViewerError):
+    """A long operation was stopped because its progress callback returned False."""

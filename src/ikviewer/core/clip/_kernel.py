@@ -352,7 +352,7 @@ def blend_goals(q, tree, gp, gr, bw, gp2, gr2):
 
 
 @nb.njit(cache=True)
-def solve_frames(src, frames, dofs, tree, gp, gr, wp, wr, bw, prm, disp, err):
+def solve_frames(src, frames, dofs, tree, gp, gr, wp, wr, bw, prm, disp, err, n0, n1):
     """Solve ``frames`` (N,) of ``src`` (F, D) in order. A frame right after a solved one
     starts from that frame's change against the source (over ``cols``); the first frame
     of a run starts from the source. ``bw`` (N, E) is each effector's blend weight: the
@@ -368,7 +368,7 @@ def solve_frames(src, frames, dofs, tree, gp, gr, wp, wr, bw, prm, disp, err):
     wp1, wr1 = np.empty(ne), np.empty(ne)
     gp2, gr2 = np.empty((ne, 3)), np.empty((ne, 3, 3))
     total = 0
-    for n in range(frames.shape[0]):
+    for n in range(n0, n1):
         f = frames[n]
         q[:] = src[f]
         if n > 0 and frames[n - 1] == f - 1:

@@ -28,6 +28,8 @@ from .solve import ClipEdit, solve_clip
 
 #: default blend length on each side of a contact, seconds
 BLEND_SECONDS = 0.2
+#: the root's translation may move where a pin needs it (hip height); without it, a
+#: planted foot out of the leg's reach is missed and the knee snaps straight
 MOVE_ROOT = True
 
 
@@ -116,9 +118,10 @@ def cleanup_feet(
     thresholds: ContactThresholds | None = None,
     blend: float = BLEND_SECONDS,
     options: SolverOptions | None = None,
+    progress=None,
 ) -> Cleanup:
     """Detect the contacts of ``feet`` (default :func:`default_feet`) in ``source`` (F, D)
-    and pin each one; returns a :class:`Cleanup`."""
+    and pin each one; returns a :class:`Cleanup`. ``progress`` as in :func:`solve_clip`."""
     src = np.ascontiguousarray(skeleton.check_pose(source)).reshape(-1, skeleton.n_dofs)
     if feet is None:
         feet = default_feet(skeleton)
@@ -129,7 +132,7 @@ def cleanup_feet(
     fk = forward_kinematics(skeleton, src)
     contacts = detect_contacts(skeleton, fk.ends, feet, frame_rate, thresholds)
     cons = contact_constraints(skeleton, src, contacts, frame_rate, blend, fk)
-    edit = solve_clip(skeleton, src, cons, options, move_root=MOVE_ROOT)
+    edit = solve_clip(skeleton, src, cons, options, move_root=MOVE_ROOT, progress=progress)
     after = forward_kinematics(skeleton, edit.values)
     return Cleanup(
         edit,

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ...errors import InputError
+from ...errors import Cancelled, InputError
 from ..fk import kernel_data
 from ..options import SolverOptions
 from ..skeleton import Skeleton
@@ -29,6 +29,8 @@ ROOT_WEIGHT = 0.1
 #: how strongly an orientation goal pulls: one radian of its error weighs like this many
 #: skeleton heights of position error
 ORIENTATION_SCALE = 0.01
+#: frames solved between two calls of a progress callback
+CHUNK = 256
 #: the orientation error below which a goal counts as met, radians (when the options
 #: have no ``angle_epsilon``)
 ORIENTATION_EPSILON = 1e-3
@@ -115,13 +117,17 @@ class GoalSolver:
         out[self.columns] += disp[0]
         return out, err[0]
 
-    def solve_frames(self, source: np.ndarray, frames: np.ndarray, gp, gr, wp, wr, bw=None):
+    def solve_frames(
+        self, source: np.ndarray, frames: np.ndarray, gp, gr, wp, wr, bw=None, progress=None
+    ):
         """Frames ``frames`` (N,) of ``source`` (F, D) in order, each starting from the
         previous frame's change when it is the frame just before. Goals: ``gp`` (N, E, 3),
         ``gr`` (N, E, 3, 3), weights ``wp``, ``wr`` (N, E); ``bw`` (N, E) blend weights
         (default 1: every goal held fully; a goal at ``b`` in (0, 1) is reached ``b`` of
         the way from where the full goals leave it). Returns the displacement (N, K) over
-        :attr:`columns`, the errors (N, 2) and the solver steps taken."""
+        :attr:`columns`, the errors (N, 2) and the solver steps taken. ``progress``, if
+        given, is called with the fraction done after every :data:`CHUNK` frames; when it
+        returns False the solve stops and raises :class:`~ikviewer.errors.Cancelled`."""
         n = frames.shape[0]
         disp = np.zeros((n, self.columns.size))
         err = np.zeros((n, 2))
@@ -129,11 +135,15 @@ class GoalSolver:
         dofs = (self.columns, self._sw, self._moves, self._reaches)
         tree = (self._bones, self._par, self._ip, self._fp, self._kind, self._eff)
         goals = [np.ascontiguousarray(x, dtype=np.float64) for x in (gp, gr, wp, wr, bw)]
-        steps = K.solve_frames(
-            np.ascontiguousarray(source, dtype=np.float64),
-            np.ascontiguousarray(frames, dtype=np.int64),
-            dofs, tree, *goals, self._prm, disp, err,
-        )  # fmt: skip
+        src = np.ascontiguousarray(source, dtype=np.float64)
+        fr = np.ascontiguousarray(frames, dtype=np.int64)
+        steps = 0
+        step = n if progress is None else CHUNK
+        for n0 in range(0, n, max(step, 1)):
+            n1 = min(n, n0 + step)
+            steps += K.solve_frames(src, fr, dofs, tree, *goals, self._prm, disp, err, n0, n1)
+            if progress is not None and progress(n1 / n) is False:
+                raise Cancelled(f"stopped after {n1} of {n} frames")
         return disp, err, int(steps)
 
     def _goals(self, positions, orientations, wpos, wori, n):

@@ -67,8 +67,12 @@ def solve_clip(
     constraints: Sequence[Constraint],
     options: SolverOptions | None = None,
     move_root: bool = True,
+    progress=None,
 ) -> ClipEdit:
-    """The edited motion of ``source`` (F, D) under ``constraints``; see the module doc."""
+    """The edited motion of ``source`` (F, D) under ``constraints``; see the module doc.
+
+    ``progress(fraction) -> bool | None``, if given, is called as the solve goes (for a
+    progress bar); returning False stops it (:class:`~ikviewer.errors.Cancelled`)."""
     sk = skeleton
     src = np.ascontiguousarray(sk.check_pose(source), dtype=np.float64).reshape(-1, sk.n_dofs)
     n = src.shape[0]
@@ -86,7 +90,7 @@ def solve_clip(
     gp, gr, wp, wr, bw = _goal_tracks(sk, cons, weights, bones, fk)
     frames = np.nonzero(full.any(axis=0))[0]
     disp, err, steps = solver.solve_frames(
-        src, frames, gp[frames], gr[frames], wp[frames], wr[frames], bw[frames]
+        src, frames, gp[frames], gr[frames], wp[frames], wr[frames], bw[frames], progress
     )
     d = np.zeros((n, solver.columns.size))
     d[frames] = disp
