@@ -23,7 +23,7 @@ from pathlib import Path
 _FENCE = re.compile(r"^```(\w*)\s*$")
 _INLINE = re.compile(r"`(ikviewer [^`]+)`")
 _FILE = re.compile(r"\S\.(asf|amc|bvh|json|png)\b", re.I)
-_PLACEHOLDER = re.compile(r"\[|\b[A-Z][A-Z_]+\.[a-zA-Z]+\b|\bN\b|\.\.\.|\|")
+_PLACEHOLDER = re.compile(r"\[|\b[A-Z][A-Z_]*\.[a-zA-Z]+\b|\bN\b|\.\.\.|\|")
 
 
 @dataclass

@@ -360,6 +360,10 @@ def build_parser() -> argparse.ArgumentParser:
     from .cli_solve import add_solve_parser
 
     add_solve_parser(sub, cmd_solve)
+
+    from . import cli_clip
+
+    cli_clip.add_parsers(sub)
     try:
         from .app import commands as app_commands
     except ImportError:
@@ -373,7 +377,7 @@ def with_default_command(argv: list[str]) -> list[str]:
     """``view`` is the default: ``ikviewer``, ``ikviewer FILE.asf [FILE.amc]``,
     ``ikviewer FILE.bvh`` and
     ``ikviewer --option ...`` all open the viewer."""
-    known = {"view", "render", "info", "fk", "solve", "convert", "-h", "--help"}
+    known = {"view", "render", "info", "fk", "solve", "convert", "edit", "batch", "-h", "--help"}
     if (
         not argv
         or argv[0] not in known

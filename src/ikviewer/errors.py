@@ -45,3 +45,11 @@ class BvhError(ParseError):
 
 class InputError(IkViewerError, ValueError):
     """A bad argument given to the API (an unknown bone, a NaN target, a wrong shape...)."""
+
+
+class ConstraintsError(ParseError):
+    """A bad constraints JSON file (``docs/clip-editing.md``); the message names the field."""
+
+
+class Cancelled(IkViewerError):
+    """A long operation was stopped because its progress callback returned False."""

@@ -16,7 +16,13 @@ from pathlib import Path
 
 #: the modules of compiled kernels (add a new kernel module here): their cache is checked
 #: before first use, so that a cold start says it is compiling rather than look hung
-KERNEL_MODULES = ("_kernels", "_ik_kernel", "_amc_kernel", "_body_kernel", "_bvh_kernel")
+KERNEL_MODULES = (
+    "_kernels",
+    "_ik_kernel",
+    "_amc_kernel",
+    "_body_kernel",
+    "_bvh_kernel",
+)
 _announced = False
 
 
@@ -122,6 +128,9 @@ def compile_all() -> float:
     solver.solve(mo.values[0], [0.5, 1.2, 0.3])
     solve_body(sk, mo.values[0], [Effector("b", position=[0.5, 1.2, 0.3])])
     parse_bvh(format_bvh(sk, mo))
+    from .clip import warm_up as warm_up_clip
+
+    warm_up_clip()
     return time.perf_counter() - t0
 
 
