@@ -136,14 +136,44 @@ def make_app(case: str):
     return ViewerApp(size=SIZE, settings=Settings(), save_settings=False)
 
 
-def run_case(case: str, frames: int, full_rate: bool = False) -> dict:
+#: frame-time tier configurations (presenter.Tiers fields switched on); "shipped" is all
+TIER_CONFIGS = {
+    "none": (),
+    "backdrop_cache": ("backdrop_cache",),
+    "cache_scene": ("cache_scene",),
+    "cache_scene+low_res_moving": ("cache_scene", "low_res_moving"),
+    "cache_scene+partial_present": ("cache_scene", "partial_present"),
+    "cache_scene+partial_present+throttle_panels": (
+        "cache_scene",
+        "partial_present",
+        "throttle_panels",
+    ),
+    "shipped": (
+        "cache_scene",
+        "partial_present",
+        "throttle_panels",
+        "low_res_moving",
+        "backdrop_cache",
+    ),
+}
+
+
+def run_case(case: str, frames: int, full_rate: bool = False, tiers: str | None = None) -> dict:
     """In this process: open the window, run ``frames`` frames, return the stamps.
     ``full_rate``: the panels are redrawn every frame (View > Panels at full frame rate),
-    not only ~30 times a second while not in use."""
+    not only ~30 times a second while not in use. ``tiers``: a name of TIER_CONFIGS
+    (only those frame-time tricks on)."""
     from imgui_bundle import imgui
 
+    from ikviewer.app.presenter import Tiers
+
     app = make_app(case)
-    app.tiers.throttle_panels = not full_rate
+    if tiers is not None:
+        app.tiers = Tiers.none()
+        for name in TIER_CONFIGS[tiers]:
+            setattr(app.tiers, name, True)
+    else:
+        app.tiers.throttle_panels = not full_rate
     presented: list[int] = []
     stamps: list[float] = []
     info = {"drag_frames": 0, "solved_frames": 0, "scene_draws": 0}
@@ -197,8 +227,9 @@ def run_case(case: str, frames: int, full_rate: bool = False) -> dict:
     return info
 
 
-def child_case(case: str, frames: int, env, full_rate: bool = False) -> dict:
+def child_case(case: str, frames: int, env, full_rate: bool = False, tiers=None) -> dict:
     extra = ["--full-rate-panels"] if full_rate else []
+    extra += ["--tier-config", tiers] if tiers else []
     r = subprocess.run(
         [sys.executable, __file__, "--child", case, "--frames", str(frames), *extra],
         capture_output=True,
@@ -261,6 +292,36 @@ def profile_case(case: str, frames: int) -> None:
     ps.sort_stats("cumulative").print_stats(40)
 
 
+def tier_table(frames: int, env) -> None:
+    """Median / p99 frame time of each case under each tier configuration (one run each,
+    in this order), and each tier's own gain over its prerequisite configuration."""
+    print(machine())
+    print(f"DISPLAY={os.environ['DISPLAY']}; window {SIZE[0]}x{SIZE[1]}; {frames} frames\n")
+    cases = ("idle", "drag", "playback")
+    got = {
+        (t, c): np.asarray(child_case(c, frames, env, tiers=t)["frame_ms"])
+        for t in TIER_CONFIGS
+        for c in cases
+    }
+    rows = []
+    for t in TIER_CONFIGS:
+        rows.append([t] + [f"{pct(got[t, c], 50):.2f} / {pct(got[t, c], 99):.2f}" for c in cases])
+    print(table(["tiers on", *(f"{c} median / p99 ms" for c in cases)], rows))
+    print()
+    base = {
+        "backdrop_cache": "none",
+        "cache_scene": "none",
+        "cache_scene+low_res_moving": "cache_scene",
+        "cache_scene+partial_present": "cache_scene",
+        "cache_scene+partial_present+throttle_panels": "cache_scene+partial_present",
+    }
+    rows = []
+    for t, b in base.items():
+        gains = [pct(got[b, c], 50) - pct(got[t, c], 50) for c in cases]
+        rows.append([f"{t} (vs {b})"] + [f"{g:+.2f}" for g in gains])
+    print(table(["tier", *(f"{c} median gain ms" for c in cases)], rows))
+
+
 # --------------------------------------------------------------------------- main
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -269,6 +330,12 @@ def main() -> None:
     ap.add_argument("--profile", choices=("idle", "drag", "playback"))
     ap.add_argument("--child", choices=("idle", "drag", "playback"), help=argparse.SUPPRESS)
     ap.add_argument("--full-rate-panels", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--tier-config", choices=tuple(TIER_CONFIGS), help=argparse.SUPPRESS)
+    ap.add_argument(
+        "--tiers",
+        action="store_true",
+        help="measure each frame-time tier alone (idle, drag, playback per configuration)",
+    )
     args = ap.parse_args()
     frames = args.frames or (130 if args.quick else 330)
     if not os.environ.get("DISPLAY"):
@@ -277,7 +344,7 @@ def main() -> None:
             "and `export DISPLAY=:91`"
         )
     if args.child:
-        info = run_case(args.child, frames, args.full_rate_panels)
+        info = run_case(args.child, frames, args.full_rate_panels, args.tier_config)
         print("BENCH_JSON " + json.dumps(info), flush=True)
         return
     with tempfile.TemporaryDirectory() as cfg:
@@ -285,6 +352,9 @@ def main() -> None:
         env = _env(cfg)
         if args.profile:
             profile_case(args.profile, frames)
+            return
+        if args.tiers:
+            tier_table(frames, env)
             return
         print(machine())
         print(

@@ -113,6 +113,15 @@ class FileDialogs:
             dlg.open(action, spec.title, imgui_filter(action), False, folder)
         self._imgui[action] = folder
 
+    def close_all(self) -> None:
+        """End the system dialogs still open (at quit: nothing waits for them)."""
+        for native in self._native.values():
+            try:
+                native.kill()
+            except Exception:  # noqa: BLE001 - it may have ended already
+                pass
+        self._native.clear()
+
     def poll(self) -> list[tuple[str, str]]:
         """(action, path) of the dialogs that closed with a choice this frame."""
         from imgui_bundle import im_file_dialog as ifd

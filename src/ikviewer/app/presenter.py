@@ -8,7 +8,11 @@ be switched one by one (``Tiers``):
   promise it); off: the whole cached image is put on screen every frame;
 - ``throttle_panels``: with the mouse away and nothing in use, the panels are redrawn
   ``PANEL_REFRESH_HZ`` times a second (their pixels stay on screen in between; needs
-  ``partial_present``).
+  ``partial_present``);
+- ``low_res_moving``: while the view changes every frame it is drawn at
+  ``interactive_scale`` of the resolution (needs ``cache_scene``);
+- ``backdrop_cache``: the renderer copies the gradient and grid from a cached image while
+  the camera holds still (render/backdrop.py).
 
 The decisions (is a panel redraw due, which rectangles did the GUI cover) are pure
 functions of what ImGui reported last frame.
@@ -48,6 +52,13 @@ class Tiers:
     cache_scene: bool = True
     partial_present: bool = True
     throttle_panels: bool = True
+    low_res_moving: bool = True
+    backdrop_cache: bool = True
+
+    @classmethod
+    def none(cls) -> Tiers:
+        """Every trick off: the scene drawn whole every frame."""
+        return cls(False, False, False, False, False)
 
 
 @dataclass(frozen=True)
@@ -188,6 +199,8 @@ class Presenter:
         w, h = int(io.display_size.x * sx), int(io.display_size.y * sy)
         if w <= 0 or h <= 0:
             return
+        if not self.tiers.backdrop_cache:
+            self.renderer.backdrop.cache_backdrop = False
         if not self.tiers.cache_scene:
             self.panels_live = self.playback_live = True
             self.renderer.render(app.build_scene(), app.view.camera, viewport=(0, 0, w, h))
@@ -204,6 +217,7 @@ class Presenter:
         if self._cache is None:
             self._cache = CachedSceneView(ctx, self.renderer, self.interactive_scale)
         cache = self._cache
+        cache.interactive_scale = self.interactive_scale if self.tiers.low_res_moving else 1.0
         before = cache.draws
         keeps = bool(self.screen_keeps_content) and self.tiers.partial_present
         cache.screen_keeps_content = keeps

@@ -210,6 +210,7 @@ class ViewerApp:
     def before_exit(self) -> None:
         for job in self.state.jobs:
             job.cancel()
+        self.dialogs.close_all()
         if self.window is not None:
             try:
                 import glfw
