@@ -168,3 +168,14 @@ def test_covered_rects_skip_the_panel_and_opaque_windows():
 def test_covered_rects_flip_a_window_to_framebuffer_rows():
     r = covered_rects([("Controls", (10, 30), (100, 50))], 720, (1, 1), 370)
     assert r == [(8, 720 - 80 - 2, 112, 720 - 30 + 2)]
+
+
+def test_a_window_placed_beside_a_point_never_covers_it():
+    from ikviewer.app.layout import beside
+
+    rect = (0.0, 20.0, 910.0, 620.0)
+    for point in ((550.0, 324.0), (100.0, 100.0), (900.0, 600.0), (455.0, 320.0)):
+        (x, y), (w, h) = beside(point, rect, (600.0, 540.0))
+        assert w > 0 and h > 0
+        assert not (x - 40 <= point[0] <= x + w + 40 and y - 40 <= point[1] <= y + h + 40)
+        assert rect[0] <= x and x + w <= rect[2] and rect[1] <= y and y + h <= rect[3]

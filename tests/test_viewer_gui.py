@@ -990,15 +990,18 @@ def test_help_controls_opens_away_from_the_ball(app):
 def test_escape_closes_an_open_menu(app):
     def test(app, ctx, out):
         ctx.yield_(2)
+        io = imgui.get_io()  # as in the app: ImGui's keyboard navigation does not do it
+        io.config_flags &= ~imgui.ConfigFlags_.nav_enable_keyboard
         ctx.menu_click("##MainMenuBar/File")
         ctx.yield_()
         out["open"] = imgui.is_popup_open("", imgui.PopupFlags_.any_popup_id)
         ctx.key_press(imgui.Key.escape)
         ctx.yield_(2)
         out["closed"] = not imgui.is_popup_open("", imgui.PopupFlags_.any_popup_id)
+        out["error"] = app.state.error
 
     out = run(app, test)
-    assert out["open"] and out["closed"]
+    assert out["open"] and out["closed"] and out["error"] is None
 
 
 def test_cancel_in_the_progress_window_stops_a_save(wave_app, tmp_path, monkeypatch):
@@ -1081,7 +1084,7 @@ def test_at_800x600_the_panel_is_narrow_and_the_time_fits(default_asf):
         ctx.yield_(3)
         bar = ctx.window_info("//Playback").window
         slider = ctx.item_info("//Playback/##frame").rect_full
-        text = imgui.calc_text_size(f"{st.clock.time:.2f} / {st.clock.duration:.2f} s").x
+        text = imgui.calc_text_size(f"{st.clock.time:.3f} / {st.clock.duration:.3f} s").x
         out["room"] = bar.pos.x + bar.size.x - slider.max.x - text
         out["panel"] = app.panel_width
 

@@ -88,7 +88,21 @@ def cmd_view(args) -> int:
         raise IkViewerError(f"cannot open the viewer window: {exc}") from None
     if args.screenshot:
         print(f"wrote {args.screenshot}")
-    return 2 if load_error is not None else 0
+    status = 2 if load_error is not None else 0
+    if _run_as_the_ikviewer_command():
+        # the window is closed and the settings saved: leave without the ~0.5-2 s the
+        # interpreter takes to tear down the compiled kernels and GL libraries
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+    return status
+
+
+def _run_as_the_ikviewer_command() -> bool:
+    """Whether this process is the ``ikviewer`` command (or ``python -m ikviewer``), not
+    a program that called ``cli.main`` itself."""
+    p = Path(sys.argv[0]) if sys.argv and sys.argv[0] else Path()
+    return p.name == "ikviewer" or (p.name == "__main__.py" and p.parent.name == "ikviewer")
 
 
 def _open_state(asf, amc, settings):

@@ -30,7 +30,7 @@ def close_open_menus() -> bool:
     """Close every open popup and menu; True when one was open."""
     if not imgui.is_popup_open("", imgui.PopupFlags_.any_popup_id):
         return False
-    imgui.internal.close_popups_over_window(None, False)
+    imgui.internal.close_popup_to_level(0, True)
     return True
 
 

@@ -77,25 +77,32 @@ def _centre_in_rect(camera: OrbitCamera, centre, size, rect: Rect) -> None:
     camera.home_pivot = camera.pivot.copy()
 
 
-def away_from(point: tuple[float, float], rect: Rect, box: tuple[float, float]) -> tuple:
-    """Top-left corner for a window of size ``box`` inside ``rect``, in the corner of the
-    rectangle farthest from ``point`` (e.g. the ball on screen)."""
+def beside(
+    point: tuple[float, float], rect: Rect, want: tuple[float, float], clearance: float = 48.0
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(top-left, size) of a window that shows as much as it can of ``want`` (w, h)
+    inside ``rect`` without covering ``point`` (e.g. the ball on screen, ``clearance``
+    pixels around it): the largest of the four bands left, right, above and below the
+    point. A point outside ``rect`` leaves the whole of it."""
     x0, y0, x1, y1 = rect
-    bw, bh = box
-    corners = [
-        (x0 + GAP, y0 + GAP),
-        (x1 - bw - GAP, y0 + GAP),
-        (x0 + GAP, y1 - bh - GAP),
-        (x1 - bw - GAP, y1 - bh - GAP),
-    ]
     px, py = point
-    if not (math.isfinite(px) and math.isfinite(py)):
-        return corners[0]
+    if not (math.isfinite(px) and math.isfinite(py)) or not (x0 <= px <= x1 and y0 <= py <= y1):
+        bands = [rect]
+    else:
+        bands = [
+            (x0, y0, px - clearance, y1),
+            (px + clearance, y0, x1, y1),
+            (x0, y0, x1, py - clearance),
+            (x0, py + clearance, x1, y1),
+        ]
 
-    def dist(c):
-        cx = min(max(px, c[0]), c[0] + bw)
-        cy = min(max(py, c[1]), c[1] + bh)
-        return np.hypot(px - cx, py - cy)
+    def fit(b):
+        w = min(want[0], max(0.0, b[2] - b[0] - 2 * GAP))
+        h = min(want[1], max(0.0, b[3] - b[1] - 2 * GAP))
+        return w * h, w, h, b
 
-    best = max(corners, key=dist)
-    return (max(x0, best[0]), max(y0, best[1]))
+    _, w, h, b = max((fit(b) for b in bands), key=lambda t: t[0])
+    # next to the point within its band
+    bx = b[2] - GAP - w if b[2] < px else b[0] + GAP
+    by = b[3] - GAP - h if b[3] < py else b[1] + GAP
+    return (bx, by), (w, h)

@@ -8,14 +8,14 @@ from pathlib import Path
 from imgui_bundle import imgui
 
 from ..keymap import MOUSE, key_rows
-from ..layout import away_from
+from ..layout import beside
 
 _FIXED = (
     imgui.WindowFlags_.no_title_bar
     | imgui.WindowFlags_.no_resize
     | imgui.WindowFlags_.no_saved_settings
 )
-CONTROLS_SIZE = (560.0, 520.0)
+CONTROLS_SIZE = (600.0, 540.0)
 
 
 def banner(app) -> None:
@@ -62,24 +62,28 @@ def progress(app) -> None:
 
 
 def controls_window(app) -> None:
-    if not app.ui.show_controls:
+    """Help > Controls, from the key map, placed beside the ball (never over it)."""
+    ui = app.ui
+    if not ui.show_controls:
         return
-    rect = app.free_rect()
-    ball = app.screen_position(app.state.target)
-    if imgui.is_window_appearing() or app.ui.controls_placed is None:
-        app.ui.controls_placed = away_from(ball, rect, CONTROLS_SIZE)
-    imgui.set_next_window_pos(app.ui.controls_placed, imgui.Cond_.appearing)
-    imgui.set_next_window_size(CONTROLS_SIZE, imgui.Cond_.appearing)
-    _, app.ui.show_controls = imgui.begin("Controls", True)
-    for rows in (MOUSE, key_rows()):
-        for k, v in rows:
-            imgui.text(k)
-            imgui.same_line(250)
-            imgui.text_disabled(v)
-        imgui.separator()
+    if ui.controls_placed is None:
+        ball = app.screen_position(app.state.target)
+        ui.controls_placed = beside(ball, app.free_rect(), CONTROLS_SIZE)
+    pos, size = ui.controls_placed
+    imgui.set_next_window_pos(pos, imgui.Cond_.appearing)
+    imgui.set_next_window_size(size, imgui.Cond_.appearing)
+    _, ui.show_controls = imgui.begin("Controls", True)
+    if imgui.begin_table("##controls", 2, imgui.TableFlags_.sizing_stretch_prop):
+        for k, v in (*MOUSE, ("", ""), *key_rows()):
+            imgui.table_next_row()
+            imgui.table_next_column()
+            imgui.text_wrapped(k)
+            imgui.table_next_column()
+            imgui.text_wrapped(v)
+        imgui.end_table()
     imgui.end()
-    if not app.ui.show_controls:
-        app.ui.controls_placed = None
+    if not ui.show_controls:
+        ui.controls_placed = None
 
 
 def bone_tooltip(app) -> None:

@@ -50,7 +50,7 @@ def _controls(app) -> None:
         app.do("next_frame")
     tip("next frame (Right)")
     imgui.same_line()
-    time_text = f"{c.time:.2f} / {c.duration:.2f} s"
+    time_text = f"{c.time:.3f} / {c.duration:.3f} s"
     room = imgui.calc_text_size(time_text).x + imgui.get_style().item_spacing.x
     imgui.push_item_width(-room)
     changed, f = imgui.slider_int("##frame", c.frame, 0, n - 1, f"frame %d / {n - 1}")
