@@ -179,3 +179,19 @@ def test_a_window_placed_beside_a_point_never_covers_it():
         assert w > 0 and h > 0
         assert not (x - 40 <= point[0] <= x + w + 40 and y - 40 <= point[1] <= y + h + 40)
         assert rect[0] <= x and x + w <= rect[2] and rect[1] <= y and y + h <= rect[3]
+
+
+def test_the_window_may_idle_only_while_nothing_moves(default_asf):
+    from ikviewer.app.document import state_from_files
+    from ikviewer.app.presenter import nothing_moves
+    from ikviewer.app.view import Drag, ViewState
+
+    st = state_from_files(default_asf)
+    view = ViewState()
+    st.solve_until_done(50)
+    assert nothing_moves(st, view)
+    st.set_target(st.target + 1.0)
+    assert not nothing_moves(st, view)  # IK has work to do
+    st.solve_until_done(50)
+    view.drag = Drag("orbit", 0, (0.0, 0.0))
+    assert not nothing_moves(st, view)

@@ -84,3 +84,12 @@ def chain_for_choice(
     if other == bone:
         other = changed = other_bone_for(sk, bone, role)
     return (bone, other, changed) if role == "start" else (other, bone, changed)
+
+
+def reach_point(sk: Skeleton, fk, start: int, end: int) -> np.ndarray:
+    """A point the chain reaches with a gentle move (3,): from the end effector, 30% of
+    the chain's reach forward and up (the root's +Z, the CMU front, and +Y)."""
+    reach = chain_reach(sk, start, end)
+    rot = fk.rotations[0] if sk.n_bones else np.eye(3)
+    d = rot @ np.array([0.0, 0.0, 1.0]) + 0.6 * (rot @ np.array([0.0, 1.0, 0.0]))
+    return fk.ends[end] + 0.3 * reach * d / np.linalg.norm(d)

@@ -82,6 +82,7 @@ def cmd_view(args) -> int:
         quit_after_frames=args.quit_after_frames,
         screenshot=args.screenshot,
     )
+    app.tiers.idle_sleep = True  # few frames while nothing moves (presenter.Tiers)
     try:
         app.run()
     except RuntimeError as exc:  # the runner asserts when no window can be made

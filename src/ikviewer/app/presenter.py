@@ -12,7 +12,11 @@ be switched one by one (``Tiers``):
 - ``low_res_moving``: while the view changes every frame it is drawn at
   ``interactive_scale`` of the resolution (needs ``cache_scene``);
 - ``backdrop_cache``: the renderer copies the gradient and grid from a cached image while
-  the camera holds still (render/backdrop.py).
+  the camera holds still (render/backdrop.py);
+- ``idle_sleep``: hello_imgui's idling (a few frames a second, and a frame at once on
+  input) while nothing moves: no IK to run, no playback, no drag, no job (see
+  :func:`nothing_moves`). Off unless the ``view`` command turns it on: scripted runs and
+  the benchmark count frames.
 
 The decisions (is a panel redraw due, which rectangles did the GUI cover) are pure
 functions of what ImGui reported last frame.
@@ -27,6 +31,7 @@ from dataclasses import dataclass
 from imgui_bundle import imgui
 
 from . import imgui_internals
+from .scene_view import scene_key, view_key
 
 #: how often the panels are redrawn while not in use (see panels_due)
 PANEL_REFRESH_HZ = 30.0
@@ -54,11 +59,19 @@ class Tiers:
     throttle_panels: bool = True
     low_res_moving: bool = True
     backdrop_cache: bool = True
+    idle_sleep: bool = False
 
     @classmethod
     def none(cls) -> Tiers:
         """Every trick off: the scene drawn whole every frame."""
-        return cls(False, False, False, False, False)
+        return cls(False, False, False, False, False, False)
+
+
+def nothing_moves(state, view) -> bool:
+    """Whether the next frame would look like this one unless the user does something:
+    the solve is done (or off), no playback, no drag, no background job."""
+    solving = state.ik_enabled and state.dirty
+    return not (solving or state.clock.playing or view.drag is not None or state.jobs)
 
 
 @dataclass(frozen=True)
@@ -246,12 +259,12 @@ class Presenter:
         if over is None:
             cache.repaint_all()  # a modal dims everything: the whole view this frame
         cache.draw(
-            app.scene_key(w, h),
+            scene_key(app.state, app.view, (w, h)),
             app.build_scene,
             app.view.camera,
             (w, h),
             visible_width=w - covered if covered else None,
-            view_key=app.view_key(),
+            view_key=view_key(app.state, app.view),
             covered=over or (),
         )
         self._probe_after(frame)

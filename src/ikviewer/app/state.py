@@ -17,7 +17,7 @@ from ..core.ik import IKResult, IKSolver
 from ..core.options import PRESETS, SolverOptions
 from ..core.skeleton import Motion, Skeleton
 from ..errors import IkViewerError, InputError
-from .chains import chain_for_choice, chain_reach, default_chain
+from .chains import chain_for_choice, default_chain, reach_point
 from .history import UndoHistory
 from .jobs import Job, JobQueue
 from .playback import PlaybackClock
@@ -138,15 +138,9 @@ class AppState:
         self._fk = None
 
     def default_target(self) -> np.ndarray:
-        """A point the chain reaches with a gentle move: from the end effector, 30% of the
-        chain's reach forward and up (the root's +Z, the CMU front, and +Y)."""
-        sk, fk = self.skeleton, self.fk
-        reach = chain_reach(sk, self.start_bone, self.end_bone)
-        rot = fk.rotations[0] if sk.n_bones else np.eye(3)
-        forward, up = rot @ np.array([0.0, 0.0, 1.0]), rot @ np.array([0.0, 1.0, 0.0])
-        d = forward + 0.6 * up
-        t = fk.ends[self.end_bone] + 0.3 * reach * d / np.linalg.norm(d)
-        return self.clamp_target(t)
+        """Where the ball starts: within easy reach of the chain (``chains.reach_point``)."""
+        pt = reach_point(self.skeleton, self.fk, self.start_bone, self.end_bone)
+        return self.clamp_target(pt)
 
     def scene_points(self) -> np.ndarray:
         """(N, 3) points to frame the camera on: the pose's joints, the ball and the

@@ -24,7 +24,7 @@ from . import document
 from .actions import action_table
 from .files import FileActions, save_window_png
 from .layout import frame_in_rect, free_rect, home_in_rect, initial_panel_width
-from .presenter import OUT_OF_SIGHT, Tiers
+from .presenter import OUT_OF_SIGHT, Tiers, nothing_moves
 from .runner import release_current_egl_context, runner_params
 from .settings import Settings
 from .state import AppState, describe_exception
@@ -288,6 +288,9 @@ class ViewerApp:
         overlays.progress(self)
         overlays.controls_window(self)
         overlays.bone_tooltip(self)
+        if self.runner_params is not None:
+            idle = self.tiers.idle_sleep and nothing_moves(self.state, self.view)
+            self.runner_params.fps_idling.enable_idling = idle
 
     def _follow_generation(self) -> None:
         """A new skeleton or motion: frame it (again the next frame, once the panels'
@@ -327,16 +330,6 @@ class ViewerApp:
         from .scene_view import scene_for
 
         return scene_for(self.state, self.view)
-
-    def view_key(self) -> tuple:
-        from .scene_view import view_key
-
-        return view_key(self.state, self.view)
-
-    def scene_key(self, w: int, h: int) -> tuple:
-        from .scene_view import scene_key
-
-        return scene_key(self.state, self.view, (w, h))
 
 
 def _open_files(skeleton_path, motion_path, settings) -> AppState:
