@@ -5,6 +5,16 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
+#: names ImGui and its add-ons give their own windows
+DEBUG_WINDOW = "Debug##Default"  # ImGui's implicit window
+MENU_BAR_WINDOW = "##MainMenuBar"
+GIZMO_WINDOW = "gizmo"  # ImGuizmo's input window (it draws through the background list)
+TOOLTIP_PREFIX = "##Tooltip"
+
+
+def is_tooltip(name: str) -> bool:
+    return name.startswith(TOOLTIP_PREFIX)
+
 
 def last_frame_windows() -> list[tuple[str, tuple[float, float], tuple[float, float]]]:
     """(name, (x, y), (w, h)) of every ImGui window drawn in the last frame (asked

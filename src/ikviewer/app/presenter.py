@@ -37,11 +37,11 @@ from .scene_view import scene_key, view_key
 PANEL_REFRESH_HZ = 30.0
 #: ImGui windows that never cover the scene: the panel (its area is not the scene's),
 #: ImGuizmo's input window (it draws through the background list) and the debug window
-NOT_OVER_SCENE = ("IK", "gizmo", "Debug##Default")
+NOT_OVER_SCENE = ("IK", imgui_internals.GIZMO_WINDOW, imgui_internals.DEBUG_WINDOW)
 #: opaque windows over the scene: they cover their rectangle again every frame
 OPAQUE = ("Playback",)
 #: the windows the viewer always shows (any other one stops the panels' throttling)
-KNOWN_WINDOWS = (*NOT_OVER_SCENE, *OPAQUE, "##MainMenuBar")
+KNOWN_WINDOWS = (*NOT_OVER_SCENE, *OPAQUE, imgui_internals.MENU_BAR_WINDOW)
 #: x offset that puts a window out of sight for a frame (its pixels stay on screen)
 OUT_OF_SIGHT = 100_000.0
 #: three distinct marker colours for the back-buffer check (8-bit RGB)
