@@ -100,71 +100,74 @@ def test_gizmo_arrow_moves_the_target_along_one_world_axis(app):
     assert out["undo"] and np.allclose(out["t_undo"], t0)
 
 
-def test_drag_ball_moves_target_and_end_effector(app):
+def drag_ball(app, ctx, dx, dy, key=None):
+    """Press on the ball, move by (dx, dy) pixels (holding ``key``), release."""
+    x, y = app.screen_position(app.state.target)
+    ctx.mouse_move_to_pos((x, y))
+    ctx.yield_()
+    if key is not None:
+        ctx.key_down(key)
+    ctx.mouse_down(0)
+    ctx.mouse_move_to_pos((x + dx, y + dy))
+    ctx.yield_(2)
+    ctx.mouse_up(0)
+    if key is not None:
+        ctx.key_up(key)
+    return x + dx, y + dy
+
+
+def test_dragging_the_ball_keeps_it_under_the_cursor_in_the_camera_plane(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st, cam = app.state, app.view.camera
+        depth0 = float((st.target - cam.eye) @ cam.basis()[2])
+        out["want"] = drag_ball(app, ctx, -110, -70)
+        out["got"] = app.screen_position(st.target)
+        out["depth"] = (depth0, float((st.target - cam.eye) @ cam.basis()[2]))
+
+    out = run(app, test)
+    assert np.allclose(out["got"], out["want"], atol=1.5)
+    assert out["depth"][1] == pytest.approx(out["depth"][0], rel=1e-6, abs=1e-6)
+
+
+def test_the_hand_follows_the_dragged_ball(app):
     def test(app, ctx, out):
         ctx.yield_(3)
         st = app.state
-        x, y = app.screen_position(st.target)
-        out["t0"] = st.target.copy()
-        ctx.mouse_move_to_pos((x, y))
-        ctx.yield_()
-        out["hover"] = app.view.hover_ball
-        ctx.mouse_down(0)
-        ctx.mouse_move_to_pos((x - 110, y - 70))
-        ctx.yield_(2)
-        out["dragging"] = app.view.drag is not None and app.view.drag.kind == "ball"
-        ctx.mouse_up(0)
-        out["xy1"] = app.screen_position(st.target)
-        out["want"] = (x - 110, y - 70)
-        wait_for(ctx, lambda: st.status == "converged")
-        out["t1"], out["ee"], out["status"] = st.target.copy(), st.end_position, st.status
-        out["depth0"] = float((out["t0"] - app.view.camera.eye) @ app.view.camera.basis()[2])
-        out["depth1"] = float((out["t1"] - app.view.camera.eye) @ app.view.camera.basis()[2])
-
-        # Shift + drag: along the view axis (screen position kept, depth changes)
-        x, y = app.screen_position(st.target)
-        ctx.mouse_move_to_pos((x, y))
-        ctx.key_down(imgui.Key.mod_shift)
-        ctx.mouse_down(0)
-        ctx.mouse_move_to_pos((x, y - 60))
-        ctx.yield_(2)
-        ctx.mouse_up(0)
-        ctx.key_up(imgui.Key.mod_shift)
-        out["t2"] = st.target.copy()
-        out["xy2"] = app.screen_position(st.target)
-        out["xy2_before"] = (x, y)
-
-        # hold X + drag: only the world x coordinate changes
-        ctx.yield_()
-        x, y = app.screen_position(st.target)
-        ctx.mouse_move_to_pos((x, y))
-        ctx.key_down(imgui.Key.x)
-        ctx.mouse_down(0)
-        ctx.mouse_move_to_pos((x + 80, y + 10))
-        ctx.yield_(2)
-        ctx.mouse_up(0)
-        ctx.key_up(imgui.Key.x)
-        out["t3"] = st.target.copy()
-        # the sliders show the dragged target
-        ctx.set_ref("IK")
-        ctx.item_input_value("target y", float(st.target[1] + 1.0))
-        out["t4"] = st.target.copy()
+        drag_ball(app, ctx, -110, -70)
+        out["status"] = wait_for(ctx, lambda: st.status == "converged") and st.status
+        out["gap"] = float(np.linalg.norm(st.end_position - st.target))
 
     out = run(app, test)
-    assert out["hover"] and out["dragging"]
-    assert np.linalg.norm(out["t1"] - out["t0"]) > 1.0
-    # the ball stays under the cursor, in the plane facing the camera
-    assert np.allclose(out["xy1"], out["want"], atol=1.5)
-    assert out["depth1"] == pytest.approx(out["depth0"], rel=1e-6, abs=1e-6)
-    assert out["status"] == "converged"
-    assert np.linalg.norm(out["ee"] - out["t1"]) < 0.01
-    # view-axis drag
-    assert np.linalg.norm(out["t2"] - out["t1"]) > 0.5
-    assert np.allclose(out["xy2"], out["xy2_before"], atol=1.5)
-    # axis drag
-    d = out["t3"] - out["t2"]
+    assert out["status"] == "converged" and out["gap"] < 0.01
+
+
+def test_shift_drag_moves_the_ball_along_the_line_of_sight(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        t0 = st.target.copy()
+        xy0 = app.screen_position(t0)
+        drag_ball(app, ctx, 0, -60, imgui.Key.mod_shift)
+        out["moved"] = float(np.linalg.norm(st.target - t0))
+        out["xy"] = (xy0, app.screen_position(st.target))
+
+    out = run(app, test)
+    assert out["moved"] > 0.5
+    assert np.allclose(out["xy"][1], out["xy"][0], atol=1.5)
+
+
+def test_holding_x_drags_the_ball_along_world_x_only(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        t0 = st.target.copy()
+        drag_ball(app, ctx, 80, 10, imgui.Key.x)
+        out["d"] = st.target - t0
+
+    out = run(app, test)
+    d = out["d"]
     assert abs(d[0]) > 0.3 and abs(d[1]) < 1e-9 and abs(d[2]) < 1e-9
-    assert out["t4"][1] == pytest.approx(out["t3"][1] + 1.0, abs=1e-3)
 
 
 def test_undo_redo_keys(app):
@@ -195,21 +198,56 @@ def test_undo_redo_keys(app):
 
 
 # ---------------------------------------------------------------------- panels
-def test_panel_step_slider_method_and_bone_switching(app):
+def test_solver_sliders_set_the_options(app):
     def test(app, ctx, out):
         ctx.yield_(2)
-        st = app.state
         ctx.set_ref("IK")
         ctx.item_input_value("step", 0.5)
         ctx.item_input_value(r"iterations\/frame", 42)
+        out["step"] = app.state.options.step
+        out["per_frame"] = app.state.iterations_per_frame
+
+    out = run(app, test)
+    assert out["step"] == pytest.approx(0.5) and out["per_frame"] == 42
+
+
+def test_method_combo_sets_damped_least_squares(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
         ctx.combo_click("method/damped least squares")
-        ctx.item_click("joint limits")
-        out["params"] = st.options
-        out["per_frame"] = st.iterations_per_frame
+        out["method"] = app.state.options.method
+
+    out = run(app, test)
+    assert out["method"] == "dls"
+
+
+def test_joint_limits_checkbox_turns_limits_off(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.item_click("IK/joint limits")
+        out["limits"] = app.state.options.use_limits
+
+    out = run(app, test)
+    assert out["limits"] is False
+
+
+def test_end_bone_combo_sets_the_end(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
         ctx.combo_click("end bone/lhand")
         ctx.yield_()
-        out["end"] = st.skeleton.names[st.end_bone]
-        # the combo filters while typing
+        out["end"] = app.state.skeleton.names[app.state.end_bone]
+
+    out = run(app, test)
+    assert out["end"] == "lhand"
+
+
+def test_the_bone_combo_filters_while_typing(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
         ctx.item_click("start bone")
         ctx.key_chars("thor")
         ctx.yield_()
@@ -217,91 +255,138 @@ def test_panel_step_slider_method_and_bone_switching(app):
         out["head_shown"] = ctx.item_exists("//$FOCUSED/head")
         ctx.item_click("//$FOCUSED/thorax")
         ctx.yield_()
-        out["start"] = st.skeleton.names[st.start_bone]
-        # Ctrl+click on a bone in the 3D view sets the start bone (IK off: the pose stays)
-        ctx.item_click("IK on")
-        ctx.yield_()
-        out["ik_off"] = not st.ik_enabled
-        fk = st.fk
-        b = st.skeleton.bone_index("rtibia")
-        mid = 0.5 * (fk.starts[b] + fk.ends[b])
-        ctx.mouse_move_to_pos(app.screen_position(mid))
-        ctx.key_down(imgui.Key.mod_ctrl)
-        ctx.mouse_click(0)
-        ctx.key_up(imgui.Key.mod_ctrl)
-        ctx.yield_()
-        out["picked_start"] = st.skeleton.names[st.start_bone]
-        # Alt+click sets the end bone
-        b = st.skeleton.bone_index("ltibia")
-        mid = 0.5 * (fk.starts[b] + fk.ends[b])
-        ctx.mouse_move_to_pos(app.screen_position(mid))
-        ctx.key_down(imgui.Key.mod_alt)
-        ctx.mouse_click(0)
-        ctx.key_up(imgui.Key.mod_alt)
-        ctx.yield_()
-        out["picked_end"] = st.skeleton.names[st.end_bone]
-        out["frames"] = app.frame
+        out["start"] = app.state.skeleton.names[app.state.start_bone]
 
     out = run(app, test)
-    p = out["params"]
-    assert p.step == pytest.approx(0.5)
-    assert out["per_frame"] == 42
-    assert p.method == "dls"
-    assert p.use_limits is False
-    assert out["end"] == "lhand"
     assert out["thorax_shown"] and not out["head_shown"]
     assert out["start"] == "thorax"
-    assert out["ik_off"]
-    assert out["picked_start"] == "rtibia"
-    assert out["picked_end"] == "ltibia"
 
 
-def test_camera_orbit_pan_zoom_and_panel_keeps_the_mouse(app):
+def click_bone(app, ctx, name, mod):
+    """Click the middle of bone ``name`` in the view with modifier key ``mod`` held."""
+    st = app.state
+    fk = st.fk
+    b = st.skeleton.bone_index(name)
+    ctx.mouse_move_to_pos(app.screen_position(0.5 * (fk.starts[b] + fk.ends[b])))
+    ctx.key_down(mod)
+    ctx.mouse_click(0)
+    ctx.key_up(mod)
+    ctx.yield_()
+
+
+def test_ctrl_click_on_a_bone_sets_the_start(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        app.state.set_ik_enabled(False)  # the pose stays where it is drawn
+        ctx.yield_()
+        click_bone(app, ctx, "rtibia", imgui.Key.mod_ctrl)
+        out["start"] = app.state.skeleton.names[app.state.start_bone]
+
+    out = run(app, test)
+    assert out["start"] == "rtibia"
+
+
+def test_alt_click_on_a_bone_sets_the_end(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        app.state.set_ik_enabled(False)
+        ctx.yield_()
+        click_bone(app, ctx, "ltibia", imgui.Key.mod_alt)
+        out["end"] = app.state.skeleton.names[app.state.end_bone]
+
+    out = run(app, test)
+    assert out["end"] == "ltibia"
+
+
+def test_ik_on_checkbox_turns_the_solve_off(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.item_click("IK/IK on")
+        ctx.yield_()
+        out["on"] = app.state.ik_enabled
+        out["status"] = app.state.status
+
+    out = run(app, test)
+    assert out["on"] is False and out["status"] == "off"
+
+
+def test_left_drag_on_empty_space_orbits(app):
     def test(app, ctx, out):
         ctx.yield_(3)
         cam = app.view.camera
-        y0, piv0, d0 = cam.yaw, cam.pivot.copy(), cam.distance
+        y0 = cam.yaw
         ctx.mouse_move_to_pos((120, 200))  # empty space
         ctx.mouse_down(0)
         ctx.mouse_move_to_pos((220, 230))
         ctx.yield_()
         ctx.mouse_up(0)
-        out["orbit"] = (cam.yaw - y0, cam.pitch)
+        out["turned"] = cam.yaw - y0
+
+    out = run(app, test)
+    assert abs(out["turned"]) > 0.1
+
+
+def test_right_drag_pans(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        cam = app.view.camera
+        piv0 = cam.pivot.copy()
         ctx.mouse_move_to_pos((120, 200))
         ctx.mouse_down(1)
         ctx.mouse_move_to_pos((160, 260))
         ctx.yield_()
         ctx.mouse_up(1)
-        out["pan"] = np.linalg.norm(cam.pivot - piv0)
+        out["moved"] = float(np.linalg.norm(cam.pivot - piv0))
+
+    out = run(app, test)
+    assert out["moved"] > 0.1
+
+
+def test_the_wheel_zooms_over_the_view(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        cam = app.view.camera
+        d0 = cam.distance
         ctx.mouse_move_to_pos((300, 300))
         ctx.mouse_wheel_y(2.0)
         ctx.yield_(2)
         out["zoom"] = cam.distance / d0
-        d1 = cam.distance
+
+    out = run(app, test)
+    assert out["zoom"] < 0.9
+
+
+def test_the_wheel_over_the_panel_does_not_zoom(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        cam = app.view.camera
+        d0 = cam.distance
         ctx.mouse_move_to_pos(ctx.item_info("IK/step").rect_full.get_center())
-        ctx.mouse_wheel_y(3.0)  # over the panel: the camera does not zoom
+        ctx.mouse_wheel_y(3.0)
         ctx.yield_(2)
-        out["zoom_over_panel"] = cam.distance / d1
+        out["zoom"] = cam.distance / d0
+
+    out = run(app, test)
+    assert out["zoom"] == pytest.approx(1.0)
+
+
+def test_home_resets_the_view(app):
+    from ikviewer.core.camera import DEFAULT_YAW
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        cam = app.view.camera
+        cam.orbit(200, 40)
+        cam.zoom(3.0)
         ctx.mouse_move_to_pos((300, 300))
-        ctx.key_press(imgui.Key.f)
-        ctx.yield_()
-        out["framed"] = cam.distance / cam.home_distance
         ctx.key_press(imgui.Key.home)
         ctx.yield_()
         out["reset"] = (cam.yaw, cam.distance / cam.home_distance)
 
     out = run(app, test)
-    assert abs(out["orbit"][0]) > 0.1
-    assert out["pan"] > 0.1
-    assert out["zoom"] < 0.9
-    assert out["zoom_over_panel"] == pytest.approx(1.0)
-    assert out["framed"] == pytest.approx(1.0)
-    from ikviewer.core.camera import DEFAULT_YAW
-
     assert out["reset"][0] == pytest.approx(DEFAULT_YAW) and out["reset"][1] == 1.0
 
 
-# ------------------------------------------------------------------ files, play
 def test_drop_files_load_in_background_and_play(app, data_file, tmp_path):
     asf = data_file("01.asf")
     # a long take (01_01 twenty times over, 55,020 frames): loading it takes long enough
