@@ -22,6 +22,7 @@ from imgui_bundle import imgui  # noqa: E402
 
 from ikviewer.app import imgui_internals  # noqa: E402
 from ikviewer.app.document import state_from_files  # noqa: E402
+from ikviewer.app.scene_view import framing_points  # noqa: E402
 from ikviewer.app.settings import Settings  # noqa: E402
 from ikviewer.app.viewer import ViewerApp  # noqa: E402
 
@@ -984,7 +985,7 @@ def test_opening_a_skeleton_and_motion_frames_them_and_the_ball_is_in_reach(app,
         st = app.state
         wait_for(ctx, lambda: st.motion is not None and st.motion.n_frames > 1 and not st.jobs)
         ctx.yield_(3)
-        out["framed"] = inside(app, st.scene_points())
+        out["framed"] = inside(app, framing_points(st))
         reach = st.solver.reach
         out["reach"] = float(np.linalg.norm(st.target - st.fk.ends[0])) / reach
         out["converged"] = wait_for(ctx, lambda: st.status == "converged")
@@ -1000,7 +1001,7 @@ def test_f_frames_into_the_part_not_covered_by_the_panel(wave_app):
         ctx.mouse_move_to_pos((200, 300))
         ctx.key_press(imgui.Key.f)
         ctx.yield_()
-        out["framed"] = inside(app, app.state.scene_points())
+        out["framed"] = inside(app, framing_points(app.state))
 
     out = run(wave_app, test)
     assert out["framed"]

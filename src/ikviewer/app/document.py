@@ -30,10 +30,16 @@ def state_from_files(asf: str | Path, amc: str | Path | None = None, *, settings
     mo = load_motion(amc, sk) if amc else None
     st = AppState(sk, mo, settings=settings)
     st.skeleton_path, st.motion_path = str(asf), (str(amc) if amc else None)
-    st.remember(asf)
+    remember(st, asf)
     if amc:
-        st.remember(amc)
+        remember(st, amc)
     return st
+
+
+def remember(state: AppState, path: str | Path) -> None:
+    """Add ``path`` to the recent files (when the state has settings)."""
+    if state.settings is not None:
+        state.settings.add_recent(path)
 
 
 def open_path(state: AppState, path: str | Path, background: bool = False) -> bool | Job:
@@ -59,7 +65,7 @@ def load_skeleton_file(state: AppState, path: str | Path) -> bool:
         return False
     state.skeleton_path, state.motion_path = str(path), None
     state.clear_error()
-    state.remember(path)
+    remember(state, path)
     return True
 
 
@@ -69,7 +75,7 @@ def _apply_motion(state: AppState, motion: Motion, path: str | Path) -> None:
     state.set_motion(motion)
     state.motion_path = str(path)
     state.clear_error()
-    state.remember(path)
+    remember(state, path)
 
 
 def load_motion_file(state: AppState, path: str | Path, background: bool = False) -> bool | Job:

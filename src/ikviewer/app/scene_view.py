@@ -42,6 +42,14 @@ def scene_style(state: AppState) -> dict:
     }
 
 
+def framing_points(state: AppState) -> np.ndarray:
+    """(N, 3) points to frame the camera on: the pose's joints, the ball and the corners
+    of the space the motion covers."""
+    fk = state.fk
+    lo, hi = state.extent
+    return np.concatenate([fk.starts, fk.ends, state.target[None], lo[None], hi[None]])
+
+
 def scene_for(state: AppState, view: ViewState | None = None) -> Scene:
     """The scene of ``state`` as ``view`` shows it (None: a plain view, ball and chain)."""
     view = view if view is not None else ViewState()

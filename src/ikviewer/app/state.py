@@ -45,10 +45,17 @@ def covered_space(sk: Skeleton, motion: Motion | None) -> tuple[np.ndarray, np.n
     return pts.min(axis=0), pts.max(axis=0)
 
 
+def extend_history(history: list[float], more) -> None:
+    """Append a solve's error history to the plot's (the first value of a continued
+    solve is the last one of the previous frame), keeping the last ``MAX_HISTORY``."""
+    more = np.asarray(more, dtype=np.float64).ravel()
+    history.extend(float(h) for h in (more[1:] if history and more.size else more))
+    del history[:-MAX_HISTORY]
+
+
 class AppState:
-    """Everything the window shows and edits. Construct with a skeleton (and a motion);
-    ``ikviewer.app.document.state_from_files`` loads files. Call :meth:`update` once
-    per frame.
+    """Everything the window shows and edits, on a skeleton (and a motion; files load
+    through ``document.state_from_files``). Call :meth:`update` once per frame.
 
     - ``options``: the :class:`SolverOptions` of the solve (``SolverOptions()`` as in the
       API and CLI); ``iterations_per_frame`` caps each frame's share of it
@@ -141,13 +148,6 @@ class AppState:
         """Where the ball starts: within easy reach of the chain (``chains.reach_point``)."""
         pt = reach_point(self.skeleton, self.fk, self.start_bone, self.end_bone)
         return self.clamp_target(pt)
-
-    def scene_points(self) -> np.ndarray:
-        """(N, 3) points to frame the camera on: the pose's joints, the ball and the
-        corners of the space the motion covers."""
-        fk = self.fk
-        lo, hi = self.extent
-        return np.concatenate([fk.starts, fk.ends, self.target[None], lo[None], hi[None]])
 
     # ----------------------------------------------------------------- target
     def clamp_target(self, xyz) -> np.ndarray:
@@ -326,11 +326,7 @@ class AppState:
             return None
         self._set_pose(res.pose)
         self.result = res
-        hist = np.asarray(res.history, dtype=np.float64).ravel()
-        if self.history and hist.size:
-            hist = hist[1:]  # its first value is the last one of the previous frame
-        self.history.extend(float(h) for h in hist)
-        del self.history[:-MAX_HISTORY]
+        extend_history(self.history, res.history)
         self.status = res.status if res.status in ("converged", "unreachable") else "iterating"
         self.dirty = self.status == "iterating"
         return res
@@ -349,11 +345,6 @@ class AppState:
 
     def clear_error(self) -> None:
         self.error = None
-
-    def remember(self, path: str | Path) -> None:
-        """Add ``path`` to the recent files (when there are settings)."""
-        if self.settings is not None:
-            self.settings.add_recent(path)
 
     def poll_jobs(self) -> None:
         """Apply finished background jobs (errors go to the banner)."""

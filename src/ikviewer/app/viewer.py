@@ -26,6 +26,7 @@ from .files import FileActions, save_window_png
 from .layout import frame_in_rect, free_rect, home_in_rect, initial_panel_width
 from .presenter import OUT_OF_SIGHT, Tiers, nothing_moves
 from .runner import release_current_egl_context, runner_params
+from .scene_view import framing_points
 from .settings import Settings
 from .state import AppState, describe_exception
 from .stats import FrameStats
@@ -243,8 +244,9 @@ class ViewerApp:
         from . import imgui_internals
 
         t0 = self.clock()
-        if self._last_time is not None:
-            self.stats.add(t0 - self._last_time)
+        idled = self.runner_params is not None and self.runner_params.fps_idling.enable_idling
+        if self._last_time is not None and not idled:
+            self.stats.add(t0 - self._last_time)  # (a frame after an idle wait is not timed)
         dt = 0.0 if self._last_time is None else min(t0 - self._last_time, MAX_DT)
         self._last_time = t0
         io = imgui.get_io()
@@ -311,7 +313,7 @@ class ViewerApp:
     def frame_camera(self) -> None:
         """Frame the skeleton, the ball and the motion's space in the free part."""
         self._home_centre = frame_in_rect(
-            self.view.camera, self.state.scene_points(), self.view_size, self.free_rect()
+            self.view.camera, framing_points(self.state), self.view_size, self.free_rect()
         )
 
     def reset_view(self) -> None:
