@@ -461,3 +461,18 @@ def test_a_cancelled_save_writes_nothing(state, tmp_path):
     job.start().wait(60)
     assert job.done and job.exception is None
     assert not out.exists()
+
+
+def test_the_viewer_reaches_the_pose_the_api_gives_for_the_same_chain_and_target(state):
+    from ikviewer.core.ik import IKSolver
+    from ikviewer.core.options import SolverOptions
+
+    start_pose = state.pose.copy()
+    target = state.end_position + [0.0, 0.2 * state.size, 0.1 * state.size]
+    state.set_target(target)
+    state.set_iterations_per_frame(SolverOptions().max_iterations)
+    state.solve_until_done(1)
+    api = IKSolver(state.skeleton, state.start_bone, state.end_bone).solve(
+        start_pose, target, **SolverOptions().solve_kwargs()
+    )
+    assert np.allclose(state.pose, api.pose)
