@@ -45,7 +45,8 @@ def main(argv=None) -> int:
         base = Path(folder) if Path(folder).is_absolute() else ROOT / folder
         for path in sorted(base.rglob("*.py")):
             for kind, name, n in definitions(path):
-                found[kind].append((n, f"{path.relative_to(ROOT)}:{name}"))
+                shown = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path
+                found[kind].append((n, f"{shown}:{name}"))
     limits = {"class": args.max_class, "function": args.max_function}
     over = 0
     for kind in ("class", "function"):
