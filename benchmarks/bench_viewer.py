@@ -292,20 +292,27 @@ def profile_case(case: str, frames: int) -> None:
     ps.sort_stats("cumulative").print_stats(40)
 
 
-def tier_table(frames: int, env) -> None:
-    """Median / p99 frame time of each case under each tier configuration (one run each,
-    in this order), and each tier's own gain over its prerequisite configuration."""
+def tier_table(frames: int, env, repeat: int = 1) -> None:
+    """Median / p99 frame time of each case under each tier configuration, and each
+    tier's own gain over its prerequisite configuration. With ``repeat`` > 1 the
+    configurations run round-robin that many times (so that a change in the machine's
+    load spreads over all of them); the median is the median of the runs' medians, the
+    p99 that of all frames."""
     print(machine())
-    print(f"DISPLAY={os.environ['DISPLAY']}; window {SIZE[0]}x{SIZE[1]}; {frames} frames\n")
+    print(f"DISPLAY={os.environ['DISPLAY']}; window {SIZE[0]}x{SIZE[1]}; {frames} frames")
+    print(f"{repeat} round(s) over the configurations\n")
     cases = ("idle", "drag", "playback")
-    got = {
-        (t, c): np.asarray(child_case(c, frames, env, tiers=t)["frame_ms"])
-        for t in TIER_CONFIGS
-        for c in cases
-    }
+    runs: dict[tuple[str, str], list[np.ndarray]] = {}
+    for _ in range(repeat):
+        for t in TIER_CONFIGS:
+            for c in cases:
+                ms = np.asarray(child_case(c, frames, env, tiers=t)["frame_ms"])
+                runs.setdefault((t, c), []).append(ms)
+    med = {k: float(np.median([pct(r, 50) for r in v])) for k, v in runs.items()}
+    p99 = {k: pct(np.concatenate(v), 99) for k, v in runs.items()}
     rows = []
     for t in TIER_CONFIGS:
-        rows.append([t] + [f"{pct(got[t, c], 50):.2f} / {pct(got[t, c], 99):.2f}" for c in cases])
+        rows.append([t] + [f"{med[t, c]:.2f} / {p99[t, c]:.2f}" for c in cases])
     print(table(["tiers on", *(f"{c} median / p99 ms" for c in cases)], rows))
     print()
     base = {
@@ -317,7 +324,7 @@ def tier_table(frames: int, env) -> None:
     }
     rows = []
     for t, b in base.items():
-        gains = [pct(got[b, c], 50) - pct(got[t, c], 50) for c in cases]
+        gains = [med[b, c] - med[t, c] for c in cases]
         rows.append([f"{t} (vs {b})"] + [f"{g:+.2f}" for g in gains])
     print(table(["tier", *(f"{c} median gain ms" for c in cases)], rows))
 
@@ -331,6 +338,7 @@ def main() -> None:
     ap.add_argument("--child", choices=("idle", "drag", "playback"), help=argparse.SUPPRESS)
     ap.add_argument("--full-rate-panels", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--tier-config", choices=tuple(TIER_CONFIGS), help=argparse.SUPPRESS)
+    ap.add_argument("--repeat", type=int, default=1, help="rounds of --tiers (default 1)")
     ap.add_argument(
         "--tiers",
         action="store_true",
@@ -354,7 +362,7 @@ def main() -> None:
             profile_case(args.profile, frames)
             return
         if args.tiers:
-            tier_table(frames, env)
+            tier_table(frames, env, args.repeat)
             return
         print(machine())
         print(
