@@ -5,6 +5,16 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
+#: names ImGui and its add-ons give their own windows
+DEBUG_WINDOW = "Debug##Default"  # ImGui's implicit window
+MENU_BAR_WINDOW = "##MainMenuBar"
+GIZMO_WINDOW = "gizmo"  # ImGuizmo's input window (it draws through the background list)
+TOOLTIP_PREFIX = "##Tooltip"
+
+
+def is_tooltip(name: str) -> bool:
+    return name.startswith(TOOLTIP_PREFIX)
+
 
 def last_frame_windows() -> list[tuple[str, tuple[float, float], tuple[float, float]]]:
     """(name, (x, y), (w, h)) of every ImGui window drawn in the last frame (asked
@@ -30,7 +40,7 @@ def close_open_menus() -> bool:
     """Close every open popup and menu; True when one was open."""
     if not imgui.is_popup_open("", imgui.PopupFlags_.any_popup_id):
         return False
-    imgui.internal.close_popups_over_window(None, False)
+    imgui.internal.close_popup_to_level(0, True)
     return True
 
 

@@ -8,7 +8,15 @@ be switched one by one (``Tiers``):
   promise it); off: the whole cached image is put on screen every frame;
 - ``throttle_panels``: with the mouse away and nothing in use, the panels are redrawn
   ``PANEL_REFRESH_HZ`` times a second (their pixels stay on screen in between; needs
-  ``partial_present``).
+  ``partial_present``);
+- ``low_res_moving``: while the view changes every frame it is drawn at
+  ``interactive_scale`` of the resolution (needs ``cache_scene``);
+- ``backdrop_cache``: the renderer copies the gradient and grid from a cached image while
+  the camera holds still (render/backdrop.py);
+- ``idle_sleep``: hello_imgui's idling (a few frames a second, and a frame at once on
+  input) while nothing moves: no IK to run, no playback, no drag, no job (see
+  :func:`nothing_moves`). Off unless the ``view`` command turns it on: scripted runs and
+  the benchmark count frames.
 
 The decisions (is a panel redraw due, which rectangles did the GUI cover) are pure
 functions of what ImGui reported last frame.
@@ -23,16 +31,17 @@ from dataclasses import dataclass
 from imgui_bundle import imgui
 
 from . import imgui_internals
+from .scene_view import scene_key, view_key
 
 #: how often the panels are redrawn while not in use (see panels_due)
 PANEL_REFRESH_HZ = 30.0
 #: ImGui windows that never cover the scene: the panel (its area is not the scene's),
 #: ImGuizmo's input window (it draws through the background list) and the debug window
-NOT_OVER_SCENE = ("IK", "gizmo", "Debug##Default")
+NOT_OVER_SCENE = ("IK", imgui_internals.GIZMO_WINDOW, imgui_internals.DEBUG_WINDOW)
 #: opaque windows over the scene: they cover their rectangle again every frame
 OPAQUE = ("Playback",)
 #: the windows the viewer always shows (any other one stops the panels' throttling)
-KNOWN_WINDOWS = (*NOT_OVER_SCENE, *OPAQUE, "##MainMenuBar")
+KNOWN_WINDOWS = (*NOT_OVER_SCENE, *OPAQUE, imgui_internals.MENU_BAR_WINDOW)
 #: x offset that puts a window out of sight for a frame (its pixels stay on screen)
 OUT_OF_SIGHT = 100_000.0
 #: three distinct marker colours for the back-buffer check (8-bit RGB)
@@ -48,6 +57,21 @@ class Tiers:
     cache_scene: bool = True
     partial_present: bool = True
     throttle_panels: bool = True
+    low_res_moving: bool = True
+    backdrop_cache: bool = True
+    idle_sleep: bool = False
+
+    @classmethod
+    def none(cls) -> Tiers:
+        """Every trick off: the scene drawn whole every frame."""
+        return cls(False, False, False, False, False, False)
+
+
+def nothing_moves(state, view) -> bool:
+    """Whether the next frame would look like this one unless the user does something:
+    the solve is done (or off), no playback, no drag, no background job."""
+    solving = state.ik_enabled and state.dirty
+    return not (solving or state.clock.playing or view.drag is not None or state.jobs)
 
 
 @dataclass(frozen=True)
@@ -188,6 +212,8 @@ class Presenter:
         w, h = int(io.display_size.x * sx), int(io.display_size.y * sy)
         if w <= 0 or h <= 0:
             return
+        if not self.tiers.backdrop_cache:
+            self.renderer.backdrop.cache_backdrop = False
         if not self.tiers.cache_scene:
             self.panels_live = self.playback_live = True
             self.renderer.render(app.build_scene(), app.view.camera, viewport=(0, 0, w, h))
@@ -204,6 +230,7 @@ class Presenter:
         if self._cache is None:
             self._cache = CachedSceneView(ctx, self.renderer, self.interactive_scale)
         cache = self._cache
+        cache.interactive_scale = self.interactive_scale if self.tiers.low_res_moving else 1.0
         before = cache.draws
         keeps = bool(self.screen_keeps_content) and self.tiers.partial_present
         cache.screen_keeps_content = keeps
@@ -232,12 +259,12 @@ class Presenter:
         if over is None:
             cache.repaint_all()  # a modal dims everything: the whole view this frame
         cache.draw(
-            app.scene_key(w, h),
+            scene_key(app.state, app.view, (w, h)),
             app.build_scene,
             app.view.camera,
             (w, h),
             visible_width=w - covered if covered else None,
-            view_key=app.view_key(),
+            view_key=view_key(app.state, app.view),
             covered=over or (),
         )
         self._probe_after(frame)

@@ -24,8 +24,9 @@ from . import document
 from .actions import action_table
 from .files import FileActions, save_window_png
 from .layout import frame_in_rect, free_rect, home_in_rect, initial_panel_width
-from .presenter import OUT_OF_SIGHT, Tiers
+from .presenter import OUT_OF_SIGHT, Tiers, nothing_moves
 from .runner import release_current_egl_context, runner_params
+from .scene_view import framing_points
 from .settings import Settings
 from .state import AppState, describe_exception
 from .stats import FrameStats
@@ -210,6 +211,7 @@ class ViewerApp:
     def before_exit(self) -> None:
         for job in self.state.jobs:
             job.cancel()
+        self.dialogs.close_all()
         if self.window is not None:
             try:
                 import glfw
@@ -242,8 +244,9 @@ class ViewerApp:
         from . import imgui_internals
 
         t0 = self.clock()
-        if self._last_time is not None:
-            self.stats.add(t0 - self._last_time)
+        idled = self.runner_params is not None and self.runner_params.fps_idling.enable_idling
+        if self._last_time is not None and not idled:
+            self.stats.add(t0 - self._last_time)  # (a frame after an idle wait is not timed)
         dt = 0.0 if self._last_time is None else min(t0 - self._last_time, MAX_DT)
         self._last_time = t0
         io = imgui.get_io()
@@ -287,6 +290,9 @@ class ViewerApp:
         overlays.progress(self)
         overlays.controls_window(self)
         overlays.bone_tooltip(self)
+        if self.runner_params is not None:
+            idle = self.tiers.idle_sleep and nothing_moves(self.state, self.view)
+            self.runner_params.fps_idling.enable_idling = idle
 
     def _follow_generation(self) -> None:
         """A new skeleton or motion: frame it (again the next frame, once the panels'
@@ -307,7 +313,7 @@ class ViewerApp:
     def frame_camera(self) -> None:
         """Frame the skeleton, the ball and the motion's space in the free part."""
         self._home_centre = frame_in_rect(
-            self.view.camera, self.state.scene_points(), self.view_size, self.free_rect()
+            self.view.camera, framing_points(self.state), self.view_size, self.free_rect()
         )
 
     def reset_view(self) -> None:
@@ -326,16 +332,6 @@ class ViewerApp:
         from .scene_view import scene_for
 
         return scene_for(self.state, self.view)
-
-    def view_key(self) -> tuple:
-        from .scene_view import view_key
-
-        return view_key(self.state, self.view)
-
-    def scene_key(self, w: int, h: int) -> tuple:
-        from .scene_view import scene_key
-
-        return scene_key(self.state, self.view, (w, h))
 
 
 def _open_files(skeleton_path, motion_path, settings) -> AppState:
