@@ -21,15 +21,15 @@ EXIT_FAILED = 2
 def add_parsers(sub) -> None:
     """Register ``edit`` and ``batch`` on the ``ikviewer`` subparsers."""
     sp = sub.add_parser("edit", help="edit a whole clip: foot-skate cleanup, constraints")
-    sp.add_argument("skeleton", help="ASF skeleton file")
-    sp.add_argument("motion", help="AMC motion file")
+    sp.add_argument("skeleton", help="ASF skeleton file, or a BVH (skeleton and motion)")
+    sp.add_argument("motion", nargs="?", help="AMC motion file (none for a BVH)")
     sp.add_argument("--cleanup-feet", action="store_true", help="pin every foot contact")
     sp.add_argument(
         "--feet",
         help="comma-separated foot/toe bones (default: lfoot,ltoes,rfoot,rtoes when present)",
     )
     sp.add_argument("--constraints", help="constraints JSON file (docs/clip-editing.md)")
-    sp.add_argument("--out", required=True, help="edited AMC to write")
+    sp.add_argument("--out", required=True, help="edited motion to write (.amc, or .bvh)")
     sp.add_argument("--report", help="write a JSON report of contacts, slide and steps")
     sp.set_defaults(func=cmd_edit)
 
@@ -101,13 +101,13 @@ def max_rotation_step_deg(sk, values) -> float:
 
 
 def cmd_edit(args) -> int:
-    from .core.amc import load_motion, save_motion
-    from .core.asf import load_skeleton
     from .core.clip import constraints_path, load_constraints, save_constraints
+    from .core.formats import load_files, save_motion_file
     from .core.skeleton import Motion
 
-    sk = load_skeleton(args.skeleton)
-    mo = load_motion(args.motion, sk)
+    sk, mo = load_files(args.skeleton, args.motion)
+    if mo is None:
+        raise InputError(f"edit: {args.skeleton} has no frames: give its motion (AMC or BVH)")
     feet = _feet(sk, args.feet)
     if args.cleanup_feet and not feet:
         raise InputError("this skeleton has none of lfoot, ltoes, rfoot, rtoes: give --feet")
@@ -121,7 +121,7 @@ def cmd_edit(args) -> int:
         sk, mo, args.cleanup_feet, feet, cons
     )
     out = Motion(sk, values, mo.frame_numbers, mo.frame_rate, mo.angle_unit)
-    save_motion(out, args.out)
+    save_motion_file(out, args.out)
     save_constraints(used, constraints_path(args.out), Path(args.out).name)
     if args.report:
         report = {
