@@ -224,62 +224,60 @@ def _task(sk: Skeleton, q0, effectors, height):
     """Effectors checked and packed, pins first: (order, bones, flags, tp (E, 3),
     tr (E, 3, 3), rw (M,) row weights)."""
     effectors = list(effectors)
-    seen: dict[int, int] = {}
-    bones, flags = [], []
-    for i, e in enumerate(effectors):
-        f = _flags(e)
-        b = sk.bone_index(e.bone)
-        if b in seen:
-            raise InputError(
-                f"bone {sk.names[b]!r} is given twice (effectors {seen[b] + 1} and {i + 1})"
-            )
-        seen[b] = i
-        bones.append(b)
-        flags.append(f)
-    order = sorted(range(len(effectors)), key=lambda i: effectors[i].kind != "pin")
+    index = sk.bone_index
+    bones = [index(e.bone) for e in effectors]
+    flags = [_flags(e) for e in effectors]
+    if len(set(bones)) != len(bones):
+        b = next(b for b in bones if bones.count(b) > 1)
+        first, second = (i + 1 for i, x in enumerate(bones) if x == b)
+        raise InputError(f"bone {sk.names[b]!r} is given twice (effectors {first} and {second})")
+    order = [i for i, e in enumerate(effectors) if e.kind == "pin"]
+    order += [i for i, e in enumerate(effectors) if e.kind != "pin"]
     fk = None
-    n = len(order)
-    tp, tr = np.zeros((n, 3)), np.zeros((n, 3, 3))
-    rw = []
+    eye, zero = _EYE, _ZERO
+    tp, tr, rw = [], [], []
     olen = ORIENTATION_LENGTH * height
-    for k, i in enumerate(order):
+    for i in order:
         e, b, f = effectors[i], bones[i], flags[i]
+        p, r = e.position, e.orientation
+        if (f & 1 and p is None) or (f & 2 and r is None):
+            fk = fk or forward_kinematics(sk, q0)
+            p = fk.ends[b] if f & 1 and p is None else p
+            r = fk.rotations[b] if f & 2 and r is None else r
+        tp.append(zero if p is None else p)
+        tr.append(eye if r is None else r)
         if f & 1:
-            if e.position is None:
-                fk = fk or forward_kinematics(sk, q0)
-                tp[k] = fk.ends[b]
-            else:
-                tp[k] = e.position
             rw += [e.position_weight] * 3
         if f & 2:
-            if e.orientation is None:
-                fk = fk or forward_kinematics(sk, q0)
-                tr[k] = fk.rotations[b]
-            else:
-                tr[k] = e.orientation
             rw += [e.orientation_weight * olen] * 3
+    n = len(order)
     return (
         order,
         tuple(bones[i] for i in order),
         tuple(flags[i] for i in order),
-        tp,
-        tr,
+        np.array(tp, dtype=np.float64).reshape(n, 3),
+        np.array(tr, dtype=np.float64).reshape(n, 3, 3),
         np.array(rw, dtype=np.float64),
     )
 
 
+_EYE = np.eye(3)
+_ZERO = np.zeros(3)
+
+
 def _effector_result(sk, e, b, f, tp, tr, ends, rots, perr, rerr, o, status):
+    """The views handed out are into arrays made for this result alone."""
     ok = (not f & 1 or perr < o.epsilon) and (not f & 2 or rerr < o.angle_epsilon)
     return EffectorResult(
-        bone=sk.names[b],
-        kind=e.kind,
-        target=tp.copy() if f & 1 else None,
-        target_orientation=tr.copy() if f & 2 else None,
-        position=ends[b].copy(),
-        rotation=rots[b].copy(),
-        error=float(perr) if f & 1 else 0.0,
-        orientation_error=float(rerr) if f & 2 else None,
-        status="converged" if ok else status,
+        sk.names[b],
+        e.kind,
+        tp if f & 1 else None,
+        tr if f & 2 else None,
+        ends[b],
+        rots[b],
+        float(perr) if f & 1 else 0.0,
+        float(rerr) if f & 2 else None,
+        "converged" if ok else status,
     )
 
 
