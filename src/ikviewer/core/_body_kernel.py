@@ -592,6 +592,10 @@ def body_solve(
     hist[0] = math.sqrt(mp + mg)
     it = 0
     status = STATUS_MAX_ITERATIONS
+    # the last pose with every pin within tolerance: returned if the pins cannot be
+    # polished at the end (a pin held only by dofs at their limits)
+    checkpoint = q.copy()
+    have_checkpoint = soc and pins_ok(cur[9], cur[10], ef, npins, prm)
     while True:
         if done(cur[9], cur[10], ef, prm):
             status = STATUS_CONVERGED
@@ -648,6 +652,9 @@ def body_solve(
         mp, mg, phi = mpt, mgt, phit
         it += 1
         hist[it] = math.sqrt(mp + mg)
+        if soc and pins_ok(cur[9], cur[10], ef, npins, prm):
+            checkpoint[:] = q
+            have_checkpoint = True
     for c in range(k):
         qt[cols[c]] = q[cols[c]]
     # pins exact on return: a few pin-only Newton corrections
@@ -677,6 +684,13 @@ def body_solve(
             q[cols[c]] = qt[cols[c]]
         cur, tri = tri, cur
         mp, mg = mpt, mgt
+    if have_checkpoint and not pins_ok(cur[9], cur[10], ef, npins, prm):
+        q[:] = checkpoint
+        mp, mg, _mq = evaluate(
+            q, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, cur
+        )
+        if status == STATUS_MAX_ITERATIONS:
+            status = STATUS_UNREACHABLE
     if status == STATUS_CONVERGED and not done(cur[9], cur[10], ef, prm):
         status = STATUS_UNREACHABLE
     return status, it, math.sqrt(mp + mg), cur[3], cur[1], cur[9], cur[10]
