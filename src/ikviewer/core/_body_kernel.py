@@ -235,7 +235,7 @@ def chol_inverse(a, out):
 
 
 @nb.njit(cache=True)
-def level_inverse(X, method, damp2, cutoff, sigma0, F, H):
+def level_inverse(X, method, damp2, cutoff, sigma0, F, H, need_h):
     """For one priority level's (projected) Jacobian X (m, K): F (m, m) with X^T F the
     level's damped pseudo-inverse, H (m, m) with X^T H X the projector onto its row space.
 
@@ -255,6 +255,13 @@ def level_inverse(X, method, damp2, cutoff, sigma0, F, H):
         F[:, :] = 0.0
         H[:, :] = 0.0
         return
+    if method == METHOD_DLS and damp2 > 0.0 and not need_h:
+        # the damped inverse alone (no lower level needs this one's projector)
+        for i in range(m):
+            g[i, i] += damp2
+        if chol_inverse(g, F) > 0.0:
+            return
+        g = X @ X.T
     lmin = chol_inverse(g, H)
     if method == METHOD_PINV:
         well = lmin > cutoff * cutoff * tr
@@ -327,7 +334,7 @@ def priority_step(
     F1 = np.zeros((m1, m1))
     H1 = np.zeros((m1, m1))
     if m1 > 0:
-        level_inverse(X1, method, damp2, cutoff, sigma0, F1, H1)
+        level_inverse(X1, method, damp2, cutoff, sigma0, F1, H1, True)
         u += X1.T @ (F1 @ e[:m1])
         if X2.shape[0] > 0:
             X2 -= (X2 @ X1.T) @ (H1 @ X1)
@@ -336,7 +343,7 @@ def priority_step(
     H2 = np.zeros((m2, m2))
     if m2 > 0:
         r2 = e[m1:] - X[m1:] @ u
-        level_inverse(X2, METHOD_DLS, lm, cutoff, sigma0, F2, H2)
+        level_inverse(X2, METHOD_DLS, lm, cutoff, sigma0, F2, H2, posture)
         u += X2.T @ (F2 @ r2)
     if posture:
         v = upost - u

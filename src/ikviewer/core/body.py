@@ -19,7 +19,7 @@ from ..errors import InputError
 from . import _body_kernel as K
 from .effectors import BodyResult, Effector, EffectorResult
 from .fk import forward_kinematics, kernel_data
-from .ik import dof_weights
+from .ik import _entry_point, dof_weights
 from .options import SolverOptions
 from .skeleton import Skeleton
 
@@ -134,11 +134,12 @@ class BodySolver:
             prm[K.Q_MAXIT] = chunk
             hist = np.empty(chunk + 1)
             ef = np.array(flags, dtype=np.int64)
-            status, n, err, ends, rots, perr, rerr = K.body_solve(
+            args = (
                 q, self._ip, self._fp, self._kind, cols, col_of_dof, lo, hi, sw,
                 np.array(bones, dtype=np.int64), ef, rows[:-1], rw, tp, tr, anc, npins, m1,
                 qref, prm, hist,
             )  # fmt: skip
+            status, n, err, ends, rots, perr, rerr = _call(args)
             hist_parts.append(hist[: n + 1] if not hist_parts else hist[1 : n + 1])
             it += n
             if status != K.STATUS_MAX_ITERATIONS or it >= o.max_iterations or n == 0:
@@ -279,6 +280,19 @@ def _effector_result(sk, e, b, f, tp, tr, ends, rots, perr, rerr, o, status):
         float(rerr) if f & 2 else None,
         "converged" if ok else status,
     )
+
+
+_ENTRY: list = []
+
+
+def _call(args):
+    """body_solve(*args), skipping numba's type dispatch once the compiled version for
+    these argument types is known (their types never change)."""
+    if _ENTRY:
+        return _ENTRY[0](*args)
+    res = K.body_solve(*args)
+    _ENTRY.append(_entry_point(args, K.body_solve))
+    return res
 
 
 _CACHE = threading.local()

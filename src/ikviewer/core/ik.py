@@ -413,14 +413,15 @@ def _check_target(t: np.ndarray) -> None:
         )
 
 
-def _entry_point(args: tuple):
-    """The compiled loop's entry point for these argument types. Calling it skips numba's
-    per-call type dispatch (about 1 us of a 20 us solve); the solver's own arrays keep
-    their types, so it is found once per solver."""
+def _entry_point(args: tuple, kernel=None):
+    """The compiled ``kernel``'s (default: the IK loop's) entry point for these argument
+    types. Calling it skips numba's per-call type dispatch (about 1 us of a 20 us solve);
+    the solver's own arrays keep their types, so it is found once per solver."""
     import numba
 
-    compiled = ik_solve_packed.overloads.get(tuple(numba.typeof(a) for a in args))
-    return compiled.entry_point if compiled is not None else ik_solve_packed
+    kernel = ik_solve_packed if kernel is None else kernel
+    compiled = kernel.overloads.get(tuple(numba.typeof(a) for a in args))
+    return compiled.entry_point if compiled is not None else kernel
 
 
 def solve_ik(
