@@ -349,3 +349,52 @@ def test_bad_weights_are_clear_errors(skeleton_file, asf, weights, words):
     sk = ik.load_skeleton(skeleton_file(asf))
     with pytest.raises(InputError, match=words):
         ik.IKSolver(sk, "lowerback", "rhand", weights=weights)
+
+
+def _plain_clamped_loop(sk, solver, q0, target, eps, n=100):
+    """The plain loop: full least-squares step, clamped into the limits, no line search."""
+    q = q0.copy()
+    lim = sk.limits[solver.columns]
+    for _ in range(n):
+        e = target - ik.forward_kinematics(sk, q).ends[solver.end]
+        if np.linalg.norm(e) < eps:
+            return True
+        dq = np.linalg.pinv(solver.jacobian(q), rcond=1e-4) @ e
+        q[solver.columns] = np.clip(q[solver.columns] + dq, lim[:, 0], lim[:, 1])
+    return False
+
+
+def _targets_within_limits(sk, solver, rng, n):
+    lim = sk.limits[solver.columns]
+    lo = np.where(np.isfinite(lim[:, 0]), lim[:, 0], -np.pi)
+    hi = np.where(np.isfinite(lim[:, 1]), lim[:, 1], np.pi)
+    for _ in range(n):
+        goal = sk.rest_pose()
+        goal[solver.columns] = rng.uniform(lo, hi)
+        yield ik.forward_kinematics(sk, goal).ends[solver.end]
+
+
+def test_never_worse_than_the_plain_clamped_loop_on_issue_cases(data_file):
+    """CMU 01, random targets within the full limits, from the rest pose: the solves that
+    ended unreachable / max_iterations before, and that the plain clamped loop reaches."""
+    sk = ik.load_skeleton(data_file("01.asf"))
+    rng = np.random.default_rng(0)
+    cases = {"rhand": {1075, 1603, 1962}, "rfingers": {315, 615, 887, 1022, 1171, 1507}}
+    for end, wanted in cases.items():
+        solver = ik.IKSolver(sk, "lowerback", end)
+        for k, target in enumerate(_targets_within_limits(sk, solver, rng, 2000)):
+            if k in wanted:
+                res = solver.solve(sk.rest_pose(), target)
+                assert res.status == "converged", (end, k, res)
+                assert np.all(np.diff(res.history) <= 0)
+
+
+@pytest.mark.parametrize("asf", WITH_DEFAULT)
+def test_targets_the_plain_clamped_loop_reaches_converge(skeleton_file, asf):
+    sk = ik.load_skeleton(skeleton_file(asf))
+    rng = np.random.default_rng(1)
+    solver = ik.IKSolver(sk, "lowerback", "rfingers")
+    for target in _targets_within_limits(sk, solver, rng, 300):
+        res = solver.solve(sk.rest_pose(), target)
+        if res.status != "converged":
+            assert not _plain_clamped_loop(sk, solver, sk.rest_pose(), target, 1e-3)

@@ -31,6 +31,10 @@ METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = 0, 1, 2
 P_SIZE = 11
 #: a step that lowers the error by less than this fraction counts as no progress
 STALL = 1e-6
+#: the plain clamped loop tried when the monotone one stalls within reach: iterations and
+#: its damping (x chain reach)
+PLAIN_ITERATIONS = 100
+PLAIN_DAMPING = 1e-3
 #: targets must lie within +-MAX_COORDINATE file units in each coordinate: far beyond any
 #: skeleton, and small enough that squared distances never overflow
 MAX_COORDINATE = 1e12
@@ -258,7 +262,7 @@ def work_size(npath, k, nd):
     the order it carves them (``ik_solve`` checks that its offsets end exactly here)."""
     fk_sets = 3 * (9 + 9 + 3 + 3) * npath  # A, G, S, E for the pose and two trial poses
     cs_sets = 3 * 2 * nd  # cosines and sines, same three sets
-    per_col = 3 * k + 4 * k  # J, then dq, dq2, qkeep, active
+    per_col = 3 * k + 5 * k  # J, then dq, dq2, qkeep, active, qstart
     return fk_sets + cs_sets + per_col + nd + 4 * 9 + 3 + 3  # qt, 3x3 m a v t, w, e
 
 
@@ -335,6 +339,44 @@ def line_search(
 
 
 @nb.njit(cache=True)
+def plain_loop(
+    q, qt, qstart, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
+    A, G, S, E, m, C, J, t3, dq, active, a3, w3, v3, e, err0,
+):  # fmt: skip
+    """The plain clamped loop (full damped least-squares step, clamped, no line search)
+    from ``qstart`` (K,) for PLAIN_ITERATIONS iterations at most. Writes its best pose
+    into q when it beats ``err0`` and returns that best error (else err0). ``qt`` (D,)
+    is scratch holding the rest of the pose."""
+    npath = path.shape[0]
+    k = col_dof.shape[0]
+    eps = params[P_EPS]
+    damp2 = (PLAIN_DAMPING * params[P_REACH]) ** 2
+    for c in range(k):
+        qt[col_dof[c]] = qstart[c]
+        active[c] = 1.0
+    best = err0
+    for _ in range(PLAIN_ITERATIONS):
+        chain_fk(qt, path, ip, fp, kind, A, G, S, E, m, C)
+        for r in range(3):
+            e[r] = target[r] - E[npath - 1, r]
+        err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+        if err < best:
+            best = err
+            for c in range(k):
+                q[col_dof[c]] = qt[col_dof[c]]
+        if err < eps:
+            break
+        jacobian(C, path, ip, kind, col_of_dof, A, S, E[npath - 1], J, t3)
+        solve_dq(J, active, e, METHOD_DLS, damp2, 0.0, 0.0, dq, a3, w3, v3)
+        for c in range(k):
+            d = col_dof[c]
+            qt[d] = min(max(qt[d] + dq[c], lo[c]), hi[c])
+    for c in range(k):
+        qt[col_dof[c]] = q[col_dof[c]]
+    return best
+
+
+@nb.njit(cache=True)
 def ik_solve(
     q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params, hist, pout, fw_work
 ):
@@ -390,6 +432,8 @@ def ik_solve(
     o += k
     active = wk[o : o + k]
     o += k
+    qstart = wk[o : o + k]
+    o += k
     qt = wk[o : o + nd]
     o += nd
     m = wk[o : o + 9].reshape((3, 3))
@@ -420,6 +464,8 @@ def ik_solve(
                 q[d] = lo[c]
             elif q[d] > hi[c]:
                 q[d] = hi[c]
+    for c in range(k):
+        qstart[c] = q[col_dof[c]]
     chain_fk(q, path, ip, fp, kind, A, G, S, E, m, C)
     for j in range(jt):
         for r in range(3):
@@ -598,6 +644,24 @@ def ik_solve(
         hist[it] = err
         if scale < 1.0:
             scale = min(1.0, scale * 2.0)
+    crawling = status == STATUS_MAX_ITERATIONS and it >= 20 and err > 0.99 * hist[it - 10]
+    if (status == STATUS_UNREACHABLE or crawling) and within and limits:
+        # the monotone loop can stall (or crawl: < 1 % in its last 10 iterations) against
+        # the limits where the plain clamped loop,
+        # free to make things worse on the way, gets through: try it from the start pose
+        # and keep its best pose when that is closer
+        best = plain_loop(
+            q, qt, qstart, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
+            A2, G2, S2, E2, m, C2, J, t3, dq, active, a3, w3, v3, e, err,
+        )  # fmt: skip
+        if best < err:
+            chain_fk(q, path, ip, fp, kind, A, G, S, E, m, C)
+            err = best
+            if it < maxit:
+                it += 1
+            hist[it] = err
+            if err < eps:
+                status = STATUS_CONVERGED
     for r in range(3):
         pout[r] = E[npath - 1, r]
     return status, it, err
