@@ -7,7 +7,7 @@ seed); both feet pinned (position and orientation, at their start-pose values); 
 with position and orientation goals made by FK of a goal pose: the start pose with the
 trunk and arms of another frame (clamped into the limits), so every goal is reachable with
 the feet where they are; root free; limits on. A second case pushes the right hand's goal
-one body height away (out of reach).
+two body heights away (out of reach).
 
 Peers, on the URDF that ``urdf.skeleton_urdf`` generates (FK checked equal first): pink
 (Pinocchio; the pins as QP equality constraints, the hands as frame tasks, solver daqp),
@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import time
 from dataclasses import dataclass, field
 
@@ -54,6 +55,7 @@ class Run:
     times: list = field(default_factory=list)
     iters: list = field(default_factory=list)
     pos_err: list = field(default_factory=list)  # worst goal position error / height
+    near_err: list = field(default_factory=list)  # worst error of the left hand / height
     rot_err: list = field(default_factory=list)  # worst goal orientation error, rad
     drift: list = field(default_factory=list)  # worst pin drift / height
     violations: int = 0
@@ -78,7 +80,7 @@ def problems(sk, mo, n, seed, far=False):
         goals = {g: (f1.ends[sk.bone_index(g)], f1.rotations[sk.bone_index(g)]) for g in HANDS}
         if far:
             p, r = goals["rhand"]
-            goals["rhand"] = (p + np.array([h, 0.0, 0.0]), r)
+            goals["rhand"] = (p + np.array([2.0 * h, 0.0, 0.0]), r)
         out.append(Problem(start, pins, goals))
     return out
 
@@ -95,6 +97,9 @@ def measure(sk, pb: Problem, pose, run: Run, cols):
     for bone, (p, r) in pb.pins.items():
         b = sk.bone_index(bone)
         dr = max(dr, np.linalg.norm(fk.ends[b] - p) / h, _angle(r @ fk.rotations[b].T))
+    b = sk.bone_index("lhand")
+    p, r = pb.goals["lhand"]
+    run.near_err.append(max(np.linalg.norm(fk.ends[b] - p) / h, _angle(r @ fk.rotations[b].T)))
     run.pos_err.append(pe)
     run.rot_err.append(re)
     run.drift.append(dr)
@@ -340,6 +345,32 @@ HEAD = [
 ]
 
 
+FAR_HEAD = [
+    "solver",
+    "med us/solve",
+    "p95 us/solve",
+    "its med",
+    "left hand within 1e-3",
+    "worst pin drift x h",
+    "limit violations",
+    "QP failures",
+]
+
+
+def far_row(run: Run) -> list:
+    t = np.asarray(run.times) * 1e6
+    return [
+        run.solver,
+        fmt(float(np.median(t))),
+        fmt(float(np.percentile(t, 95))),
+        f"{np.median(run.iters):.0f}",
+        f"{100 * np.mean(np.asarray(run.near_err) < 1e-3):.0f}%",
+        f"{max(run.drift):.1e}",
+        str(run.violations),
+        str(run.failures),
+    ]
+
+
 def row(run: Run, tol: float) -> list:
     pe, re = np.asarray(run.pos_err), np.asarray(run.rot_err)
     ok3 = (pe < 1e-3) & (re < 1e-3)
@@ -370,7 +401,8 @@ def main(argv=None):
     sk = ik.load_skeleton(d / "01.asf")
     mo = ik.load_motion(d / "01_01.amc", sk)
     cols = BodySolver(sk, "free").columns_for([sk.bone_index(b) for b in PINS + HANDS])
-    print(f"## bench_fullbody ({n} problems per case)\n\nMachine: {machine()}\n")
+    load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+    print(f"## bench_fullbody ({n} problems per case)\n\nMachine: {machine()}; load {load}\n")
     pin = optional("pinocchio", "Pinocchio")
     pink = optional("pink", "pink")
     mink = optional("mink", "mink")
@@ -384,9 +416,12 @@ def main(argv=None):
             runs.append(run_mink(sk, probs, tol, cols, mujoco, mink))
         if pin is not None:
             runs.append(run_pin_dls(sk, probs, tol, cols, pin))
-        what = "right hand one height out of reach" if far else "all goals reachable"
+        what = "right hand two heights out of reach" if far else "all goals reachable"
         print(f"### 4 effectors, {what}, stopping at {tol:g} x height and {tol:g} rad\n")
-        print(table(HEAD, [row(r, tol) for r in runs]))
+        if far:
+            print(table(FAR_HEAD, [far_row(r) for r in runs]))
+        else:
+            print(table(HEAD, [row(r, tol) for r in runs]))
         if not far:
             base = np.median(runs[0].times)
             ratios = [

@@ -35,9 +35,10 @@ from ._kernels import bone_step
 Q_SIZE = 14
 STATUS_CONVERGED, STATUS_UNREACHABLE, STATUS_MAX_ITERATIONS = 0, 1, 2
 METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = 0, 1, 2
-#: a step that lowers the merit, and every effector's error, by less than this fraction
-#: counts as no progress
-STALL = 1e-5
+#: a step that lowers the merit by less than STALL, and every effector's own error by less
+#: than EFFECTOR_STALL (fractions), counts as no progress
+STALL = 1e-4
+EFFECTOR_STALL = 1e-3
 #: weight of the pins' squared error in the merit the line search lowers
 PIN_MERIT = 1e8
 #: pin-only Newton corrections that end every call at most (pins exact on return)
@@ -464,12 +465,12 @@ def clamp_errors(e, perr, rerr, ef, er, dmax, amax, out):
 
 @nb.njit(cache=True)
 def progress(perr, rerr, perr_t, rerr_t, ef):
-    """True when some effector's own error falls by more than the STALL fraction (a small
-    effector still improving counts, however large the others' errors are)."""
+    """True when some effector's own error falls by more than the EFFECTOR_STALL fraction
+    (a small effector still converging counts, however large the others' errors are)."""
     for k in range(perr.shape[0]):
-        if (ef[k] & 1) and perr_t[k] < perr[k] * (1.0 - STALL):
+        if (ef[k] & 1) and perr_t[k] < perr[k] * (1.0 - EFFECTOR_STALL):
             return True
-        if (ef[k] & 2) and rerr_t[k] < rerr[k] * (1.0 - STALL):
+        if (ef[k] & 2) and rerr_t[k] < rerr[k] * (1.0 - EFFECTOR_STALL):
             return True
     return False
 
