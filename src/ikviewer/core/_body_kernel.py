@@ -511,8 +511,12 @@ def gradient_step(J, e, free_all, sw, dq):
 
 
 @nb.njit(cache=True)
-def evaluate(qt, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, ws):
-    """FK and task errors of the pose qt into the work set ws; returns its merits."""
+def evaluate(qt, sk, dofs, task, posture, ws):
+    """FK and task errors of the pose qt into the work set ws; returns its merits (pin
+    part, goal part, posture part of the squared errors)."""
+    ip, fp, kind = sk
+    cols, _col_of_dof, _lo, _hi, sw = dofs
+    eb, ef, er, rw, tp, tr, _anc, _npins, m1, qref = task
     A, G, S, E, C, m, t3, v3, e, perr, rerr = ws
     fk_all(qt, ip, fp, kind, A, G, S, E, m, C)
     task_errors(G, E, eb, ef, er, tp, tr, rw, e, perr, rerr, t3, v3)
@@ -546,57 +550,146 @@ def set_trial(q, qt, dq, alpha, cols, lo, hi, limits):
 
 
 @nb.njit(cache=True)
+def jacobian_of(ws, sk, dofs, task, pins_only, J, t3):
+    """J <- the task Jacobian at the pose of work set ws (only the pins' rows when
+    pins_only; J then has m1 rows)."""
+    ip, _fp, kind = sk
+    _cols, col_of_dof, _lo, _hi, sw = dofs
+    eb, ef, er, rw, _tp, _tr, anc, npins, m1, _qref = task
+    if pins_only:
+        eb, ef, er, rw, anc = eb[:npins], ef[:npins], er[:npins], rw[:m1], anc[:npins]
+    body_jacobian(ws[4], ws[0], ws[2], ws[3], ip, kind, col_of_dof, eb, ef, er, rw, anc, sw, J, t3)
+
+
+@nb.njit(cache=True)
+def pin_step(q, ws, sk, dofs, task, prm, J1, t3, dq1):
+    """dq1 <- an undamped Newton step on the pins alone at q (whose FK is in ws)."""
+    cols, _col_of_dof, lo, hi, sw = dofs
+    m1 = task[8]
+    qref = task[9]
+    jacobian_of(ws, sk, dofs, task, True, J1, t3)
+    limited_step(q, J1, ws[8][:m1], m1, cols, lo, hi, sw, qref, prm, False, METHOD_PINV, 0.0, dq1)
+
+
+@nb.njit(cache=True)
+def search(q, qt, dq, alpha, phi, cur, tri, sk, dofs, task, prm, scratch):
+    """Line search along dq from q: halve alpha (up to 10 times) until the merit falls
+    (with real progress). Each trial pose gets one Newton correction of the pins first.
+    Returns (accepted, halvings, pin part, goal part, merit); the trial is in qt, tri."""
+    cols, _col_of_dof, lo, hi, _sw = dofs
+    ef, npins = task[1], task[7]
+    limits = prm[Q_LIMITS] > 0.0
+    posture = prm[Q_POSTURE] > 0.0
+    strict = prm[Q_STRICT] > 0.0
+    soc = strict and npins > 0
+    pin_merit = PIN_MERIT if strict else 1.0
+    band = prm[Q_PINTOL] * prm[Q_PINTOL]
+    J1, t3, dq1 = scratch
+    for half in range(11):
+        set_trial(q, qt, dq, alpha, cols, lo, hi, limits)
+        mpt, mgt, _mqt = evaluate(qt, sk, dofs, task, posture, tri)
+        if soc and mpt > band:
+            pin_step(qt, tri, sk, dofs, task, prm, J1, t3, dq1)
+            set_trial(qt, qt, dq1, 1.0, cols, lo, hi, limits)
+            mpt, mgt, _mqt = evaluate(qt, sk, dofs, task, posture, tri)
+        phit = pin_merit * mpt + mgt
+        if phit < phi and (
+            phit < phi * (1.0 - STALL) or progress(cur[9], cur[10], tri[9], tri[10], ef)
+        ):
+            return True, half, mpt, mgt, phit
+        alpha *= 0.5
+    return False, 10, 0.0, 0.0, phi
+
+
+@nb.njit(cache=True)
+def iterate(q, qt, phi, lm, cur, tri, sk, dofs, task, prm, work):
+    """One iteration: the prioritized, limited step toward clamped errors (or, when its
+    line search fails, the gradient step) and its line search; adapts the goals' LM
+    damping lm. Returns (accepted, pin part, goal part, merit, lm); the new pose is in
+    qt and tri."""
+    kind = sk[2]
+    cols, _col_of_dof, lo, hi, sw = dofs
+    ef, er, m1, qref = task[1], task[2], task[8], task[9]
+    J, ec, dq, scratch = work
+    posture = prm[Q_POSTURE] > 0.0
+    lm_min = LM_MIN * prm[Q_SIGMA0] * prm[Q_SIGMA0]
+    jacobian_of(cur, sk, dofs, task, False, J, scratch[1])
+    dmax = CLAMP_LENGTH * prm[Q_SIGMA0] * 10.0
+    clamp_errors(cur[8], cur[9], cur[10], ef, er, dmax, CLAMP_ANGLE, ec)
+    method = int(prm[Q_METHOD])
+    limited_step(q, J, ec, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, dq)
+    trust_region(dq, cols, kind, prm[Q_MAXANG])
+    ok, half, mp, mg, phit = search(
+        q, qt, dq, prm[Q_STEP], phi, cur, tri, sk, dofs, task, prm, scratch
+    )
+    lm = max(lm / 3.0, lm_min) if ok and half == 0 else lm * 4.0 ** (half + 1)
+    if not ok and gradient_step(J, cur[8], True, sw, dq):
+        trust_region(dq, cols, kind, prm[Q_MAXANG])
+        ok, half, mp, mg, phit = search(q, qt, dq, 1.0, phi, cur, tri, sk, dofs, task, prm, scratch)
+    return ok, mp, mg, phit, lm
+
+
+@nb.njit(cache=True)
+def polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch):
+    """Up to PIN_POLISH pin-only Newton steps until every pin is within tolerance.
+    Returns (cur, tri, pin part, goal part) with the final pose's FK in cur."""
+    cols, _col_of_dof, lo, hi, _sw = dofs
+    ef, npins = task[1], task[7]
+    limits = prm[Q_LIMITS] > 0.0
+    posture = prm[Q_POSTURE] > 0.0
+    J1, t3, dq1 = scratch
+    for _polish in range(PIN_POLISH):
+        if pins_ok(cur[9], cur[10], ef, npins, prm):
+            break
+        pin_step(q, cur, sk, dofs, task, prm, J1, t3, dq1)
+        alpha = 1.0
+        ok = False
+        for _half in range(11):
+            set_trial(q, qt, dq1, alpha, cols, lo, hi, limits)
+            mpt, mgt, _mqt = evaluate(qt, sk, dofs, task, posture, tri)
+            if mpt < mp and math.isfinite(mpt + mgt):
+                ok = True
+                break
+            alpha *= 0.5
+        if not ok:
+            break
+        for c in range(cols.shape[0]):
+            q[cols[c]] = qt[cols[c]]
+        cur, tri = tri, cur
+        mp, mg = mpt, mgt
+    return cur, tri, mp, mg
+
+
+@nb.njit(cache=True)
 def body_solve(
     q, ip, fp, kind, cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1,
     qref, prm, hist,
 ):  # fmt: skip
     """Run the full-body loop in place on q (D,). Returns (status, iterations, error,
     E (B, 3) end points, G (B, 3, 3) rotations, position errors (E,), orientation errors
-    (E,)) of the final pose.
-
-    Each iteration: the prioritized, limited step (or, when it fails, the gradient step),
-    a line search on the merit ``PIN_MERIT |e_pins|^2 + |e_goals|^2`` in which
-    every trial pose first gets one Newton correction of the pins (so a long goal step
-    is not refused for the pins' second-order drift). hist (max_iterations + 1,)
-    receives the weighted error of all effectors before each iteration and after the
-    last."""
-    nb_ = ip.shape[0]
-    nd = q.shape[0]
-    k = cols.shape[0]
-    mrows = rw.shape[0]
-    ne = eb.shape[0]
-    limits = prm[Q_LIMITS] > 0.0
+    (E,)) of the final pose. hist (max_iterations + 1,) receives the weighted error of all
+    effectors before each iteration and after the last (see :func:`iterate`)."""
+    sk = (ip, fp, kind)
+    dofs = (cols, col_of_dof, lo, hi, sw)
+    task = (eb, ef, er, rw, tp, tr, anc, npins, m1, qref)
+    k, mrows = cols.shape[0], rw.shape[0]
     posture = prm[Q_POSTURE] > 0.0
-    strict = prm[Q_STRICT] > 0.0
-    maxit = int(prm[Q_MAXIT])
-    method = int(prm[Q_METHOD])
-    soc = strict and npins > 0
-    band = prm[Q_PINTOL] * prm[Q_PINTOL]
-    cur = work_set(nb_, nd, mrows, ne)
-    tri = work_set(nb_, nd, mrows, ne)
-    J = np.zeros((mrows, k))
-    J1 = np.zeros((m1, k))
-    ec = np.zeros(mrows)
-    dmax = CLAMP_LENGTH * prm[Q_SIGMA0] * 10.0
-    dq = np.zeros(k)
-    dq1 = np.zeros(k)
-    t3 = np.zeros((3, 3))
-    pe, pf, pr, pw, pa = eb[:npins], ef[:npins], er[:npins], rw[:m1], anc[:npins]
-    qt = q.copy()
-    if limits:
+    soc = prm[Q_STRICT] > 0.0 and npins > 0
+    cur = work_set(ip.shape[0], q.shape[0], mrows, eb.shape[0])
+    tri = work_set(ip.shape[0], q.shape[0], mrows, eb.shape[0])
+    scratch = (np.zeros((m1, k)), np.zeros((3, 3)), np.zeros(k))
+    work = (np.zeros((mrows, k)), np.zeros(mrows), np.zeros(k), scratch)
+    if prm[Q_LIMITS] > 0.0:
         for c in range(k):
             q[cols[c]] = min(max(q[cols[c]], lo[c]), hi[c])
-            qt[cols[c]] = q[cols[c]]
+    qt = q.copy()
     # the goals' Levenberg-Marquardt damping (lambda^2): from damping x height, down after
     # a full step, up after a shortened one
-    lm0 = prm[Q_DAMP] * prm[Q_DAMP]
-    lm_min = LM_MIN * prm[Q_SIGMA0] * prm[Q_SIGMA0]
-    lm = max(lm0, lm_min)
-    mp, mg, mq = evaluate(q, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, cur)
-    # the merit the line search lowers: the pins first (strict), posture not at all (it
+    lm = max(prm[Q_DAMP] * prm[Q_DAMP], LM_MIN * prm[Q_SIGMA0] * prm[Q_SIGMA0])
+    mp, mg, _mq = evaluate(q, sk, dofs, task, posture, cur)
+    # the merit the line search lowers: the pins first (strict); posture not at all (it
     # moves only where the tasks leave freedom)
-    pin_merit = PIN_MERIT if strict else 1.0
-    phi = pin_merit * mp + mg
+    phi = (PIN_MERIT if soc else 1.0) * mp + mg
     hist[0] = math.sqrt(mp + mg)
     it = 0
     status = STATUS_MAX_ITERATIONS
@@ -604,99 +697,29 @@ def body_solve(
     # polished at the end (a pin held only by dofs at their limits)
     checkpoint = q.copy()
     have_checkpoint = soc and pins_ok(cur[9], cur[10], ef, npins, prm)
-    while True:
+    while it < int(prm[Q_MAXIT]) or done(cur[9], cur[10], ef, prm):
         if done(cur[9], cur[10], ef, prm):
             status = STATUS_CONVERGED
             break
-        if it >= maxit:
-            break
-        body_jacobian(
-            cur[4], cur[0], cur[2], cur[3], ip, kind, col_of_dof, eb, ef, er, rw, anc, sw, J, t3
-        )
-        accepted = False
-        for attempt in range(2):
-            if attempt == 0:
-                clamp_errors(cur[8], cur[9], cur[10], ef, er, dmax, CLAMP_ANGLE, ec)
-                limited_step(q, J, ec, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, dq)
-            elif not gradient_step(J, cur[8], True, sw, dq):
-                break
-            trust_region(dq, cols, kind, prm[Q_MAXANG])
-            alpha = prm[Q_STEP] if attempt == 0 else 1.0
-            for half in range(11):  # noqa: B007 - used after the loop
-                set_trial(q, qt, dq, alpha, cols, lo, hi, limits)
-                mpt, mgt, mqt = evaluate(
-                    qt, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, tri
-                )
-                if soc and mpt > band:
-                    body_jacobian(
-                        tri[4], tri[0], tri[2], tri[3], ip, kind, col_of_dof, pe, pf, pr, pw,
-                        pa, sw, J1, t3,
-                    )  # fmt: skip
-                    limited_step(
-                        qt, J1, tri[8][:m1], m1, cols, lo, hi, sw, qref, prm, False,
-                        METHOD_PINV, 0.0, dq1,
-                    )  # fmt: skip
-                    set_trial(qt, qt, dq1, 1.0, cols, lo, hi, limits)
-                    mpt, mgt, mqt = evaluate(
-                        qt, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, tri
-                    )
-                phit = pin_merit * mpt + mgt
-                if phit < phi and (
-                    phit < phi * (1.0 - STALL) or progress(cur[9], cur[10], tri[9], tri[10], ef)
-                ):
-                    accepted = True
-                    break
-                alpha *= 0.5
-            if attempt == 0:
-                lm = max(lm / 3.0, lm_min) if accepted and half == 0 else lm * 4.0 ** (half + 1)
-            if accepted:
-                break
-        if not accepted:
+        ok, mp_t, mg_t, phi_t, lm = iterate(q, qt, phi, lm, cur, tri, sk, dofs, task, prm, work)
+        if not ok:
             status = STATUS_UNREACHABLE
             break
         for c in range(k):
             q[cols[c]] = qt[cols[c]]
         cur, tri = tri, cur
-        mp, mg, phi = mpt, mgt, phit
+        mp, mg, phi = mp_t, mg_t, phi_t
         it += 1
         hist[it] = math.sqrt(mp + mg)
         if soc and pins_ok(cur[9], cur[10], ef, npins, prm):
             checkpoint[:] = q
             have_checkpoint = True
-    for c in range(k):
-        qt[cols[c]] = q[cols[c]]
-    # pins exact on return: a few pin-only Newton corrections
-    for _polish in range(PIN_POLISH if soc else 0):
-        if pins_ok(cur[9], cur[10], ef, npins, prm):
-            break
-        body_jacobian(
-            cur[4], cur[0], cur[2], cur[3], ip, kind, col_of_dof, pe, pf, pr, pw, pa, sw, J1, t3
-        )
-        limited_step(
-            q, J1, cur[8][:m1], m1, cols, lo, hi, sw, qref, prm, False, METHOD_PINV, 0.0, dq1
-        )
-        alpha = 1.0
-        ok = False
-        for _half in range(11):
-            set_trial(q, qt, dq1, alpha, cols, lo, hi, limits)
-            mpt, mgt, mqt = evaluate(
-                qt, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, tri
-            )
-            if mpt < mp and math.isfinite(mpt + mgt):
-                ok = True
-                break
-            alpha *= 0.5
-        if not ok:
-            break
-        for c in range(k):
-            q[cols[c]] = qt[cols[c]]
-        cur, tri = tri, cur
-        mp, mg = mpt, mgt
+    qt[:] = q
+    if soc:
+        cur, tri, mp, mg = polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch)
     if have_checkpoint and not pins_ok(cur[9], cur[10], ef, npins, prm):
         q[:] = checkpoint
-        mp, mg, _mq = evaluate(
-            q, ip, fp, kind, eb, ef, er, rw, tp, tr, m1, qref, cols, sw, posture, cur
-        )
+        mp, mg, _mq = evaluate(q, sk, dofs, task, posture, cur)
         if status == STATUS_MAX_ITERATIONS:
             status = STATUS_UNREACHABLE
     if status == STATUS_CONVERGED and not done(cur[9], cur[10], ef, prm):
