@@ -228,9 +228,6 @@ def run_solve(args) -> int:
 def add_solve_parser(sub, func) -> None:
     """The ``solve`` subcommand; argparse defaults of the solver options come from
     SolverOptions (shown in the help), never a copy."""
-    from .core.options import METHODS, PRESETS, PRIORITIES, WEIGHTS, SolverOptions
-
-    d = SolverOptions()
     sp = sub.add_parser("solve", help="solve IK: a chain and a target, or several effectors")
     sp.add_argument("skeleton", help="ASF skeleton file")
     sp.add_argument("--motion", help="AMC file whose frame is the start pose")
@@ -266,6 +263,18 @@ def add_solve_parser(sub, func) -> None:
         choices=["fixed", "rotate", "free"],
         help="effectors: the root holds still (default), may rotate, or rotate and translate",
     )
+    _add_option_args(sp)
+    sp.add_argument("--json", action="store_true", help="print JSON")
+    sp.add_argument("--out", help="write the solved pose as a one-frame AMC")
+    sp.set_defaults(func=func)
+    sp.error = _one_line_error
+
+
+def _add_option_args(sp) -> None:
+    """The solver options; their defaults (shown in the help) are SolverOptions'."""
+    from .core.options import METHODS, PRESETS, PRIORITIES, WEIGHTS, SolverOptions
+
+    d = SolverOptions()
     sp.add_argument(
         "--preset",
         choices=list(PRESETS),
@@ -304,10 +313,6 @@ def add_solve_parser(sub, func) -> None:
         help="largest turn of any dof in one iteration, degrees (default "
         f"{math.degrees(d.max_angle):.3g}; inf for the plain step)",
     )
-    sp.add_argument("--json", action="store_true", help="print JSON")
-    sp.add_argument("--out", help="write the solved pose as a one-frame AMC")
-    sp.set_defaults(func=func)
-    sp.error = _one_line_error
 
 
 def _one_line_error(message: str):

@@ -236,6 +236,46 @@ def chol_inverse(a, out):
 
 
 @nb.njit(cache=True)
+def eigen_inverse(X, method, damp2, cutoff, sigma0, F, H):
+    """:func:`level_inverse` near a singular pose: F and H from the eigen decomposition of
+    X X^T, each singular value cut (pinv) or damped (dls, dls-adaptive) on its own."""
+    m = X.shape[0]
+    g = X @ X.T
+    w, v = np.linalg.eigh(g)
+    wmax = max(w[m - 1], 0.0)
+    f = np.zeros(m)
+    h = np.zeros(m)
+    lcut = cutoff * cutoff * wmax
+    rank_cut = max(1e-20 * wmax, 1e-300)
+    for i in range(m):
+        lam = w[i]
+        if lam <= rank_cut:
+            continue
+        if method == METHOD_PINV:
+            if lam > lcut:
+                f[i] = 1.0 / lam
+                h[i] = 1.0 / lam
+        else:
+            d2 = damp2
+            if method == METHOD_DLS_ADAPTIVE:
+                sv = math.sqrt(lam)
+                d2 = damp2 * (1.0 - (sv / sigma0) ** 2) if sv < sigma0 else 0.0
+            f[i] = 1.0 / (lam + d2)
+            if lam > 1e-6 * d2:
+                h[i] = 1.0 / lam
+    for r in range(m):
+        for c in range(m):
+            sf = 0.0
+            sh = 0.0
+            for i in range(m):
+                x = v[r, i] * v[c, i]
+                sf += x * f[i]
+                sh += x * h[i]
+            F[r, c] = sf
+            H[r, c] = sh
+
+
+@nb.njit(cache=True)
 def level_inverse(X, method, damp2, cutoff, sigma0, F, H, need_h):
     """For one priority level's (projected) Jacobian X (m, K): F (m, m) with X^T F the
     level's damped pseudo-inverse, H (m, m) with X^T H X the projector onto its row space.
@@ -278,39 +318,7 @@ def level_inverse(X, method, damp2, cutoff, sigma0, F, H, need_h):
         else:
             F[:, :] = H
         return
-    g = X @ X.T
-    w, v = np.linalg.eigh(g)
-    wmax = max(w[m - 1], 0.0)
-    f = np.zeros(m)
-    h = np.zeros(m)
-    lcut = cutoff * cutoff * wmax
-    rank_cut = max(1e-20 * wmax, 1e-300)
-    for i in range(m):
-        lam = w[i]
-        if lam <= rank_cut:
-            continue
-        if method == METHOD_PINV:
-            if lam > lcut:
-                f[i] = 1.0 / lam
-                h[i] = 1.0 / lam
-        else:
-            d2 = damp2
-            if method == METHOD_DLS_ADAPTIVE:
-                sv = math.sqrt(lam)
-                d2 = damp2 * (1.0 - (sv / sigma0) ** 2) if sv < sigma0 else 0.0
-            f[i] = 1.0 / (lam + d2)
-            if lam > 1e-6 * d2:
-                h[i] = 1.0 / lam
-    for r in range(m):
-        for c in range(m):
-            sf = 0.0
-            sh = 0.0
-            for i in range(m):
-                x = v[r, i] * v[c, i]
-                sf += x * f[i]
-                sh += x * h[i]
-            F[r, c] = sf
-            H[r, c] = sh
+    eigen_inverse(X, method, damp2, cutoff, sigma0, F, H)
 
 
 @nb.njit(cache=True)
