@@ -249,7 +249,8 @@ def test_start_pose_outside_the_limits_is_handled(body):
 def test_weighted_priorities_reach_reachable_goals(body):
     sk, mo = body
     effs = _four(sk, mo, 0, 120)
-    res = solve_body(sk, mo.pose(0), effs, options=SolverOptions(priorities="weighted"))
+    opts = SolverOptions(priorities="weighted")
+    res = solve_body(sk, mo.pose(0), effs, root="free", options=opts)
     assert res.status == "converged"
 
 

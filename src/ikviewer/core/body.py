@@ -44,7 +44,7 @@ class BodySolver:
     def __init__(
         self,
         skeleton: Skeleton,
-        root: str = "free",
+        root: str = "fixed",
         weights: str | dict[str, float] | None = None,
     ):
         if root not in ROOT_MODES:
@@ -303,7 +303,7 @@ def solve_body(
     pose,
     effectors: Sequence[Effector],
     *,
-    root: str = "free",
+    root: str = "fixed",
     weights: str | dict[str, float] | None = None,
     options: SolverOptions | None = None,
     posture=None,
