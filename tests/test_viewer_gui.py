@@ -533,12 +533,18 @@ def test_save_pose_and_screenshot_through_the_dialog_path(app, tmp_path):
 
 def test_open_through_the_system_file_dialog(app, data_file, tmp_path, monkeypatch):
     """File > Open runs the system's dialog program (here a stand-in zenity on PATH that
-    answers with a file and logs how it was called); the file chosen loads, and the
-    window keeps drawing while the dialog is open."""
-    log = tmp_path / "zenity.log"
+    answers with a file once the test lets it, and logs how it was called); the window
+    keeps drawing while the dialog is open, and the file chosen loads."""
+    log, go = tmp_path / "zenity.log", tmp_path / "answer-now"
     fake = tmp_path / "bin" / "zenity"
     fake.parent.mkdir()
-    fake.write_text(f'#!/bin/sh\necho "$@" >> "{log}"\nsleep 0.3\necho "{data_file("01.asf")}"\n')
+    # the stand-in waits for the test's go-ahead (at most 60 s), so the frames drawn while
+    # it is open are counted by the test, not by a clock
+    fake.write_text(
+        f'#!/bin/sh\necho "$@" >> "{log}"\n'
+        f'i=0; while [ ! -e "{go}" ] && [ $i -lt 600 ]; do sleep 0.1; i=$((i+1)); done\n'
+        f'echo "{data_file("01.asf")}"\n'
+    )
     fake.chmod(0o755)
     monkeypatch.setenv("PATH", f"{fake.parent}{os.pathsep}{os.environ['PATH']}")
     from ikviewer.app.dialogs import native_dialogs_available
@@ -550,13 +556,17 @@ def test_open_through_the_system_file_dialog(app, data_file, tmp_path, monkeypat
         ctx.yield_(3)
         ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.o)
         f = app.frame
-        ok = wait_for(ctx, lambda: app.state.skeleton_path == str(data_file("01.asf")), 600)
-        out["loaded"] = ok
-        out["frames_meanwhile"] = app.frame - f
+        ctx.yield_(10)  # the dialog is open: these frames are drawn only if it does not block
+        out["frames_while_open"] = app.frame - f
+        out["loaded_before_answer"] = app.state.skeleton_path == str(data_file("01.asf"))
+        go.touch()
+        out["loaded"] = wait_for(
+            ctx, lambda: app.state.skeleton_path == str(data_file("01.asf")), 3000
+        )
 
     out = run(app, test)
+    assert out["frames_while_open"] >= 10 and not out["loaded_before_answer"]
     assert out["loaded"]
-    assert out["frames_meanwhile"] > 5  # the window was not blocked by the dialog
     assert "--file-selection" in log.read_text()
 
 
