@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import re
-import time
 
 import numpy as np
 import pytest
@@ -296,17 +295,19 @@ def test_unexpected_exception_in_a_load_is_caught(state, monkeypatch, tmp_path):
     assert "unexpected error: RuntimeError: disk on fire" in state.error
 
 
-def test_background_motion_load_with_progress(cmu_state, data_file, tmp_path):
+def test_background_motion_load_reports_progress_and_applies_the_motion(cmu_state, data_file):
     st = cmu_state
-    seen = []
     job = document.load_motion_file(st, data_file("01_01.amc"), background=True)
-    while not job.done:
-        seen.append(job.progress)
-        time.sleep(0.005)
+    assert job.wait(60)
     finish_jobs(st)
     assert st.error is None and st.motion.n_frames > 100 and not st.jobs
     assert job.progress > 0.9
-    # a bad file fails in the thread; the error is reported and the motion stays
+
+
+def test_a_bad_motion_loaded_in_the_background_is_reported_and_the_motion_stays(
+    cmu_state, tmp_path
+):
+    st = cmu_state
     bad = tmp_path / "bad.amc"
     bad.write_text(":DEGREES\n1\nroot 0 0 0\n")
     before = st.motion
