@@ -23,7 +23,10 @@ def action_table(app) -> dict[str, Action]:
         if not close_open_menus():
             st().clear_error()
 
+    from .effector_input import effector_actions
+
     return {
+        **effector_actions(app),
         "frame": (app.frame_camera, always),
         "reset_view": (app.reset_view, always),
         "play": (lambda: st().clock.toggle(), has_motion),

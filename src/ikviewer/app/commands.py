@@ -71,6 +71,7 @@ def cmd_view(args) -> int:
     state, load_error = _open_state(asf, amc, settings)
     if load_error is None:
         _apply_chain(state, args.start, args.end)
+        _apply_effectors(state, args)
     else:
         print(f"ikviewer: {load_error}", file=sys.stderr)
     from .viewer import ViewerApp
@@ -88,7 +89,29 @@ def cmd_view(args) -> int:
         raise IkViewerError(f"cannot open the viewer window: {exc}") from None
     if args.screenshot:
         print(f"wrote {args.screenshot}")
+    if args.save_pose:
+        from .document import save_pose
+
+        if not save_pose(state, args.save_pose):
+            raise IkViewerError(state.error or f"cannot write {args.save_pose}")
+        print(f"wrote {args.save_pose}")
     return 2 if load_error is not None else 0
+
+
+def _apply_effectors(state, args) -> None:
+    """``--frame``, then ``--effector/--orient/--pin/--root`` as ``ikviewer solve`` reads
+    them (its own parsing function)."""
+    from ..cli_solve import effectors_from_args
+    from .effector_solve import from_cli
+
+    if args.frame:
+        n = state.motion.n_frames if state.motion is not None else 0
+        if not 0 <= args.frame < n:
+            raise InputError(f"--frame {args.frame} out of range 0..{max(n - 1, 0)}")
+        state.show_frame(args.frame)
+    effs = effectors_from_args(args, state.skeleton)
+    if effs or args.root:
+        from_cli(state, effs, args.root)
 
 
 def _open_state(asf, amc, settings):
@@ -188,6 +211,40 @@ def cmd_render(args) -> int:
 
 
 # ----------------------------------------------------------------------- parser
+def add_effector_arguments(sp) -> None:
+    """``view``'s --frame, --effector, --orient, --pin, --root (meanings as in ``ikviewer
+    solve``) and --save-pose."""
+    sp.add_argument("--frame", type=int, default=0, help="0-based frame shown (default 0)")
+    sp.add_argument(
+        "--effector",
+        action="append",
+        nargs=4,
+        metavar=("BONE", "X", "Y", "Z"),
+        help="a position goal for BONE's end point, file units (repeatable)",
+    )
+    sp.add_argument(
+        "--orient",
+        action="append",
+        nargs=4,
+        metavar=("BONE", "RX", "RY", "RZ"),
+        help="an orientation goal for BONE, degrees, G = Rz @ Ry @ Rx (repeatable)",
+    )
+    sp.add_argument(
+        "--pin",
+        action="append",
+        metavar="BONE",
+        help="hold BONE's end point and rotation where they are in the start pose (repeatable)",
+    )
+    sp.add_argument(
+        "--root",
+        choices=["fixed", "rotate", "free"],
+        help="effectors: the root holds still (default), may rotate, or rotate and translate",
+    )
+    sp.add_argument(
+        "--save-pose", metavar="POSE.amc", help="on exit, write the pose shown as a one-frame AMC"
+    )
+
+
 def add_parsers(sub) -> None:
     """Add ``view`` and ``render`` to the CLI's subparsers."""
     sp = sub.add_parser(
@@ -199,6 +256,7 @@ def add_parsers(sub) -> None:
     sp.add_argument("motion", nargs="?", help="AMC motion file")
     sp.add_argument("--start", help="start bone of the IK chain")
     sp.add_argument("--end", help="end bone of the IK chain (the end effector)")
+    add_effector_arguments(sp)
     sp.add_argument(
         "--quit-after-frames", type=int, metavar="N", help="close the window after N frames"
     )

@@ -16,6 +16,7 @@ from ..core.ik import IKSolver
 from ..core.options import SolverOptions
 from ..core.skeleton import Motion, Skeleton
 from ..errors import InputError
+from . import effector_solve
 from .jobs import Job
 from .state import AppState, describe_exception
 
@@ -33,6 +34,7 @@ def state_from_files(asf: str | Path, amc: str | Path | None = None, *, settings
     st.remember(asf)
     if amc:
         st.remember(amc)
+    effector_solve.restore_beside(st)
     return st
 
 
@@ -70,6 +72,7 @@ def _apply_motion(state: AppState, motion: Motion, path: str | Path) -> None:
     state.motion_path = str(path)
     state.clear_error()
     state.remember(path)
+    effector_solve.restore_beside(state)
 
 
 def load_motion_file(state: AppState, path: str | Path, background: bool = False) -> bool | Job:
@@ -114,6 +117,8 @@ class BakeInputs:
     include_root: bool
     target: np.ndarray
     options: SolverOptions
+    #: the effectors (effector_solve.BodyBake) or None: the chain toward the target
+    body: object = None
 
     @classmethod
     def of(cls, state: AppState) -> BakeInputs:
@@ -127,13 +132,29 @@ class BakeInputs:
             state.include_root,
             state.target.copy(),
             state.options,
+            effector_solve.BodyBake.of(state.effectors),
         )
 
 
 def bake_motion(inp: BakeInputs, progress: Callable[[float], None] | None = None) -> Motion:
-    """The whole motion with the chain solved toward the target on every frame (each
-    frame starts from the motion's pose, as in playback); ``progress(f)`` every 16 frames
-    (it may raise to stop the bake)."""
+    """The whole motion with the effectors applied (when there are any, else the chain
+    solved toward the target) on every frame (each frame starts from the motion's pose,
+    as in playback); ``progress(f)`` every 16 frames (it may raise to stop the bake)."""
+    sk, mo = inp.skeleton, inp.motion
+    if inp.body is not None:  # the effectors on every frame
+        out = effector_solve.bake(inp.body, sk, mo, inp.options, progress)
+    else:
+        out = _bake_chain(inp, progress)
+    return Motion(
+        skeleton=sk,
+        values=out,
+        frame_numbers=mo.frame_numbers.copy(),
+        frame_rate=mo.frame_rate,
+        angle_unit=mo.angle_unit,
+    )
+
+
+def _bake_chain(inp: BakeInputs, progress) -> np.ndarray:
     sk, mo = inp.skeleton, inp.motion
     solver = IKSolver(sk, inp.start, inp.end, include_root=inp.include_root)
     solver.set_weights(inp.options.weights)
@@ -143,13 +164,7 @@ def bake_motion(inp: BakeInputs, progress: Callable[[float], None] | None = None
         if progress is not None and f % 16 == 0:
             progress(f / mo.n_frames)
         out[f] = solver.solve(mo.values[f], inp.target, **kw).pose
-    return Motion(
-        skeleton=sk,
-        values=out,
-        frame_numbers=mo.frame_numbers.copy(),
-        frame_rate=mo.frame_rate,
-        angle_unit=mo.angle_unit,
-    )
+    return out
 
 
 def save_baked_motion(state: AppState, path: str | Path, background: bool = False) -> bool | Job:

@@ -10,6 +10,8 @@ import math
 import numpy as np
 from imgui_bundle import imgui, imguizmo
 
+from . import effector_input
+
 
 class Gizmo:
     def __init__(self) -> None:
@@ -38,18 +40,29 @@ class Gizmo:
         proj = gz.Matrix16(cam.projection_matrix(w / h).T.ravel().tolist())
         model = np.eye(4)
         model[:3, 3] = app.state.target
+        turn = effector_input.gizmo_rotation(app)  # rotate mode on an effector
+        op, mode = gz.OPERATION.translate, gz.MODE.world
+        if turn is not None:
+            model[:3, :3] = turn
+            op = gz.OPERATION.rotate
+            mode = gz.MODE.local if app.state.effectors.gizmo_local else gz.MODE.world
         obj = gz.Matrix16(model.T.ravel().tolist())
         was_using = self.using
-        changed = gz.manipulate(vm, proj, gz.OPERATION.translate, gz.MODE.world, obj)
+        changed = gz.manipulate(vm, proj, op, mode, obj)
         self.using = gz.is_using()
         if self.using and not was_using:
             app.state.checkpoint()  # one undo step per gizmo drag, taken before it moves
-        if changed:
+        if changed and turn is not None:
+            effector_input.gizmo_turned(
+                app, np.asarray(obj.values, dtype=np.float64).reshape(4, 4).T
+            )
+        elif changed:
             app.state.set_target(np.asarray(obj.values[12:15], dtype=np.float64))
         op = gz.OPERATION
-        self.active = self.using or any(
-            gz.is_over(o) for o in (op.translate_x, op.translate_y, op.translate_z)
-        )
+        parts = (op.translate_x, op.translate_y, op.translate_z)
+        if turn is not None:
+            parts = (op.rotate_x, op.rotate_y, op.rotate_z, op.rotate_screen)
+        self.active = self.using or any(gz.is_over(o) for o in parts)
         self.rect = "all" if self.using else self._bounds(app)
 
     @staticmethod

@@ -6,11 +6,12 @@ import numpy as np
 
 MAX_UNDO = 200
 
-Snapshot = tuple[np.ndarray, np.ndarray]
+Snapshot = tuple  # (pose (D,), target (3,), ...) arrays and comparable values
 
 
 class UndoHistory:
-    """Two stacks of (pose (D,), target (3,)) snapshots, at most ``MAX_UNDO`` deep."""
+    """Two stacks of (pose (D,), target (3,), ...) snapshots, at most ``MAX_UNDO``
+    deep (the state adds its effector set's snapshot)."""
 
     def __init__(self) -> None:
         self.undo_stack: list[Snapshot] = []
@@ -23,10 +24,8 @@ class UndoHistory:
     def checkpoint(self, snap: Snapshot) -> None:
         """Remember ``snap`` before an edit (the same as the last one is not repeated);
         a new edit clears the redo stack."""
-        if self.undo_stack:
-            p, t = self.undo_stack[-1]
-            if np.array_equal(p, snap[0]) and np.array_equal(t, snap[1]):
-                return
+        if self.undo_stack and _same(self.undo_stack[-1], snap):
+            return
         self.undo_stack.append(snap)
         del self.undo_stack[:-MAX_UNDO]
         self.redo_stack.clear()
@@ -43,3 +42,10 @@ class UndoHistory:
             return None
         self.undo_stack.append(now)
         return self.redo_stack.pop()
+
+
+def _same(a: Snapshot, b: Snapshot) -> bool:
+    return len(a) == len(b) and all(
+        np.array_equal(x, y) if isinstance(x, np.ndarray) else x == y
+        for x, y in zip(a, b, strict=True)
+    )

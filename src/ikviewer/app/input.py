@@ -11,6 +11,7 @@ from imgui_bundle import imgui
 
 from ..core.camera import screen_to_ndc
 from ..core.picking import closest_point_on_axis, drag_plane_point, pick_bone, ray_sphere
+from . import effector_input
 from .keymap import KEYMAP, actions_for, parse_chord
 from .scene_view import ball_radius, bone_radius
 from .view import Drag
@@ -72,6 +73,8 @@ class ViewInput:
 
     def hit_ball(self, o, r) -> float | None:
         st = self.app.state
+        if st.effectors:  # a ball per effector
+            return effector_input.hit_ball(self.app, o, r)
         return ray_sphere(o, r, st.target, BALL_PICK * ball_radius(st))
 
     def hit_bone(self, o, r) -> int | None:
@@ -130,6 +133,7 @@ class ViewInput:
             self._continue(view.drag, mx, my, valid)
             return
         view.hover_ball, view.hover_bone = False, None
+        self.app.state.effectors.hovered = None
         # a window under the mouse (or a widget being dragged) keeps it; io's
         # want_capture_mouse alone would also count ImGuizmo's claim on it
         panel = imgui.is_window_hovered(imgui.HoveredFlags_.any_window) or (
@@ -170,11 +174,13 @@ class ViewInput:
         st, view = self.app.state, self.app.view
         if imgui.is_mouse_clicked(0):
             role = "start" if io.key_ctrl else "end" if io.key_alt else st.pick_mode
+            role = "effector" if io.key_shift and not on_ball else role
             if on_ball and not (io.key_ctrl or io.key_alt):
+                effector_input.grab(self.app)
                 st.checkpoint()
                 view.drag = Drag("ball", 0, (mx, my))
                 self.anchor(view.drag, (mx, my), drag_mode(view.constraint))
-            elif bone is not None and role in ("start", "end"):
+            elif bone is not None and role in ("start", "end", "effector"):
                 st.pick(bone, role)
             else:
                 view.drag = Drag("orbit", 0, (mx, my))

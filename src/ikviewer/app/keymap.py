@@ -34,6 +34,13 @@ KEYMAP: tuple[Binding, ...] = (
     Binding(("F12",), "screenshot", "save a PNG screenshot of the 3D view"),
     Binding(("Ctrl+Q",), "quit", "quit", always=True),
     Binding(("Escape",), "escape", "close an open menu, else dismiss the error banner"),
+    Binding(
+        ("E",), "effector_mode", "add-effector mode on/off: a click on a bone adds an effector"
+    ),
+    Binding(("P",), "pin", "pin the bone under the mouse where it is (else the selected effector)"),
+    Binding(("Delete",), "remove_effector", "remove the selected effector"),
+    Binding(("T",), "gizmo_rotate", "gizmo: turn the selected effector's orientation / move it"),
+    Binding(("L",), "gizmo_local", "gizmo rotation about the bone's own axes / the world's"),
 )
 
 #: the mouse in the 3D view (no table drives them but this text: input.py does)
@@ -48,6 +55,9 @@ MOUSE: tuple[tuple[str, str], ...] = (
     ("Hover a bone", "show its name and degrees of freedom"),
     ("Ctrl + click on a bone", "make it the chain's start bone"),
     ("Alt + click on a bone", "make it the chain's end bone (the end effector)"),
+    ("Shift + click on a bone (or click, in add-effector mode)", "add an effector on it"),
+    ("Left drag on an effector's ball", "select it and move its goal (all effectors re-solve)"),
+    ("Left drag on a gizmo ring (rotate mode, T)", "turn the selected effector's orientation"),
     ("Drop a file on the window", "open it, as File > Open does"),
 )
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..render.scene import BONE_RADIUS_FRACTION, JOINT_SCALE, TARGET_SCALE, Scene
+from . import effector_scene
 from .state import AppState
 from .view import ViewState
 
@@ -47,15 +48,18 @@ def scene_for(state: AppState, view: ViewState | None = None) -> Scene:
     view = view if view is not None else ViewState()
     fk = state.fk
     colors = {"target": BALL_ACTIVE} if (view.hover_ball or view.ball_dragged) else {}
+    chain = view.show_chain and not state.effectors  # effectors: their balls instead
+    ball = view.show_target and not state.effectors
     return Scene.from_positions(
         fk.starts,
         fk.ends,
-        chain=state.chain if view.show_chain else None,
-        end_effector=state.end_bone if view.show_target else None,
-        target=state.target if view.show_target else None,
+        chain=state.chain if chain else None,
+        end_effector=state.end_bone if ball else None,
+        target=state.target if ball else None,
         hovered=view.hover_bone,
         show_grid=view.show_grid,
         colors=colors,
+        markers=effector_scene.markers(state, bone_radius(state)) if state.effectors else None,
         **scene_style(state),
     )
 
@@ -87,4 +91,5 @@ def scene_key(state: AppState, view: ViewState, size: tuple[int, int]) -> tuple:
         view.hover_bone,
         view.hover_ball,
         view.drag is not None and view.drag.kind,
+        effector_scene.scene_key(state),
     )

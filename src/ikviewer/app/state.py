@@ -17,7 +17,9 @@ from ..core.ik import IKResult, IKSolver
 from ..core.options import PRESETS, SolverOptions
 from ..core.skeleton import Motion, Skeleton
 from ..errors import IkViewerError, InputError
+from . import effector_solve
 from .chains import chain_for_choice, chain_reach, default_chain
+from .effectors import EffectorSet
 from .history import UndoHistory
 from .jobs import Job, JobQueue
 from .playback import PlaybackClock
@@ -69,6 +71,8 @@ class AppState:
         self.clock = PlaybackClock()
         self.generation = 0  # bumped whenever the skeleton or motion changes
         self.include_root = False
+        #: the full-body effectors (app/effectors.py); empty: the single-chain solve
+        self.effectors = EffectorSet()
         self.skeleton_path: str | None = getattr(skeleton, "path", None)
         self.motion_path: str | None = getattr(motion, "path", None)
         self.set_scene(skeleton, motion)
@@ -82,6 +86,7 @@ class AppState:
         self.solver = IKSolver(skeleton, start, end, weights=self.options.weights)
         self.skeleton = skeleton
         self.include_root = False
+        self.effectors.clear()
         rest = forward_kinematics(skeleton, skeleton.rest_pose())
         pts = np.concatenate([rest.starts, rest.ends])
         self.size = max(float(np.ptp(pts, axis=0).max()), 1e-6)
@@ -169,6 +174,8 @@ class AppState:
         t = self.clamp_target(xyz) if clamp else np.asarray(xyz, dtype=np.float64).reshape(3)
         if not np.array_equal(t, getattr(self, "target", None)):
             self.target = t
+            if self.effectors:
+                effector_solve.move_selected(self, t)
             self.touch()
 
     def touch(self) -> None:
@@ -224,6 +231,8 @@ class AppState:
         """A click on ``bone`` (None: on nothing) as start or end bone (``role``, default:
         :attr:`pick_mode`)."""
         role = role or self.pick_mode
+        if bone is not None and role == "effector":
+            return effector_solve.add_bone(self, bone) is not None
         if bone is None or role not in ("start", "end"):
             return False
         return self.set_start(bone) if role == "start" else self.set_end(bone)
@@ -268,21 +277,26 @@ class AppState:
 
     def checkpoint(self) -> None:
         """Remember the pose and target before an edit (a drag start, a slider, a reset)."""
-        self.history_of_edits.checkpoint((self.pose.copy(), self.target.copy()))
+        self.history_of_edits.checkpoint(self._snapshot())
+
+    def _snapshot(self) -> tuple:
+        return (self.pose.copy(), self.target.copy(), self.effectors.snapshot())
 
     def undo(self) -> bool:
-        return self._restore(self.history_of_edits.undo((self.pose.copy(), self.target.copy())))
+        return self._restore(self.history_of_edits.undo(self._snapshot()))
 
     def redo(self) -> bool:
-        return self._restore(self.history_of_edits.redo((self.pose.copy(), self.target.copy())))
+        return self._restore(self.history_of_edits.redo(self._snapshot()))
 
     def _restore(self, snap) -> bool:
         if snap is None:
             return False
-        pose, target = snap
+        pose, target, effectors = snap
         if pose.shape == self.pose.shape:
             self._set_pose(pose)
         self.target = self.clamp_target(target)
+        self.effectors.restore(effectors)
+        self.effectors.results = self.effectors.goals = None
         self.touch()
         return True
 
@@ -300,7 +314,8 @@ class AppState:
     def reset_target(self) -> None:
         """The ball to the end effector as it is now; undoable."""
         self.checkpoint()
-        self.set_target(self.end_position)
+        e = self.effectors.current
+        self.set_target(self.end_position if e is None else self.fk.ends[e.bone])
 
     # ---------------------------------------------------------------- solving
     def update(self, dt: float = 0.0) -> None:
@@ -325,7 +340,10 @@ class AppState:
         """Run the solver from the current pose for one frame's iteration budget."""
         opts = self.options.replace(max_iterations=self.iterations_per_frame)
         try:
-            res = self.solver.solve(self.pose, self.target, **opts.solve_kwargs())
+            if self.effectors:  # the full-body solve of the effectors
+                res = effector_solve.solve(self, opts)
+            else:
+                res = self.solver.solve(self.pose, self.target, **opts.solve_kwargs())
         except Exception as exc:  # noqa: BLE001 - shown in the window
             self.report_error("IK: " + describe_exception(exc))
             self.dirty = False

@@ -27,7 +27,8 @@ def nice_step(x: float) -> float:
 def instance_rows(scene: Scene) -> np.ndarray:
     """The per-frame instance rows (N, 12) float32 for ``scene``: segment start (3),
     end (3), radii at start and end (2), sRGB colour (3), emissive (1); bones first,
-    then one joint sphere per distinct end point, then the target ball."""
+    then one joint sphere per distinct end point, then the target ball, then the
+    scene's ``markers``."""
     pal = scene.palette
     r = scene.radius()
     # highlight priority: 0 plain, 1 chain, 2 hovered
@@ -73,6 +74,8 @@ def instance_rows(scene: Scene) -> np.ndarray:
         rows[-1, 6:8] = r * TARGET_SCALE
         rows[-1, 8:11] = pal["target"]
         rows[-1, 11] = 0.45
+    if scene.markers is not None and scene.markers.shape[0]:
+        rows = np.concatenate([rows, scene.markers.astype(np.float32)])
     return rows
 
 

@@ -53,6 +53,9 @@ class Scene:
       puts it under the skeleton's bounding box, sized after its footprint
     - ``colors``: overrides of :data:`DEFAULT_COLORS` entries (sRGB triples)
     - ``show_grid``: draw the ground grid
+    - ``markers``: (M, 12) extra shapes drawn like the bones (effector balls, dashes,
+      axis triads): segment start (3), end (3), radii at start and end (2), sRGB colour
+      (3), emissive (1), file units; None: none
     """
 
     starts: np.ndarray
@@ -68,6 +71,7 @@ class Scene:
     shadow: tuple[float, float, float] | None = None
     colors: Mapping[str, tuple[float, float, float]] | None = None
     show_grid: bool = True
+    markers: np.ndarray | None = None
     _palette: dict = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -92,6 +96,11 @@ class Scene:
             if t.shape != (3,) or not np.all(np.isfinite(t)):
                 raise InputError(f"target must be 3 finite numbers, got {self.target!r}")
             self.target = t
+        if self.markers is not None:
+            m = np.asarray(self.markers, dtype=np.float64)
+            if m.ndim != 2 or m.shape[1] != 12 or not np.all(np.isfinite(m)):
+                raise InputError(f"markers must be finite rows of shape (M, 12), got {m.shape}")
+            self.markers = m
         if self.bone_radius is not None and not (self.bone_radius > 0):
             raise InputError(f"bone_radius must be positive, got {self.bone_radius!r}")
         pal = dict(DEFAULT_COLORS)

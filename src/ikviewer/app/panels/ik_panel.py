@@ -9,6 +9,7 @@ from ...core.options import METHODS, PRESETS
 from ..layout import MENU_HEIGHT, initial_panel_width, panel_width_limits
 from ..view import CONSTRAINT_LABELS, CONSTRAINTS
 from ..widgets import log_slider, plot_axes, tip
+from .effectors_panel import effectors_section
 
 STATUS_COLORS = {
     "converged": (0.35, 0.9, 0.45, 1.0),
@@ -43,6 +44,7 @@ def ik_panel(app, x: float) -> float:
         target_section(app)
         chain_section(app)
         solver_section(app)
+        effectors_section(app)
         imgui.pop_item_width()
     imgui.end()
     return width
