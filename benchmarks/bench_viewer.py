@@ -20,7 +20,10 @@ this project's machines that is Mesa llvmpipe (no GPU). Window size 1280x720. Se
    default scene; ImGui mouse events are injected so the ball is grabbed and then dragged
    along a circle, one step per frame, through the viewer's own mouse-drag code, so the
    target moves and IK solves every frame); ``playback`` (``01.asf`` + ``01_01.amc`` from
-   the shared data, playing, IK on). Each case runs twice: as shipped (the panels are
+   the shared data, playing, IK on); ``effectors_drag`` and ``effectors_playback`` (the same
+   take with 4 effectors: both feet pinned, goals on both hands, root free; the right
+   hand's ball dragged as in ``drag``, or the motion playing with the effectors held).
+   Each case runs twice: as shipped (the panels are
    redrawn ~30 times a second while the mouse is away from them and nothing in them is
    in use) and with View > Panels at full frame rate (redrawn every frame).
 
@@ -121,11 +124,26 @@ def launch_times(repeats: int, env) -> dict:
 
 
 # ------------------------------------------------------------------- frame cases
+CASES = ("idle", "drag", "playback", "effectors_drag", "effectors_playback")
+
+
 def make_app(case: str):
     from ikviewer.app.document import state_from_files
     from ikviewer.app.settings import Settings
     from ikviewer.app.viewer import ViewerApp
 
+    if case.startswith("effectors"):
+        # 4 effectors: both feet pinned, goals on both hands (the selected one is the
+        # right hand, whose ball the drag moves), root free
+        from ikviewer.app.effector_solve import apply_preset
+
+        d = data_dir()
+        st = state_from_files(d / "01.asf", d / "01_01.amc")
+        apply_preset(st, "feet pinned, hands reach")
+        st.effectors.set_root("free")
+        st.clock.loop = True
+        st.clock.playing = case == "effectors_playback"
+        return ViewerApp(st, size=SIZE, settings=Settings(), save_settings=False)
     if case == "playback":
         d = data_dir()
         st = state_from_files(d / "01.asf", d / "01_01.amc")
@@ -157,7 +175,7 @@ def run_case(case: str, frames: int, full_rate: bool = False) -> dict:
         if cache is not None and frame > WARMUP:
             presented.append(cache.presented_pixels)
         st = app.state
-        if case in ("playback", "idle"):
+        if case in ("playback", "idle", "effectors_playback"):
             if frame == 1 and case == "idle":  # park the mouse away from the skeleton
                 imgui.get_io().add_mouse_pos_event(40.0, float(SIZE[1] - 40))
             return
@@ -266,8 +284,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="short run (~25 s; full ~1 min)")
     ap.add_argument("--frames", type=int, default=None, help="frames per case (default 330)")
-    ap.add_argument("--profile", choices=("idle", "drag", "playback"))
-    ap.add_argument("--child", choices=("idle", "drag", "playback"), help=argparse.SUPPRESS)
+    ap.add_argument("--profile", choices=CASES)
+    ap.add_argument("--child", choices=CASES, help=argparse.SUPPRESS)
+    ap.add_argument("--cases", default=",".join(CASES), help="comma-separated cases to run")
     ap.add_argument("--full-rate-panels", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     frames = args.frames or (130 if args.quick else 330)
@@ -295,7 +314,7 @@ def main() -> None:
         cases = {
             (c, full): child_case(c, frames, env, full)
             for full in (False, True)
-            for c in ("idle", "drag", "playback")
+            for c in args.cases.split(",")
         }
 
     rows = []
@@ -337,6 +356,8 @@ def main() -> None:
         "idle": "idle, default scene (ms/frame)",
         "drag": "ball dragged, IK every frame (ms/frame)",
         "playback": "playback 01_01.amc, IK on (ms/frame)",
+        "effectors_drag": "01_01.amc paused, 4 effectors, hand ball dragged (ms/frame)",
+        "effectors_playback": "playback 01_01.amc, 4 effectors held (ms/frame)",
     }
     for (c, full), info in cases.items():
         a = info["frame_ms"]

@@ -79,6 +79,17 @@ def test_edits_of_an_effector_are_undo_steps(state):
     assert st.undo() and st.effectors.items[0].position_weight == 1.0
 
 
+def test_reset_pose_puts_the_goals_on_that_pose_so_it_stays(state):
+    st = state
+    E.apply_preset(st, "feet pinned, hands reach")
+    st.set_target(st.target + [1.0, 1.0, 1.0])
+    solve(st)
+    st.reset_pose()
+    solve(st)
+    assert np.allclose(st.pose, st.motion.pose(0))
+    assert st.undo() and not np.allclose(st.pose, st.motion.pose(0))
+
+
 def test_a_goal_needs_position_or_orientation(state):
     E.add_bone(state, bone(state, "rhand"))
     with pytest.raises(InputError):

@@ -154,10 +154,11 @@ def toggle_pin(state, bone: int | None = None) -> bool:
     _edit(state)
     es.select(i)
     if e.kind == "pin":
-        es.edit(i, kind="goal", use_position=True)
+        es.edit(i, kind="goal", use_position=True, use_orientation=False)
     else:
         fk = state.fk
-        es.edit(i, kind="pin", **moved(e, fk.ends[bone]), **turned(e, fk.rotations[bone]))
+        where = {**moved(e, fk.ends[bone]), **turned(e, fk.rotations[bone])}
+        es.edit(i, kind="pin", use_position=True, use_orientation=True, **where)
     _done(state)
     return True
 
@@ -184,8 +185,9 @@ def edit(state, i: int, **changes) -> None:
 
 
 def select(state, i: int | None) -> None:
+    """Select effector ``i`` (not an undo step; the solve goes on)."""
     state.effectors.select(i)
-    _done(state)
+    _sync_target(state)
 
 
 def set_follow(state, i: int, on: bool) -> None:
@@ -239,6 +241,21 @@ def selected_rotation(state) -> np.ndarray | None:
             return goals[es.selected][1]
         return e.goal()[1]
     return state.fk.rotations[e.bone]
+
+
+def goals_to_pose(state) -> None:
+    """Every goal to where its bone is in the pose shown (a follower: no offset); part of
+    the caller's undo step (Reset pose)."""
+    es, fk = state.effectors, state.fk
+    for i, e in enumerate(es.items):
+        where = {**moved(e, fk.ends[e.bone]), **turned(e, fk.rotations[e.bone])}
+        if e.follow:
+            where.update(offset=(0.0, 0.0, 0.0), rotation_offset=_IDENTITY)
+        es.edit(i, **where)
+    _done(state)
+
+
+_IDENTITY = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
 
 
 # ----------------------------------------------------------------- presets

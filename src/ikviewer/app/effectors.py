@@ -224,7 +224,9 @@ class EffectorSet:
 
 def spec_at(bone: int, end, rot, kind: str = "goal", **fields) -> EffectorSpec:
     """An effector on ``bone`` whose goals are where the bone is now: end point ``end``
-    (3,), rotation ``rot`` (3, 3)."""
+    (3,), rotation ``rot`` (3, 3). A pin holds both."""
+    if kind == "pin":
+        fields = {"use_position": True, "use_orientation": True, **fields}
     return EffectorSpec(int(bone), _vec(end), _rot(rot), kind=kind, **fields)
 
 

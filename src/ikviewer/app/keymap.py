@@ -26,7 +26,7 @@ KEYMAP: tuple[Binding, ...] = (
     Binding(("Space",), "play", "play / pause"),
     Binding(("LeftArrow",), "prev_frame", "previous frame (pauses)", repeat=True),
     Binding(("RightArrow",), "next_frame", "next frame (pauses)", repeat=True),
-    Binding(("Ctrl+Z",), "undo", "undo the last target move or pose edit", always=True),
+    Binding(("Ctrl+Z",), "undo", "undo the last target move, pose or effector edit", always=True),
     Binding(("Ctrl+Shift+Z", "Ctrl+Y"), "redo", "redo", always=True),
     Binding(("Ctrl+O",), "open", "open a skeleton (.asf) or a motion (.amc)", always=True),
     Binding(("Ctrl+S",), "save_pose", "save the current pose as a one-frame AMC", always=True),

@@ -309,6 +309,8 @@ class AppState:
         else:
             self._set_pose(self.skeleton.rest_pose())
         self.target = self.clamp_target(self.end_position)
+        if self.effectors:  # their goals to that pose's bones, so that it stays
+            effector_solve.goals_to_pose(self)
         self.touch()
 
     def reset_target(self) -> None:
