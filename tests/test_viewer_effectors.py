@@ -166,6 +166,21 @@ def test_a_planted_foot_stays_still_over_100_frames_of_playback(state):
     assert len(frames) == 100
 
 
+def test_pinned_feet_stay_still_while_a_real_take_plays(data_file):
+    st = state_from_files(data_file("01.asf"), data_file("01_01.amc"))
+    E.apply_preset(st, "feet pinned, hands reach")
+    st.effectors.set_root("free")
+    feet = [bone(st, "lfoot"), bone(st, "rfoot")]
+    planted = st.fk.ends[feet].copy()
+    st.clock.playing = True
+    statuses = set()
+    for _ in range(600):  # the take moves the feet away from the pins after ~300 frames
+        st.update(1.0 / st.clock.frame_rate)
+        statuses.add(st.result.status)
+        assert np.abs(st.fk.ends[feet] - planted).max() <= 1e-9 * st.skeleton.height()
+    assert statuses == {"converged"}
+
+
 def test_a_following_goal_moves_with_the_motion_plus_its_offset(state):
     st = state
     hand = bone(st, "rhand")

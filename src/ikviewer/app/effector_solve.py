@@ -85,10 +85,11 @@ def solve(state, options: SolverOptions) -> BodyResult:
     fk = frame_fk(state) if _following(state) else None
     goals = goals_of(es.items, fk)
     effs = [e.core(p, r) for e, (p, r) in zip(es.items, goals, strict=True)]
-    posture = posture_of(es, state.skeleton, state.pose, _reference(state))
-    res = solve_body(
-        state.skeleton, state.pose, effs, root=es.root, options=options, posture=posture
-    )
+    pose, options = _start(state, options)
+    posture = posture_of(es, state.skeleton, pose, _reference(state))
+    res = solve_body(state.skeleton, pose, effs, root=es.root, options=options, posture=posture)
+    if state.motion is not None:
+        es.carry = (state.shown_frame, res.pose - state.motion.pose(state.shown_frame))
     es.results = res.effectors
     es.goals = goals
     if not state.history:
@@ -98,6 +99,22 @@ def solve(state, options: SolverOptions) -> BodyResult:
     del es.trace[:-MAX_TRACE]
     _sync_target(state)
     return res
+
+
+def _start(state, options: SolverOptions) -> tuple[np.ndarray, SolverOptions]:
+    """The start pose and budget of this frame's share. A new frame of the motion (the
+    pose shown is that frame's) starts from it plus the correction the effectors needed
+    in the frame solved last, with the whole solve's budget (``state.options``), so that
+    pins stay exact while the motion moves the bones away from them."""
+    es, mo = state.effectors, state.motion
+    carry = getattr(es, "carry", None)
+    if mo is None or carry is None or carry[0] == state.shown_frame:
+        return state.pose, options
+    frame_pose = mo.pose(state.shown_frame)
+    if not np.array_equal(state.pose, frame_pose):
+        return state.pose, options
+    budget = max(options.max_iterations, state.options.max_iterations)
+    return frame_pose + carry[1], options.replace(max_iterations=budget)
 
 
 def _sync_target(state) -> None:
@@ -116,7 +133,7 @@ def _edit(state) -> None:
 
 def _done(state) -> None:
     es = state.effectors
-    es.results, es.goals = None, None
+    es.results, es.goals, es.carry = None, None, None
     _sync_target(state)
     state.touch()
 
@@ -328,23 +345,26 @@ def bake(
     progress: Callable[[float], None] | None = None,
 ) -> np.ndarray:
     """(frames, D) the motion with the effectors applied on every frame: each frame
-    starts from the motion's pose; followers take their goals from that frame."""
+    starts from the motion's pose plus the correction of the frame before (as in
+    playback); followers take their goals from that frame."""
     es = EffectorSet()
     es.posture, es.posture_weight = body.posture, body.posture_weight
     out = motion.values.copy()
     follow = any(e.follow for e in body.items)
+    carry = np.zeros(skeleton.n_dofs)
     for f in range(motion.n_frames):
         if progress is not None and f % 16 == 0:
             progress(f / motion.n_frames)
         q = motion.values[f]
         fk = forward_kinematics(skeleton, q) if follow else None
-        effs = [
-            e.core(p, r) for e, (p, r) in zip(body.items, goals_of(body.items, fk), strict=True)
-        ]
+        goals = goals_of(body.items, fk)
+        effs = [e.core(p, r) for e, (p, r) in zip(body.items, goals, strict=True)]
         ref = skeleton.rest_pose() if body.posture == "rest" else q
-        posture = posture_of(es, skeleton, q, ref)
-        res = solve_body(skeleton, q, effs, root=body.root, options=options, posture=posture)
+        start = q + carry  # as in playback: the last frame's correction carried on
+        posture = posture_of(es, skeleton, start, ref)
+        res = solve_body(skeleton, start, effs, root=body.root, options=options, posture=posture)
         out[f] = res.pose
+        carry = res.pose - q
     return out
 
 

@@ -142,6 +142,9 @@ class EffectorSet:
         #: the goals [(position (3,), rotation (3, 3))] it used
         self.results = None
         self.goals = None
+        #: (frame, (D,) solved pose - that frame's pose): where playback's next frame
+        #: starts from (None after an edit)
+        self.carry = None
         #: (iteration, (error of each effector, ...)) at the end of each frame's share
         self.trace: list[tuple[int, tuple[float, ...]]] = []
         #: the effector whose ball the mouse is over (the window sets it), or None

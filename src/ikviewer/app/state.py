@@ -296,7 +296,7 @@ class AppState:
             self._set_pose(pose)
         self.target = self.clamp_target(target)
         self.effectors.restore(effectors)
-        self.effectors.results = self.effectors.goals = None
+        self.effectors.results = self.effectors.goals = self.effectors.carry = None
         self.touch()
         return True
 
