@@ -233,6 +233,16 @@ def test_the_set_is_saved_beside_the_motion_and_restored_when_it_is_opened(files
     assert b[2].follow and not b[0].follow
 
 
+def test_opening_the_motion_from_the_window_restores_its_set(files, state):
+    from ikviewer.app.document import load_motion_file, load_skeleton_file
+
+    E.apply_preset(state, "pin both feet")
+    assert E.save_set(state)
+    assert load_skeleton_file(state, files[0]) and len(state.effectors) == 0
+    assert load_motion_file(state, files[1])
+    assert [state.skeleton.names[e.bone] for e in state.effectors.items] == ["lfoot", "rfoot"]
+
+
 def test_a_bad_set_file_is_one_error_naming_the_file(files, state):
     path = files[1].with_suffix(".effectors.json")
     path.write_text('{"format": "ikviewer-effectors", "version": 1, "effectors": [{"bone": "x"}]}')

@@ -80,12 +80,17 @@ def test_clicking_bones_adds_effectors(assets_dir):
         ctx.yield_(2)
         out["names"] = names(st)
         out["selected"] = st.effectors.selected
-        out["frames"] = app.frame
+        # a click on the first effector's ball selects it
+        ctx.mouse_move_to_pos(app.screen_position(st.effectors.items[0].position))
+        ctx.mouse_click(0)
+        ctx.yield_()
+        out["selected_after_click"] = st.effectors.selected
 
     out = run(make_app(assets_dir), test)
     assert out["mode"] == "effector"
     assert out["names"] == ["rtibia", "lhumerus"]
     assert out["selected"] == 1
+    assert out["selected_after_click"] == 0
 
 
 def test_pinned_feet_hold_while_a_hand_ball_is_dragged_then_remove_and_undo(assets_dir):
