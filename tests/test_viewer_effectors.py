@@ -59,6 +59,18 @@ def test_clicking_bones_in_effector_mode_adds_effectors_and_undo_removes_them(st
     assert st.redo() and st.redo() and len(es) == 2
 
 
+def test_the_feet_presets_pin_the_feet_and_free_the_root(state):
+    st = state
+    assert st.effectors.root == "fixed"  # as solve --root's default
+    assert E.apply_preset(st, "pin both feet")
+    assert [(st.skeleton.names[e.bone], e.kind) for e in st.effectors.items] == [
+        ("lfoot", "pin"),
+        ("rfoot", "pin"),
+    ]
+    assert st.effectors.root == "free"
+    assert st.undo() and st.effectors.root == "fixed" and not st.effectors
+
+
 def test_remove_then_undo_brings_the_effector_back(state):
     st = state
     E.apply_preset(st, "feet pinned, hands reach")

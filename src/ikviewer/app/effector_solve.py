@@ -280,7 +280,8 @@ PRESETS = ("pin both feet", "feet pinned, hands reach", "clear all")
 
 
 def apply_preset(state, name: str) -> bool:
-    """One of :data:`PRESETS`. Undoable; False when the skeleton has no such bones."""
+    """One of :data:`PRESETS` (the feet presets also free the root). Undoable; False
+    when the skeleton has no such bones."""
     sk, fk = state.skeleton, state.fk
     if name == "clear all":
         _edit(state)
@@ -296,6 +297,7 @@ def apply_preset(state, name: str) -> bool:
     _edit(state)
     specs = [spec_at(b, fk.ends[b], fk.rotations[b], "pin" if b in ft else "goal") for b in bones]
     set_specs(state.effectors, specs)
+    state.effectors.set_root("free")  # pinned feet mean nothing while the hips hold still
     _done(state)
     return True
 
