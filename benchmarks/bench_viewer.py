@@ -135,7 +135,7 @@ def make_app(case: str):
     if case.startswith("effectors"):
         # 4 effectors: both feet pinned, goals on both hands (the selected one is the
         # right hand, whose ball the drag moves), root free
-        from ikviewer.app.effector_solve import apply_preset
+        from ikviewer.app.effector_edits import apply_preset
 
         d = data_dir()
         st = state_from_files(d / "01.asf", d / "01_01.amc")

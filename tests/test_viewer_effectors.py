@@ -1,6 +1,7 @@
-"""The viewer's effector set without a window (app/effectors.py, effector_solve.py,
-effector_file.py): edits and undo, the full-body solve per frame, playback with planted
-and following effectors, the JSON beside the motion, the bake, the scene's markers."""
+"""The viewer's effector set without a window (app/effectors.py, effector_edits.py,
+effector_solve.py, effector_file.py): edits and undo, the full-body solve per frame,
+playback with planted and following effectors, the JSON beside the motion, the bake, the
+scene's markers."""
 
 from __future__ import annotations
 
@@ -10,8 +11,8 @@ import shutil
 import numpy as np
 import pytest
 
+from ikviewer.app import effector_edits as E
 from ikviewer.app import effector_file
-from ikviewer.app import effector_solve as E
 from ikviewer.app.document import BakeInputs, bake_motion, state_from_files
 from ikviewer.app.scene_view import scene_for
 from ikviewer.core.fk import forward_kinematics

@@ -102,7 +102,7 @@ def _apply_effectors(state, args) -> None:
     """``--frame``, then ``--effector/--orient/--pin/--root`` as ``ikviewer solve`` reads
     them (its own parsing function)."""
     from ..cli_solve import effectors_from_args
-    from .effector_solve import from_cli
+    from .effector_edits import from_cli
 
     if args.frame:
         n = state.motion.n_frames if state.motion is not None else 0

@@ -16,7 +16,7 @@ from ..core.ik import IKSolver
 from ..core.options import SolverOptions
 from ..core.skeleton import Motion, Skeleton
 from ..errors import InputError
-from . import effector_solve
+from . import effector_edits, effector_solve
 from .jobs import Job
 from .state import AppState, describe_exception
 
@@ -34,7 +34,7 @@ def state_from_files(asf: str | Path, amc: str | Path | None = None, *, settings
     st.remember(asf)
     if amc:
         st.remember(amc)
-    effector_solve.restore_beside(st)
+    effector_edits.restore_beside(st)
     return st
 
 
@@ -72,7 +72,7 @@ def _apply_motion(state: AppState, motion: Motion, path: str | Path) -> None:
     state.motion_path = str(path)
     state.clear_error()
     state.remember(path)
-    effector_solve.restore_beside(state)
+    effector_edits.restore_beside(state)
 
 
 def load_motion_file(state: AppState, path: str | Path, background: bool = False) -> bool | Job:

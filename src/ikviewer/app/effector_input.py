@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.picking import ray_sphere
-from . import effector_solve
+from . import effector_edits
 from .effector_scene import ball_centres, ball_radius
 from .scene_view import bone_radius
 
@@ -39,7 +39,7 @@ def grab(app) -> None:
     st = app.state
     es = st.effectors
     if es.hovered is not None and es.hovered != es.selected:
-        effector_solve.select(st, es.hovered)
+        effector_edits.select(st, es.hovered)
 
 
 # ----------------------------------------------------------------- actions
@@ -54,7 +54,7 @@ def _pin(app) -> None:
     bone = app.view.hover_bone
     if bone is None and st.effectors.hovered is not None:
         bone = st.effectors.items[st.effectors.hovered].bone
-    effector_solve.toggle_pin(st, bone)
+    effector_edits.toggle_pin(st, bone)
 
 
 def _flag(app, name: str) -> None:
@@ -70,7 +70,7 @@ def effector_actions(app) -> dict:
         "effector_mode": (lambda: _toggle_mode(app), always),
         "pin": (lambda: _pin(app), always),
         "remove_effector": (
-            lambda: effector_solve.remove(st()),
+            lambda: effector_edits.remove(st()),
             lambda: st().effectors.selected is not None,
         ),
         "gizmo_rotate": (lambda: _flag(app, "gizmo_rotate"), always),
@@ -85,9 +85,9 @@ def gizmo_rotation(app) -> np.ndarray | None:
     es = app.state.effectors
     if not es.gizmo_rotate or es.current is None:
         return None
-    return effector_solve.selected_rotation(app.state)
+    return effector_edits.selected_rotation(app.state)
 
 
 def gizmo_turned(app, model: np.ndarray) -> None:
     """The gizmo turned its (4, 4) matrix ``model``: the new orientation goal."""
-    effector_solve.turn_selected(app.state, model[:3, :3])
+    effector_edits.turn_selected(app.state, model[:3, :3])

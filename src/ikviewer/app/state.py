@@ -17,7 +17,7 @@ from ..core.ik import IKResult, IKSolver
 from ..core.options import PRESETS, SolverOptions
 from ..core.skeleton import Motion, Skeleton
 from ..errors import IkViewerError, InputError
-from . import effector_solve
+from . import effector_edits, effector_solve
 from .chains import chain_for_choice, chain_reach, default_chain
 from .effectors import EffectorSet
 from .history import UndoHistory
@@ -175,7 +175,7 @@ class AppState:
         if not np.array_equal(t, getattr(self, "target", None)):
             self.target = t
             if self.effectors:
-                effector_solve.move_selected(self, t)
+                effector_edits.move_selected(self, t)
             self.touch()
 
     def touch(self) -> None:
@@ -232,7 +232,7 @@ class AppState:
         :attr:`pick_mode`)."""
         role = role or self.pick_mode
         if bone is not None and role == "effector":
-            return effector_solve.add_bone(self, bone) is not None
+            return effector_edits.add_bone(self, bone) is not None
         if bone is None or role not in ("start", "end"):
             return False
         return self.set_start(bone) if role == "start" else self.set_end(bone)
@@ -310,7 +310,7 @@ class AppState:
             self._set_pose(self.skeleton.rest_pose())
         self.target = self.clamp_target(self.end_position)
         if self.effectors:  # their goals to that pose's bones, so that it stays
-            effector_solve.goals_to_pose(self)
+            effector_edits.goals_to_pose(self)
         self.touch()
 
     def reset_target(self) -> None:

@@ -12,7 +12,7 @@ import numpy as np
 from imgui_bundle import imgui, implot
 
 from ...core.body import ROOT_MODES
-from .. import effector_solve as E
+from .. import effector_edits as E
 from ..effector_scene import ball_state
 from ..effectors import POSTURE_LABELS, POSTURES
 from ..widgets import plot_axes, tip
