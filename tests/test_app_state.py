@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import ikviewer
-from ikviewer.app import document
+from ikviewer.app import document, solver_settings
 from ikviewer.app.chains import default_chain
 from ikviewer.app.document import state_from_files
 from ikviewer.app.playback import PlaybackClock
@@ -42,7 +42,7 @@ def test_default_chain_and_reachable_target(state):
     assert sk.names[state.end_bone] == "rhand"
     lo, hi = state.bounds
     assert np.all(state.target >= lo) and np.all(state.target <= hi)
-    state.set_iterations_per_frame(50)
+    solver_settings.set_iterations_per_frame(state, 50)
     assert state.solve_until_done(200) == "converged"
     assert np.linalg.norm(state.end_position - state.target) < state.options.epsilon
 
@@ -107,7 +107,7 @@ def test_ground_grid_stays_put_while_the_arm_reaches_and_the_shadow_follows_the_
     st = cmu_state
     before = scene_style(st)
     st.set_target(st.end_position + [0.0, 0.2 * st.size, 0.1 * st.size])
-    st.set_iterations_per_frame(50)
+    solver_settings.set_iterations_per_frame(st, 50)
     st.solve_until_done(100)
     assert scene_style(st) == before  # the root did not move: nothing in the style did
     st.ik_enabled = False
@@ -248,7 +248,7 @@ def test_playback_clock_steps_and_loops():
 def test_playback_with_ik_keeps_reaching(cmu_state):
     st = cmu_state
     assert st.motion.n_frames > 100
-    st.set_iterations_per_frame(100)
+    solver_settings.set_iterations_per_frame(st, 100)
     st.set_target(st.end_position + [0.0, 2.0, 3.0])
     st.clock.toggle()
     frames = set()
@@ -377,7 +377,7 @@ def test_config_dir_defaults(monkeypatch, tmp_path):
 def stretched(st):
     """The chain pulled toward a target far out of reach."""
     st.set_target(st.end_position + [3 * st.size, 0.0, 0.0])
-    st.set_iterations_per_frame(100)
+    solver_settings.set_iterations_per_frame(st, 100)
     st.solve_until_done(50)
     return st
 
@@ -411,24 +411,24 @@ def test_the_viewer_solves_with_the_api_defaults(state):
     from ikviewer.core.options import SolverOptions
 
     assert state.options == SolverOptions()
-    assert state.preset == "default"
+    assert solver_settings.preset_name(state) == "default"
 
 
 def test_a_preset_sets_its_options(state):
     from ikviewer.core.options import PRESETS
 
-    state.apply_preset("natural")
+    solver_settings.apply_preset(state, "natural")
     assert state.options == PRESETS["natural"]
-    assert state.preset == "natural"
+    assert solver_settings.preset_name(state) == "natural"
 
 
 def test_one_changed_option_makes_the_preset_custom(state):
     state.set_options(step=0.5)
-    assert state.preset == "custom"
+    assert solver_settings.preset_name(state) == "custom"
 
 
 def test_iterations_per_frame_caps_each_frame_of_the_solve(state):
-    state.set_iterations_per_frame(1)
+    solver_settings.set_iterations_per_frame(state, 1)
     state.set_target(state.end_position + [0.0, 0.3 * state.size, 0.0])
     state.update(0.0)
     assert state.result.iterations <= 1
@@ -471,7 +471,7 @@ def test_the_viewer_reaches_the_pose_the_api_gives_for_the_same_chain_and_target
     start_pose = state.pose.copy()
     target = state.end_position + [0.0, 0.2 * state.size, 0.1 * state.size]
     state.set_target(target)
-    state.set_iterations_per_frame(SolverOptions().max_iterations)
+    solver_settings.set_iterations_per_frame(state, SolverOptions().max_iterations)
     state.solve_until_done(1)
     api = IKSolver(state.skeleton, state.start_bone, state.end_bone).solve(
         start_pose, target, **SolverOptions().solve_kwargs()

@@ -20,7 +20,7 @@ pytest.importorskip("imgui_bundle")
 
 from imgui_bundle import imgui  # noqa: E402
 
-from ikviewer.app import imgui_internals  # noqa: E402
+from ikviewer.app import imgui_internals, solver_settings  # noqa: E402
 from ikviewer.app.document import state_from_files  # noqa: E402
 from ikviewer.app.scene_view import framing_points  # noqa: E402
 from ikviewer.app.settings import Settings  # noqa: E402
@@ -278,7 +278,8 @@ def click_bone(app, ctx, name, mod):
 def test_ctrl_click_on_a_bone_sets_the_start(app):
     def test(app, ctx, out):
         ctx.yield_(2)
-        app.state.set_ik_enabled(False)  # the pose stays where it is drawn
+        # the pose stays where it is drawn
+        solver_settings.set_ik_enabled(app.state, False)
         ctx.yield_()
         click_bone(app, ctx, "rtibia", imgui.Key.mod_ctrl)
         out["start"] = app.state.skeleton.names[app.state.start_bone]
@@ -290,7 +291,7 @@ def test_ctrl_click_on_a_bone_sets_the_start(app):
 def test_alt_click_on_a_bone_sets_the_end(app):
     def test(app, ctx, out):
         ctx.yield_(2)
-        app.state.set_ik_enabled(False)
+        solver_settings.set_ik_enabled(app.state, False)
         ctx.yield_()
         click_bone(app, ctx, "ltibia", imgui.Key.mod_alt)
         out["end"] = app.state.skeleton.names[app.state.end_bone]
@@ -867,7 +868,8 @@ def test_every_slider_moves_a_little_with_a_small_drag_and_stays_in_range(wave_a
     def test(app, ctx, out):
         ctx.yield_(3)
         st = app.state
-        st.set_ik_enabled(False)  # the target sliders show what is set, not a solve
+        # the target sliders show what is set, not a solve
+        solver_settings.set_ik_enabled(st, False)
         for ref, get, lo, hi, log in slider_controls(st):
             if ref == "IK/damping":
                 st.set_options(method="dls")  # damping is for damped least squares

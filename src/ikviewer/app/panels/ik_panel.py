@@ -6,9 +6,11 @@ from __future__ import annotations
 from imgui_bundle import imgui, implot
 
 from ...core.options import METHODS, PRESETS
+from .. import solver_settings
 from ..layout import MENU_HEIGHT, initial_panel_width, panel_width_limits
 from ..view import CONSTRAINT_LABELS, CONSTRAINTS
 from ..widgets import log_slider, plot_axes, tip
+from .effectors_panel import effectors_section
 
 STATUS_COLORS = {
     "converged": (0.35, 0.9, 0.45, 1.0),
@@ -43,6 +45,7 @@ def ik_panel(app, x: float) -> float:
         target_section(app)
         chain_section(app)
         solver_section(app)
+        effectors_section(app)
         imgui.pop_item_width()
     imgui.end()
     return width
@@ -198,15 +201,15 @@ def solver_section(app) -> None:
     st = app.state
     o = st.options
     imgui.separator_text("Solver")
-    names = list(PRESETS) + (["custom"] if st.preset == "custom" else [])
-    changed, i = imgui.combo("preset", names.index(st.preset), names)
+    names = list(PRESETS) + (["custom"] if solver_settings.preset_name(st) == "custom" else [])
+    changed, i = imgui.combo("preset", names.index(solver_settings.preset_name(st)), names)
     tip("named solver options, the same as 'ikviewer solve --preset NAME'")
     if changed and names[i] in PRESETS:
-        st.apply_preset(names[i])
+        solver_settings.apply_preset(st, names[i])
     changed, on = imgui.checkbox("IK on", st.ik_enabled)
     tip("solve every frame toward the ball")
     if changed:
-        st.set_ik_enabled(on)
+        solver_settings.set_ik_enabled(st, on)
     changed, i = imgui.combo("method", METHODS.index(o.method), [METHOD_LABELS[m] for m in METHODS])
     tip("pseudo-inverse (SVD), damped least squares, or damping only near singular poses")
     if changed:
@@ -233,7 +236,7 @@ def solver_numbers(app) -> None:
     changed, v = imgui.slider_int("iterations/frame", st.iterations_per_frame, 1, 200)
     tip("iterations the solve may spend per drawn frame (viewer only)")
     if changed:
-        st.set_iterations_per_frame(v)
+        solver_settings.set_iterations_per_frame(st, v)
     changed, v = imgui.slider_int("iterations/solve", o.max_iterations, 1, 1000)
     tip("iteration budget of one solve: each frame of a baked motion (Save motion with IK)")
     if changed:
