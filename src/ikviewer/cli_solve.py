@@ -227,31 +227,7 @@ def add_solve_parser(sub, func) -> None:
     sp.add_argument(
         "--target", type=float, nargs=3, metavar=("X", "Y", "Z"), help="chain: target, file units"
     )
-    sp.add_argument(
-        "--effector",
-        action="append",
-        nargs=4,
-        metavar=("BONE", "X", "Y", "Z"),
-        help="a position goal for BONE's end point, file units (repeatable)",
-    )
-    sp.add_argument(
-        "--orient",
-        action="append",
-        nargs=4,
-        metavar=("BONE", "RX", "RY", "RZ"),
-        help="an orientation goal for BONE, degrees, G = Rz @ Ry @ Rx (repeatable)",
-    )
-    sp.add_argument(
-        "--pin",
-        action="append",
-        metavar="BONE",
-        help="hold BONE's end point and rotation where they are in the start pose (repeatable)",
-    )
-    sp.add_argument(
-        "--root",
-        choices=["fixed", "rotate", "free"],
-        help="effectors: the root holds still (default), may rotate, or rotate and translate",
-    )
+    add_effector_args(sp)
     _add_option_args(sp)
     sp.add_argument("--json", action="store_true", help="print JSON")
     sp.add_argument("--out", help="write the solved pose as a one-frame AMC")
@@ -304,4 +280,33 @@ def _add_option_args(sp) -> None:
         type=float,
         help="largest turn of any dof in one iteration, degrees (default "
         f"{math.degrees(d.max_angle):.3g}; inf for the plain step)",
+    )
+
+
+def add_effector_args(sp) -> None:
+    """--effector, --orient, --pin and --root: one definition for ``solve`` and ``view``."""
+    sp.add_argument(
+        "--effector",
+        action="append",
+        nargs=4,
+        metavar=("BONE", "X", "Y", "Z"),
+        help="a position goal for BONE's end point, file units (repeatable)",
+    )
+    sp.add_argument(
+        "--orient",
+        action="append",
+        nargs=4,
+        metavar=("BONE", "RX", "RY", "RZ"),
+        help="an orientation goal for BONE, degrees, G = Rz @ Ry @ Rx (repeatable)",
+    )
+    sp.add_argument(
+        "--pin",
+        action="append",
+        metavar="BONE",
+        help="hold BONE's end point and rotation where they are in the start pose (repeatable)",
+    )
+    sp.add_argument(
+        "--root",
+        choices=["fixed", "rotate", "free"],
+        help="effectors: the root holds still (default), may rotate, or rotate and translate",
     )

@@ -231,31 +231,9 @@ def add_effector_arguments(sp) -> None:
     """``view``'s --frame, --effector, --orient, --pin, --root (meanings as in ``ikviewer
     solve``) and --save-pose."""
     sp.add_argument("--frame", type=int, default=0, help="0-based frame shown (default 0)")
-    sp.add_argument(
-        "--effector",
-        action="append",
-        nargs=4,
-        metavar=("BONE", "X", "Y", "Z"),
-        help="a position goal for BONE's end point, file units (repeatable)",
-    )
-    sp.add_argument(
-        "--orient",
-        action="append",
-        nargs=4,
-        metavar=("BONE", "RX", "RY", "RZ"),
-        help="an orientation goal for BONE, degrees, G = Rz @ Ry @ Rx (repeatable)",
-    )
-    sp.add_argument(
-        "--pin",
-        action="append",
-        metavar="BONE",
-        help="hold BONE's end point and rotation where they are in the start pose (repeatable)",
-    )
-    sp.add_argument(
-        "--root",
-        choices=["fixed", "rotate", "free"],
-        help="effectors: the root holds still (default), may rotate, or rotate and translate",
-    )
+    from ..cli_solve import add_effector_args
+
+    add_effector_args(sp)
     sp.add_argument(
         "--save-pose", metavar="POSE.amc", help="on exit, write the pose shown as a one-frame AMC"
     )
