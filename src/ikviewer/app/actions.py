@@ -23,7 +23,7 @@ def action_table(app) -> dict[str, Action]:
         if not close_open_menus():
             st().clear_error()
 
-    return {
+    return clip_actions(app) | {
         "frame": (app.frame_camera, always),
         "reset_view": (app.reset_view, always),
         "play": (lambda: st().clock.toggle(), has_motion),
@@ -40,4 +40,26 @@ def action_table(app) -> dict[str, Action]:
         "controls": (lambda: setattr(app.ui, "show_controls", True), always),
         "quit": (app.quit, always),
         "escape": (escape, always),
+    }
+
+
+def clip_actions(app) -> dict[str, Action]:
+    """The clip edit's actions (``app.clip``, an ``clip_edit.ClipEditor``)."""
+    st = lambda: app.state  # noqa: E731
+    clip = app.clip
+
+    def editable() -> bool:
+        return clip.n_frames > 1 and st().busy is None
+
+    def selected() -> bool:
+        return clip.selected is not None and st().busy is None
+
+    return {
+        "cleanup_feet": (lambda: clip.cleanup(st()), lambda: editable() and bool(clip.feet)),
+        "add_constraint": (lambda: clip.add(st()), editable),
+        "set_key": (lambda: clip.set_key(st()), selected),
+        "delete_constraint": (lambda: clip.delete(), selected),
+        "solve_clip": (lambda: clip.solve(st()), lambda: editable() and bool(clip.constraints)),
+        "save_clip": (lambda: app.files.show_dialog("save_clip"), editable),
+        "toggle_ghost": (lambda: setattr(clip, "show_ghost", not clip.show_ghost), editable),
     }

@@ -29,6 +29,7 @@ DIALOGS: dict[str, DialogSpec] = {
     "open": DialogSpec("Open skeleton or motion", False, (("Mocap files", tuple(OPENABLE)),)),
     "save_pose": DialogSpec("Save pose as AMC or BVH", True, _MOTION_KINDS),
     "save_motion": DialogSpec("Save motion with IK as AMC or BVH", True, _MOTION_KINDS),
+    "save_clip": DialogSpec("Save edited motion as AMC", True, (("AMC motion", (".amc",)),)),
     "screenshot": DialogSpec("Save screenshot", True, (("PNG image", (".png",)),)),
 }
 

@@ -68,6 +68,8 @@ class FileActions:
             document.save_pose(st, path)
         elif action == "save_motion":
             document.save_baked_motion(st, path, background=True)
+        elif action == "save_clip":
+            self.app.clip.save(st, path)
         elif action == "screenshot":
             self.save_view_png(path)
 

@@ -37,6 +37,8 @@ KEYMAP: tuple[Binding, ...] = (
     Binding(
         ("Ctrl+Shift+S",), "save_motion", "save the whole motion with IK as AMC or BVH", always=True
     ),
+    Binding(("K",), "set_key", "keyframe the selected clip constraint at this frame at the ball"),
+    Binding(("Delete",), "delete_constraint", "delete the selected clip constraint"),
     Binding(("F12",), "screenshot", "save a PNG screenshot of the 3D view"),
     Binding(("Ctrl+Q",), "quit", "quit", always=True),
     Binding(("Escape",), "escape", "close an open menu, else dismiss the error banner"),

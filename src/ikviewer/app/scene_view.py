@@ -64,6 +64,7 @@ def scene_for(state: AppState, view: ViewState | None = None) -> Scene:
         hovered=view.hover_bone,
         show_grid=view.show_grid,
         colors=colors,
+        ghost=view.ghost,
         **scene_style(state),
     )
 
@@ -95,4 +96,5 @@ def scene_key(state: AppState, view: ViewState, size: tuple[int, int]) -> tuple:
         view.hover_bone,
         view.hover_ball,
         view.drag is not None and view.drag.kind,
+        None if view.ghost is None else view.ghost[1].tobytes(),
     )

@@ -48,6 +48,8 @@ class ViewState:
     drag: Drag | None = None
     show_target: bool = True
     show_chain: bool = True
+    #: (starts, ends) (B, 3) of a second, ghost skeleton (the clip edit's source), or None
+    ghost: tuple | None = None
 
     @property
     def ball_dragged(self) -> bool:

@@ -22,6 +22,7 @@ import numpy as np
 from ..errors import IkViewerError
 from . import document
 from .actions import action_table
+from .clip_edit import ClipEditor
 from .files import FileActions, save_window_png
 from .layout import frame_in_rect, free_rect, home_in_rect, initial_panel_width
 from .presenter import OUT_OF_SIGHT, Tiers, nothing_moves
@@ -94,6 +95,7 @@ class ViewerApp:
         self._frames_limit: int | None = None
         self._callbacks = []  # keep glfw callbacks alive
         self.files = FileActions(self)
+        self.clip = ClipEditor()  # the clip edit of the open motion (clip_edit.py)
         self.dialogs = self.files.dialogs
         self.actions = action_table(self)
 
@@ -274,6 +276,7 @@ class ViewerApp:
         self.input.update()
         self.gizmo.update(self)
         self.state.update(dt)
+        self.clip.update(self.state, self.view)
         self._follow_generation()
         menus.menu_bar(self)
         live = self.presenter.panels_live

@@ -49,7 +49,7 @@ def instance_rows(scene: Scene) -> np.ndarray:
     _, first = np.unique(key, axis=0, return_index=True)
     keep = order[first]
     nj = keep.size
-    n = nb + nj + (scene.target is not None)
+    n = nb + nj + (scene.target is not None) + _ghost_count(scene)
     rows = np.empty((n, 12), dtype=np.float32)
 
     bone_rgb, joint_rgb = _colours(pal, prio, jp)
@@ -67,6 +67,8 @@ def instance_rows(scene: Scene) -> np.ndarray:
     rows[j, 6:8] = r * JOINT_SCALE
     rows[j, 8:11] = joint_rgb[keep]
     rows[j, 11] = np.where(jp[keep] >= 2, 0.22, 0.0)
+    if scene.ghost is not None:
+        rows = _with_ghost(rows, scene, nb + nj, r)
     if scene.target is not None:
         rows[-1, 0:3] = scene.target
         rows[-1, 3:6] = scene.target
@@ -157,3 +159,24 @@ def _colours(pal: dict, prio: np.ndarray, jp: np.ndarray) -> tuple[np.ndarray, n
     bone = np.asarray([pal[looks[p][0]] for p in prio], dtype=np.float64).reshape(-1, 3)
     joint = np.asarray([pal[looks[p][1]] for p in jp], dtype=np.float64).reshape(-1, 3)
     return bone, joint
+
+
+#: a ghost bone's radius, in bone radii
+GHOST_SCALE = 0.55
+
+
+def _ghost_count(scene: Scene) -> int:
+    return 0 if scene.ghost is None else int(scene.ghost[0].shape[0])
+
+
+def _with_ghost(rows: np.ndarray, scene: Scene, at: int, r: float) -> np.ndarray:
+    """Fill rows ``at..`` with the ghost's bones: thin capsules in the ghost colour (a
+    zero-length bone is a small sphere)."""
+    gs, ge = scene.ghost
+    g = slice(at, at + gs.shape[0])
+    rows[g, 0:3] = gs
+    rows[g, 3:6] = ge
+    rows[g, 6:8] = r * GHOST_SCALE
+    rows[g, 8:11] = scene.palette["ghost"]
+    rows[g, 11] = 0.1
+    return rows

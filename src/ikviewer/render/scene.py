@@ -22,6 +22,7 @@ DEFAULT_COLORS: dict[str, tuple[float, float, float]] = {
     "background_top": (0.245, 0.275, 0.330),
     "background_bottom": (0.085, 0.095, 0.115),
     "grid": (0.60, 0.64, 0.70),
+    "ghost": (0.66, 0.46, 0.95),
 }
 
 
@@ -53,6 +54,8 @@ class Scene:
       puts it under the skeleton's bounding box, sized after its footprint
     - ``colors``: overrides of :data:`DEFAULT_COLORS` entries (sRGB triples)
     - ``show_grid``: draw the ground grid
+    - ``ghost``: (starts, ends) (B', 3) of a second skeleton drawn thin in the ghost
+      colour (a clip edit's source pose), or None
     """
 
     starts: np.ndarray
@@ -68,6 +71,7 @@ class Scene:
     shadow: tuple[float, float, float] | None = None
     colors: Mapping[str, tuple[float, float, float]] | None = None
     show_grid: bool = True
+    ghost: tuple | None = None
     _palette: dict = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -94,6 +98,11 @@ class Scene:
             self.target = t
         if self.bone_radius is not None and not (self.bone_radius > 0):
             raise InputError(f"bone_radius must be positive, got {self.bone_radius!r}")
+        if self.ghost is not None:
+            gs, ge = _points(self.ghost[0], "ghost starts"), _points(self.ghost[1], "ghost ends")
+            if gs.shape != ge.shape:
+                raise InputError(f"ghost ends shape {ge.shape} != starts shape {gs.shape}")
+            self.ghost = (gs, ge)
         pal = dict(DEFAULT_COLORS)
         for k, v in (self.colors or {}).items():
             if k not in DEFAULT_COLORS:

@@ -30,6 +30,9 @@ def menu_bar(app) -> None:
         ):
             _item(app, label, action)
         imgui.end_menu()
+    if imgui.begin_menu("Clip"):
+        clip_menu(app)
+        imgui.end_menu()
     if imgui.begin_menu("View"):
         view_menu(app)
         imgui.end_menu()
@@ -78,3 +81,20 @@ def view_menu(app) -> None:
             if imgui.menu_item(label, "", pres.interactive_scale == scale)[0]:
                 pres.set_interactive_scale(scale)
         imgui.end_menu()
+
+
+def clip_menu(app) -> None:
+    """The clip edit (the timeline's buttons, panels/timeline.py)."""
+    for label, action in (
+        ("Clean up feet", "cleanup_feet"),
+        ("Add constraint", "add_constraint"),
+        ("Keyframe at the ball", "set_key"),
+        ("Delete constraint", "delete_constraint"),
+        ("Solve constraints (preview)", "solve_clip"),
+        ("Save edited motion (AMC + constraints)...", "save_clip"),
+    ):
+        _item(app, label, action)
+    if imgui.menu_item(
+        "Ghost of the source", "", app.clip.show_ghost, app.action_enabled("toggle_ghost")
+    )[0]:
+        app.do("toggle_ghost")

@@ -10,6 +10,13 @@ from imgui_bundle import imgui
 from ..keymap import MOUSE, key_rows
 from ..layout import beside
 
+#: what the progress window says a job is doing, by its label (others: "Saving")
+VERBS = {
+    "load": "Loading",
+    "cleanup": "Cleaning up the feet",
+    "solve": "Solving the clip's constraints",
+    "bake": "Baking and saving",
+}
 _FIXED = (
     imgui.WindowFlags_.no_title_bar
     | imgui.WindowFlags_.no_resize
@@ -49,7 +56,7 @@ def progress(app) -> None:
     imgui.set_next_window_pos((w / 2, h / 2), 0, (0.5, 0.5))
     imgui.set_next_window_size((420, 0))
     imgui.begin("##progress", None, _FIXED)
-    verb = "Loading" if job.label == "load" else "Saving"
+    verb = VERBS.get(job.label, "Saving")
     imgui.text(f"{verb} {Path(job.path).name if job.path else ''} ...")
     imgui.progress_bar(job.progress, (-80, 0), f"{100 * job.progress:.0f} %")
     imgui.same_line()

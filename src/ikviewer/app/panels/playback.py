@@ -7,6 +7,7 @@ from imgui_bundle import imgui
 
 from ..layout import GAP
 from ..widgets import log_slider, tip
+from .timeline import timeline
 
 
 def playback_bar(app, x: float, right: float) -> float:
@@ -30,6 +31,7 @@ def playback_bar(app, x: float, right: float) -> float:
     height = imgui.get_window_height()
     if expanded:
         _controls(app)
+        timeline(app)
     imgui.end()
     imgui.pop_style_color(len(cols))
     return height

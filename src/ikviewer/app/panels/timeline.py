@@ -1,0 +1,164 @@
+"""The clip timeline under the playback controls: the clip-edit buttons, then one row per
+foot with its detected contacts and one row per constrained bone with its constraints
+(bar over the range, ramps over the blends, keyframes as diamonds) and the playhead.
+Press on a bar to select it, drag its middle to move it, an end to resize it; a press
+elsewhere shows that frame. The decisions are ``timeline_geometry``'s."""
+
+from __future__ import annotations
+
+from imgui_bundle import imgui
+
+from ..timeline_geometry import FrameAxis, dragged_range, hit_bar, ramp_polygon, row_at
+from ..widgets import tip
+
+#: height of one timeline row and width of the row labels, pixels
+ROW_HEIGHT = 18.0
+LABEL_WIDTH = 96.0
+#: colours (r, g, b, a) in [0, 1]
+CONTACT = (0.35, 0.78, 0.45, 0.85)
+PIN = (0.30, 0.56, 0.98, 0.85)
+GOAL = (0.98, 0.62, 0.25, 0.85)
+KEY = (1.0, 0.92, 0.35, 1.0)
+PLAYHEAD = (1.0, 0.35, 0.30, 1.0)
+ROW_BG = (1.0, 1.0, 1.0, 0.05)
+
+
+def _col(rgba, alpha: float = 1.0) -> int:
+    r, g, b, a = rgba
+    return imgui.get_color_u32(imgui.ImVec4(r, g, b, a * alpha))
+
+
+def rows_of(clip) -> list[tuple[str, str]]:
+    """(kind, bone) of every row: ``("contact", foot)`` then ``("constraint", bone)``."""
+    bones = list(dict.fromkeys(c.bone for c in clip.constraints))
+    return [("contact", f) for f in clip.feet] + [("constraint", b) for b in bones]
+
+
+def timeline(app) -> None:
+    """The clip-edit buttons and the timeline (inside the playback window)."""
+    clip = app.clip
+    if clip.n_frames < 2:
+        return
+    _buttons(app)
+    rows = rows_of(clip)
+    if not rows:
+        imgui.text_disabled("no feet found and no constraints: Add makes one")
+        return
+    _canvas(app, rows)
+
+
+def _buttons(app) -> None:
+    clip = app.clip
+    for label, action, help_text in (
+        ("Clean up feet", "cleanup_feet", "pin every detected foot contact and solve the clip"),
+        (
+            "Add",
+            "add_constraint",
+            "add a pin on the end bone from this frame (0.5 s, 0.1 s blends)",
+        ),
+        ("Key", "set_key", "keyframe the selected constraint at this frame at the ball (K)"),
+        ("Delete", "delete_constraint", "delete the selected constraint (Delete)"),
+        ("Solve", "solve_clip", "solve the constraints over the clip and preview the edit"),
+        ("Save edited...", "save_clip", "bake the edit and save it as AMC + constraints JSON"),
+    ):
+        imgui.begin_disabled(not app.action_enabled(action))
+        if imgui.button(label):
+            app.do(action)
+        imgui.end_disabled()
+        tip(help_text)
+        imgui.same_line()
+    _, clip.show_ghost = imgui.checkbox("ghost", clip.show_ghost)
+    tip("draw the source motion's pose (the ghost) beside the edited one")
+    imgui.same_line()
+    if clip.edited is None:
+        state = "source"
+    else:
+        state = "edited (out of date: Solve)" if clip.stale else "edited"
+    imgui.text_disabled(f"{len(clip.constraints)} constraints, showing {state}")
+    tip("how many constraints the clip has; which motion the window plays")
+
+
+def _canvas(app, rows) -> None:
+    clip = app.clip
+    p = imgui.get_cursor_screen_pos()
+    width = max(imgui.get_content_region_avail().x, LABEL_WIDTH + 50)
+    height = ROW_HEIGHT * len(rows)
+    imgui.invisible_button("##timeline", (width, height))
+    tip(
+        "contacts (green) and constraints (blue pin, orange goal; ramps: blends, diamonds: "
+        "keys) over the clip's frames; drag a bar's middle to move it, an end to resize it"
+    )
+    axis = FrameAxis(p.x + LABEL_WIDTH, p.x + width, clip.n_frames)
+    _interact(app, rows, axis, p.y)
+    dl = imgui.get_window_draw_list()
+    for r, (kind, bone) in enumerate(rows):
+        y0 = p.y + r * ROW_HEIGHT
+        y1 = y0 + ROW_HEIGHT - 2
+        dl.add_rect_filled((axis.x0, y0), (axis.x1, y1), _col(ROW_BG))
+        dl.add_text((p.x, y0 + 1), imgui.get_color_u32(imgui.Col_.text), bone)
+        if kind == "contact":
+            for c in clip.contacts:
+                if c.bone == bone:
+                    left, right = axis.bar(c.start, c.end)
+                    dl.add_rect_filled((left, y0 + 3), (right, y1 - 3), _col(CONTACT))
+        else:
+            _constraints_row(dl, clip, bone, axis, y0, y1)
+    x = axis.x_of(app.state.clock.frame + 0.5)
+    dl.add_line((x, p.y), (x, p.y + height), _col(PLAYHEAD), 2.0)
+
+
+def _constraints_row(dl, clip, bone, axis, y0, y1) -> None:
+    for i, c in enumerate(clip.constraints):
+        if c.bone != bone:
+            continue
+        colour = PIN if c.kind == "pin" else GOAL
+        poly = ramp_polygon(axis, c.start, c.end, c.blend_in, c.blend_out, y0 + 2, y1)
+        dl.add_convex_poly_filled([imgui.ImVec2(*q) for q in poly], _col(colour, 0.45))
+        left, right = axis.bar(c.start, c.end)
+        dl.add_rect_filled((left, y0 + 2), (right, y1), _col(colour))
+        if i == clip.selected:
+            dl.add_rect((left, y0 + 1), (right, y1 + 1), _col((1, 1, 1, 1)), 0.0, 2.0)
+        ym = 0.5 * (y0 + y1)
+        for k in c.keys:
+            xk = axis.x_of(k.frame + 0.5)
+            d = 0.3 * ROW_HEIGHT
+            pts = [(xk, ym - d), (xk + d, ym), (xk, ym + d), (xk - d, ym)]
+            dl.add_convex_poly_filled([imgui.ImVec2(*q) for q in pts], _col(KEY))
+
+
+def _hit(clip, rows, axis, top, x, y):
+    """(constraint index, part) under the mouse, or None (the topmost drawn wins)."""
+    r = row_at(y, top, ROW_HEIGHT, len(rows))
+    if r is None or rows[r][0] != "constraint":
+        return None
+    for i in reversed(range(len(clip.constraints))):
+        c = clip.constraints[i]
+        part = hit_bar(axis, c.start, c.end, x) if c.bone == rows[r][1] else None
+        if part is not None:
+            return i, part
+    return None
+
+
+def _interact(app, rows, axis, top) -> None:
+    clip = app.clip
+    mouse = imgui.get_mouse_pos()
+    hovered = imgui.is_item_hovered()
+    hit = _hit(clip, rows, axis, top, mouse.x, mouse.y) if hovered else None
+    if hit is not None and hit[1] != "body" or clip.drag and clip.drag[1] != "body":
+        imgui.set_mouse_cursor(imgui.MouseCursor_.resize_ew)
+    if imgui.is_item_activated():
+        if hit is not None:
+            i, part = hit
+            c = clip.constraints[i]
+            clip.selected = i
+            clip.drag = (i, part, mouse.x, c.start, c.end)
+        else:
+            clip.selected, clip.drag = None, None
+            app.state.show_frame(axis.frame_at(mouse.x))
+    if clip.drag is not None:
+        i, part, x0, s0, e0 = clip.drag
+        if i < len(clip.constraints):
+            s, e = dragged_range(s0, e0, part, axis.frames_moved(mouse.x - x0), clip.n_frames)
+            clip.set_range(i, s, e)
+        if not imgui.is_item_active():
+            clip.drag = None

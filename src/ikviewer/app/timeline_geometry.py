@@ -1,0 +1,97 @@
+"""The clip timeline's decisions as pure functions (no ImGui): frames <-> pixels, which
+bar and which part of it the mouse is on, what a drag does to a constraint's range.
+
+Pixels are ImGui's (x right); frame ``f`` covers ``[x_of(f), x_of(f + 1))``, so a bar
+over frames ``start..end`` (inclusive) runs from ``x_of(start)`` to ``x_of(end + 1)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+#: how near (pixels) to a bar's end the mouse must be to resize instead of move it
+EDGE_PX = 5.0
+#: what part of a bar the mouse is on
+PARTS = ("start", "end", "body")
+
+
+@dataclass(frozen=True)
+class FrameAxis:
+    """The timeline's horizontal axis: ``n_frames`` frames over pixels ``x0..x1``."""
+
+    x0: float
+    x1: float
+    n_frames: int
+
+    @property
+    def pixels_per_frame(self) -> float:
+        return max(self.x1 - self.x0, 1e-9) / max(self.n_frames, 1)
+
+    def x_of(self, frame: float) -> float:
+        """Left edge (pixels) of ``frame`` (any real frame number; ``n_frames`` is the
+        right end)."""
+        return self.x0 + frame * self.pixels_per_frame
+
+    def frame_at(self, x: float) -> int:
+        """The frame under pixel ``x`` (clamped to ``0..n_frames - 1``)."""
+        f = math.floor((x - self.x0) / self.pixels_per_frame)
+        return int(min(max(f, 0), max(self.n_frames - 1, 0)))
+
+    def frames_moved(self, dx: float) -> int:
+        """Whole frames a mouse move of ``dx`` pixels stands for (rounded)."""
+        return int(round(dx / self.pixels_per_frame))
+
+    def bar(self, start: int, end: int) -> tuple[float, float]:
+        """(left, right) pixels of a bar over frames ``start..end`` inclusive."""
+        return self.x_of(start), self.x_of(end + 1)
+
+
+def hit_bar(axis: FrameAxis, start: int, end: int, x: float, edge: float = EDGE_PX) -> str | None:
+    """Which part of the bar over ``start..end`` pixel ``x`` is on: ``"start"`` or
+    ``"end"`` within ``edge`` pixels of that end (the nearer, on a narrow bar), else
+    ``"body"`` inside it, None outside. (The row is the caller's test.)"""
+    left, right = axis.bar(start, end)
+    if x < left - edge or x > right + edge:
+        return None
+    d_left, d_right = abs(x - left), abs(x - right)
+    if min(d_left, d_right) <= edge:
+        return "start" if d_left < d_right else "end"
+    return "body" if left <= x <= right else None
+
+
+def row_at(y: float, top: float, row_height: float, n_rows: int) -> int | None:
+    """The row (0 at the top) under pixel ``y``, None outside the ``n_rows`` rows."""
+    if row_height <= 0 or y < top:
+        return None
+    r = int((y - top) // row_height)
+    return r if r < n_rows else None
+
+
+def dragged_range(start: int, end: int, part: str, frames: int, n_frames: int) -> tuple[int, int]:
+    """The range ``start..end`` after dragging ``part`` by ``frames`` (whole frames): the
+    body moves the range (its length kept, inside ``0..n_frames - 1``); an end moves only
+    that end, never past the other (a range is at least one frame)."""
+    last = max(n_frames - 1, 0)
+    if part == "body":
+        shift = min(max(frames, -start), last - end)
+        return start + shift, end + shift
+    if part == "start":
+        return min(max(start + frames, 0), end), end
+    if part == "end":
+        return start, max(min(end + frames, last), start)
+    raise ValueError(f"part must be one of {', '.join(PARTS)}, got {part!r}")
+
+
+def ramp_polygon(
+    axis: FrameAxis, start: int, end: int, blend_in: int, blend_out: int, y0: float, y1: float
+) -> list[tuple[float, float]]:
+    """The outline of a constraint's weight on the timeline (a trapezoid): full height
+    (``y0`` top) over ``start..end``, sloping to the bottom (``y1``) over the blends."""
+    left, right = axis.bar(start, end)
+    return [
+        (axis.x_of(start - blend_in), y1),
+        (left, y0),
+        (right, y0),
+        (axis.x_of(end + 1 + blend_out), y1),
+    ]

@@ -1,0 +1,184 @@
+"""The clip timeline in a real window (pytest-xvfb, Mesa GL, the ImGui Test Engine): the
+Clean up feet button, the ghost of the source, dragging a constraint, bake + save with
+Cancel. Frames are counted, never timed."""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pytest
+
+pytest.importorskip("imgui_bundle")
+
+from ikviewer import forward_kinematics, load_motion  # noqa: E402
+from ikviewer.app.document import state_from_files  # noqa: E402
+from ikviewer.app.panels.timeline import LABEL_WIDTH, ROW_HEIGHT, rows_of  # noqa: E402
+from ikviewer.app.settings import Settings  # noqa: E402
+from ikviewer.app.timeline_geometry import FrameAxis  # noqa: E402
+from ikviewer.app.viewer import ViewerApp  # noqa: E402
+from ikviewer.core.clip import constraints_path, contact_slide, load_constraints  # noqa: E402
+
+SIZE = (1280, 720)
+
+
+@pytest.fixture(autouse=True)
+def config_dir(tmp_path, monkeypatch):
+    d = tmp_path / "config"
+    monkeypatch.setenv("IKVIEWER_CONFIG_DIR", str(d))
+    monkeypatch.chdir(tmp_path)
+    return d
+
+
+@pytest.fixture()
+def app(data_file):
+    st = state_from_files(data_file("skeleton.asf"), data_file("walk.amc"))
+    return ViewerApp(st, size=SIZE, settings=Settings(), save_settings=False)
+
+
+def wait_for(ctx, cond, frames=600):
+    for _ in range(frames):
+        if cond():
+            return True
+        ctx.yield_()
+    return cond()
+
+
+def run(app, test):
+    out = {}
+    app.run_test(lambda a, ctx: test(a, ctx, out))
+    return out
+
+
+def idle(app):
+    return lambda: app.state.busy is None
+
+
+def ghost_pixels(path) -> int:
+    """Pixels of a PNG in the ghost's hue (violet: blue and red well above green)."""
+    from PIL import Image
+
+    with Image.open(path) as im:
+        a = np.asarray(im.convert("RGB")).astype(int)
+    r, g, b = a[..., 0], a[..., 1], a[..., 2]
+    return int(((b - g > 45) & (r - g > 20)).sum())
+
+
+def test_clean_up_feet_button_pins_the_contacts(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        ctx.item_click("Playback/Clean up feet")
+        ctx.yield_()
+        out["done"] = wait_for(ctx, lambda: idle(app)() and app.clip.edited is not None)
+        out["edited"] = app.state.motion.values.copy()
+        out["contacts"] = list(app.clip.contacts)
+
+    out = run(app, test)
+    assert out["done"] and out["contacts"]
+    st = app.state
+    ends = forward_kinematics(st.skeleton, out["edited"]).ends
+    slide = contact_slide(ends, st.skeleton, out["contacts"])
+    assert max(slide) <= 1e-3 * st.skeleton.height()
+
+
+def test_the_ghost_of_the_source_shows_where_the_edit_moved_the_bones(app, tmp_path):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        ctx.item_click("Playback/Add")  # a pin on the chain's end from frame 0
+        st.set_target(st.target + [0.0, 0.25 * st.skeleton.height(), 0.0], clamp=False)
+        ctx.item_click("Playback/Key")
+        ctx.item_click("Playback/Solve")
+        out["solved"] = wait_for(ctx, lambda: idle(app)() and app.clip.edited is not None)
+        st.show_frame(10)
+        app.dialog_result("screenshot", str(tmp_path / "ghost.png"))
+        ctx.yield_(3)
+        ctx.item_click("Playback/ghost")
+        app.dialog_result("screenshot", str(tmp_path / "no_ghost.png"))
+        ctx.yield_(3)
+        out["error"] = st.error
+
+    out = run(app, test)
+    assert out["solved"] and out["error"] is None
+    assert ghost_pixels(tmp_path / "ghost.png") > 200
+    assert ghost_pixels(tmp_path / "no_ghost.png") == 0
+
+
+def test_dragging_a_constraint_on_the_timeline_moves_and_resizes_it(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        clip = app.clip
+        ctx.item_click("Playback/Add")
+        ctx.yield_(2)
+        c = clip.constraints[0]
+        out["before"] = (c.start, c.end)
+        rect = ctx.item_info("Playback/##timeline").rect_full
+        axis = FrameAxis(rect.min.x + LABEL_WIDTH, rect.max.x, clip.n_frames)
+        row = [r for r, (kind, _) in enumerate(rows_of(clip)) if kind == "constraint"][0]
+        y = rect.min.y + (row + 0.5) * ROW_HEIGHT
+        for name, frames in (("moved", 20), ("resized", 8)):
+            left, right = axis.bar(clip.constraints[0].start, clip.constraints[0].end)
+            x = 0.5 * (left + right) if name == "moved" else right  # the middle, the end
+            ctx.mouse_move_to_pos((x, y))
+            ctx.mouse_down(0)
+            ctx.mouse_move_to_pos((x + frames * axis.pixels_per_frame, y))
+            ctx.yield_(2)
+            ctx.mouse_up(0)
+            ctx.yield_()
+            out[name] = (clip.constraints[0].start, clip.constraints[0].end)
+
+    out = run(app, test)
+    s, e = out["before"]
+    assert out["moved"] == (s + 20, e + 20)
+    assert out["resized"] == (s + 20, e + 28)
+
+
+def test_cancel_stops_a_bake_and_writes_nothing(app, tmp_path):
+    gate = threading.Event()
+    path = tmp_path / "edited.amc"
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        real = app.clip.solve_fn
+
+        def held(*args, **kw):  # the bake waits for the test to press Cancel
+            gate.wait(60)
+            return real(*args, **kw)
+
+        app.clip.solve_fn = held
+        ctx.item_click("Playback/Add")
+        app.dialog_result("save_clip", str(path))
+        out["busy"] = wait_for(ctx, lambda: app.state.busy is not None, 10)
+        ctx.item_click("//##progress/Cancel")
+        gate.set()
+        out["stopped"] = wait_for(ctx, idle(app))
+        ctx.yield_(3)
+        out["error"] = app.state.error
+
+    out = run(app, test)
+    assert out["busy"] and out["stopped"] and out["error"] is None
+    assert not path.exists() and not constraints_path(path).exists()
+
+
+def test_save_writes_the_edited_amc_and_its_constraints_beside_it(app, tmp_path):
+    path = tmp_path / "edited.amc"
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        ctx.item_click("Playback/Add")
+        app.dialog_result("save_clip", str(path))
+        ctx.yield_(2)
+        out["done"] = wait_for(ctx, idle(app))
+        out["error"] = app.state.error
+        out["values"] = app.state.motion.values.copy()
+        out["constraints"] = list(app.clip.constraints)
+
+    out = run(app, test)
+    assert out["done"] and out["error"] is None
+    sk = app.state.skeleton
+    saved = load_motion(path, sk)
+    assert np.allclose(saved.values, out["values"], atol=1e-5)
+    cons = load_constraints(constraints_path(path), sk)
+    assert [(c.bone, c.start, c.end) for c in cons] == [
+        (c.bone, c.start, c.end) for c in out["constraints"]
+    ]
