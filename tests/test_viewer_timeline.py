@@ -182,3 +182,35 @@ def test_save_writes_the_edited_amc_and_its_constraints_beside_it(app, tmp_path)
     assert [(c.bone, c.start, c.end) for c in cons] == [
         (c.bone, c.start, c.end) for c in out["constraints"]
     ]
+
+
+def test_the_k_key_keyframes_the_selected_constraint_at_the_ball(app):
+    from imgui_bundle import imgui
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        ctx.item_click("Playback/Add")
+        ctx.mouse_move_to_pos((300, 200))  # over the 3D view
+        ctx.key_press(imgui.Key.k)
+        ctx.yield_()
+        out["keys"] = [(k.frame, k.position.copy()) for k in app.clip.constraints[0].keys]
+        out["target"] = app.state.target.copy()
+
+    out = run(app, test)
+    assert len(out["keys"]) == 1 and np.allclose(out["keys"][0][1], out["target"])
+
+
+def test_the_delete_key_deletes_the_selected_constraint(app):
+    from imgui_bundle import imgui
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        ctx.item_click("Playback/Add")
+        out["added"] = len(app.clip.constraints)
+        ctx.mouse_move_to_pos((300, 200))
+        ctx.key_press(imgui.Key.delete)
+        ctx.yield_()
+        out["left"] = len(app.clip.constraints)
+
+    out = run(app, test)
+    assert out["added"] == 1 and out["left"] == 0

@@ -84,18 +84,16 @@ def _canvas(app, rows) -> None:
     width = max(imgui.get_content_region_avail().x, LABEL_WIDTH + 50)
     height = ROW_HEIGHT * len(rows)
     imgui.invisible_button("##timeline", (width, height))
-    tip(
-        "contacts (green) and constraints (blue pin, orange goal; ramps: blends, diamonds: "
-        "keys) over the clip's frames; drag a bar's middle to move it, an end to resize it"
-    )
     axis = FrameAxis(p.x + LABEL_WIDTH, p.x + width, clip.n_frames)
+    tip(_hover_text(clip, rows, axis, p.y))
     _interact(app, rows, axis, p.y)
     dl = imgui.get_window_draw_list()
     for r, (kind, bone) in enumerate(rows):
         y0 = p.y + r * ROW_HEIGHT
         y1 = y0 + ROW_HEIGHT - 2
         dl.add_rect_filled((axis.x0, y0), (axis.x1, y1), _col(ROW_BG))
-        dl.add_text((p.x, y0 + 1), imgui.get_color_u32(imgui.Col_.text), bone)
+        label_col = imgui.Col_.text_disabled if kind == "contact" else imgui.Col_.text
+        dl.add_text((p.x, y0 + 1), imgui.get_color_u32(label_col), bone)
         if kind == "contact":
             for c in clip.contacts:
                 if c.bone == bone:
@@ -162,3 +160,34 @@ def _interact(app, rows, axis, top) -> None:
             clip.set_range(i, s, e)
         if not imgui.is_item_active():
             clip.drag = None
+
+
+def _hover_text(clip, rows, axis, top) -> str:
+    """The timeline's tooltip: what is under the mouse (frames 0-based), then how to use it."""
+    m = imgui.get_mouse_pos()
+    how = (
+        "rows: detected foot contacts (grey labels, green bars), then constraints per bone "
+        "(blue pin, orange goal; ramps: blend-in/out, diamonds: keyframes), over the clip's "
+        "frames. Drag a bar's middle to move it, an end to resize it; click elsewhere to "
+        "show that frame"
+    )
+    r = row_at(m.y, top, ROW_HEIGHT, len(rows))
+    if r is None:
+        return how
+    f = axis.frame_at(m.x)
+    kind, bone = rows[r]
+    if kind == "contact":
+        hits = [c for c in clip.contacts if c.bone == bone and c.start <= f <= c.end]
+        what = [f"{bone} on the ground, frames {c.start}-{c.end}" for c in hits]
+    else:
+        hit = _hit(clip, rows, axis, top, m.x, m.y)
+        what = [_describe(clip.constraints[hit[0]])] if hit else []
+    return "\n".join([f"frame {f}"] + what + [how])
+
+
+def _describe(c) -> str:
+    keys = f", {len(c.keys)} keyframes" if c.keys else ""
+    return (
+        f"{c.kind} on {c.bone}, frames {c.start}-{c.end}, blends {c.blend_in} in / "
+        f"{c.blend_out} out (frames), holds {c.hold}{keys}"
+    )
