@@ -214,3 +214,14 @@ def test_the_delete_key_deletes_the_selected_constraint(app):
 
     out = run(app, test)
     assert out["added"] == 1 and out["left"] == 0
+
+
+def test_the_clip_menu_adds_a_constraint(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        ctx.menu_click("##MainMenuBar/Clip/Add constraint")
+        ctx.yield_()
+        out["n"] = len(app.clip.constraints)
+
+    out = run(app, test)
+    assert out["n"] == 1

@@ -8,6 +8,7 @@ from imgui_bundle import imgui
 
 from ..dialogs import native_dialogs_available
 from ..keymap import shortcut
+from ..widgets import tip
 
 
 def _item(app, label: str, action: str) -> None:
@@ -85,16 +86,17 @@ def view_menu(app) -> None:
 
 def clip_menu(app) -> None:
     """The clip edit (the timeline's buttons, panels/timeline.py)."""
-    for label, action in (
-        ("Clean up feet", "cleanup_feet"),
-        ("Add constraint", "add_constraint"),
-        ("Keyframe at the ball", "set_key"),
-        ("Delete constraint", "delete_constraint"),
-        ("Solve constraints (preview)", "solve_clip"),
-        ("Save edited motion (AMC + constraints)...", "save_clip"),
+    for label, action, help_text in (
+        ("Clean up feet", "cleanup_feet", "pin every detected foot contact and solve the clip"),
+        ("Add constraint", "add_constraint", "a pin on the end bone from this frame, 0.5 s"),
+        ("Keyframe at the ball", "set_key", "key the selected constraint here at the ball"),
+        ("Delete constraint", "delete_constraint", "delete the selected constraint"),
+        ("Solve constraints (preview)", "solve_clip", "solve the clip and show the edit"),
+        ("Save edited motion (AMC + constraints)...", "save_clip", "bake, save AMC + JSON"),
     ):
         _item(app, label, action)
-    if imgui.menu_item(
-        "Ghost of the source", "", app.clip.show_ghost, app.action_enabled("toggle_ghost")
-    )[0]:
+        tip(help_text)
+    on = app.clip.show_ghost
+    if imgui.menu_item("Ghost of the source", "", on, app.action_enabled("toggle_ghost"))[0]:
         app.do("toggle_ghost")
+    tip("draw the source motion's pose beside the edited one")
