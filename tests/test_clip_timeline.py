@@ -11,8 +11,10 @@ from ikviewer.app.document import state_from_files
 from ikviewer.app.timeline_geometry import (
     EDGE_PX,
     FrameAxis,
+    dragged_key,
     dragged_range,
     hit_bar,
+    hit_key,
     ramp_polygon,
     row_at,
 )
@@ -84,6 +86,19 @@ def test_dragging_an_end_never_passes_the_other():
     assert dragged_range(10, 19, "start", -40, 200) == (0, 19)
 
 
+def test_a_keyframe_is_hit_near_the_middle_of_its_frame_the_nearest_wins():
+    assert hit_key(AXIS, [10, 12], AXIS.x_of(10.5) + 1) == 0
+    assert hit_key(AXIS, [10, 12], AXIS.x_of(11.9)) == 1
+    assert hit_key(AXIS, [10, 12], AXIS.x_of(20)) is None
+
+
+def test_a_dragged_keyframe_stays_in_its_range_and_between_its_neighbours():
+    assert dragged_key([10, 20, 30], 1, 25, 0, 100) == 25
+    assert dragged_key([10, 20, 30], 1, 40, 0, 100) == 29
+    assert dragged_key([10, 20, 30], 1, 5, 0, 100) == 11
+    assert dragged_key([10], 0, 500, 0, 50) == 50
+
+
 def test_the_ramp_slopes_over_the_blends():
     poly = ramp_polygon(AXIS, 10, 19, 4, 2, 0.0, 10.0)
     assert poly == [(130.0, 10.0), (150.0, 0.0), (200.0, 0.0), (210.0, 10.0)]
@@ -147,6 +162,17 @@ def test_a_key_at_the_ball_makes_the_constraint_keyframed_and_grows_its_range(wa
     c = clip.constraints[0]
     assert c.hold == "keyframes" and c.end == 100
     assert c.keys[0].frame == 100 and np.allclose(c.keys[0].position, walk.target)
+
+
+def test_moving_a_keyframe_keeps_its_position(walk):
+    clip = ClipEditor()
+    clip.follow(walk)
+    clip.add(walk)
+    clip.set_key(walk)
+    p = clip.constraints[0].keys[0].position.copy()
+    clip.set_key_frame(0, 0, 30)
+    k = clip.constraints[0].keys[0]
+    assert k.frame == 30 and np.array_equal(k.position, p)
 
 
 def test_deleting_the_selected_constraint_removes_it(walk):

@@ -225,3 +225,30 @@ def test_the_clip_menu_adds_a_constraint(app):
 
     out = run(app, test)
     assert out["n"] == 1
+
+
+def test_a_keyframe_dragged_on_the_timeline_moves_to_another_frame(app):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        clip = app.clip
+        ctx.item_click("Playback/Add")
+        app.state.show_frame(10)
+        ctx.item_click("Playback/Key")
+        ctx.yield_()
+        rect = ctx.item_info("Playback/##timeline").rect_full
+        axis = FrameAxis(rect.min.x + LABEL_WIDTH, rect.max.x, clip.n_frames)
+        row = [r for r, (kind, _) in enumerate(rows_of(clip)) if kind == "constraint"][0]
+        y = rect.min.y + (row + 0.5) * ROW_HEIGHT
+        x = axis.x_of(10.5)
+        ctx.mouse_move_to_pos((x, y))
+        ctx.mouse_down(0)
+        ctx.mouse_move_to_pos((x + 15 * axis.pixels_per_frame, y))
+        ctx.yield_(2)
+        ctx.mouse_up(0)
+        ctx.yield_()
+        c = clip.constraints[0]
+        out["keys"] = [k.frame for k in c.keys]
+        out["range"] = (c.start, c.end)
+
+    out = run(app, test)
+    assert out["keys"] == [25] and out["range"] == (0, 60)

@@ -64,8 +64,8 @@ class ClipEditor:
         self.show_ghost = True
         #: the clip solve the jobs call (``core.clip.solve_clip``; a test may wrap it)
         self.solve_fn = solve_clip
-        #: the timeline drag in progress: (index, part, mouse x at the press, start, end)
-        self.drag: tuple | None = None
+        #: the timeline drag in progress (a ``timeline_geometry.Drag``), or None
+        self.drag = None
         self._ghost: tuple[int, tuple] | None = None
 
     # ---------------------------------------------------------------- opening
@@ -129,6 +129,16 @@ class ClipEditor:
             k = min(c.keys, key=lambda k: abs(k.frame - mid))
             keys = (dataclasses.replace(k, frame=min(max(k.frame, start), end)),)
         self.constraints[index] = dataclasses.replace(c, start=start, end=end, keys=keys)
+        self.stale = True
+
+    def set_key_frame(self, index: int, key: int, frame: int) -> None:
+        """Move keyframe ``key`` of constraint ``index`` to ``frame`` (its position kept)."""
+        c = self.constraints[index]
+        if c.keys[key].frame == frame:
+            return
+        keys = list(c.keys)
+        keys[key] = dataclasses.replace(keys[key], frame=frame)
+        self.constraints[index] = dataclasses.replace(c, keys=tuple(keys))
         self.stale = True
 
     def delete(self, index: int | None = None) -> bool:

@@ -12,8 +12,22 @@ from dataclasses import dataclass
 
 #: how near (pixels) to a bar's end the mouse must be to resize instead of move it
 EDGE_PX = 5.0
-#: what part of a bar the mouse is on
-PARTS = ("start", "end", "body")
+#: what part of a bar the mouse is on ("key": one of its keyframes)
+PARTS = ("start", "end", "body", "key")
+
+
+@dataclass(frozen=True)
+class Drag:
+    """A drag on the timeline: constraint ``index``, the ``part`` pressed, the mouse x at
+    the press, the range then, and for a ``"key"`` drag the keyframe's index and frame."""
+
+    index: int
+    part: str
+    x0: float
+    start: int
+    end: int
+    key: int | None = None
+    key_frame: int = 0
 
 
 @dataclass(frozen=True)
@@ -95,3 +109,23 @@ def ramp_polygon(
         (right, y0),
         (axis.x_of(end + 1 + blend_out), y1),
     ]
+
+
+def hit_key(axis: FrameAxis, key_frames, x: float, edge: float = EDGE_PX) -> int | None:
+    """Index of the keyframe (drawn at the middle of its frame) within ``edge`` pixels
+    of ``x``, the nearest one; None when there is none."""
+    best, best_d = None, edge
+    for i, f in enumerate(key_frames):
+        d = abs(axis.x_of(f + 0.5) - x)
+        if d <= best_d:
+            best, best_d = i, d
+    return best
+
+
+def dragged_key(key_frames, i: int, frame: int, start: int, end: int) -> int:
+    """Where keyframe ``i`` of ``key_frames`` (sorted) goes when dragged to ``frame``:
+    inside the range ``start..end`` and between its neighbours (keys keep their order
+    and never share a frame)."""
+    lo = max(start, key_frames[i - 1] + 1) if i > 0 else start
+    hi = min(end, key_frames[i + 1] - 1) if i + 1 < len(key_frames) else end
+    return int(min(max(frame, lo), hi))

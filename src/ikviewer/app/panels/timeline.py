@@ -1,14 +1,23 @@
 """The clip timeline under the playback controls: the clip-edit buttons, then one row per
 foot with its detected contacts and one row per constrained bone with its constraints
 (bar over the range, ramps over the blends, keyframes as diamonds) and the playhead.
-Press on a bar to select it, drag its middle to move it, an end to resize it; a press
-elsewhere shows that frame. The decisions are ``timeline_geometry``'s."""
+Press on a bar to select it, drag its middle to move it, an end to resize it, a keyframe
+to move the key; a press elsewhere shows that frame. The decisions are ``timeline_geometry``'s."""
 
 from __future__ import annotations
 
 from imgui_bundle import imgui
 
-from ..timeline_geometry import FrameAxis, dragged_range, hit_bar, ramp_polygon, row_at
+from ..timeline_geometry import (
+    Drag,
+    FrameAxis,
+    dragged_key,
+    dragged_range,
+    hit_bar,
+    hit_key,
+    ramp_polygon,
+    row_at,
+)
 from ..widgets import tip
 
 #: height of one timeline row and width of the row labels, pixels
@@ -125,15 +134,23 @@ def _constraints_row(dl, clip, bone, axis, y0, y1) -> None:
 
 
 def _hit(clip, rows, axis, top, x, y):
-    """(constraint index, part) under the mouse, or None (the topmost drawn wins)."""
+    """(constraint index, part, key index or None) under the mouse, or None: keyframes
+    first, then bars (the topmost drawn wins)."""
     r = row_at(y, top, ROW_HEIGHT, len(rows))
     if r is None or rows[r][0] != "constraint":
         return None
-    for i in reversed(range(len(clip.constraints))):
+    mine = [
+        i for i in reversed(range(len(clip.constraints))) if clip.constraints[i].bone == rows[r][1]
+    ]
+    for i in mine:
+        k = hit_key(axis, [k.frame for k in clip.constraints[i].keys], x)
+        if k is not None:
+            return i, "key", k
+    for i in mine:
         c = clip.constraints[i]
-        part = hit_bar(axis, c.start, c.end, x) if c.bone == rows[r][1] else None
+        part = hit_bar(axis, c.start, c.end, x)
         if part is not None:
-            return i, part
+            return i, part, None
     return None
 
 
@@ -142,22 +159,30 @@ def _interact(app, rows, axis, top) -> None:
     mouse = imgui.get_mouse_pos()
     hovered = imgui.is_item_hovered()
     hit = _hit(clip, rows, axis, top, mouse.x, mouse.y) if hovered else None
-    if hit is not None and hit[1] != "body" or clip.drag and clip.drag[1] != "body":
+    if (hit and hit[1] in ("start", "end")) or (clip.drag and clip.drag.part in ("start", "end")):
         imgui.set_mouse_cursor(imgui.MouseCursor_.resize_ew)
     if imgui.is_item_activated():
         if hit is not None:
-            i, part = hit
+            i, part, key = hit
             c = clip.constraints[i]
             clip.selected = i
-            clip.drag = (i, part, mouse.x, c.start, c.end)
+            kf = c.keys[key].frame if key is not None else 0
+            clip.drag = Drag(i, part, mouse.x, c.start, c.end, key, kf)
         else:
             clip.selected, clip.drag = None, None
             app.state.show_frame(axis.frame_at(mouse.x))
-    if clip.drag is not None:
-        i, part, x0, s0, e0 = clip.drag
-        if i < len(clip.constraints):
-            s, e = dragged_range(s0, e0, part, axis.frames_moved(mouse.x - x0), clip.n_frames)
-            clip.set_range(i, s, e)
+    d = clip.drag
+    if d is not None:
+        if d.index < len(clip.constraints):
+            frames = axis.frames_moved(mouse.x - d.x0)
+            if d.part == "key":
+                c = clip.constraints[d.index]
+                kf = [k.frame for k in c.keys]
+                f = dragged_key(kf, d.key, d.key_frame + frames, c.start, c.end)
+                clip.set_key_frame(d.index, d.key, f)
+            else:
+                s, e = dragged_range(d.start, d.end, d.part, frames, clip.n_frames)
+                clip.set_range(d.index, s, e)
         if not imgui.is_item_active():
             clip.drag = None
 
@@ -168,8 +193,8 @@ def _hover_text(clip, rows, axis, top) -> str:
     how = (
         "rows: detected foot contacts (grey labels, green bars), then constraints per bone "
         "(blue pin, orange goal; ramps: blend-in/out, diamonds: keyframes), over the clip's "
-        "frames. Drag a bar's middle to move it, an end to resize it; click elsewhere to "
-        "show that frame"
+        "frames. Drag a bar's middle to move it, an end to resize it, a diamond to move "
+        "that key; click elsewhere to show that frame"
     )
     r = row_at(m.y, top, ROW_HEIGHT, len(rows))
     if r is None:
