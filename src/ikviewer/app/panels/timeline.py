@@ -94,43 +94,46 @@ def _canvas(app, rows) -> None:
     height = ROW_HEIGHT * len(rows)
     imgui.invisible_button("##timeline", (width, height))
     axis = FrameAxis(p.x + LABEL_WIDTH, p.x + width, clip.n_frames)
-    tip(_hover_text(clip, rows, axis, p.y))
+    if imgui.is_item_hovered():
+        tip(_hover_text(clip, rows, axis, p.y))
     _interact(app, rows, axis, p.y)
+    if app.presenter is not None and not app.presenter.playback_live:
+        return  # built out of sight this frame: its last pixels stay on screen
     dl = imgui.get_window_draw_list()
+    row_of = {}
     for r, (kind, bone) in enumerate(rows):
+        row_of[kind, bone] = r
         y0 = p.y + r * ROW_HEIGHT
-        y1 = y0 + ROW_HEIGHT - 2
-        dl.add_rect_filled((axis.x0, y0), (axis.x1, y1), _col(ROW_BG))
+        dl.add_rect_filled((axis.x0, y0), (axis.x1, y0 + ROW_HEIGHT - 2), _col(ROW_BG))
         label_col = imgui.Col_.text_disabled if kind == "contact" else imgui.Col_.text
         dl.add_text((p.x, y0 + 1), imgui.get_color_u32(label_col), bone)
-        if kind == "contact":
-            for c in clip.contacts:
-                if c.bone == bone:
-                    left, right = axis.bar(c.start, c.end)
-                    dl.add_rect_filled((left, y0 + 3), (right, y1 - 3), _col(CONTACT))
-        else:
-            _constraints_row(dl, clip, bone, axis, y0, y1)
+    green = _col(CONTACT)
+    for c in clip.contacts:
+        y0 = p.y + row_of["contact", c.bone] * ROW_HEIGHT
+        left, right = axis.bar(c.start, c.end)
+        dl.add_rect_filled((left, y0 + 3), (right, y0 + ROW_HEIGHT - 5), green)
+    colours = {k: (_col(v, 0.45), _col(v)) for k, v in (("pin", PIN), ("goal", GOAL))}
+    for i, c in enumerate(clip.constraints):
+        y0 = p.y + row_of["constraint", c.bone] * ROW_HEIGHT
+        _constraint_bar(dl, c, i == clip.selected, axis, y0, colours[c.kind])
     x = axis.x_of(app.state.clock.frame + 0.5)
     dl.add_line((x, p.y), (x, p.y + height), _col(PLAYHEAD), 2.0)
 
 
-def _constraints_row(dl, clip, bone, axis, y0, y1) -> None:
-    for i, c in enumerate(clip.constraints):
-        if c.bone != bone:
-            continue
-        colour = PIN if c.kind == "pin" else GOAL
-        poly = ramp_polygon(axis, c.start, c.end, c.blend_in, c.blend_out, y0 + 2, y1)
-        dl.add_convex_poly_filled([imgui.ImVec2(*q) for q in poly], _col(colour, 0.45))
-        left, right = axis.bar(c.start, c.end)
-        dl.add_rect_filled((left, y0 + 2), (right, y1), _col(colour))
-        if i == clip.selected:
-            dl.add_rect((left, y0 + 1), (right, y1 + 1), _col((1, 1, 1, 1)), 0.0, 2.0)
-        ym = 0.5 * (y0 + y1)
-        for k in c.keys:
-            xk = axis.x_of(k.frame + 0.5)
-            d = 0.3 * ROW_HEIGHT
-            pts = [(xk, ym - d), (xk + d, ym), (xk, ym + d), (xk - d, ym)]
-            dl.add_convex_poly_filled([imgui.ImVec2(*q) for q in pts], _col(KEY))
+def _constraint_bar(dl, c, selected: bool, axis, y0: float, colours) -> None:
+    """One constraint in its row (top ``y0``): ramps, bar, outline if selected, keys."""
+    y1 = y0 + ROW_HEIGHT - 2
+    poly = ramp_polygon(axis, c.start, c.end, c.blend_in, c.blend_out, y0 + 2, y1)
+    dl.add_convex_poly_filled([imgui.ImVec2(*q) for q in poly], colours[0])
+    left, right = axis.bar(c.start, c.end)
+    dl.add_rect_filled((left, y0 + 2), (right, y1), colours[1])
+    if selected:
+        dl.add_rect((left, y0 + 1), (right, y1 + 1), _col((1, 1, 1, 1)), 0.0, 2.0)
+    ym, d = 0.5 * (y0 + y1), 0.3 * ROW_HEIGHT
+    for k in c.keys:
+        xk = axis.x_of(k.frame + 0.5)
+        pts = [(xk, ym - d), (xk + d, ym), (xk, ym + d), (xk - d, ym)]
+        dl.add_convex_poly_filled([imgui.ImVec2(*q) for q in pts], _col(KEY))
 
 
 def _hit(clip, rows, axis, top, x, y):
