@@ -68,6 +68,7 @@ def scene_for(state: AppState, view: ViewState | None = None) -> Scene:
         show_grid=view.show_grid,
         colors=colors,
         markers=effector_scene.markers(state, bone_radius(state)) if state.effectors else None,
+        ghost=view.ghost,
         **scene_style(state),
     )
 
@@ -100,4 +101,5 @@ def scene_key(state: AppState, view: ViewState, size: tuple[int, int]) -> tuple:
         view.hover_ball,
         view.drag is not None and view.drag.kind,
         effector_scene.scene_key(state),
+        None if view.ghost is None else view.ghost[1].tobytes(),
     )

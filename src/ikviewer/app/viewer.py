@@ -22,6 +22,7 @@ import numpy as np
 from ..errors import IkViewerError
 from . import document
 from .actions import action_table
+from .clip_edit import ClipEditor
 from .files import FileActions, save_window_png
 from .layout import frame_in_rect, free_rect, home_in_rect, initial_panel_width
 from .presenter import OUT_OF_SIGHT, Tiers, nothing_moves
@@ -87,13 +88,14 @@ class ViewerApp:
         self.runner_params = None
         self._home_centre = None
         self._generation = -1
-        self._reframe = 0
+        self._reframe, self._framed_rect = 0, None
         self._last_time: float | None = None
         self._script: Callable | None = None
         self._script_error: BaseException | None = None
         self._frames_limit: int | None = None
         self._callbacks = []  # keep glfw callbacks alive
         self.files = FileActions(self)
+        self.clip = ClipEditor()  # the clip edit of the open motion (clip_edit.py)
         self.dialogs = self.files.dialogs
         self.actions = action_table(self)
 
@@ -274,6 +276,7 @@ class ViewerApp:
         self.input.update()
         self.gizmo.update(self)
         self.state.update(dt)
+        self.clip.update(self.state, self.view)
         self._follow_generation()
         menus.menu_bar(self)
         live = self.presenter.panels_live
@@ -295,15 +298,17 @@ class ViewerApp:
             self.runner_params.fps_idling.enable_idling = idle
 
     def _follow_generation(self) -> None:
-        """A new skeleton or motion: frame it (again the next frame, once the panels'
-        sizes are known)."""
+        """A new skeleton or motion: frame it, and again while the free part of the window
+        changes over the next frames (the panels' sizes become known)."""
         if self.state.generation != self._generation:
             self._generation = self.state.generation
             self.view.drag = None
-            self._reframe = 2
-        if self._reframe:
+            self._reframe, self._framed_rect = 30, None
+        if self._reframe:  # the panels' sizes settle over the first frames (the timeline)
             self._reframe -= 1
-            self.frame_camera()
+            if self.free_rect() != self._framed_rect:
+                self._framed_rect = self.free_rect()
+                self.frame_camera()
 
     # ================================================================ view
     def free_rect(self):
