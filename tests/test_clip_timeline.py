@@ -164,6 +164,21 @@ def test_a_key_at_the_ball_makes_the_constraint_keyframed_and_grows_its_range(wa
     assert c.keys[0].frame == 100 and np.allclose(c.keys[0].position, walk.target)
 
 
+def test_a_key_on_the_selected_effectors_bone_takes_its_goal_and_orientation(walk):
+    from ikviewer.app import effector_edits
+
+    clip = ClipEditor()
+    clip.follow(walk)
+    clip.add(walk)  # on the chain's end bone
+    i = effector_edits.add_bone(walk, walk.end_bone)
+    es = walk.effectors
+    effector_edits.edit(walk, i, use_orientation=True)
+    assert clip.set_key(walk)
+    position, rotation = es.current.goal()
+    key = clip.constraints[0].keys[0]
+    assert np.allclose(key.position, position) and np.allclose(key.orientation, rotation)
+
+
 def test_moving_a_keyframe_keeps_its_position(walk):
     clip = ClipEditor()
     clip.follow(walk)

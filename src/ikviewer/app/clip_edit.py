@@ -153,14 +153,16 @@ class ClipEditor:
 
     def set_key(self, state: AppState) -> bool:
         """A keyframe at the frame shown on the selected constraint (made keyframed, its
-        range grown to the frame if needed) at the IK target's position, file units."""
+        range grown to the frame if needed): at the goal of the selected effector when it is
+        on the constraint's bone (with its orientation when that is on), else at the IK
+        target's position, file units."""
         i = self.selected
         if i is None or not (0 <= i < len(self.constraints)):
             state.notice = "select a constraint on the timeline first"
             return False
         c, f = self.constraints[i], state.clock.frame
         keys = [k for k in c.keys if k.frame != f] if c.hold == "keyframes" else []
-        keys.append(Key(f, state.target.copy()))
+        keys.append(_key_here(state, c.bone, f))
         self.constraints[i] = dataclasses.replace(
             c, start=min(c.start, f), end=max(c.end, f), hold="keyframes", keys=tuple(keys)
         )
@@ -254,3 +256,11 @@ def _is_contact_pin(c: Constraint, contacts: set) -> bool:
     return c.kind == "pin" and any(
         (o.bone, o.start, o.end) == (c.bone, c.start, c.end) for o in contacts
     )
+
+
+def _key_here(state: AppState, bone: str, frame: int) -> Key:
+    e = state.effectors.current
+    if e is None or state.skeleton.names[e.bone].lower() != bone.lower():
+        return Key(frame, state.target.copy())
+    position, rotation = e.goal()
+    return Key(frame, position.copy(), rotation if e.use_orientation else None)

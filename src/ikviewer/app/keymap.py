@@ -37,7 +37,11 @@ KEYMAP: tuple[Binding, ...] = (
     Binding(
         ("Ctrl+Shift+S",), "save_motion", "save the whole motion with IK as AMC or BVH", always=True
     ),
-    Binding(("K",), "set_key", "keyframe the selected clip constraint at this frame at the ball"),
+    Binding(
+        ("K",),
+        "set_key",
+        "keyframe the selected clip constraint here (at its effector's goal, else the ball)",
+    ),
     Binding(("Shift+Delete",), "delete_constraint", "delete the selected clip constraint"),
     Binding(("F12",), "screenshot", "save a PNG screenshot of the 3D view"),
     Binding(("Ctrl+Q",), "quit", "quit", always=True),
