@@ -2,9 +2,9 @@
 
 Three forms count as examples:
 
-- a fenced ``console`` block: lines ``$ ikviewer ...`` each followed by the output it
-  prints; a line ``...`` in the output stands for any lines (doctest's ellipsis), and
-  ``...`` inside a line for any text;
+- a fenced ``console`` block: lines ``$ ikviewer ...`` (continued over lines ending in a
+  backslash) each followed by the output it prints; a line ``...`` in the output stands
+  for any lines (doctest's ellipsis), and ``...`` inside a line for any text;
 - a fenced ``python`` block: run as a script; when the next fenced block is an
   ``output`` block, what the script prints must match it (ellipsis as above);
 - an inline code span that starts with ``ikviewer ``, names a file and no
@@ -64,9 +64,15 @@ def _blocks(text: str) -> list[tuple[int, str, list[str]]]:
 
 def _console(path: Path, line: int, body: list[str]) -> Example:
     ex = Example(path, line, "console")
+    joining = False
     for text in body:
-        if text.startswith("$ "):
+        if joining:  # a command continued with a backslash
+            cmd, shown = ex.commands[-1]
+            ex.commands[-1] = (cmd[:-1].rstrip() + " " + text.strip(), shown)
+            joining = text.rstrip().endswith("\\")
+        elif text.startswith("$ "):
             ex.commands.append((text[2:].strip(), ""))
+            joining = text.rstrip().endswith("\\")
         elif ex.commands:
             cmd, shown = ex.commands[-1]
             ex.commands[-1] = (cmd, shown + text + "\n")
