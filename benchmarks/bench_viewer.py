@@ -157,7 +157,6 @@ def make_app(case: str):
 #: frame-time tier configurations (presenter.Tiers fields switched on); "shipped" is all
 TIER_CONFIGS = {
     "none": (),
-    "backdrop_cache": ("backdrop_cache",),
     "cache_scene": ("cache_scene",),
     "cache_scene+low_res_moving": ("cache_scene", "low_res_moving"),
     "cache_scene+partial_present": ("cache_scene", "partial_present"),
@@ -171,9 +170,14 @@ TIER_CONFIGS = {
         "partial_present",
         "throttle_panels",
         "low_res_moving",
-        "backdrop_cache",
     ),
 }
+
+
+#: each tier the shipped viewer could drop (cache_scene is what the others build on)
+DROPPABLE = ("partial_present", "throttle_panels", "low_res_moving")
+for _t in DROPPABLE:
+    TIER_CONFIGS[f"shipped-{_t}"] = tuple(n for n in TIER_CONFIGS["shipped"] if n != _t)
 
 
 def run_case(case: str, frames: int, full_rate: bool = False, tiers: str | None = None) -> dict:
@@ -310,31 +314,41 @@ def profile_case(case: str, frames: int) -> None:
     ps.sort_stats("cumulative").print_stats(40)
 
 
-def tier_table(frames: int, env, repeat: int = 1) -> None:
+def tier_table(frames: int, env, repeat: int = 1, leave_one_out: bool = False) -> None:
     """Median / p99 frame time of each case under each tier configuration, and each
     tier's own gain over its prerequisite configuration. With ``repeat`` > 1 the
     configurations run round-robin that many times (so that a change in the machine's
     load spreads over all of them); the median is the median of the runs' medians, the
-    p99 that of all frames."""
+    p99 that of all frames. ``leave_one_out``: the shipped viewer and the shipped viewer
+    without each droppable tier instead (each tier's gain where it is used)."""
     print(machine())
     print(f"DISPLAY={os.environ['DISPLAY']}; window {SIZE[0]}x{SIZE[1]}; {frames} frames")
     print(f"{repeat} round(s) over the configurations\n")
     cases = ("idle", "drag", "playback")
+    configs = [t for t in TIER_CONFIGS if leave_one_out == (t.startswith("shipped-"))]
+    if leave_one_out:
+        configs.insert(0, "shipped")
     runs: dict[tuple[str, str], list[np.ndarray]] = {}
     for _ in range(repeat):
-        for t in TIER_CONFIGS:
+        for t in configs:
             for c in cases:
                 ms = np.asarray(child_case(c, frames, env, tiers=t)["frame_ms"])
                 runs.setdefault((t, c), []).append(ms)
     med = {k: float(np.median([pct(r, 50) for r in v])) for k, v in runs.items()}
     p99 = {k: pct(np.concatenate(v), 99) for k, v in runs.items()}
     rows = []
-    for t in TIER_CONFIGS:
+    for t in configs:
         rows.append([t] + [f"{med[t, c]:.2f} / {p99[t, c]:.2f}" for c in cases])
     print(table(["tiers on", *(f"{c} median / p99 ms" for c in cases)], rows))
     print()
+    if leave_one_out:  # a tier's own gain in the viewer as shipped: the cost of dropping it
+        rows = []
+        for t in DROPPABLE:
+            gains = [med[f"shipped-{t}", c] - med["shipped", c] for c in cases]
+            rows.append([f"{t} (shipped vs shipped-{t})"] + [f"{g:+.2f}" for g in gains])
+        print(table(["tier", *(f"{c} median gain ms" for c in cases)], rows))
+        return
     base = {
-        "backdrop_cache": "none",
         "cache_scene": "none",
         "cache_scene+low_res_moving": "cache_scene",
         "cache_scene+partial_present": "cache_scene",
@@ -363,6 +377,11 @@ def main() -> None:
         action="store_true",
         help="measure each frame-time tier alone (idle, drag, playback per configuration)",
     )
+    ap.add_argument(
+        "--leave-one-out",
+        action="store_true",
+        help="with --tiers: the shipped viewer against it without each droppable tier",
+    )
     args = ap.parse_args()
     frames = args.frames or (130 if args.quick else 330)
     if not os.environ.get("DISPLAY"):
@@ -381,7 +400,7 @@ def main() -> None:
             profile_case(args.profile, frames)
             return
         if args.tiers:
-            tier_table(frames, env, args.repeat)
+            tier_table(frames, env, args.repeat, args.leave_one_out)
             return
         print(machine())
         print(

@@ -227,42 +227,6 @@ def test_save_png_round_trip(ctx, tmp_path):
         save_png(np.zeros((4, 4), np.float32), tmp_path / "bad.png")
 
 
-def test_backdrop_cache_gives_the_same_image(ctx):
-    from ikviewer.render import OffscreenTarget
-
-    scene = chain_scene(30.0, hovered=1)
-    cam = framed(scene, 1280, 720)
-    tgt = OffscreenTarget(ctx, (1280, 720))  # large enough for the cache to be used
-    try:
-        frames = []
-        for _ in range(3):  # drawn, cached on the 2nd identical frame, copied
-            tgt.render(scene, cam)
-            frames.append(tgt.read())
-        assert tgt.renderer.backdrop.cached
-        for f in frames[1:]:
-            assert np.array_equal(f, frames[0])
-        tgt.renderer.backdrop.cache_backdrop = False
-        tgt.render(scene, cam)
-        assert np.array_equal(tgt.read(), frames[0])
-        # a moved camera does not reuse the old backdrop
-        tgt.renderer.backdrop.cache_backdrop = True
-        cam.orbit(40, 10)
-        tgt.render(scene, cam)
-        moved = tgt.read()
-        tgt.renderer.backdrop.cache_backdrop = False
-        tgt.render(scene, cam)
-        assert np.array_equal(tgt.read(), moved)
-    finally:
-        tgt.release()
-    small = OffscreenTarget(ctx, (W, H))  # small views draw their backdrop every time
-    try:
-        for _ in range(3):
-            small.render(scene, framed(scene))
-        assert not small.renderer.backdrop.cached
-    finally:
-        small.release()
-
-
 def test_cached_view_redraws_only_on_change_and_low_res_while_changing(ctx):
     from ikviewer.render.cached import CachedSceneView
 

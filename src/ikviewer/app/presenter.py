@@ -11,8 +11,6 @@ be switched one by one (``Tiers``):
   ``partial_present``);
 - ``low_res_moving``: while the view changes every frame it is drawn at
   ``interactive_scale`` of the resolution (needs ``cache_scene``);
-- ``backdrop_cache``: the renderer copies the gradient and grid from a cached image while
-  the camera holds still (render/backdrop.py);
 - ``idle_sleep``: hello_imgui's idling (a few frames a second, and a frame at once on
   input) while nothing moves: no IK to run, no playback, no drag, no job (see
   :func:`nothing_moves`). Off unless the ``view`` command turns it on: scripted runs and
@@ -58,13 +56,12 @@ class Tiers:
     partial_present: bool = True
     throttle_panels: bool = True
     low_res_moving: bool = True
-    backdrop_cache: bool = True
     idle_sleep: bool = False
 
     @classmethod
     def none(cls) -> Tiers:
         """Every trick off: the scene drawn whole every frame."""
-        return cls(False, False, False, False, False, False)
+        return cls(False, False, False, False, False)
 
 
 def nothing_moves(state, view) -> bool:
@@ -212,8 +209,6 @@ class Presenter:
         w, h = int(io.display_size.x * sx), int(io.display_size.y * sy)
         if w <= 0 or h <= 0:
             return
-        if not self.tiers.backdrop_cache:
-            self.renderer.backdrop.cache_backdrop = False
         if not self.tiers.cache_scene:
             self.panels_live = self.playback_live = True
             self.renderer.render(app.build_scene(), app.view.camera, viewport=(0, 0, w, h))

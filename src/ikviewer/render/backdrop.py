@@ -1,5 +1,5 @@
 """The backdrop behind the bones: the background gradient, the contact shadow and the
-ground grid, with a cache that copies it while the camera and the grid repeat."""
+ground grid."""
 
 from __future__ import annotations
 
@@ -9,11 +9,7 @@ import moderngl
 
 from ..core.camera import OrbitCamera
 from .meshes import grid_lines
-from .rows import MINOR_FADE, grid_layout
-from .scene import Scene
-
-#: viewports smaller than this draw their backdrop instead of copying a cached one
-BACKDROP_CACHE_MIN_PIXELS = 500_000
+from .rows import MINOR_FADE
 
 
 class Backdrop:
@@ -29,61 +25,6 @@ class Backdrop:
         self._grid_vbo = None
         self._grid_vao = None
         self._grid_count = 0
-        #: copy the backdrop from a cache when camera and grid repeat (see draw_cached)
-        self.cache_backdrop = True
-        self._bd_fbo = None
-        self._bd_key = None
-        self._bd_pending = None
-
-    @property
-    def cached(self) -> bool:
-        """Whether a cached image of the backdrop is held now."""
-        return self._bd_key is not None
-
-    def draw_cached(self, scene: Scene, camera: OrbitCamera, fbo, viewport, vp_bytes) -> None:
-        """Gradient, contact shadow and grid lines, everything behind the bones.
-
-        The backdrop only depends on the camera, the viewport and the (rounded) grid
-        layout, so when they repeat (the camera is still while the user drags the
-        target) it is copied from a cached image instead of redrawn: on software GL a
-        copy costs a third of drawing it. It is cached on the second identical frame
-        in a row, so a moving camera pays nothing extra. Viewports not at the
-        framebuffer's origin are always drawn directly."""
-        ctx = self.ctx
-        x, y, w, h = viewport
-        pal = scene.palette
-        grid = grid_layout(scene) if scene.show_grid else None
-        key = None
-        # below about half a megapixel drawing beats the copy (a blit flushes llvmpipe)
-        if self.cache_backdrop and x == 0 and y == 0 and w * h >= BACKDROP_CACHE_MIN_PIXELS:
-            colours = (pal["background_top"], pal["background_bottom"], pal["grid"])
-            key = (w, h, vp_bytes, colours, grid)
-        if key is not None and key in (self._bd_key, self._bd_pending):
-            _ = ctx.error  # drop an error left pending by someone else
-        if key is not None and key == self._bd_key:
-            ctx.copy_framebuffer(fbo, self._bd_fbo)
-            if ctx.error == "GL_NO_ERROR":
-                return
-            self.cache_backdrop = False  # e.g. a multisampled target: draw from now on
-            self._bd_key = None
-        if key is not None and key == self._bd_pending:
-            if self._bd_fbo is None or self._bd_fbo.size != (w, h):
-                if self._bd_fbo is not None:
-                    self._bd_fbo.release()
-                self._bd_fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((w, h), 4)])
-            self._bd_fbo.use()
-            ctx.viewport = (0, 0, w, h)
-            self.draw(pal, grid, camera, h, vp_bytes)
-            fbo.use()
-            ctx.viewport = (x, y, w, h)
-            self._bd_key = key
-            ctx.copy_framebuffer(fbo, self._bd_fbo)
-            if ctx.error == "GL_NO_ERROR":
-                return
-            self.cache_backdrop = False
-            self._bd_key = None
-        self._bd_pending = key
-        self.draw(pal, grid, camera, h, vp_bytes)
 
     def draw(
         self, pal: dict, grid, camera: OrbitCamera, h: int, vp_bytes, write_depth: bool = False
@@ -162,5 +103,3 @@ class Backdrop:
         if self._grid_vbo is not None:
             self._grid_vao.release()
             self._grid_vbo.release()
-        if self._bd_fbo is not None:
-            self._bd_fbo.release()

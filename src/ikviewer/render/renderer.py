@@ -1,9 +1,9 @@
 """The moderngl scene renderer: bones, joints, target, effector ring, ground grid.
 
 Static meshes are uploaded once; a frame writes one small instance buffer and issues at
-most six draw calls: the backdrop (gradient, contact shadow, grid lines; copied from a
-cache while the camera is still), the ray-cast bones/joints/target (one instanced
-call), the effector-target link line and the effector ring.
+most six draw calls: the backdrop (gradient, contact shadow, grid lines), the ray-cast
+bones/joints/target (one instanced call), the effector-target link line and the effector
+ring.
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ class SceneRenderer:
         self._capacity = 0
         self._grow(128)
         self._ring_vao = ctx.vertex_array(prog["ring"], [(self._quad_vbo, "2f", "in_pos")])
-        #: gradient, contact shadow and grid, with its own cache (backdrop.py)
+        #: gradient, contact shadow and grid (backdrop.py)
         self.backdrop = Backdrop(ctx, prog, self._quad_vbo)
         self._line_vao = ctx.vertex_array(
             prog["line"], [(self._line_vbo, "3f 1f", "in_pos", "in_along")]
@@ -142,7 +142,8 @@ class SceneRenderer:
             self.backdrop.draw(pal, grid, camera, h, vp_bytes, write_depth=True)
         elif clear:
             fbo.clear(depth=1.0, viewport=(x, y, w, h))
-            self.backdrop.draw_cached(scene, camera, fbo, (x, y, w, h), vp_bytes)
+            grid = grid_layout(scene) if scene.show_grid else None
+            self.backdrop.draw(pal, grid, camera, h, vp_bytes)
 
         self._draw_shapes(scene, camera, vp_bytes)
         self._draw_overlays(scene, camera, vp_bytes)
