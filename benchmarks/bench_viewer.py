@@ -27,7 +27,8 @@ this project's machines that is Mesa llvmpipe (no GPU). Window size 1280x720. Se
    redrawn ~30 times a second while the mouse is away from them and nothing in them is
    in use) and with View > Panels at full frame rate (redrawn every frame).
 
-Targets: first frame within 1.5 s; median frame < 10 ms and p99 < 20 ms in every case.
+Targets: first frame within 1.5 s; median frame <= 8 ms and p99 <= 16.7 ms in every case
+(issue 8: 1280x720, llvmpipe, the viewer and Xvfb pinned to one core with taskset -c 1).
 ``--profile CASE`` runs one case under cProfile and prints the top functions.
 """
 
@@ -51,8 +52,8 @@ SIZE = (1280, 720)
 SIZE_ARG = f"{SIZE[0]}x{SIZE[1]}"
 WARMUP = 30
 FIRST_FRAME_TARGET = 1.5  # s
-MEDIAN_TARGET = 10.0  # ms
-P99_TARGET = 20.0  # ms
+MEDIAN_TARGET = 8.0  # ms
+P99_TARGET = 16.7  # ms (one frame at 60 Hz)
 
 _FIRST_FRAME_CHILD = r"""
 import sys, time
@@ -459,7 +460,7 @@ def main() -> None:
     for (c, full), info in cases.items():
         a = info["frame_ms"]
         med, p90, p99, mx = pct(a, 50), pct(a, 90), pct(a, 99), float(np.max(a))
-        ok = med < MEDIAN_TARGET and p99 < P99_TARGET
+        ok = med <= MEDIAN_TARGET and p99 <= P99_TARGET
         rows.append(
             [
                 labels[c] + (", panels every frame" if full else ""),
@@ -467,7 +468,7 @@ def main() -> None:
                 fmt(p90),
                 fmt(p99),
                 fmt(mx),
-                f"median < {MEDIAN_TARGET:.0f}, p99 < {P99_TARGET:.0f}",
+                f"median <= {MEDIAN_TARGET:g}, p99 <= {P99_TARGET:g}",
                 "pass" if ok else "**miss**",
             ]
         )
