@@ -45,6 +45,8 @@ def handle_keys(app) -> None:
     )
     repeat = {b.action: b.repeat for b in KEYMAP}
     for name, key in KEYS.items():
+        if not imgui.is_key_pressed(key, True):  # (with repeats: a superset) most frames
+            continue
         for b in actions_for(name, mods, typing):
             if imgui.is_key_pressed(key, repeat[b.action]) and app.action_enabled(b.action):
                 app.do(b.action)

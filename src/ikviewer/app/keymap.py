@@ -4,6 +4,7 @@ binding is one row here plus the action it names (``ViewerApp.actions``)."""
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 
@@ -76,6 +77,7 @@ MOUSE: tuple[tuple[str, str], ...] = (
 _MODS = ("Ctrl", "Shift", "Alt")
 
 
+@functools.cache
 def parse_chord(chord: str) -> tuple[frozenset[str], str]:
     """``"Ctrl+Shift+Z"`` -> ({"Ctrl", "Shift"}, "Z")."""
     *mods, key = chord.split("+")
