@@ -669,6 +669,25 @@ def polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch):
 
 
 @nb.njit(cache=True)
+def fill_targets(q, sk, eb, ef, tp, tr, ws):
+    """Effectors with bit 4 (8) in ef take their position (orientation) goal from the FK
+    of q (a pin holding its start-pose value); ws receives that FK."""
+    need = False
+    for k in range(ef.shape[0]):
+        need = need or (ef[k] & 12) != 0
+    if not need:
+        return
+    ip, fp, kind = sk
+    fk_all(q, ip, fp, kind, ws[0], ws[1], ws[2], ws[3], ws[5], ws[4])
+    for k in range(ef.shape[0]):
+        b = eb[k]
+        if ef[k] & 4:
+            tp[k, :] = ws[3][b]
+        if ef[k] & 8:
+            tr[k, :, :] = ws[1][b]
+
+
+@nb.njit(cache=True)
 def body_solve(
     q, ip, fp, kind, cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1,
     qref, prm, hist,
@@ -687,6 +706,7 @@ def body_solve(
     tri = work_set(ip.shape[0], q.shape[0], mrows, eb.shape[0])
     scratch = (np.zeros((m1, k)), np.zeros((3, 3)), np.zeros(k))
     work = (np.zeros((mrows, k)), np.zeros(mrows), np.zeros(k), scratch)
+    fill_targets(q, sk, eb, ef, tp, tr, cur)
     if prm[Q_LIMITS] > 0.0:
         for c in range(k):
             q[cols[c]] = min(max(q[cols[c]], lo[c]), hi[c])

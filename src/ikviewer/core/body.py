@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import InputError
 from . import _body_kernel as K
 from .effectors import BodyResult, Effector, EffectorResult
-from .fk import forward_kinematics, kernel_data
+from .fk import kernel_data
 from .ik import _entry_point, dof_weights
 from .options import SolverOptions
 from .skeleton import Skeleton
@@ -55,6 +55,8 @@ class BodySolver:
         self.height = max(float(skeleton.height()), 1e-9)
         self._ip, self._fp, self._kind = kernel_data(skeleton)
         self._layout_key: tuple | None = None
+        self._bone_of: dict = {}
+        self._prm_key: tuple | None = None
 
     def columns_for(self, bones: Sequence[int]) -> np.ndarray:
         """(K,) int64 pose indices of the dofs that move for effectors on ``bones``."""
@@ -86,7 +88,9 @@ class BodySolver:
         sw = np.sqrt(dof_weights(sk, cols, self.weights))
         lo = np.ascontiguousarray(sk.limits[cols, 0])
         hi = np.ascontiguousarray(sk.limits[cols, 1])
-        self._lay = (cols, col_of_dof, anc, rows.astype(np.int64), sw, lo, hi)
+        eb = np.array(bones, dtype=np.int64)
+        ef = np.array(flags, dtype=np.int64)
+        self._lay = (cols, col_of_dof, anc, rows.astype(np.int64), sw, lo, hi, eb, ef)
         self._layout_key = key
         return self._lay
 
@@ -122,29 +126,31 @@ class BodySolver:
             qref = np.array(sk.check_pose(posture), dtype=np.float64)
             if qref.shape != (sk.n_dofs,) or not np.isfinite(qref).all():
                 raise InputError(f"posture must be a finite pose of shape ({sk.n_dofs},)")
-        task = _task(sk, q0, effectors, self.height)
-        order, bones, flags, tp, tr, rw = task
-        cols, col_of_dof, anc, rows, sw, lo, hi = self._layout(bones, flags)
+        effectors = list(effectors)
+        order, bones, flags, fill = self._effector_bones(effectors)
+        cols, col_of_dof, anc, rows, sw, lo, hi, eb, ef = self._layout(bones, flags)
+        tp, tr, rw = _targets(effectors, order, flags, rows, self.height)
         npins = sum(1 for i in order if effectors[i].kind == "pin")
         m1 = int(rows[npins])
         prm = self._params(o, posture is not None)
+        # bits 2, 3: the kernel takes a pin's position / orientation from the start pose
+        ef = ef | fill if fill is not None else ef
         hist_parts, it, status = [], 0, K.STATUS_MAX_ITERATIONS
         while True:
             chunk = min(o.max_iterations - it, 512)
             prm[K.Q_MAXIT] = chunk
             hist = np.empty(chunk + 1)
-            ef = np.array(flags, dtype=np.int64)
             args = (
                 q, self._ip, self._fp, self._kind, cols, col_of_dof, lo, hi, sw,
-                np.array(bones, dtype=np.int64), ef, rows[:-1], rw, tp, tr, anc, npins, m1,
-                qref, prm, hist,
+                eb, ef, rows[:-1], rw, tp, tr, anc, npins, m1, qref, prm, hist,
             )  # fmt: skip
             status, n, err, ends, rots, perr, rerr = _call(args)
+            ef = ef & 3
             hist_parts.append(hist[: n + 1] if not hist_parts else hist[1 : n + 1])
             it += n
             if status != K.STATUS_MAX_ITERATIONS or it >= o.max_iterations or n == 0:
                 break
-        history = np.concatenate(hist_parts)
+        history = hist_parts[0] if len(hist_parts) == 1 else np.concatenate(hist_parts)
         results = [None] * len(order)
         for k, i in enumerate(order):
             results[i] = _effector_result(
@@ -153,7 +159,50 @@ class BodySolver:
             )  # fmt: skip
         return BodyResult(q, _STATUS[status], it, float(err), history, tuple(results))
 
+    def _effector_bones(self, effectors):
+        """Effectors checked, pins first: (order, bones, flags, fill) with fill (E,) int64
+        the bits 4 (position) and 8 (orientation) of pins the kernel takes from the start
+        pose, or None."""
+        index = self._bone_of
+        bones, flags = [], []
+        for e in effectors:
+            flags.append(_flags(e))
+            b = index.get(e.bone)
+            if b is None:
+                b = self.skeleton.bone_index(e.bone)
+                if isinstance(e.bone, str):
+                    index[e.bone] = b
+            bones.append(b)
+        if len(set(bones)) != len(bones):
+            names = self.skeleton.names
+            b = next(b for b in bones if bones.count(b) > 1)
+            first, second = (i + 1 for i, x in enumerate(bones) if x == b)
+            raise InputError(f"bone {names[b]!r} is given twice (effectors {first} and {second})")
+        n = len(bones)
+        order = [i for i in range(n) if effectors[i].kind == "pin"]
+        order += [i for i in range(n) if effectors[i].kind != "pin"]
+        fill = None
+        for k, i in enumerate(order):
+            e, f = effectors[i], flags[i]
+            bits = (4 if f & 1 and e.position is None else 0) | (
+                8 if f & 2 and e.orientation is None else 0
+            )
+            if bits:
+                if fill is None:
+                    fill = np.zeros(n, dtype=np.int64)
+                fill[k] = bits
+        return order, tuple(bones[i] for i in order), tuple(flags[i] for i in order), fill
+
     def _params(self, o: SolverOptions, posture: bool) -> np.ndarray:
+        """The kernel's parameter vector (a fresh copy of the one cached for the last
+        options)."""
+        key = (o, posture)
+        if self._prm_key is None or self._prm_key[0] is not o or self._prm_key[1] != posture:
+            self._prm = self._pack_params(o, posture)
+            self._prm_key = key
+        return self._prm.copy()
+
+    def _pack_params(self, o: SolverOptions, posture: bool) -> np.ndarray:
         h = self.height
         prm = np.zeros(K.Q_SIZE)
         prm[K.Q_EPS] = o.epsilon
@@ -221,49 +270,28 @@ def _flags(e: Effector) -> int:
     return int(f) if f else 3
 
 
-def _task(sk: Skeleton, q0, effectors, height):
-    """Effectors checked and packed, pins first: (order, bones, flags, tp (E, 3),
-    tr (E, 3, 3), rw (M,) row weights)."""
-    effectors = list(effectors)
-    index = sk.bone_index
-    bones = [index(e.bone) for e in effectors]
-    flags = [_flags(e) for e in effectors]
-    if len(set(bones)) != len(bones):
-        b = next(b for b in bones if bones.count(b) > 1)
-        first, second = (i + 1 for i, x in enumerate(bones) if x == b)
-        raise InputError(f"bone {sk.names[b]!r} is given twice (effectors {first} and {second})")
-    order = [i for i, e in enumerate(effectors) if e.kind == "pin"]
-    order += [i for i, e in enumerate(effectors) if e.kind != "pin"]
-    fk = None
-    eye, zero = _EYE, _ZERO
-    tp, tr, rw = [], [], []
-    olen = ORIENTATION_LENGTH * height
-    for i in order:
-        e, b, f = effectors[i], bones[i], flags[i]
-        p, r = e.position, e.orientation
-        if (f & 1 and p is None) or (f & 2 and r is None):
-            fk = fk or forward_kinematics(sk, q0)
-            p = fk.ends[b] if f & 1 and p is None else p
-            r = fk.rotations[b] if f & 2 and r is None else r
-        tp.append(zero if p is None else p)
-        tr.append(eye if r is None else r)
-        if f & 1:
-            rw += [e.position_weight] * 3
-        if f & 2:
-            rw += [e.orientation_weight * olen] * 3
+def _targets(effectors, order, flags, rows, height):
+    """The goals packed in the kernel's order (pins first): tp (E, 3), tr (E, 3, 3), rw
+    (M,) row weights. A pin's start-pose value is left for the kernel to fill in."""
     n = len(order)
-    return (
-        order,
-        tuple(bones[i] for i in order),
-        tuple(flags[i] for i in order),
-        np.array(tp, dtype=np.float64).reshape(n, 3),
-        np.array(tr, dtype=np.float64).reshape(n, 3, 3),
-        np.array(rw, dtype=np.float64),
-    )
+    tp = np.zeros((n, 3))
+    tr = np.empty((n, 3, 3))
+    rw = np.empty(int(rows[-1]))
+    olen = ORIENTATION_LENGTH * height
+    for k, i in enumerate(order):
+        e, f, r = effectors[i], flags[k], int(rows[k])
+        if e.position is not None:
+            tp[k] = e.position
+        tr[k] = _EYE if e.orientation is None else e.orientation
+        if f & 1:
+            rw[r : r + 3] = e.position_weight
+            r += 3
+        if f & 2:
+            rw[r : r + 3] = e.orientation_weight * olen
+    return tp, tr, rw
 
 
 _EYE = np.eye(3)
-_ZERO = np.zeros(3)
 
 
 def _effector_result(sk, e, b, f, tp, tr, ends, rots, perr, rerr, o, status):
