@@ -63,6 +63,41 @@ def fk_all(q, ip, fp, kind, A, G, S, E, m, cs):
 
 
 @nb.njit(cache=True)
+def fk_bones(q, ip, fp, kind, A, G, S, E, m, cs, bones):
+    """:func:`fk_all` of the bones listed in ``bones`` (ascending, each with its parent
+    listed before it); the other bones' entries are left as they are."""
+    for n in range(bones.shape[0]):
+        i = bones[n]
+        p = ip[i, 0]
+        if p < 0:
+            p = 0
+        bone_step(i, q, ip, fp, kind, G[p], E[p], m, A[i], G[i], S[i], E[i], cs)
+
+
+@nb.njit(cache=True)
+def path_bones(anc):
+    """(n,) int64 ascending: the bones on some effector's path to the root (anc (E, B))."""
+    nb_ = anc.shape[1]
+    keep = np.zeros(nb_, dtype=np.bool_)
+    n = 0
+    for i in range(nb_):
+        for k in range(anc.shape[0]):
+            if anc[k, i]:
+                keep[i] = True
+        if i == 0:
+            keep[i] = True
+        if keep[i]:
+            n += 1
+    out = np.empty(n, dtype=np.int64)
+    n = 0
+    for i in range(nb_):
+        if keep[i]:
+            out[n] = i
+            n += 1
+    return out
+
+
+@nb.njit(cache=True)
 def rotation_vector(r, out):
     """out (3,) <- the rotation vector (axis x angle, radians) of the rotation r (3, 3)."""
     v0 = 0.5 * (r[2, 1] - r[1, 2])
@@ -236,11 +271,10 @@ def chol_inverse(a, out):
 
 
 @nb.njit(cache=True)
-def eigen_inverse(X, method, damp2, cutoff, sigma0, F, H):
+def eigen_inverse(g, method, damp2, cutoff, sigma0, F, H):
     """:func:`level_inverse` near a singular pose: F and H from the eigen decomposition of
-    X X^T, each singular value cut (pinv) or damped (dls, dls-adaptive) on its own."""
-    m = X.shape[0]
-    g = X @ X.T
+    g = X X^T, each singular value cut (pinv) or damped (dls, dls-adaptive) on its own."""
+    m = g.shape[0]
     w, v = np.linalg.eigh(g)
     wmax = max(w[m - 1], 0.0)
     f = np.zeros(m)
@@ -276,19 +310,20 @@ def eigen_inverse(X, method, damp2, cutoff, sigma0, F, H):
 
 
 @nb.njit(cache=True)
-def level_inverse(X, method, damp2, cutoff, sigma0, F, H, need_h):
-    """For one priority level's (projected) Jacobian X (m, K): F (m, m) with X^T F the
-    level's damped pseudo-inverse, H (m, m) with X^T H X the projector onto its row space.
+def level_inverse(g0, method, damp2, cutoff, sigma0, F, H, need_h):
+    """For one priority level's (projected) Jacobian X (m, K), given g0 = X X^T (m, m, not
+    modified): F (m, m) with X^T F the level's damped pseudo-inverse, H (m, m) with
+    X^T H X the projector onto its row space.
 
     Singular values below ``sigma0`` are damped smoothly (dls-adaptive), every one by
     ``damp2`` (dls), or cut below ``cutoff`` x the largest (pinv); H drops directions the
     inverse ignores or damps to nearly nothing. A well-conditioned level (the usual case,
     certified by a bound on its smallest eigenvalue) takes a Cholesky inverse instead of
     the eigen decomposition."""
-    m = X.shape[0]
+    m = g0.shape[0]
     if m == 0:
         return
-    g = X @ X.T
+    g = g0.copy()
     tr = 0.0
     for i in range(m):
         tr += g[i, i]
@@ -302,7 +337,7 @@ def level_inverse(X, method, damp2, cutoff, sigma0, F, H, need_h):
             g[i, i] += damp2
         if chol_inverse(g, F) > 0.0:
             return
-        g = X @ X.T
+        g[:, :] = g0
     lmin = chol_inverse(g, H)
     if method == METHOD_PINV:
         well = lmin > cutoff * cutoff * tr
@@ -318,52 +353,134 @@ def level_inverse(X, method, damp2, cutoff, sigma0, F, H, need_h):
         else:
             F[:, :] = H
         return
-    eigen_inverse(X, method, damp2, cutoff, sigma0, F, H)
+    eigen_inverse(g0, method, damp2, cutoff, sigma0, F, H)
+
+
+@nb.njit(cache=True)
+def mat_vec(X, r0, r1, v, out):
+    """out (r1 - r0,) <- X[r0:r1] @ v."""
+    for i in range(r1 - r0):
+        t = 0.0
+        for j in range(X.shape[1]):
+            t += X[r0 + i, j] * v[j]
+        out[i] = t
+
+
+@nb.njit(cache=True)
+def add_mat_t_vec(X, r0, r1, y, scale, out):
+    """out (K,) += scale * X[r0:r1]^T @ y."""
+    for i in range(r1 - r0):
+        yi = scale * y[i]
+        for j in range(X.shape[1]):
+            out[j] += X[r0 + i, j] * yi
+
+
+@nb.njit(cache=True)
+def sym_vec(F, v, out):
+    """out <- F @ v for a small square F."""
+    for i in range(F.shape[0]):
+        t = 0.0
+        for j in range(F.shape[1]):
+            t += F[i, j] * v[j]
+        out[i] = t
 
 
 @nb.njit(cache=True)
 def priority_step(
-    J, e, m1, free, strict, posture, upost, method, damp2, cutoff, sigma0, lm, u
+    X, G, e, m1, free, strict, posture, upost, method, damp2, cutoff, sigma0, lm, u
 ):  # fmt: skip
     """u (K,) <- the scaled step: pins (rows 0..m1) first, goals (m1..M) in what the pins
     leave free, the posture pull upost (K,) in what both leave (strict); or one weighted
-    least-squares level over all rows. Columns with free[c] == 0 take no part. The pins
-    use ``method``; the goals Levenberg-Marquardt damping ``lm`` (lambda^2), adapted by
-    the caller."""
-    mrows, k = J.shape
-    X = J.copy()
-    for c in range(k):
-        if not free[c]:
-            X[:, c] = 0.0
+    least-squares level over all rows. X (M, K) is the Jacobian with the columns that take
+    no part (free[c] == 0) zeroed, G = X X^T (M, M). The pins use ``method``; the goals
+    Levenberg-Marquardt damping ``lm`` (lambda^2), adapted by the caller.
+
+    The goals' projected Jacobian X2 N1 (N1 = I - X1^T H1 X1) is never formed: its Gram
+    matrix is G22 - C H1 C^T with C = X2 X1^T, and products with it are matrix-vector
+    products with X1 and X2."""
+    mrows, k = X.shape
     u[:] = 0.0
     if not strict:
         m1 = 0
-    X1 = X[:m1]
-    X2 = X[m1:].copy()
+    m2 = mrows - m1
     F1 = np.zeros((m1, m1))
     H1 = np.zeros((m1, m1))
+    CH = np.zeros((m2, m1))
+    y1 = np.zeros(m1)
+    t1 = np.zeros(m1)
     if m1 > 0:
-        level_inverse(X1, method, damp2, cutoff, sigma0, F1, H1, True)
-        u += X1.T @ (F1 @ e[:m1])
-        if X2.shape[0] > 0:
-            X2 -= (X2 @ X1.T) @ (H1 @ X1)
-    m2 = mrows - m1
+        level_inverse(G[:m1, :m1], method, damp2, cutoff, sigma0, F1, H1, True)
+        sym_vec(F1, e[:m1], y1)
+        add_mat_t_vec(X, 0, m1, y1, 1.0, u)
     F2 = np.zeros((m2, m2))
     H2 = np.zeros((m2, m2))
+    y2 = np.zeros(m2)
     if m2 > 0:
-        r2 = e[m1:] - X[m1:] @ u
-        level_inverse(X2, METHOD_DLS, lm, cutoff, sigma0, F2, H2, posture)
-        u += X2.T @ (F2 @ r2)
+        G2 = G[m1:, m1:].copy()
+        if m1 > 0:
+            # CH = C H1, G2 -= CH C^T
+            for i in range(m2):
+                for j in range(m1):
+                    t = 0.0
+                    for l in range(m1):
+                        t += G[m1 + i, l] * H1[l, j]
+                    CH[i, j] = t
+            for i in range(m2):
+                for j in range(i, m2):
+                    t = 0.0
+                    for l in range(m1):
+                        t += CH[i, l] * G[m1 + j, l]
+                    G2[i, j] -= t
+                    if j != i:
+                        G2[j, i] -= t
+        r2 = np.zeros(m2)
+        mat_vec(X, m1, mrows, u, r2)
+        for i in range(m2):
+            r2[i] = e[m1 + i] - r2[i]
+        level_inverse(G2, METHOD_DLS, lm, cutoff, sigma0, F2, H2, posture)
+        sym_vec(F2, r2, y2)
+        project_t(X, m1, CH, y2, t1, u)
     if posture:
         v = upost - u
         for c in range(k):
             if not free[c]:
                 v[c] = 0.0
+        w1 = np.zeros(m1)
         if m1 > 0:
-            v -= X1.T @ (H1 @ (X1 @ v))
+            mat_vec(X, 0, m1, v, w1)
+            sym_vec(H1, w1, t1)
+            add_mat_t_vec(X, 0, m1, t1, -1.0, v)
         if m2 > 0:
-            v -= X2.T @ (H2 @ (X2 @ v))
+            # w2 = X2 N1 v = X2 v - CH X1 v (v is in N1's range now: X1 v ~ 0, kept exact)
+            w2 = np.zeros(m2)
+            mat_vec(X, m1, mrows, v, w2)
+            if m1 > 0:
+                mat_vec(X, 0, m1, v, w1)
+                for i in range(m2):
+                    t = 0.0
+                    for l in range(m1):
+                        t += CH[i, l] * w1[l]
+                    w2[i] -= t
+            z = np.zeros(m2)
+            sym_vec(H2, w2, z)
+            for i in range(m2):
+                z[i] = -z[i]
+            project_t(X, m1, CH, z, t1, v)
         u += v
+
+
+@nb.njit(cache=True)
+def project_t(X, m1, CH, y, t1, out):
+    """out += (X2 N1)^T y = X2^T y - X1^T (CH^T y)."""
+    mrows = X.shape[0]
+    add_mat_t_vec(X, m1, mrows, y, 1.0, out)
+    if m1 > 0:
+        for l in range(m1):
+            t = 0.0
+            for i in range(mrows - m1):
+                t += CH[i, l] * y[i]
+            t1[l] = t
+        add_mat_t_vec(X, 0, m1, t1, -1.0, out)
 
 
 @nb.njit(cache=True)
@@ -381,9 +498,12 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
     upost = np.zeros(k)
     for c in range(k):
         upost[c] = (qref[cols[c]] - q[cols[c]]) / sw[c]
+    X = J.copy()
+    G = X @ X.T
     for _round in range(LIMIT_ROUNDS):
         priority_step(
-            J,
+            X,
+            G,
             eres,
             m1,
             free,
@@ -413,8 +533,10 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
                 uf = fixed[c] / sw[c]
                 for r in range(eres.shape[0]):
                     eres[r] -= J[r, c] * uf
+                X[:, c] = 0.0
         if not changed:
             break
+        G = X @ X.T
     for c in range(k):
         dq[c] = sw[c] * u[c] if free[c] else fixed[c]
 
@@ -522,11 +644,11 @@ def gradient_step(J, e, free_all, sw, dq):
 def evaluate(qt, sk, dofs, task, posture, ws):
     """FK and task errors of the pose qt into the work set ws; returns its merits (pin
     part, goal part, posture part of the squared errors)."""
-    ip, fp, kind = sk
+    ip, fp, kind, fkb = sk
     cols, _col_of_dof, _lo, _hi, sw = dofs
     eb, ef, er, rw, tp, tr, _anc, _npins, m1, qref = task
     A, G, S, E, C, m, t3, v3, e, perr, rerr = ws
-    fk_all(qt, ip, fp, kind, A, G, S, E, m, C)
+    fk_bones(qt, ip, fp, kind, A, G, S, E, m, C, fkb)
     task_errors(G, E, eb, ef, er, tp, tr, rw, e, perr, rerr, t3, v3)
     return merits(e, m1, qt, qref, cols, sw, posture)
 
@@ -561,7 +683,7 @@ def set_trial(q, qt, dq, alpha, cols, lo, hi, limits):
 def jacobian_of(ws, sk, dofs, task, pins_only, J, t3):
     """J <- the task Jacobian at the pose of work set ws (only the pins' rows when
     pins_only; J then has m1 rows)."""
-    ip, _fp, kind = sk
+    ip, _fp, kind, _fkb = sk
     _cols, col_of_dof, _lo, _hi, sw = dofs
     eb, ef, er, rw, _tp, _tr, anc, npins, m1, _qref = task
     if pins_only:
@@ -677,8 +799,8 @@ def fill_targets(q, sk, eb, ef, tp, tr, ws):
         need = need or (ef[k] & 12) != 0
     if not need:
         return
-    ip, fp, kind = sk
-    fk_all(q, ip, fp, kind, ws[0], ws[1], ws[2], ws[3], ws[5], ws[4])
+    ip, fp, kind, fkb = sk
+    fk_bones(q, ip, fp, kind, ws[0], ws[1], ws[2], ws[3], ws[5], ws[4], fkb)
     for k in range(ef.shape[0]):
         b = eb[k]
         if ef[k] & 4:
@@ -696,7 +818,8 @@ def body_solve(
     E (B, 3) end points, G (B, 3, 3) rotations, position errors (E,), orientation errors
     (E,)) of the final pose. hist (max_iterations + 1,) receives the weighted error of all
     effectors before each iteration and after the last (see :func:`iterate`)."""
-    sk = (ip, fp, kind)
+    # FK only along the effectors' paths: the other bones change nothing the loop reads
+    sk = (ip, fp, kind, path_bones(anc))
     dofs = (cols, col_of_dof, lo, hi, sw)
     task = (eb, ef, er, rw, tp, tr, anc, npins, m1, qref)
     k, mrows = cols.shape[0], rw.shape[0]
