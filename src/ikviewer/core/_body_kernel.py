@@ -387,7 +387,7 @@ def sym_vec(F, v, out):
 
 @nb.njit(cache=True)
 def priority_step(
-    X, G, e, m1, free, strict, posture, upost, method, damp2, cutoff, sigma0, lm, u
+    X, G, e, m1, free, strict, posture, upost, method, damp2, cutoff, sigma0, lm, u, pins, reuse
 ):  # fmt: skip
     """u (K,) <- the scaled step: pins (rows 0..m1) first, goals (m1..M) in what the pins
     leave free, the posture pull upost (K,) in what both leave (strict); or one weighted
@@ -397,34 +397,40 @@ def priority_step(
 
     The goals' projected Jacobian X2 N1 (N1 = I - X1^T H1 X1) is never formed: its Gram
     matrix is G22 - C H1 C^T with C = X2 X1^T, and products with it are matrix-vector
-    products with X1 and X2."""
+    products with X1 and X2. pins = (F1, H1, CH = C H1, u1 = the pins' part of u) is
+    computed here, or with ``reuse`` taken as it is (the pins' rows of X, G and e have not
+    changed since)."""
     mrows, k = X.shape
-    u[:] = 0.0
     if not strict:
         m1 = 0
     m2 = mrows - m1
-    F1 = np.zeros((m1, m1))
-    H1 = np.zeros((m1, m1))
-    CH = np.zeros((m2, m1))
-    y1 = np.zeros(m1)
+    F1, H1, CH, u1 = pins
     t1 = np.zeros(m1)
-    if m1 > 0:
+    if m1 > 0 and not reuse:
+        y1 = np.zeros(m1)
+        u1[:] = 0.0
         level_inverse(G[:m1, :m1], method, damp2, cutoff, sigma0, F1, H1, True)
         sym_vec(F1, e[:m1], y1)
-        add_mat_t_vec(X, 0, m1, y1, 1.0, u)
+        add_mat_t_vec(X, 0, m1, y1, 1.0, u1)
+        if m2 > 0:
+            # CH = C H1
+            CH[:, :] = 0.0
+            for i in range(m2):
+                for l in range(m1):
+                    g = G[m1 + i, l]
+                    for j in range(m1):
+                        CH[i, j] += g * H1[l, j]
+    if m1 > 0:
+        u[:] = u1
+    else:
+        u[:] = 0.0
     F2 = np.zeros((m2, m2))
     H2 = np.zeros((m2, m2))
     y2 = np.zeros(m2)
     if m2 > 0:
         G2 = G[m1:, m1:].copy()
         if m1 > 0:
-            # CH = C H1, G2 -= CH C^T
-            for i in range(m2):
-                for j in range(m1):
-                    t = 0.0
-                    for l in range(m1):
-                        t += G[m1 + i, l] * H1[l, j]
-                    CH[i, j] = t
+            # G2 -= CH C^T
             for i in range(m2):
                 for j in range(i, m2):
                     t = 0.0
@@ -500,6 +506,10 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
         upost[c] = (qref[cols[c]] - q[cols[c]]) / sw[c]
     X = J.copy()
     G = X @ X.T
+    m1e = m1 if strict else 0
+    m2 = J.shape[0] - m1e
+    pins = (np.zeros((m1e, m1e)), np.zeros((m1e, m1e)), np.zeros((m2, m1e)), np.zeros(k))
+    reuse = False
     for _round in range(LIMIT_ROUNDS):
         priority_step(
             X,
@@ -516,10 +526,13 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
             prm[Q_SIGMA0],
             lm,
             u,
+            pins,
+            reuse,
         )
         if not limits:
             break
         changed = False
+        reuse = True
         for c in range(k):
             if not free[c]:
                 continue
@@ -533,10 +546,17 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
                 uf = fixed[c] / sw[c]
                 for r in range(eres.shape[0]):
                     eres[r] -= J[r, c] * uf
+                    if r < m1e and J[r, c] != 0.0:
+                        reuse = False
                 X[:, c] = 0.0
         if not changed:
             break
-        G = X @ X.T
+        if reuse:
+            # only the goals' rows changed: their block of G alone
+            X2 = X[m1e:]
+            G[m1e:, m1e:] = X2 @ X2.T
+        else:
+            G = X @ X.T
     for c in range(k):
         dq[c] = sw[c] * u[c] if free[c] else fixed[c]
 
