@@ -45,7 +45,7 @@ PIN_MERIT = 1e8
 PIN_POLISH = 6
 #: a step aims at most this far (x height) and this many radians toward each goal
 CLAMP_LENGTH = 0.1
-CLAMP_ANGLE = 0.5
+CLAMP_ANGLE = 1.0
 #: the goals' smallest Levenberg-Marquardt damping, x (0.1 x height)^2
 LM_MIN = 1e-8
 #: rounds of "a dof at its limit leaves the problem, re-solve" per iteration
