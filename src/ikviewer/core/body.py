@@ -57,6 +57,7 @@ class BodySolver:
         self._layout_key: tuple | None = None
         self._bone_of: dict = {}
         self._prm_key: tuple | None = None
+        self._rw_key: tuple | None = None
 
     def columns_for(self, bones: Sequence[int]) -> np.ndarray:
         """(K,) int64 pose indices of the dofs that move for effectors on ``bones``."""
@@ -127,10 +128,9 @@ class BodySolver:
             if qref.shape != (sk.n_dofs,) or not np.isfinite(qref).all():
                 raise InputError(f"posture must be a finite pose of shape ({sk.n_dofs},)")
         effectors = list(effectors)
-        order, bones, flags, fill = self._effector_bones(effectors)
+        order, bones, flags, fill, npins = self._effector_bones(effectors)
         cols, col_of_dof, anc, rows, sw, lo, hi, eb, ef = self._layout(bones, flags)
-        tp, tr, rw = _targets(effectors, order, flags, rows, self.height)
-        npins = sum(1 for i in order if effectors[i].kind == "pin")
+        tp, tr, rw = self._targets(effectors, order, flags, rows)
         m1 = int(rows[npins])
         prm = self._params(o, posture is not None)
         # bits 2, 3: the kernel takes a pin's position / orientation from the start pose
@@ -152,20 +152,25 @@ class BodySolver:
                 break
         history = hist_parts[0] if len(hist_parts) == 1 else np.concatenate(hist_parts)
         results = [None] * len(order)
+        names, word = sk.names, _STATUS[status]
+        perr, rerr = perr.tolist(), rerr.tolist()
         for k, i in enumerate(order):
-            results[i] = _effector_result(
-                sk, effectors[i], bones[k], flags[k], tp[k], tr[k], ends, rots, perr[k],
-                rerr[k], o, _STATUS[status],
+            f, b, pe, re = flags[k], bones[k], perr[k], rerr[k]
+            ok = (not f & 1 or pe < o.epsilon) and (not f & 2 or re < o.angle_epsilon)
+            results[i] = EffectorResult(
+                names[b], effectors[i].kind, tp[k] if f & 1 else None,
+                tr[k] if f & 2 else None, ends[b], rots[b], pe if f & 1 else 0.0,
+                re if f & 2 else None, "converged" if ok else word,
             )  # fmt: skip
         return BodyResult(q, _STATUS[status], it, float(err), history, tuple(results))
 
     def _effector_bones(self, effectors):
-        """Effectors checked, pins first: (order, bones, flags, fill) with fill (E,) int64
-        the bits 4 (position) and 8 (orientation) of pins the kernel takes from the start
-        pose, or None."""
+        """Effectors checked, pins first: (order, bones, flags, fill, npins) with fill
+        (E,) int64 the bits 4 (position) and 8 (orientation) of pins the kernel takes from
+        the start pose, or None."""
         index = self._bone_of
-        bones, flags = [], []
-        for e in effectors:
+        bones, flags, pins, goals = [], [], [], []
+        for i, e in enumerate(effectors):
             flags.append(_flags(e))
             b = index.get(e.bone)
             if b is None:
@@ -173,25 +178,59 @@ class BodySolver:
                 if isinstance(e.bone, str):
                     index[e.bone] = b
             bones.append(b)
+            (pins if e.kind == "pin" else goals).append(i)
         if len(set(bones)) != len(bones):
             names = self.skeleton.names
             b = next(b for b in bones if bones.count(b) > 1)
             first, second = (i + 1 for i, x in enumerate(bones) if x == b)
             raise InputError(f"bone {names[b]!r} is given twice (effectors {first} and {second})")
-        n = len(bones)
-        order = [i for i in range(n) if effectors[i].kind == "pin"]
-        order += [i for i in range(n) if effectors[i].kind != "pin"]
         fill = None
-        for k, i in enumerate(order):
+        for k, i in enumerate(pins):
             e, f = effectors[i], flags[i]
             bits = (4 if f & 1 and e.position is None else 0) | (
                 8 if f & 2 and e.orientation is None else 0
             )
             if bits:
                 if fill is None:
-                    fill = np.zeros(n, dtype=np.int64)
+                    fill = np.zeros(len(bones), dtype=np.int64)
                 fill[k] = bits
-        return order, tuple(bones[i] for i in order), tuple(flags[i] for i in order), fill
+        order = pins + goals
+        return (
+            order,
+            tuple([bones[i] for i in order]),
+            tuple([flags[i] for i in order]),
+            fill,
+            len(pins),
+        )
+
+    def _targets(self, effectors, order, flags, rows):
+        """The goals packed in the kernel's order (pins first): tp (E, 3), tr (E, 3, 3)
+        (a pin's start-pose value left for the kernel to fill in; rows of effectors
+        without that goal unset), rw (M,) row weights (cached for the last weights)."""
+        n = len(order)
+        tp = np.zeros((n, 3))
+        tr = np.zeros((n, 3, 3))
+        weights = []
+        for k, i in enumerate(order):
+            e = effectors[i]
+            if e.position is not None:
+                tp[k] = e.position
+            if e.orientation is not None:
+                tr[k] = e.orientation
+            weights.append((e.position_weight, e.orientation_weight))
+        key = (flags, tuple(weights))
+        if key != self._rw_key:
+            rw = np.empty(int(rows[-1]))
+            olen = ORIENTATION_LENGTH * self.height
+            for k, (f, (wp, wo)) in enumerate(zip(flags, weights, strict=True)):
+                r = int(rows[k])
+                if f & 1:
+                    rw[r : r + 3] = wp
+                    r += 3
+                if f & 2:
+                    rw[r : r + 3] = wo * olen
+            self._rw, self._rw_key = rw, key
+        return tp, tr, self._rw
 
     def _params(self, o: SolverOptions, posture: bool) -> np.ndarray:
         """The kernel's parameter vector (a fresh copy of the one cached for the last
@@ -268,46 +307,6 @@ def _flags(e: Effector) -> int:
         raise InputError(f"effectors must be Effector objects, got {type(e).__name__}")
     f = (e.position is not None) | (e.orientation is not None) << 1
     return int(f) if f else 3
-
-
-def _targets(effectors, order, flags, rows, height):
-    """The goals packed in the kernel's order (pins first): tp (E, 3), tr (E, 3, 3), rw
-    (M,) row weights. A pin's start-pose value is left for the kernel to fill in."""
-    n = len(order)
-    tp = np.zeros((n, 3))
-    tr = np.empty((n, 3, 3))
-    rw = np.empty(int(rows[-1]))
-    olen = ORIENTATION_LENGTH * height
-    for k, i in enumerate(order):
-        e, f, r = effectors[i], flags[k], int(rows[k])
-        if e.position is not None:
-            tp[k] = e.position
-        tr[k] = _EYE if e.orientation is None else e.orientation
-        if f & 1:
-            rw[r : r + 3] = e.position_weight
-            r += 3
-        if f & 2:
-            rw[r : r + 3] = e.orientation_weight * olen
-    return tp, tr, rw
-
-
-_EYE = np.eye(3)
-
-
-def _effector_result(sk, e, b, f, tp, tr, ends, rots, perr, rerr, o, status):
-    """The views handed out are into arrays made for this result alone."""
-    ok = (not f & 1 or perr < o.epsilon) and (not f & 2 or rerr < o.angle_epsilon)
-    return EffectorResult(
-        sk.names[b],
-        e.kind,
-        tp if f & 1 else None,
-        tr if f & 2 else None,
-        ends[b],
-        rots[b],
-        float(perr) if f & 1 else 0.0,
-        float(rerr) if f & 2 else None,
-        "converged" if ok else status,
-    )
 
 
 _ENTRY: list = []

@@ -67,7 +67,7 @@ class Effector:
         return cls(bone, position, orientation, kind="pin")
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, slots=True)
 class EffectorResult:
     """One effector after a solve.
 
@@ -92,7 +92,7 @@ class EffectorResult:
     status: str
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, slots=True)
 class BodyResult:
     """What :func:`~ikviewer.core.body.solve_body` returns.
 
