@@ -271,6 +271,38 @@ def chol_inverse(a, out):
 
 
 @nb.njit(cache=True)
+def chol_solve(a, damp2, b, x):
+    """x <- (a + damp2 I)^-1 b for a symmetric a (m, m) (not modified) by Cholesky;
+    False (x undefined) when a + damp2 I is not positive definite."""
+    m = a.shape[0]
+    L = np.empty((m, m))
+    for j in range(m):
+        s = a[j, j] + damp2
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if not s > 0.0:
+            return False
+        d = math.sqrt(s)
+        L[j, j] = d
+        for i in range(j + 1, m):
+            t = a[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / d
+    for i in range(m):
+        t = b[i]
+        for k in range(i):
+            t -= L[i, k] * x[k]
+        x[i] = t / L[i, i]
+    for i in range(m - 1, -1, -1):
+        t = x[i]
+        for k in range(i + 1, m):
+            t -= L[k, i] * x[k]
+        x[i] = t / L[i, i]
+    return True
+
+
+@nb.njit(cache=True)
 def eigen_inverse(g, method, damp2, cutoff, sigma0, F, H):
     """:func:`level_inverse` near a singular pose: F and H from the eigen decomposition of
     g = X X^T, each singular value cut (pinv) or damped (dls, dls-adaptive) on its own."""
@@ -443,8 +475,9 @@ def priority_step(
         mat_vec(X, m1, mrows, u, r2)
         for i in range(m2):
             r2[i] = e[m1 + i] - r2[i]
-        level_inverse(G2, METHOD_DLS, lm, cutoff, sigma0, F2, H2, posture)
-        sym_vec(F2, r2, y2)
+        if posture or not (lm > 0.0 and chol_solve(G2, lm, r2, y2)):
+            level_inverse(G2, METHOD_DLS, lm, cutoff, sigma0, F2, H2, posture)
+            sym_vec(F2, r2, y2)
         project_t(X, m1, CH, y2, t1, u)
     if posture:
         v = upost - u
