@@ -50,6 +50,9 @@ CLAMP_ANGLE = 1.0
 LM_MIN = 1e-8
 #: rounds of "a dof at its limit leaves the problem, re-solve" per iteration
 LIMIT_ROUNDS = 8
+#: fast-math flags of the small dense products: reordered sums (vectorized) and fused
+#: multiply-adds, nothing that changes how NaN or infinities behave
+REASSOC = {"reassoc", "contract"}
 
 
 @nb.njit(cache=True)
@@ -303,12 +306,73 @@ def chol_solve(a, damp2, b, x):
 
 
 @nb.njit(cache=True)
+def jacobi_rotate(b, v, p, q):
+    """One Jacobi rotation of the symmetric b (m, m) zeroing b[p, q]; v <- v P."""
+    m = b.shape[0]
+    apq = b[p, q]
+    theta = (b[q, q] - b[p, p]) / (2.0 * apq)
+    if abs(theta) > 1e150:
+        t = 0.5 / theta
+    else:
+        t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+        if theta < 0.0:
+            t = -t
+    c = 1.0 / math.sqrt(t * t + 1.0)
+    s = t * c
+    for k in range(m):
+        x = b[k, p]
+        y = b[k, q]
+        b[k, p] = c * x - s * y
+        b[k, q] = s * x + c * y
+    for k in range(m):
+        x = b[p, k]
+        y = b[q, k]
+        b[p, k] = c * x - s * y
+        b[q, k] = s * x + c * y
+    for k in range(m):
+        x = v[k, p]
+        y = v[k, q]
+        v[k, p] = c * x - s * y
+        v[k, q] = s * x + c * y
+
+
+@nb.njit(cache=True)
+def sym_eigen(a, w, v):
+    """Eigenvalues w (m,) and orthonormal eigenvectors v (m, m, columns) of the symmetric
+    a (m, m, not modified), by cyclic Jacobi rotations (small matrices; no LAPACK)."""
+    m = a.shape[0]
+    b = a.copy()
+    for i in range(m):
+        for j in range(m):
+            v[i, j] = 1.0 if i == j else 0.0
+    for _sweep in range(60):
+        off = 0.0
+        tot = 0.0
+        for i in range(m):
+            tot += b[i, i] * b[i, i]
+            for j in range(i + 1, m):
+                off += b[i, j] * b[i, j]
+        if not off > 1e-34 * (tot + off):
+            break
+        for p in range(m - 1):
+            for q in range(p + 1, m):
+                if abs(b[p, q]) > 1e-300:
+                    jacobi_rotate(b, v, p, q)
+    for i in range(m):
+        w[i] = b[i, i]
+
+
+@nb.njit(cache=True)
 def eigen_inverse(g, method, damp2, cutoff, sigma0, F, H):
     """:func:`level_inverse` near a singular pose: F and H from the eigen decomposition of
     g = X X^T, each singular value cut (pinv) or damped (dls, dls-adaptive) on its own."""
     m = g.shape[0]
-    w, v = np.linalg.eigh(g)
-    wmax = max(w[m - 1], 0.0)
+    w = np.empty(m)
+    v = np.empty((m, m))
+    sym_eigen(g, w, v)
+    wmax = 0.0
+    for i in range(m):
+        wmax = max(wmax, w[i])
     f = np.zeros(m)
     h = np.zeros(m)
     lcut = cutoff * cutoff * wmax
@@ -388,7 +452,20 @@ def level_inverse(g0, method, damp2, cutoff, sigma0, F, H, need_h):
     eigen_inverse(g0, method, damp2, cutoff, sigma0, F, H)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, fastmath=REASSOC)
+def gram(X, r0, G):
+    """G[r0:, r0:] <- X[r0:] X[r0:]^T (symmetric; the rest of G as it is)."""
+    m, k = X.shape
+    for i in range(r0, m):
+        for j in range(i, m):
+            t = 0.0
+            for c in range(k):
+                t += X[i, c] * X[j, c]
+            G[i, j] = t
+            G[j, i] = t
+
+
+@nb.njit(cache=True, fastmath=REASSOC)
 def mat_vec(X, r0, r1, v, out):
     """out (r1 - r0,) <- X[r0:r1] @ v."""
     for i in range(r1 - r0):
@@ -538,7 +615,8 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
     for c in range(k):
         upost[c] = (qref[cols[c]] - q[cols[c]]) / sw[c]
     X = J.copy()
-    G = X @ X.T
+    G = np.empty((J.shape[0], J.shape[0]))
+    gram(X, 0, G)
     m1e = m1 if strict else 0
     m2 = J.shape[0] - m1e
     pins = (np.zeros((m1e, m1e)), np.zeros((m1e, m1e)), np.zeros((m2, m1e)), np.zeros(k))
@@ -586,10 +664,9 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
             break
         if reuse:
             # only the goals' rows changed: their block of G alone
-            X2 = X[m1e:]
-            G[m1e:, m1e:] = X2 @ X2.T
+            gram(X, m1e, G)
         else:
-            G = X @ X.T
+            gram(X, 0, G)
     for c in range(k):
         dq[c] = sw[c] * u[c] if free[c] else fixed[c]
 
@@ -683,10 +760,17 @@ def trust_region(dq, cols, kind, maxang):
 @nb.njit(cache=True)
 def gradient_step(J, e, free_all, sw, dq):
     """dq <- the steepest-descent (Cauchy) step of the weighted squared error."""
-    g = J.T @ e
-    jg = J @ g
-    gg = g @ g
-    jj = jg @ jg
+    mrows, k = J.shape
+    g = np.zeros(k)
+    add_mat_t_vec(J, 0, mrows, e, 1.0, g)
+    jg = np.empty(mrows)
+    mat_vec(J, 0, mrows, g, jg)
+    gg = 0.0
+    for c in range(k):
+        gg += g[c] * g[c]
+    jj = 0.0
+    for r in range(mrows):
+        jj += jg[r] * jg[r]
     alpha = gg / jj if jj > 0.0 else 0.0
     for c in range(dq.shape[0]):
         dq[c] = alpha * g[c] * sw[c]
