@@ -14,7 +14,8 @@ Peers, on the URDF that ``urdf.skeleton_urdf`` generates (FK checked equal first
 mink (MuJoCo, loading the same URDF; pins as constraints, daqp) and a weighted damped
 least-squares loop on Pinocchio in numpy (pins weighted 1000). Each runs full steps (dt =
 1) from the same start pose and stops on the same rule as ikviewer: every effector within
-``tol x height`` and ``tol`` radians, or 100 iterations. Errors, pin drift and limit
+``tol x height`` and ``tol`` radians, or 100 iterations. Every solver goes over the
+problems twice and the second pass is timed (steady state for all). Errors, pin drift and limit
 violations are re-measured with ikviewer's FK outside the timed part.
 """
 
@@ -391,6 +392,12 @@ def row(run: Run, tol: float) -> list:
     ]
 
 
+def _second(runner, *args) -> Run:
+    """The Run of runner's second pass over the same problems (the first warms up)."""
+    runner(*args)
+    return runner(*args)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="few problems, smoke run")
@@ -409,13 +416,15 @@ def main(argv=None):
     mujoco = optional("mujoco", "MuJoCo")
     for far, tol in ((False, 1e-3), (False, 1e-6), (True, 1e-3)):
         probs = problems(sk, mo, n, seed=11, far=far)
-        runs = [run_ikviewer(sk, probs, tol, cols)]
+        # every solver runs the problems twice and keeps the second pass: steady state
+        # (warm caches and dispatch) for all, as the viewer calls the solver every frame
+        runs = [_second(run_ikviewer, sk, probs, tol, cols)]
         if pin is not None and pink is not None:
-            runs.append(run_pink(sk, probs, tol, cols, pin, pink))
+            runs.append(_second(run_pink, sk, probs, tol, cols, pin, pink))
         if mujoco is not None and mink is not None:
-            runs.append(run_mink(sk, probs, tol, cols, mujoco, mink))
+            runs.append(_second(run_mink, sk, probs, tol, cols, mujoco, mink))
         if pin is not None:
-            runs.append(run_pin_dls(sk, probs, tol, cols, pin))
+            runs.append(_second(run_pin_dls, sk, probs, tol, cols, pin))
         what = "right hand two heights out of reach" if far else "all goals reachable"
         print(f"### 4 effectors, {what}, stopping at {tol:g} x height and {tol:g} rad\n")
         if far:
