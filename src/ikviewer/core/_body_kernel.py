@@ -45,11 +45,14 @@ PIN_MERIT = 1e8
 PIN_POLISH = 6
 #: a step aims at most this far (x height) and this many radians toward each goal
 CLAMP_LENGTH = 0.1
-CLAMP_ANGLE = 0.5
+CLAMP_ANGLE = 1.0
 #: the goals' smallest Levenberg-Marquardt damping, x (0.1 x height)^2
 LM_MIN = 1e-8
 #: rounds of "a dof at its limit leaves the problem, re-solve" per iteration
 LIMIT_ROUNDS = 8
+#: fast-math flags of the small dense products: reordered sums (vectorized) and fused
+#: multiply-adds, nothing that changes how NaN or infinities behave
+REASSOC = {"reassoc", "contract"}
 
 
 @nb.njit(cache=True)
@@ -60,6 +63,41 @@ def fk_all(q, ip, fp, kind, A, G, S, E, m, cs):
         if p < 0:
             p = 0
         bone_step(i, q, ip, fp, kind, G[p], E[p], m, A[i], G[i], S[i], E[i], cs)
+
+
+@nb.njit(cache=True)
+def fk_bones(q, ip, fp, kind, A, G, S, E, m, cs, bones):
+    """:func:`fk_all` of the bones listed in ``bones`` (ascending, each with its parent
+    listed before it); the other bones' entries are left as they are."""
+    for n in range(bones.shape[0]):
+        i = bones[n]
+        p = ip[i, 0]
+        if p < 0:
+            p = 0
+        bone_step(i, q, ip, fp, kind, G[p], E[p], m, A[i], G[i], S[i], E[i], cs)
+
+
+@nb.njit(cache=True)
+def path_bones(anc):
+    """(n,) int64 ascending: the bones on some effector's path to the root (anc (E, B))."""
+    nb_ = anc.shape[1]
+    keep = np.zeros(nb_, dtype=np.bool_)
+    n = 0
+    for i in range(nb_):
+        for k in range(anc.shape[0]):
+            if anc[k, i]:
+                keep[i] = True
+        if i == 0:
+            keep[i] = True
+        if keep[i]:
+            n += 1
+    out = np.empty(n, dtype=np.int64)
+    n = 0
+    for i in range(nb_):
+        if keep[i]:
+            out[n] = i
+            n += 1
+    return out
 
 
 @nb.njit(cache=True)
@@ -236,13 +274,105 @@ def chol_inverse(a, out):
 
 
 @nb.njit(cache=True)
-def eigen_inverse(X, method, damp2, cutoff, sigma0, F, H):
+def chol_solve(a, damp2, b, x):
+    """x <- (a + damp2 I)^-1 b for a symmetric a (m, m) (not modified) by Cholesky;
+    False (x undefined) when a + damp2 I is not positive definite."""
+    m = a.shape[0]
+    L = np.empty((m, m))
+    for j in range(m):
+        s = a[j, j] + damp2
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if not s > 0.0:
+            return False
+        d = math.sqrt(s)
+        L[j, j] = d
+        for i in range(j + 1, m):
+            t = a[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / d
+    for i in range(m):
+        t = b[i]
+        for k in range(i):
+            t -= L[i, k] * x[k]
+        x[i] = t / L[i, i]
+    for i in range(m - 1, -1, -1):
+        t = x[i]
+        for k in range(i + 1, m):
+            t -= L[k, i] * x[k]
+        x[i] = t / L[i, i]
+    return True
+
+
+@nb.njit(cache=True)
+def jacobi_rotate(b, v, p, q):
+    """One Jacobi rotation of the symmetric b (m, m) zeroing b[p, q]; v <- v P."""
+    m = b.shape[0]
+    apq = b[p, q]
+    theta = (b[q, q] - b[p, p]) / (2.0 * apq)
+    if abs(theta) > 1e150:
+        t = 0.5 / theta
+    else:
+        t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+        if theta < 0.0:
+            t = -t
+    c = 1.0 / math.sqrt(t * t + 1.0)
+    s = t * c
+    for k in range(m):
+        x = b[k, p]
+        y = b[k, q]
+        b[k, p] = c * x - s * y
+        b[k, q] = s * x + c * y
+    for k in range(m):
+        x = b[p, k]
+        y = b[q, k]
+        b[p, k] = c * x - s * y
+        b[q, k] = s * x + c * y
+    for k in range(m):
+        x = v[k, p]
+        y = v[k, q]
+        v[k, p] = c * x - s * y
+        v[k, q] = s * x + c * y
+
+
+@nb.njit(cache=True)
+def sym_eigen(a, w, v):
+    """Eigenvalues w (m,) and orthonormal eigenvectors v (m, m, columns) of the symmetric
+    a (m, m, not modified), by cyclic Jacobi rotations (small matrices; no LAPACK)."""
+    m = a.shape[0]
+    b = a.copy()
+    for i in range(m):
+        for j in range(m):
+            v[i, j] = 1.0 if i == j else 0.0
+    for _sweep in range(60):
+        off = 0.0
+        tot = 0.0
+        for i in range(m):
+            tot += b[i, i] * b[i, i]
+            for j in range(i + 1, m):
+                off += b[i, j] * b[i, j]
+        if not off > 1e-34 * (tot + off):
+            break
+        for p in range(m - 1):
+            for q in range(p + 1, m):
+                if abs(b[p, q]) > 1e-300:
+                    jacobi_rotate(b, v, p, q)
+    for i in range(m):
+        w[i] = b[i, i]
+
+
+@nb.njit(cache=True)
+def eigen_inverse(g, method, damp2, cutoff, sigma0, F, H):
     """:func:`level_inverse` near a singular pose: F and H from the eigen decomposition of
-    X X^T, each singular value cut (pinv) or damped (dls, dls-adaptive) on its own."""
-    m = X.shape[0]
-    g = X @ X.T
-    w, v = np.linalg.eigh(g)
-    wmax = max(w[m - 1], 0.0)
+    g = X X^T, each singular value cut (pinv) or damped (dls, dls-adaptive) on its own."""
+    m = g.shape[0]
+    w = np.empty(m)
+    v = np.empty((m, m))
+    sym_eigen(g, w, v)
+    wmax = 0.0
+    for i in range(m):
+        wmax = max(wmax, w[i])
     f = np.zeros(m)
     h = np.zeros(m)
     lcut = cutoff * cutoff * wmax
@@ -276,19 +406,20 @@ def eigen_inverse(X, method, damp2, cutoff, sigma0, F, H):
 
 
 @nb.njit(cache=True)
-def level_inverse(X, method, damp2, cutoff, sigma0, F, H, need_h):
-    """For one priority level's (projected) Jacobian X (m, K): F (m, m) with X^T F the
-    level's damped pseudo-inverse, H (m, m) with X^T H X the projector onto its row space.
+def level_inverse(g0, method, damp2, cutoff, sigma0, F, H, need_h):
+    """For one priority level's (projected) Jacobian X (m, K), given g0 = X X^T (m, m, not
+    modified): F (m, m) with X^T F the level's damped pseudo-inverse, H (m, m) with
+    X^T H X the projector onto its row space.
 
     Singular values below ``sigma0`` are damped smoothly (dls-adaptive), every one by
     ``damp2`` (dls), or cut below ``cutoff`` x the largest (pinv); H drops directions the
     inverse ignores or damps to nearly nothing. A well-conditioned level (the usual case,
     certified by a bound on its smallest eigenvalue) takes a Cholesky inverse instead of
     the eigen decomposition."""
-    m = X.shape[0]
+    m = g0.shape[0]
     if m == 0:
         return
-    g = X @ X.T
+    g = g0.copy()
     tr = 0.0
     for i in range(m):
         tr += g[i, i]
@@ -302,7 +433,7 @@ def level_inverse(X, method, damp2, cutoff, sigma0, F, H, need_h):
             g[i, i] += damp2
         if chol_inverse(g, F) > 0.0:
             return
-        g = X @ X.T
+        g[:, :] = g0
     lmin = chol_inverse(g, H)
     if method == METHOD_PINV:
         well = lmin > cutoff * cutoff * tr
@@ -318,52 +449,154 @@ def level_inverse(X, method, damp2, cutoff, sigma0, F, H, need_h):
         else:
             F[:, :] = H
         return
-    eigen_inverse(X, method, damp2, cutoff, sigma0, F, H)
+    eigen_inverse(g0, method, damp2, cutoff, sigma0, F, H)
+
+
+@nb.njit(cache=True, fastmath=REASSOC)
+def gram(X, r0, G):
+    """G[r0:, r0:] <- X[r0:] X[r0:]^T (symmetric; the rest of G as it is)."""
+    m, k = X.shape
+    for i in range(r0, m):
+        for j in range(i, m):
+            t = 0.0
+            for c in range(k):
+                t += X[i, c] * X[j, c]
+            G[i, j] = t
+            G[j, i] = t
+
+
+@nb.njit(cache=True, fastmath=REASSOC)
+def mat_vec(X, r0, r1, v, out):
+    """out (r1 - r0,) <- X[r0:r1] @ v."""
+    for i in range(r1 - r0):
+        t = 0.0
+        for j in range(X.shape[1]):
+            t += X[r0 + i, j] * v[j]
+        out[i] = t
+
+
+@nb.njit(cache=True)
+def add_mat_t_vec(X, r0, r1, y, scale, out):
+    """out (K,) += scale * X[r0:r1]^T @ y."""
+    for i in range(r1 - r0):
+        yi = scale * y[i]
+        for j in range(X.shape[1]):
+            out[j] += X[r0 + i, j] * yi
+
+
+@nb.njit(cache=True)
+def sym_vec(F, v, out):
+    """out <- F @ v for a small square F."""
+    for i in range(F.shape[0]):
+        t = 0.0
+        for j in range(F.shape[1]):
+            t += F[i, j] * v[j]
+        out[i] = t
 
 
 @nb.njit(cache=True)
 def priority_step(
-    J, e, m1, free, strict, posture, upost, method, damp2, cutoff, sigma0, lm, u
+    X, G, e, m1, free, strict, posture, upost, method, damp2, cutoff, sigma0, lm, u, pins, reuse
 ):  # fmt: skip
     """u (K,) <- the scaled step: pins (rows 0..m1) first, goals (m1..M) in what the pins
     leave free, the posture pull upost (K,) in what both leave (strict); or one weighted
-    least-squares level over all rows. Columns with free[c] == 0 take no part. The pins
-    use ``method``; the goals Levenberg-Marquardt damping ``lm`` (lambda^2), adapted by
-    the caller."""
-    mrows, k = J.shape
-    X = J.copy()
-    for c in range(k):
-        if not free[c]:
-            X[:, c] = 0.0
-    u[:] = 0.0
+    least-squares level over all rows. X (M, K) is the Jacobian with the columns that take
+    no part (free[c] == 0) zeroed, G = X X^T (M, M). The pins use ``method``; the goals
+    Levenberg-Marquardt damping ``lm`` (lambda^2), adapted by the caller.
+
+    The goals' projected Jacobian X2 N1 (N1 = I - X1^T H1 X1) is never formed: its Gram
+    matrix is G22 - C H1 C^T with C = X2 X1^T, and products with it are matrix-vector
+    products with X1 and X2. pins = (F1, H1, CH = C H1, u1 = the pins' part of u) is
+    computed here, or with ``reuse`` taken as it is (the pins' rows of X, G and e have not
+    changed since)."""
+    mrows, k = X.shape
     if not strict:
         m1 = 0
-    X1 = X[:m1]
-    X2 = X[m1:].copy()
-    F1 = np.zeros((m1, m1))
-    H1 = np.zeros((m1, m1))
-    if m1 > 0:
-        level_inverse(X1, method, damp2, cutoff, sigma0, F1, H1, True)
-        u += X1.T @ (F1 @ e[:m1])
-        if X2.shape[0] > 0:
-            X2 -= (X2 @ X1.T) @ (H1 @ X1)
     m2 = mrows - m1
+    F1, H1, CH, u1 = pins
+    t1 = np.zeros(m1)
+    if m1 > 0 and not reuse:
+        y1 = np.zeros(m1)
+        u1[:] = 0.0
+        level_inverse(G[:m1, :m1], method, damp2, cutoff, sigma0, F1, H1, True)
+        sym_vec(F1, e[:m1], y1)
+        add_mat_t_vec(X, 0, m1, y1, 1.0, u1)
+        if m2 > 0:
+            # CH = C H1
+            CH[:, :] = 0.0
+            for i in range(m2):
+                for l in range(m1):
+                    g = G[m1 + i, l]
+                    for j in range(m1):
+                        CH[i, j] += g * H1[l, j]
+    if m1 > 0:
+        u[:] = u1
+    else:
+        u[:] = 0.0
     F2 = np.zeros((m2, m2))
     H2 = np.zeros((m2, m2))
+    y2 = np.zeros(m2)
     if m2 > 0:
-        r2 = e[m1:] - X[m1:] @ u
-        level_inverse(X2, METHOD_DLS, lm, cutoff, sigma0, F2, H2, posture)
-        u += X2.T @ (F2 @ r2)
+        G2 = G[m1:, m1:].copy()
+        if m1 > 0:
+            # G2 -= CH C^T
+            for i in range(m2):
+                for j in range(i, m2):
+                    t = 0.0
+                    for l in range(m1):
+                        t += CH[i, l] * G[m1 + j, l]
+                    G2[i, j] -= t
+                    if j != i:
+                        G2[j, i] -= t
+        r2 = np.zeros(m2)
+        mat_vec(X, m1, mrows, u, r2)
+        for i in range(m2):
+            r2[i] = e[m1 + i] - r2[i]
+        if posture or not (lm > 0.0 and chol_solve(G2, lm, r2, y2)):
+            level_inverse(G2, METHOD_DLS, lm, cutoff, sigma0, F2, H2, posture)
+            sym_vec(F2, r2, y2)
+        project_t(X, m1, CH, y2, t1, u)
     if posture:
         v = upost - u
         for c in range(k):
             if not free[c]:
                 v[c] = 0.0
+        w1 = np.zeros(m1)
         if m1 > 0:
-            v -= X1.T @ (H1 @ (X1 @ v))
+            mat_vec(X, 0, m1, v, w1)
+            sym_vec(H1, w1, t1)
+            add_mat_t_vec(X, 0, m1, t1, -1.0, v)
         if m2 > 0:
-            v -= X2.T @ (H2 @ (X2 @ v))
+            # w2 = X2 N1 v = X2 v - CH X1 v (v is in N1's range now: X1 v ~ 0, kept exact)
+            w2 = np.zeros(m2)
+            mat_vec(X, m1, mrows, v, w2)
+            if m1 > 0:
+                mat_vec(X, 0, m1, v, w1)
+                for i in range(m2):
+                    t = 0.0
+                    for l in range(m1):
+                        t += CH[i, l] * w1[l]
+                    w2[i] -= t
+            z = np.zeros(m2)
+            sym_vec(H2, w2, z)
+            for i in range(m2):
+                z[i] = -z[i]
+            project_t(X, m1, CH, z, t1, v)
         u += v
+
+
+@nb.njit(cache=True)
+def project_t(X, m1, CH, y, t1, out):
+    """out += (X2 N1)^T y = X2^T y - X1^T (CH^T y)."""
+    mrows = X.shape[0]
+    add_mat_t_vec(X, m1, mrows, y, 1.0, out)
+    if m1 > 0:
+        for l in range(m1):
+            t = 0.0
+            for i in range(mrows - m1):
+                t += CH[i, l] * y[i]
+            t1[l] = t
+        add_mat_t_vec(X, 0, m1, t1, -1.0, out)
 
 
 @nb.njit(cache=True)
@@ -381,9 +614,17 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
     upost = np.zeros(k)
     for c in range(k):
         upost[c] = (qref[cols[c]] - q[cols[c]]) / sw[c]
+    X = J.copy()
+    G = np.empty((J.shape[0], J.shape[0]))
+    gram(X, 0, G)
+    m1e = m1 if strict else 0
+    m2 = J.shape[0] - m1e
+    pins = (np.zeros((m1e, m1e)), np.zeros((m1e, m1e)), np.zeros((m2, m1e)), np.zeros(k))
+    reuse = False
     for _round in range(LIMIT_ROUNDS):
         priority_step(
-            J,
+            X,
+            G,
             eres,
             m1,
             free,
@@ -396,10 +637,13 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
             prm[Q_SIGMA0],
             lm,
             u,
+            pins,
+            reuse,
         )
         if not limits:
             break
         changed = False
+        reuse = True
         for c in range(k):
             if not free[c]:
                 continue
@@ -413,8 +657,16 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
                 uf = fixed[c] / sw[c]
                 for r in range(eres.shape[0]):
                     eres[r] -= J[r, c] * uf
+                    if r < m1e and J[r, c] != 0.0:
+                        reuse = False
+                X[:, c] = 0.0
         if not changed:
             break
+        if reuse:
+            # only the goals' rows changed: their block of G alone
+            gram(X, m1e, G)
+        else:
+            gram(X, 0, G)
     for c in range(k):
         dq[c] = sw[c] * u[c] if free[c] else fixed[c]
 
@@ -508,10 +760,17 @@ def trust_region(dq, cols, kind, maxang):
 @nb.njit(cache=True)
 def gradient_step(J, e, free_all, sw, dq):
     """dq <- the steepest-descent (Cauchy) step of the weighted squared error."""
-    g = J.T @ e
-    jg = J @ g
-    gg = g @ g
-    jj = jg @ jg
+    mrows, k = J.shape
+    g = np.zeros(k)
+    add_mat_t_vec(J, 0, mrows, e, 1.0, g)
+    jg = np.empty(mrows)
+    mat_vec(J, 0, mrows, g, jg)
+    gg = 0.0
+    for c in range(k):
+        gg += g[c] * g[c]
+    jj = 0.0
+    for r in range(mrows):
+        jj += jg[r] * jg[r]
     alpha = gg / jj if jj > 0.0 else 0.0
     for c in range(dq.shape[0]):
         dq[c] = alpha * g[c] * sw[c]
@@ -522,11 +781,11 @@ def gradient_step(J, e, free_all, sw, dq):
 def evaluate(qt, sk, dofs, task, posture, ws):
     """FK and task errors of the pose qt into the work set ws; returns its merits (pin
     part, goal part, posture part of the squared errors)."""
-    ip, fp, kind = sk
+    ip, fp, kind, fkb = sk
     cols, _col_of_dof, _lo, _hi, sw = dofs
     eb, ef, er, rw, tp, tr, _anc, _npins, m1, qref = task
     A, G, S, E, C, m, t3, v3, e, perr, rerr = ws
-    fk_all(qt, ip, fp, kind, A, G, S, E, m, C)
+    fk_bones(qt, ip, fp, kind, A, G, S, E, m, C, fkb)
     task_errors(G, E, eb, ef, er, tp, tr, rw, e, perr, rerr, t3, v3)
     return merits(e, m1, qt, qref, cols, sw, posture)
 
@@ -561,7 +820,7 @@ def set_trial(q, qt, dq, alpha, cols, lo, hi, limits):
 def jacobian_of(ws, sk, dofs, task, pins_only, J, t3):
     """J <- the task Jacobian at the pose of work set ws (only the pins' rows when
     pins_only; J then has m1 rows)."""
-    ip, _fp, kind = sk
+    ip, _fp, kind, _fkb = sk
     _cols, col_of_dof, _lo, _hi, sw = dofs
     eb, ef, er, rw, _tp, _tr, anc, npins, m1, _qref = task
     if pins_only:
@@ -669,6 +928,25 @@ def polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch):
 
 
 @nb.njit(cache=True)
+def fill_targets(q, sk, eb, ef, tp, tr, ws):
+    """Effectors with bit 4 (8) in ef take their position (orientation) goal from the FK
+    of q (a pin holding its start-pose value); ws receives that FK."""
+    need = False
+    for k in range(ef.shape[0]):
+        need = need or (ef[k] & 12) != 0
+    if not need:
+        return
+    ip, fp, kind, fkb = sk
+    fk_bones(q, ip, fp, kind, ws[0], ws[1], ws[2], ws[3], ws[5], ws[4], fkb)
+    for k in range(ef.shape[0]):
+        b = eb[k]
+        if ef[k] & 4:
+            tp[k, :] = ws[3][b]
+        if ef[k] & 8:
+            tr[k, :, :] = ws[1][b]
+
+
+@nb.njit(cache=True)
 def body_solve(
     q, ip, fp, kind, cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1,
     qref, prm, hist,
@@ -677,7 +955,8 @@ def body_solve(
     E (B, 3) end points, G (B, 3, 3) rotations, position errors (E,), orientation errors
     (E,)) of the final pose. hist (max_iterations + 1,) receives the weighted error of all
     effectors before each iteration and after the last (see :func:`iterate`)."""
-    sk = (ip, fp, kind)
+    # FK only along the effectors' paths: the other bones change nothing the loop reads
+    sk = (ip, fp, kind, path_bones(anc))
     dofs = (cols, col_of_dof, lo, hi, sw)
     task = (eb, ef, er, rw, tp, tr, anc, npins, m1, qref)
     k, mrows = cols.shape[0], rw.shape[0]
@@ -687,6 +966,7 @@ def body_solve(
     tri = work_set(ip.shape[0], q.shape[0], mrows, eb.shape[0])
     scratch = (np.zeros((m1, k)), np.zeros((3, 3)), np.zeros(k))
     work = (np.zeros((mrows, k)), np.zeros(mrows), np.zeros(k), scratch)
+    fill_targets(q, sk, eb, ef, tp, tr, cur)
     if prm[Q_LIMITS] > 0.0:
         for c in range(k):
             q[cols[c]] = min(max(q[cols[c]], lo[c]), hi[c])
