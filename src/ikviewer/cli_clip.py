@@ -28,6 +28,13 @@ def add_parsers(sub) -> None:
         "--feet",
         help="comma-separated foot/toe bones (default: lfoot,ltoes,rfoot,rtoes when present)",
     )
+    sp.add_argument(
+        "--contact",
+        action="append",
+        metavar="NAME=VALUE",
+        help="a contact-detection threshold, e.g. speed_on=0.2 (repeatable; the names and "
+        "defaults of ContactThresholds: docs/clip-editing.md)",
+    )
     sp.add_argument("--constraints", help="constraints JSON file (docs/clip-editing.md)")
     sp.add_argument("--out", required=True, help="edited motion to write (.amc, or .bvh)")
     sp.add_argument("--report", help="write a JSON report of contacts, slide and steps")
@@ -38,10 +45,36 @@ def add_parsers(sub) -> None:
     sp.add_argument("--cleanup-feet", action="store_true", help="pin every foot contact")
     sp.add_argument("--out", required=True, help="output folder (mirrors the input's layout)")
     sp.add_argument("--jobs", type=int, help="parallel processes (default: all cores)")
+    sp.add_argument(
+        "--contact",
+        action="append",
+        metavar="NAME=VALUE",
+        help="a contact-detection threshold, e.g. speed_on=0.2 (repeatable; the names and "
+        "defaults of ContactThresholds: docs/clip-editing.md)",
+    )
     sp.set_defaults(func=cmd_batch)
 
 
 # ----- edit ---------------------------------------------------------------------------
+def contact_thresholds(specs: list[str] | None):
+    """``--contact NAME=VALUE``... as a ContactThresholds (defaults for the rest)."""
+    import dataclasses
+
+    from .core.clip import ContactThresholds
+
+    names = [f.name for f in dataclasses.fields(ContactThresholds)]
+    changes = {}
+    for spec in specs or ():
+        name, sep, value = spec.partition("=")
+        if not sep or name.strip() not in names:
+            raise InputError(f"--contact: expected NAME=VALUE with NAME one of {', '.join(names)}")
+        try:
+            changes[name.strip()] = float(value)
+        except ValueError:
+            raise InputError(f"--contact {name}: expected a number, found {value!r}") from None
+    return ContactThresholds(**changes)
+
+
 def _feet(sk, spec: str | None) -> tuple[str, ...]:
     from .core.clip import default_feet
 
@@ -58,7 +91,7 @@ def _feet(sk, spec: str | None) -> tuple[str, ...]:
     return tuple(sk.names[sk.bone_index(n)] for n in names)
 
 
-def edit_clip(sk, mo, cleanup: bool, feet, constraints=()):
+def edit_clip(sk, mo, cleanup: bool, feet, constraints=(), thresholds=None):
     """The edit of ``edit``: returns (edited values, contacts, all constraints, slide
     before, slide after, seconds)."""
     from .core.clip import contact_constraints, contact_slide, detect_contacts, solve_clip
@@ -66,7 +99,7 @@ def edit_clip(sk, mo, cleanup: bool, feet, constraints=()):
 
     t0 = time.perf_counter()
     fk = forward_kinematics(sk, mo.values)
-    contacts = detect_contacts(sk, fk.ends, feet, mo.frame_rate) if feet else []
+    contacts = detect_contacts(sk, fk.ends, feet, mo.frame_rate, thresholds) if feet else []
     cons = list(constraints)
     if cleanup:
         cons = contact_constraints(sk, mo.values, contacts, mo.frame_rate, fk=fk) + cons
@@ -118,7 +151,7 @@ def cmd_edit(args) -> int:
         cons = load_constraints(args.constraints, sk)
         _check_frames(cons, mo.n_frames, args.constraints)
     values, contacts, used, before, after, seconds = edit_clip(
-        sk, mo, args.cleanup_feet, feet, cons
+        sk, mo, args.cleanup_feet, feet, cons, contact_thresholds(args.contact)
     )
     out = Motion(sk, values, mo.frame_numbers, mo.frame_rate, mo.angle_unit)
     save_motion_file(out, args.out)
@@ -181,21 +214,21 @@ def find_pairs(
     return pairs, orphans
 
 
-def _clean_one(task: tuple[str, str, str]) -> tuple[str, int, str | None]:
+def _clean_one(task: tuple) -> tuple[str, int, str | None]:
     """Worker: clean one pair; returns (AMC, frames, error message or None)."""
     from .core.amc import load_motion, save_motion
     from .core.asf import load_skeleton
     from .core.clip import default_feet
     from .core.skeleton import Motion
 
-    asf, amc, out = task
+    asf, amc, out, thresholds = task
     try:
         sk = load_skeleton(asf)
         mo = load_motion(amc, sk)
         feet = default_feet(sk)
         if not feet:
             raise InputError("the skeleton has none of lfoot, ltoes, rfoot, rtoes")
-        values = edit_clip(sk, mo, True, feet)[0]
+        values = edit_clip(sk, mo, True, feet, thresholds=thresholds)[0]
         Path(out).parent.mkdir(parents=True, exist_ok=True)
         save_motion(Motion(sk, values, mo.frame_numbers, mo.frame_rate, mo.angle_unit), out)
         return amc, mo.n_frames, None
@@ -224,6 +257,7 @@ def cmd_batch(args) -> int:
     jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
     if jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {jobs}")
+    thresholds = contact_thresholds(args.contact)
     pairs, orphans = find_pairs(root, dest)
     tasks, skipped = [], 0
     for asf, amc in pairs:
@@ -231,7 +265,7 @@ def cmd_batch(args) -> int:
         if _up_to_date(out, (asf, amc)):
             skipped += 1
         else:
-            tasks.append((str(asf), str(amc), str(out)))
+            tasks.append((str(asf), str(amc), str(out), thresholds))
     failed = [(str(p), f"{p}: {why}") for p, why in orphans]
     frames, done, t0 = 0, 0, time.perf_counter()
     bar = tqdm(total=len(tasks), unit="file", file=sys.stderr, dynamic_ncols=True)
