@@ -63,3 +63,14 @@ def assets_dir() -> Path:
 def default_asf() -> Path:
     """Path of the project's default skeleton, ``assets/asf_amc/default.asf``."""
     return ASSETS_DIR / "default.asf"
+
+
+@pytest.fixture()
+def config_dir(tmp_path, monkeypatch) -> Path:
+    """A fresh settings folder for the viewer (``IKVIEWER_CONFIG_DIR``) and a fresh
+    working folder, so a test neither reads nor writes the user's files. Window tests use
+    it for every test (``pytestmark = pytest.mark.usefixtures("config_dir")``)."""
+    d = tmp_path / "config"
+    monkeypatch.setenv("IKVIEWER_CONFIG_DIR", str(d))
+    monkeypatch.chdir(tmp_path)  # nothing may be written here
+    return d

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 
@@ -114,4 +116,27 @@ def reference_fk(sk, pose: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray
             visit(c)
 
     visit(0)
+    return out
+
+
+def run_ikviewer(*args, check: bool = True, cwd=None, timeout: float = 300):
+    """``python -m ikviewer ARGS`` in a child process (``cwd``), output captured; with
+    ``check``, a non-zero exit fails the test with its stderr."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "ikviewer", *map(str, args)],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+    if check and proc.returncode != 0:
+        raise AssertionError(proc.stderr)
+    return proc
+
+
+def run_in_window(app, test) -> dict:
+    """Run ``test(app, ctx, out)`` in the app's real window (ImGui Test Engine); returns
+    what it recorded in ``out``."""
+    out: dict = {}
+    app.run_test(lambda a, ctx: test(a, ctx, out))
     return out

@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import pytest
+from helpers import run_ikviewer
 
 import ikviewer
 
@@ -20,19 +18,9 @@ def walk_bvh(default_asf, tmp_path):
     return path
 
 
-def _ikviewer(*args, cwd):
-    return subprocess.run(
-        [sys.executable, "-m", "ikviewer", *map(str, args)],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-
-
 def test_edit_cleans_the_feet_of_a_bvh_and_writes_a_bvh(walk_bvh, tmp_path):
     out = tmp_path / "clean.bvh"
-    res = _ikviewer("edit", walk_bvh, "--cleanup-feet", "--out", out, cwd=tmp_path)
+    res = run_ikviewer("edit", walk_bvh, "--cleanup-feet", "--out", out, cwd=tmp_path, check=False)
     assert res.returncode == 0, res.stderr
     sk, mo = ikviewer.load_bvh(out)
     _, source = ikviewer.load_bvh(walk_bvh)
@@ -40,13 +28,15 @@ def test_edit_cleans_the_feet_of_a_bvh_and_writes_a_bvh(walk_bvh, tmp_path):
 
 
 def test_edit_on_a_skeleton_alone_says_the_motion_is_missing(default_asf, tmp_path):
-    res = _ikviewer("edit", default_asf, "--cleanup-feet", "--out", "x.amc", cwd=tmp_path)
+    res = run_ikviewer(
+        "edit", default_asf, "--cleanup-feet", "--out", "x.amc", cwd=tmp_path, check=False
+    )
     assert res.returncode == 2
     assert res.stderr.strip().endswith("has no frames: give its motion (AMC or BVH)")
 
 
 def test_render_draws_a_bvh_frame(walk_bvh, tmp_path):
     shot = tmp_path / "frame.png"
-    res = _ikviewer("render", walk_bvh, "--frame", 5, "--out", shot, cwd=tmp_path)
+    res = run_ikviewer("render", walk_bvh, "--frame", 5, "--out", shot, cwd=tmp_path, check=False)
     assert res.returncode == 0, res.stderr
     assert shot.stat().st_size > 0

@@ -10,21 +10,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import run_ikviewer as run
 
 import ikviewer as ik
 from ikviewer.core.lexer import MAX_FILE_BYTES
-
-
-def run(*args: str, check: bool = True) -> subprocess.CompletedProcess:
-    proc = subprocess.run(
-        [sys.executable, "-m", "ikviewer", *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    if check and proc.returncode != 0:
-        raise AssertionError(proc.stderr)
-    return proc
 
 
 def test_info_lists_bones_dofs_limits_units_and_frames(data_file):

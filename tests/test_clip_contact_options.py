@@ -3,25 +3,14 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
-
-
-def _ikviewer(*args, cwd):
-    return subprocess.run(
-        [sys.executable, "-m", "ikviewer", *map(str, args)],
-        cwd=cwd,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+from helpers import run_ikviewer
 
 
 def _edit(assets_dir, tmp_path, *contact):
     report = tmp_path / "report.json"
-    res = _ikviewer(
+    res = run_ikviewer(
         "edit",
         assets_dir / "default.asf",
         assets_dir / "wave.amc",
@@ -32,6 +21,7 @@ def _edit(assets_dir, tmp_path, *contact):
         "--report",
         report,
         cwd=tmp_path,
+        check=False,
     )
     return res, report
 

@@ -15,6 +15,7 @@ import pytest
 
 pytest.importorskip("imgui_bundle")
 
+from helpers import run_in_window as run  # noqa: E402
 from imgui_bundle import imgui  # noqa: E402
 
 from ikviewer.app.document import state_from_files  # noqa: E402
@@ -26,12 +27,7 @@ from ikviewer.core.fk import forward_kinematics  # noqa: E402
 SIZE = (1280, 720)
 
 
-@pytest.fixture(autouse=True)
-def config_dir(tmp_path, monkeypatch):
-    d = tmp_path / "config"
-    monkeypatch.setenv("IKVIEWER_CONFIG_DIR", str(d))
-    monkeypatch.chdir(tmp_path)
-    return d
+pytestmark = pytest.mark.usefixtures("config_dir")
 
 
 def make_app(assets_dir, motion="default_pose.amc", **kw):
@@ -45,12 +41,6 @@ def wait_for(ctx, cond, frames=300):
             return True
         ctx.yield_()
     return cond()
-
-
-def run(app, test):
-    out = {}
-    app.run_test(lambda a, ctx: test(a, ctx, out))
-    return out
 
 
 def bone_middle(app, name):

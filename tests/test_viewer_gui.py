@@ -18,6 +18,7 @@ import pytest
 
 pytest.importorskip("imgui_bundle")
 
+from helpers import run_in_window as run  # noqa: E402
 from imgui_bundle import imgui  # noqa: E402
 
 from ikviewer.app import imgui_internals, solver_settings  # noqa: E402
@@ -29,12 +30,7 @@ from ikviewer.app.viewer import ViewerApp  # noqa: E402
 SIZE = (1280, 720)
 
 
-@pytest.fixture(autouse=True)
-def config_dir(tmp_path, monkeypatch):
-    d = tmp_path / "config"
-    monkeypatch.setenv("IKVIEWER_CONFIG_DIR", str(d))
-    monkeypatch.chdir(tmp_path)  # nothing may be written here
-    return d
+pytestmark = pytest.mark.usefixtures("config_dir")
 
 
 @pytest.fixture()
@@ -56,13 +52,6 @@ def motion_end(st):
     from ikviewer import forward_kinematics
 
     return forward_kinematics(st.skeleton, st.motion.pose(st.clock.frame)).ends[st.end_bone]
-
-
-def run(app, test):
-    """Run ``test(app, ctx)`` in the window; collect what it records."""
-    out = {}
-    app.run_test(lambda a, ctx: test(a, ctx, out))
-    return out
 
 
 # --------------------------------------------------------------------------- ball

@@ -11,6 +11,8 @@ import pytest
 
 pytest.importorskip("imgui_bundle")
 
+from helpers import run_in_window as run  # noqa: E402
+
 from ikviewer import forward_kinematics, load_motion  # noqa: E402
 from ikviewer.app.document import state_from_files  # noqa: E402
 from ikviewer.app.panels.timeline import LABEL_WIDTH, ROW_HEIGHT, rows_of  # noqa: E402
@@ -22,12 +24,7 @@ from ikviewer.core.clip import constraints_path, contact_slide, load_constraints
 SIZE = (1280, 720)
 
 
-@pytest.fixture(autouse=True)
-def config_dir(tmp_path, monkeypatch):
-    d = tmp_path / "config"
-    monkeypatch.setenv("IKVIEWER_CONFIG_DIR", str(d))
-    monkeypatch.chdir(tmp_path)
-    return d
+pytestmark = pytest.mark.usefixtures("config_dir")
 
 
 @pytest.fixture()
@@ -42,12 +39,6 @@ def wait_for(ctx, cond, frames=600):
             return True
         ctx.yield_()
     return cond()
-
-
-def run(app, test):
-    out = {}
-    app.run_test(lambda a, ctx: test(a, ctx, out))
-    return out
 
 
 def idle(app):
