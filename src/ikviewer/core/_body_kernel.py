@@ -13,7 +13,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ._kernels import bone_step
+from ._kernels import bone_step, rotate_right_cs
 
 # indices into the float parameter vector
 (
@@ -216,20 +216,7 @@ def body_jacobian(cs, A, S, E, ip, kind, col_of_dof, eb, ef, er, rw, anc, sw, J,
                         J[rr, col] = rw[rr] * s * ax0
                         J[rr + 1, col] = rw[rr + 1] * s * ax1
                         J[rr + 2, col] = rw[rr + 2] * s * ax2
-            # t <- t @ R_code(q)
-            cth = cs[kk, 0]
-            sth = cs[kk, 1]
-            if code == 0:
-                a_, b_ = 1, 2
-            elif code == 1:
-                a_, b_ = 2, 0
-            else:
-                a_, b_ = 0, 1
-            for r in range(3):
-                x = t[r, a_]
-                y = t[r, b_]
-                t[r, a_] = cth * x + sth * y
-                t[r, b_] = -sth * x + cth * y
+            rotate_right_cs(code, cs[kk, 0], cs[kk, 1], t)  # t <- t @ R_code(q)
 
 
 @nb.njit(cache=True)

@@ -7,7 +7,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ._kernels import bone_step
+from ._kernels import bone_step, rotate_right_cs
 
 STATUS_CONVERGED = 0
 STATUS_UNREACHABLE = 1
@@ -134,20 +134,7 @@ def jacobian(cs, path, ip, kind, col_of_dof, A, S, p, J, t):
                 J[0, col] = ax1 * r2 - ax2 * r1
                 J[1, col] = ax2 * r0 - ax0 * r2
                 J[2, col] = ax0 * r1 - ax1 * r0
-            # t <- t @ R_code(q): rotate columns (right multiplication)
-            cth = cs[kk, 0]
-            sth = cs[kk, 1]
-            if code == 0:
-                a_, b_ = 1, 2
-            elif code == 1:
-                a_, b_ = 2, 0
-            else:
-                a_, b_ = 0, 1
-            for r in range(3):
-                x = t[r, a_]
-                y = t[r, b_]
-                t[r, a_] = cth * x + sth * y
-                t[r, b_] = -sth * x + cth * y
+            rotate_right_cs(code, cs[kk, 0], cs[kk, 1], t)  # t <- t @ R_code(q)
 
 
 @nb.njit(cache=True)

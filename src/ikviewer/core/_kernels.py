@@ -35,6 +35,22 @@ def rotate_left_cs(axis, c, s, m):
 
 
 @nb.njit(cache=True, inline="always")
+def rotate_right_cs(axis, c, s, m):
+    """m <- m @ R_axis for a rotation of cosine ``c`` and sine ``s``, in place."""
+    if axis == 0:
+        i, j = 1, 2
+    elif axis == 1:
+        i, j = 2, 0
+    else:
+        i, j = 0, 1
+    for row in range(3):
+        a = m[row, i]
+        b = m[row, j]
+        m[row, i] = c * a + s * b
+        m[row, j] = -s * a + c * b
+
+
+@nb.njit(cache=True, inline="always")
 def mat3_mul_packed(a, packed, out):
     """out <- a @ reshape(packed[0:9], (3, 3))."""
     for r in range(3):
