@@ -41,6 +41,10 @@ STALL = 1e-4
 EFFECTOR_STALL = 1e-3
 #: weight of the pins' squared error in the merit the line search lowers
 PIN_MERIT = 1e8
+#: a trial whose pins drifted may be taken as it is (the next step's first level takes
+#: the drift back) when its goals' error, predicted after that, falls with real progress
+#: and this many times its pins' squared error plus its goals' still falls
+DRIFT_MERIT = 100.0
 #: pin-only Newton corrections that end every call at most (pins exact on return)
 PIN_POLISH = 6
 #: a step aims at most this far (x height) and this many radians toward each goal
@@ -587,9 +591,11 @@ def project_t(X, m1, CH, y, t1, out):
 
 
 @nb.njit(cache=True)
-def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, dq):
+def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, dq, pins):
     """dq (K,) <- the step with hard limits: a dof the step would push past a limit is
-    set onto that limit, leaves the problem, and the step is solved again without it."""
+    set onto that limit, leaves the problem, and the step is solved again without it.
+    pins (see :func:`priority_step`) is work space, with m1 (strict) or 0 pin rows; its
+    CH is X2 X1+ of the last round on return."""
     k = cols.shape[0]
     limits = prm[Q_LIMITS] > 0.0
     strict = prm[Q_STRICT] > 0.0
@@ -605,8 +611,6 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
     G = np.empty((J.shape[0], J.shape[0]))
     gram(X, 0, G)
     m1e = m1 if strict else 0
-    m2 = J.shape[0] - m1e
-    pins = (np.zeros((m1e, m1e)), np.zeros((m1e, m1e)), np.zeros((m2, m1e)), np.zeros(k))
     reuse = False
     for _round in range(LIMIT_ROUNDS):
         priority_step(
@@ -711,13 +715,14 @@ def clamp_errors(e, perr, rerr, ef, er, dmax, amax, out):
 
 
 @nb.njit(cache=True)
-def progress(perr, rerr, perr_t, rerr_t, ef):
-    """True when some effector's own error falls by more than the EFFECTOR_STALL fraction
-    (a small effector still converging counts, however large the others' errors are)."""
+def progress(perr, rerr, perr_t, rerr_t, ef, prm):
+    """True when some effector not yet within its tolerance sees its own error fall by
+    more than the EFFECTOR_STALL fraction (a small effector still converging counts,
+    however large the others' errors are; one already converged does not)."""
     for k in range(perr.shape[0]):
-        if (ef[k] & 1) and perr_t[k] < perr[k] * (1.0 - EFFECTOR_STALL):
+        if (ef[k] & 1) and perr[k] >= prm[Q_EPS] and perr_t[k] < perr[k] * (1.0 - EFFECTOR_STALL):
             return True
-        if (ef[k] & 2) and rerr_t[k] < rerr[k] * (1.0 - EFFECTOR_STALL):
+        if (ef[k] & 2) and rerr[k] >= prm[Q_AEPS] and rerr_t[k] < rerr[k] * (1.0 - EFFECTOR_STALL):
             return True
     return False
 
@@ -822,65 +827,94 @@ def pin_step(q, ws, sk, dofs, task, prm, J1, t3, dq1):
     m1 = task[8]
     qref = task[9]
     jacobian_of(ws, sk, dofs, task, True, J1, t3)
-    limited_step(q, J1, ws[8][:m1], m1, cols, lo, hi, sw, qref, prm, False, METHOD_PINV, 0.0, dq1)
+    k = cols.shape[0]
+    pins = (np.zeros((m1, m1)), np.zeros((m1, m1)), np.zeros((0, m1)), np.zeros(k))
+    e1 = ws[8][:m1]
+    limited_step(q, J1, e1, m1, cols, lo, hi, sw, qref, prm, False, METHOD_PINV, 0.0, dq1, pins)
 
 
 @nb.njit(cache=True)
-def search(q, qt, dq, alpha, phi, cur, tri, sk, dofs, task, prm, scratch):
-    """Line search along dq from q: halve alpha (up to 10 times) until the merit falls
-    (with real progress). Each trial pose gets one Newton correction of the pins first.
-    Returns (accepted, halvings, pin part, goal part, merit); the trial is in qt, tri."""
+def corrected_goal_merit(e, m1, CH):
+    """|e2 - CH e1|^2: to first order, the goals' squared (weighted) error once a Newton
+    step on the pins alone has taken their error e1 (rows 0..m1 of e) back; CH = X2 X1+
+    (from :func:`priority_step`)."""
+    s = 0.0
+    for i in range(e.shape[0] - m1):
+        t = e[m1 + i]
+        for j in range(m1):
+            t -= CH[i, j] * e[j]
+        s += t * t
+    return s
+
+
+@nb.njit(cache=True)
+def search(q, qt, dq, alpha, mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH):
+    """Line search along dq from q (merit parts mp, mg): halve alpha (up to 10 times)
+    until the merit falls (with real progress). A trial whose pins drifted is taken as it
+    is when :func:`corrected_goal_merit` says the goals gain once the pins are back (and
+    the drift is small against the goals' error); otherwise it gets one Newton correction
+    of the pins and is judged after it. Returns (accepted, halvings, pin part, goal part);
+    the trial is in qt, tri."""
     cols, _col_of_dof, lo, hi, _sw = dofs
-    ef, npins = task[1], task[7]
+    ef, npins, m1 = task[1], task[7], task[8]
     limits = prm[Q_LIMITS] > 0.0
     posture = prm[Q_POSTURE] > 0.0
     strict = prm[Q_STRICT] > 0.0
     soc = strict and npins > 0
     pin_merit = PIN_MERIT if strict else 1.0
+    phi = pin_merit * mp + mg
     band = prm[Q_PINTOL] * prm[Q_PINTOL]
+    mgc = corrected_goal_merit(cur[8], m1, CH) if soc else mg
     J1, t3, dq1 = scratch
     for half in range(11):
         set_trial(q, qt, dq, alpha, cols, lo, hi, limits)
         mpt, mgt, _mqt = evaluate(qt, sk, dofs, task, posture, tri)
         if soc and mpt > band:
+            if DRIFT_MERIT * mpt + mgt < DRIFT_MERIT * mp + mg and corrected_goal_merit(
+                tri[8], m1, CH
+            ) < mgc * (1.0 - STALL):
+                return True, half, mpt, mgt
             pin_step(qt, tri, sk, dofs, task, prm, J1, t3, dq1)
             set_trial(qt, qt, dq1, 1.0, cols, lo, hi, limits)
             mpt, mgt, _mqt = evaluate(qt, sk, dofs, task, posture, tri)
         phit = pin_merit * mpt + mgt
         if phit < phi and (
-            phit < phi * (1.0 - STALL) or progress(cur[9], cur[10], tri[9], tri[10], ef)
+            phit < phi * (1.0 - STALL) or progress(cur[9], cur[10], tri[9], tri[10], ef, prm)
         ):
-            return True, half, mpt, mgt, phit
+            return True, half, mpt, mgt
         alpha *= 0.5
-    return False, 10, 0.0, 0.0, phi
+    return False, 10, 0.0, 0.0
 
 
 @nb.njit(cache=True)
-def iterate(q, qt, phi, lm, cur, tri, sk, dofs, task, prm, work):
-    """One iteration: the prioritized, limited step toward clamped errors (or, when its
-    line search fails, the gradient step) and its line search; adapts the goals' LM
-    damping lm. Returns (accepted, pin part, goal part, merit, lm); the new pose is in
-    qt and tri."""
+def iterate(q, qt, mp, mg, lm, cur, tri, sk, dofs, task, prm, work):
+    """One iteration from q (merit parts mp, mg): the prioritized, limited step toward
+    clamped errors (or, when its line search fails, the gradient step) and its line
+    search; adapts the goals' LM damping lm. Returns (accepted, pin part, goal part, lm);
+    the new pose is in qt and tri."""
     kind = sk[2]
     cols, _col_of_dof, lo, hi, sw = dofs
     ef, er, m1, qref = task[1], task[2], task[8], task[9]
-    J, ec, dq, scratch = work
+    J, ec, dq, scratch, pins = work
     posture = prm[Q_POSTURE] > 0.0
     lm_min = LM_MIN * prm[Q_SIGMA0] * prm[Q_SIGMA0]
     jacobian_of(cur, sk, dofs, task, False, J, scratch[1])
     dmax = CLAMP_LENGTH * prm[Q_SIGMA0] * 10.0
     clamp_errors(cur[8], cur[9], cur[10], ef, er, dmax, CLAMP_ANGLE, ec)
     method = int(prm[Q_METHOD])
-    limited_step(q, J, ec, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, dq)
+    limited_step(q, J, ec, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, dq, pins)
     trust_region(dq, cols, kind, prm[Q_MAXANG])
-    ok, half, mp, mg, phit = search(
-        q, qt, dq, prm[Q_STEP], phi, cur, tri, sk, dofs, task, prm, scratch
+    CH = pins[2]
+    ok, half, mpt, mgt = search(
+        q, qt, dq, prm[Q_STEP], mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH
     )
     lm = max(lm / 3.0, lm_min) if ok and half == 0 else lm * 4.0 ** (half + 1)
     if not ok and gradient_step(J, cur[8], True, sw, dq):
         trust_region(dq, cols, kind, prm[Q_MAXANG])
-        ok, half, mp, mg, phit = search(q, qt, dq, 1.0, phi, cur, tri, sk, dofs, task, prm, scratch)
-    return ok, mp, mg, phit, lm
+        ok, half, mpt, mgt = search(
+            q, qt, dq, 1.0, mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH
+        )
+    return ok, mpt, mgt, lm
 
 
 @nb.njit(cache=True)
@@ -952,7 +986,9 @@ def body_solve(
     cur = work_set(ip.shape[0], q.shape[0], mrows, eb.shape[0])
     tri = work_set(ip.shape[0], q.shape[0], mrows, eb.shape[0])
     scratch = (np.zeros((m1, k)), np.zeros((3, 3)), np.zeros(k))
-    work = (np.zeros((mrows, k)), np.zeros(mrows), np.zeros(k), scratch)
+    m1e = m1 if prm[Q_STRICT] > 0.0 else 0
+    pins = (np.zeros((m1e, m1e)), np.zeros((m1e, m1e)), np.zeros((mrows - m1e, m1e)), np.zeros(k))
+    work = (np.zeros((mrows, k)), np.zeros(mrows), np.zeros(k), scratch, pins)
     fill_targets(q, sk, eb, ef, tp, tr, cur)
     if prm[Q_LIMITS] > 0.0:
         for c in range(k):
@@ -962,9 +998,6 @@ def body_solve(
     # a full step, up after a shortened one
     lm = max(prm[Q_DAMP] * prm[Q_DAMP], LM_MIN * prm[Q_SIGMA0] * prm[Q_SIGMA0])
     mp, mg, _mq = evaluate(q, sk, dofs, task, posture, cur)
-    # the merit the line search lowers: the pins first (strict); posture not at all (it
-    # moves only where the tasks leave freedom)
-    phi = (PIN_MERIT if soc else 1.0) * mp + mg
     hist[0] = math.sqrt(mp + mg)
     it = 0
     status = STATUS_MAX_ITERATIONS
@@ -974,16 +1007,29 @@ def body_solve(
     have_checkpoint = soc and pins_ok(cur[9], cur[10], ef, npins, prm)
     while it < int(prm[Q_MAXIT]) or done(cur[9], cur[10], ef, prm):
         if done(cur[9], cur[10], ef, prm):
-            status = STATUS_CONVERGED
-            break
-        ok, mp_t, mg_t, phi_t, lm = iterate(q, qt, phi, lm, cur, tri, sk, dofs, task, prm, work)
+            if not (soc and not pins_ok(cur[9], cur[10], ef, npins, prm)):
+                status = STATUS_CONVERGED
+                break
+            # pins that drifted within epsilon: made exact now, which moves the goals a
+            # little; the loop goes on if that took one out of its tolerance
+            qt[:] = q
+            cur, tri, mp, mg = polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch)
+            if pins_ok(cur[9], cur[10], ef, npins, prm):
+                checkpoint[:] = q
+                have_checkpoint = True
+            if done(cur[9], cur[10], ef, prm):
+                status = STATUS_CONVERGED
+                break
+            if it >= int(prm[Q_MAXIT]):
+                break
+        ok, mp_t, mg_t, lm = iterate(q, qt, mp, mg, lm, cur, tri, sk, dofs, task, prm, work)
         if not ok:
             status = STATUS_UNREACHABLE
             break
         for c in range(k):
             q[cols[c]] = qt[cols[c]]
         cur, tri = tri, cur
-        mp, mg, phi = mp_t, mg_t, phi_t
+        mp, mg = mp_t, mg_t
         it += 1
         hist[it] = math.sqrt(mp + mg)
         if soc and pins_ok(cur[9], cur[10], ef, npins, prm):
