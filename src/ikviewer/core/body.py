@@ -58,6 +58,7 @@ class BodySolver:
         self._bone_of: dict = {}
         self._prm_key: tuple | None = None
         self._rw_key: tuple | None = None
+        self._no_posture = np.zeros(skeleton.n_dofs)
 
     def columns_for(self, bones: Sequence[int]) -> np.ndarray:
         """(K,) int64 pose indices of the dofs that move for effectors on ``bones``."""
@@ -115,22 +116,21 @@ class BodySolver:
           effectors do not need are pulled toward it
         """
         sk = self.skeleton
-        o = _options(options, overrides)
-        q0 = sk.check_pose(pose)
-        if q0.ndim != 1:
-            raise InputError(f"pose must have shape ({sk.n_dofs},), got {q0.shape}")
-        if not np.isfinite(q0).all():
+        plain = type(options) is SolverOptions and not overrides
+        o = options if plain else _options(options, overrides)
+        q = np.array(sk.check_pose(pose), dtype=np.float64)
+        if q.ndim != 1:
+            raise InputError(f"pose must have shape ({sk.n_dofs},), got {q.shape}")
+        if not np.isfinite(q).all():
             raise InputError("pose holds NaN or infinite values")
-        q = np.array(q0, dtype=np.float64)
-        qref = np.zeros(sk.n_dofs)
+        qref = self._no_posture
         if posture is not None:
             qref = np.array(sk.check_pose(posture), dtype=np.float64)
             if qref.shape != (sk.n_dofs,) or not np.isfinite(qref).all():
                 raise InputError(f"posture must be a finite pose of shape ({sk.n_dofs},)")
-        effectors = list(effectors)
-        order, bones, flags, fill, npins = self._effector_bones(effectors)
+        order, bones, flags, fill, npins, tp, tr, weights = self._pack(effectors)
         cols, col_of_dof, anc, rows, sw, lo, hi, eb, ef = self._layout(bones, flags)
-        tp, tr, rw = self._targets(effectors, order, flags, rows)
+        rw = self._row_weights(flags, weights, rows)
         m1 = int(rows[npins])
         prm = self._params(o, posture is not None)
         # bits 2, 3: the kernel takes a pin's position / orientation from the start pose
@@ -151,74 +151,68 @@ class BodySolver:
             if status != K.STATUS_MAX_ITERATIONS or it >= o.max_iterations or n == 0:
                 break
         history = hist_parts[0] if len(hist_parts) == 1 else np.concatenate(hist_parts)
-        results = [None] * len(order)
-        names, word = sk.names, _STATUS[status]
-        perr, rerr = perr.tolist(), rerr.tolist()
-        for k, i in enumerate(order):
-            f, b, pe, re = flags[k], bones[k], perr[k], rerr[k]
-            ok = (not f & 1 or pe < o.epsilon) and (not f & 2 or re < o.angle_epsilon)
-            results[i] = EffectorResult(
-                names[b], effectors[i].kind, tp[k] if f & 1 else None,
-                tr[k] if f & 2 else None, ends[b], rots[b], pe if f & 1 else 0.0,
-                re if f & 2 else None, "converged" if ok else word,
-            )  # fmt: skip
-        return BodyResult(q, _STATUS[status], it, float(err), history, tuple(results))
+        word = _STATUS[status]
 
-    def _effector_bones(self, effectors):
-        """Effectors checked, pins first: (order, bones, flags, fill, npins) with fill
-        (E,) int64 the bits 4 (position) and 8 (orientation) of pins the kernel takes from
-        the start pose, or None."""
-        index = self._bone_of
-        bones, flags, pins, goals = [], [], [], []
+        def results() -> tuple[EffectorResult, ...]:
+            out: list = [None] * len(order)
+            names, pe_, re_ = sk.names, perr.tolist(), rerr.tolist()
+            for k, i in enumerate(order):
+                f, b, pe, re = flags[k], bones[k], pe_[k], re_[k]
+                ok = (not f & 1 or pe < o.epsilon) and (not f & 2 or re < o.angle_epsilon)
+                out[i] = EffectorResult(
+                    names[b], "pin" if k < npins else "goal", tp[k] if f & 1 else None,
+                    tr[k] if f & 2 else None, ends[b], rots[b], pe if f & 1 else 0.0,
+                    re if f & 2 else None, "converged" if ok else word,
+                )  # fmt: skip
+            return tuple(out)
+
+        return BodyResult(q, word, it, float(err), history, results)
+
+    def _pack(self, effectors):
+        """Effectors checked and packed, pins first: (order, bones, flags, fill, npins,
+        tp, tr, weights) with order the given index of each, flags bit 0 a position and
+        bit 1 an orientation goal, fill (E,) int64 the bits 4 (position) and 8
+        (orientation) of pins the kernel takes from the start pose (or None), tp (E, 3)
+        and tr (E, 3, 3) the goals (unset where there is none), weights ((wp, wo), ...)."""
+        pins, goals = [], []
         for i, e in enumerate(effectors):
-            flags.append(_flags(e))
-            b = index.get(e.bone)
-            if b is None:
-                b = self.skeleton.bone_index(e.bone)
-                if isinstance(e.bone, str):
-                    index[e.bone] = b
-            bones.append(b)
+            if type(e) is not Effector and not isinstance(e, Effector):
+                raise InputError(f"effectors must be Effector objects, got {type(e).__name__}")
             (pins if e.kind == "pin" else goals).append(i)
-        if len(set(bones)) != len(bones):
-            names = self.skeleton.names
-            b = next(b for b in bones if bones.count(b) > 1)
-            first, second = (i + 1 for i, x in enumerate(bones) if x == b)
-            raise InputError(f"bone {names[b]!r} is given twice (effectors {first} and {second})")
-        fill = None
-        for k, i in enumerate(pins):
-            e, f = effectors[i], flags[i]
-            bits = (4 if f & 1 and e.position is None else 0) | (
-                8 if f & 2 and e.orientation is None else 0
-            )
-            if bits:
-                if fill is None:
-                    fill = np.zeros(len(bones), dtype=np.int64)
-                fill[k] = bits
         order = pins + goals
-        return (
-            order,
-            tuple([bones[i] for i in order]),
-            tuple([flags[i] for i in order]),
-            fill,
-            len(pins),
-        )
-
-    def _targets(self, effectors, order, flags, rows):
-        """The goals packed in the kernel's order (pins first): tp (E, 3), tr (E, 3, 3)
-        (a pin's start-pose value left for the kernel to fill in; rows of effectors
-        without that goal unset), rw (M,) row weights (cached for the last weights)."""
-        n = len(order)
-        tp = np.zeros((n, 3))
-        tr = np.zeros((n, 3, 3))
-        weights = []
+        n, npins, index = len(order), len(pins), self._bone_of
+        tp, tr = np.zeros((n, 3)), np.zeros((n, 3, 3))
+        bones, flags, weights, fill = [], [], [], None
         for k, i in enumerate(order):
             e = effectors[i]
-            if e.position is not None:
-                tp[k] = e.position
-            if e.orientation is not None:
-                tr[k] = e.orientation
+            b = index.get(e.bone)
+            if b is None:
+                b = index[e.bone] = self.skeleton.bone_index(e.bone)
+            bones.append(b)
+            p, r = e.position, e.orientation
+            if p is not None:
+                tp[k] = p
+            if r is not None:
+                tr[k] = r
+            f = (p is not None) | (r is not None) << 1
+            if not f:  # a bare pin: it holds both where they are in the start pose
+                f = 3
+                if fill is None:
+                    fill = np.zeros(n, dtype=np.int64)
+                fill[k] = 12
+            flags.append(f)
             weights.append((e.position_weight, e.orientation_weight))
-        key = (flags, tuple(weights))
+        if len(set(bones)) != n:
+            b = next(b for b in bones if bones.count(b) > 1)
+            first, second = sorted(order[k] + 1 for k, x in enumerate(bones) if x == b)
+            raise InputError(
+                f"bone {self.skeleton.names[b]!r} is given twice (effectors {first} and {second})"
+            )
+        return order, tuple(bones), tuple(flags), fill, npins, tp, tr, tuple(weights)
+
+    def _row_weights(self, flags, weights, rows) -> np.ndarray:
+        """(M,) the task rows' weights (cached for the last flags and weights)."""
+        key = (flags, weights)
         if key != self._rw_key:
             rw = np.empty(int(rows[-1]))
             olen = ORIENTATION_LENGTH * self.height
@@ -230,7 +224,7 @@ class BodySolver:
                 if f & 2:
                     rw[r : r + 3] = wo * olen
             self._rw, self._rw_key = rw, key
-        return tp, tr, self._rw
+        return self._rw
 
     def _params(self, o: SolverOptions, posture: bool) -> np.ndarray:
         """The kernel's parameter vector (a fresh copy of the one cached for the last

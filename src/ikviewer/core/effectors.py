@@ -92,7 +92,6 @@ class EffectorResult:
     status: str
 
 
-@dataclass(eq=False, slots=True)
 class BodyResult:
     """What :func:`~ikviewer.core.body.solve_body` returns.
 
@@ -103,19 +102,36 @@ class BodyResult:
     - ``iterations``: accepted steps
     - ``error``: the weighted error of all effectors (sqrt of the sum of squares)
     - ``history``: (iterations + 1,) that error before each step and after the last
-    - ``effectors``: one :class:`EffectorResult` per effector, in the order given
+    - ``effectors``: one :class:`EffectorResult` per effector, in the order given (made
+      when first read: ``effectors`` may be a function that returns them)
     """
 
-    pose: np.ndarray
-    status: str
-    iterations: int
-    error: float
-    history: np.ndarray
-    effectors: tuple[EffectorResult, ...]
+    __slots__ = ("pose", "status", "iterations", "error", "history", "_effectors")
+
+    def __init__(self, pose, status, iterations, error, history, effectors) -> None:
+        self.pose: np.ndarray = pose
+        self.status: str = status
+        self.iterations: int = iterations
+        self.error: float = error
+        self.history: np.ndarray = history
+        self._effectors = effectors
+
+    @property
+    def effectors(self) -> tuple[EffectorResult, ...]:
+        e = self._effectors
+        if callable(e):
+            e = self._effectors = e()
+        return e
 
     @property
     def converged(self) -> bool:
         return self.status == "converged"
+
+    def __repr__(self) -> str:
+        return (
+            f"BodyResult(status={self.status!r}, iterations={self.iterations}, "
+            f"error={self.error!r}, effectors={list(self.effectors)!r})"
+        )
 
 
 def check_position(value, what: str) -> np.ndarray:
