@@ -42,16 +42,22 @@ EFFECTOR_STALL = 1e-3
 #: weight of the pins' squared error in the merit the line search lowers
 PIN_MERIT = 1e8
 #: a trial whose pins drifted may be taken as it is (the next step's first level takes
-#: the drift back) when its goals' error, predicted after that, falls with real progress
-#: and this many times its pins' squared error plus its goals' still falls
+#: the drift back) when its goals' squared error, predicted after that, falls by at least
+#: the fraction CHEAP_GAIN (a real step, not the creep near a goal out of reach, where
+#: the first-order prediction is not to be trusted) and DRIFT_MERIT times its pins'
+#: squared error plus its goals' still falls
+CHEAP_GAIN = 0.25
 DRIFT_MERIT = 100.0
 #: pin-only Newton corrections that end every call at most (pins exact on return)
 PIN_POLISH = 6
 #: a step aims at most this far (x height) and this many radians toward each goal
-CLAMP_LENGTH = 0.1
-CLAMP_ANGLE = 1.0
+CLAMP_LENGTH = 0.2
+CLAMP_ANGLE = 2.0
 #: the goals' smallest Levenberg-Marquardt damping, x (0.1 x height)^2
 LM_MIN = 1e-8
+#: the goals' damping falls by this after a full step and grows by LM_UP per halving
+LM_DOWN = 30.0
+LM_UP = 4.0
 #: rounds of "a dof at its limit leaves the problem, re-solve" per iteration
 LIMIT_ROUNDS = 8
 #: fast-math flags of the small dense products: reordered sums (vectorized) and fused
@@ -851,8 +857,8 @@ def corrected_goal_merit(e, m1, CH):
 def search(q, qt, dq, alpha, mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH):
     """Line search along dq from q (merit parts mp, mg): halve alpha (up to 10 times)
     until the merit falls (with real progress). A trial whose pins drifted is taken as it
-    is when :func:`corrected_goal_merit` says the goals gain once the pins are back (and
-    the drift is small against the goals' error); otherwise it gets one Newton correction
+    is when :func:`corrected_goal_merit` says the goals gain much once the pins are back
+    (and the drift is small against the goals' error); otherwise it gets one Newton correction
     of the pins and is judged after it. Returns (accepted, halvings, pin part, goal part);
     the trial is in qt, tri."""
     cols, _col_of_dof, lo, hi, _sw = dofs
@@ -872,7 +878,7 @@ def search(q, qt, dq, alpha, mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH)
         if soc and mpt > band:
             if DRIFT_MERIT * mpt + mgt < DRIFT_MERIT * mp + mg and corrected_goal_merit(
                 tri[8], m1, CH
-            ) < mgc * (1.0 - STALL):
+            ) < mgc * (1.0 - CHEAP_GAIN):
                 return True, half, mpt, mgt
             pin_step(qt, tri, sk, dofs, task, prm, J1, t3, dq1)
             set_trial(qt, qt, dq1, 1.0, cols, lo, hi, limits)
@@ -908,7 +914,7 @@ def iterate(q, qt, mp, mg, lm, cur, tri, sk, dofs, task, prm, work):
     ok, half, mpt, mgt = search(
         q, qt, dq, prm[Q_STEP], mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH
     )
-    lm = max(lm / 3.0, lm_min) if ok and half == 0 else lm * 4.0 ** (half + 1)
+    lm = max(lm / LM_DOWN, lm_min) if ok and half == 0 else lm * LM_UP ** (half + 1)
     if not ok and gradient_step(J, cur[8], True, sw, dq):
         trust_region(dq, cols, kind, prm[Q_MAXANG])
         ok, half, mpt, mgt = search(
