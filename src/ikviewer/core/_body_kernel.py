@@ -34,6 +34,8 @@ from ._kernels import bone_step, rotate_right_cs
 ) = range(14)
 Q_SIZE = 14
 STATUS_CONVERGED, STATUS_UNREACHABLE, STATUS_MAX_ITERATIONS = 0, 1, 2
+#: the start pose holds NaN or infinite values (nothing was done)
+STATUS_NOT_FINITE = 3
 METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = 0, 1, 2
 #: a step that lowers the merit by less than STALL, and every effector's own error by less
 #: than EFFECTOR_STALL (fractions), counts as no progress
@@ -995,6 +997,9 @@ def body_solve(
     m1e = m1 if prm[Q_STRICT] > 0.0 else 0
     pins = (np.zeros((m1e, m1e)), np.zeros((m1e, m1e)), np.zeros((mrows - m1e, m1e)), np.zeros(k))
     work = (np.zeros((mrows, k)), np.zeros(mrows), np.zeros(k), scratch, pins)
+    for d in range(q.shape[0]):
+        if not math.isfinite(q[d]):
+            return STATUS_NOT_FINITE, 0, math.nan, cur[3], cur[1], cur[9], cur[10]
     fill_targets(q, sk, eb, ef, tp, tr, cur)
     if prm[Q_LIMITS] > 0.0:
         for c in range(k):

@@ -12,6 +12,7 @@ from __future__ import annotations
 import threading
 import weakref
 from collections.abc import Sequence
+from functools import partial
 
 import numpy as np
 
@@ -86,13 +87,16 @@ class BodySolver:
         anc = np.zeros((len(bones), sk.n_bones), dtype=np.uint8)
         for k, b in enumerate(bones):
             anc[k, sk.ancestors(b)] = 1
-        rows = np.cumsum([0] + [3 * ((f & 1) + (f >> 1)) for f in flags])
+        rows = np.cumsum([0] + [3 * ((f & 1) + (f >> 1)) for f in flags]).astype(np.int64)
         sw = np.sqrt(dof_weights(sk, cols, self.weights))
         lo = np.ascontiguousarray(sk.limits[cols, 0])
         hi = np.ascontiguousarray(sk.limits[cols, 1])
         eb = np.array(bones, dtype=np.int64)
         ef = np.array(flags, dtype=np.int64)
-        self._lay = (cols, col_of_dof, anc, rows.astype(np.int64), sw, lo, hi, eb, ef)
+        # rows as a list (offsets of each effector's rows and their count) and as the
+        # kernel's (E,) first rows
+        er = rows[:-1]
+        self._lay = (cols, col_of_dof, anc, rows.tolist(), er, sw, lo, hi, eb, ef)
         self._layout_key = key
         return self._lay
 
@@ -121,17 +125,15 @@ class BodySolver:
         q = np.array(sk.check_pose(pose), dtype=np.float64)
         if q.ndim != 1:
             raise InputError(f"pose must have shape ({sk.n_dofs},), got {q.shape}")
-        if not np.isfinite(q).all():
-            raise InputError("pose holds NaN or infinite values")
         qref = self._no_posture
         if posture is not None:
             qref = np.array(sk.check_pose(posture), dtype=np.float64)
             if qref.shape != (sk.n_dofs,) or not np.isfinite(qref).all():
                 raise InputError(f"posture must be a finite pose of shape ({sk.n_dofs},)")
         order, bones, flags, fill, npins, tp, tr, weights = self._pack(effectors)
-        cols, col_of_dof, anc, rows, sw, lo, hi, eb, ef = self._layout(bones, flags)
+        cols, col_of_dof, anc, rows, er, sw, lo, hi, eb, ef = self._layout(bones, flags)
         rw = self._row_weights(flags, weights, rows)
-        m1 = int(rows[npins])
+        m1 = rows[npins]
         prm = self._params(o, posture is not None)
         # bits 2, 3: the kernel takes a pin's position / orientation from the start pose
         ef = ef | fill if fill is not None else ef
@@ -142,9 +144,11 @@ class BodySolver:
             hist = np.empty(chunk + 1)
             args = (
                 q, self._ip, self._fp, self._kind, cols, col_of_dof, lo, hi, sw,
-                eb, ef, rows[:-1], rw, tp, tr, anc, npins, m1, qref, prm, hist,
+                eb, ef, er, rw, tp, tr, anc, npins, m1, qref, prm, hist,
             )  # fmt: skip
             status, n, err, ends, rots, perr, rerr = _call(args)
+            if status == K.STATUS_NOT_FINITE:
+                raise InputError("pose holds NaN or infinite values")
             ef = ef & 3
             hist_parts.append(hist[: n + 1] if not hist_parts else hist[1 : n + 1])
             it += n
@@ -152,20 +156,10 @@ class BodySolver:
                 break
         history = hist_parts[0] if len(hist_parts) == 1 else np.concatenate(hist_parts)
         word = _STATUS[status]
-
-        def results() -> tuple[EffectorResult, ...]:
-            out: list = [None] * len(order)
-            names, pe_, re_ = sk.names, perr.tolist(), rerr.tolist()
-            for k, i in enumerate(order):
-                f, b, pe, re = flags[k], bones[k], pe_[k], re_[k]
-                ok = (not f & 1 or pe < o.epsilon) and (not f & 2 or re < o.angle_epsilon)
-                out[i] = EffectorResult(
-                    names[b], "pin" if k < npins else "goal", tp[k] if f & 1 else None,
-                    tr[k] if f & 2 else None, ends[b], rots[b], pe if f & 1 else 0.0,
-                    re if f & 2 else None, "converged" if ok else word,
-                )  # fmt: skip
-            return tuple(out)
-
+        results = partial(
+            _effector_results, sk.names, order, bones, flags, npins, tp, tr, ends, rots, perr,
+            rerr, o.epsilon, o.angle_epsilon, word,
+        )  # fmt: skip
         return BodyResult(q, word, it, float(err), history, results)
 
     def _pack(self, effectors):
@@ -173,7 +167,7 @@ class BodySolver:
         tp, tr, weights) with order the given index of each, flags bit 0 a position and
         bit 1 an orientation goal, fill (E,) int64 the bits 4 (position) and 8
         (orientation) of pins the kernel takes from the start pose (or None), tp (E, 3)
-        and tr (E, 3, 3) the goals (unset where there is none), weights ((wp, wo), ...)."""
+        and tr (E, 3, 3) the goals (unset where there is none), weights (wp, wo, wp, ...)."""
         pins, goals = [], []
         for i, e in enumerate(effectors):
             if type(e) is not Effector and not isinstance(e, Effector):
@@ -201,7 +195,7 @@ class BodySolver:
                     fill = np.zeros(n, dtype=np.int64)
                 fill[k] = 12
             flags.append(f)
-            weights.append((e.position_weight, e.orientation_weight))
+            weights += (e.position_weight, e.orientation_weight)
         if len(set(bones)) != n:
             b = next(b for b in bones if bones.count(b) > 1)
             first, second = sorted(order[k] + 1 for k, x in enumerate(bones) if x == b)
@@ -216,7 +210,8 @@ class BodySolver:
         if key != self._rw_key:
             rw = np.empty(int(rows[-1]))
             olen = ORIENTATION_LENGTH * self.height
-            for k, (f, (wp, wo)) in enumerate(zip(flags, weights, strict=True)):
+            for k, f in enumerate(flags):
+                wp, wo = weights[2 * k], weights[2 * k + 1]
                 r = int(rows[k])
                 if f & 1:
                     rw[r : r + 3] = wp
@@ -283,6 +278,23 @@ class BodySolver:
             np.ones(cols.size), jac, np.zeros((3, 3)),
         )  # fmt: skip
         return jac
+
+
+def _effector_results(
+    names, order, bones, flags, npins, tp, tr, ends, rots, perr, rerr, eps, aeps, word
+) -> tuple[EffectorResult, ...]:
+    """The per-effector results of a solve, in the order the effectors were given."""
+    out: list = [None] * len(order)
+    pe_, re_ = perr.tolist(), rerr.tolist()
+    for k, i in enumerate(order):
+        f, b, pe, re = flags[k], bones[k], pe_[k], re_[k]
+        ok = (not f & 1 or pe < eps) and (not f & 2 or re < aeps)
+        out[i] = EffectorResult(
+            names[b], "pin" if k < npins else "goal", tp[k] if f & 1 else None,
+            tr[k] if f & 2 else None, ends[b], rots[b], pe if f & 1 else 0.0,
+            re if f & 2 else None, "converged" if ok else word,
+        )  # fmt: skip
+    return tuple(out)
 
 
 def _options(options, overrides) -> SolverOptions:
