@@ -75,9 +75,10 @@ class BodySolver:
             cols += [d for d in range(start, start + int(sk.dof_count[b])) if sk.dof_kind[d] < 3]
         return np.array(cols, dtype=np.int64)
 
-    def _layout(self, bones: tuple[int, ...], flags: tuple[int, ...]):
-        """Index arrays for these effector bones and goal kinds (cached for the last)."""
-        key = (bones, flags)
+    def _layout(self, bones: tuple[int, ...], flags: tuple[int, ...], bare: int):
+        """Index arrays for these effector bones and goal kinds (cached for the last);
+        ``bare``: bit k set for a pin k that holds its start-pose values."""
+        key = (bones, flags, bare)
         if key == self._layout_key:
             return self._lay
         sk = self.skeleton
@@ -93,10 +94,12 @@ class BodySolver:
         hi = np.ascontiguousarray(sk.limits[cols, 1])
         eb = np.array(bones, dtype=np.int64)
         ef = np.array(flags, dtype=np.int64)
+        # bits 2, 3: the kernel takes a pin's position / orientation from the start pose
+        ef0 = ef | np.array([12 * (bare >> k & 1) for k in range(len(flags))], dtype=np.int64)
         # rows as a list (offsets of each effector's rows and their count) and as the
         # kernel's (E,) first rows
         er = rows[:-1]
-        self._lay = (cols, col_of_dof, anc, rows.tolist(), er, sw, lo, hi, eb, ef)
+        self._lay = (cols, col_of_dof, anc, rows.tolist(), er, sw, lo, hi, eb, ef0, ef)
         self._layout_key = key
         return self._lay
 
@@ -130,14 +133,12 @@ class BodySolver:
             qref = np.array(sk.check_pose(posture), dtype=np.float64)
             if qref.shape != (sk.n_dofs,) or not np.isfinite(qref).all():
                 raise InputError(f"posture must be a finite pose of shape ({sk.n_dofs},)")
-        order, bones, flags, fill, npins, tp, tr, weights = self._pack(effectors)
-        cols, col_of_dof, anc, rows, er, sw, lo, hi, eb, ef = self._layout(bones, flags)
+        order, bones, flags, bare, npins, tp, tr, weights = self._pack(effectors)
+        cols, col_of_dof, anc, rows, er, sw, lo, hi, eb, ef, ef1 = self._layout(bones, flags, bare)
         rw = self._row_weights(flags, weights, rows)
         m1 = rows[npins]
         prm = self._params(o, posture is not None)
-        # bits 2, 3: the kernel takes a pin's position / orientation from the start pose
-        ef = ef | fill if fill is not None else ef
-        hist_parts, it, status = [], 0, K.STATUS_MAX_ITERATIONS
+        hist_parts, it = [], 0
         while True:
             chunk = min(o.max_iterations - it, 512)
             prm[K.Q_MAXIT] = chunk
@@ -149,12 +150,17 @@ class BodySolver:
             status, n, err, ends, rots, perr, rerr = _call(args)
             if status == K.STATUS_NOT_FINITE:
                 raise InputError("pose holds NaN or infinite values")
-            ef = ef & 3
-            hist_parts.append(hist[: n + 1] if not hist_parts else hist[1 : n + 1])
             it += n
-            if status != K.STATUS_MAX_ITERATIONS or it >= o.max_iterations or n == 0:
+            if not hist_parts and (
+                status != K.STATUS_MAX_ITERATIONS or it >= o.max_iterations or n == 0
+            ):
+                history = hist[: n + 1]  # the usual case: one call did it all
                 break
-        history = hist_parts[0] if len(hist_parts) == 1 else np.concatenate(hist_parts)
+            hist_parts.append(hist[: n + 1] if not hist_parts else hist[1 : n + 1])
+            ef = ef1  # pins keep the goals the first call took from the start pose
+            if status != K.STATUS_MAX_ITERATIONS or it >= o.max_iterations or n == 0:
+                history = np.concatenate(hist_parts)
+                break
         word = _STATUS[status]
         results = partial(
             _effector_results, sk.names, order, bones, flags, npins, tp, tr, ends, rots, perr,
@@ -163,10 +169,10 @@ class BodySolver:
         return BodyResult(q, word, it, float(err), history, results)
 
     def _pack(self, effectors):
-        """Effectors checked and packed, pins first: (order, bones, flags, fill, npins,
+        """Effectors checked and packed, pins first: (order, bones, flags, bare, npins,
         tp, tr, weights) with order the given index of each, flags bit 0 a position and
-        bit 1 an orientation goal, fill (E,) int64 the bits 4 (position) and 8
-        (orientation) of pins the kernel takes from the start pose (or None), tp (E, 3)
+        bit 1 an orientation goal, bare bit k set for a pin k that holds its start-pose
+        position and orientation, tp (E, 3)
         and tr (E, 3, 3) the goals (unset where there is none), weights (wp, wo, wp, ...)."""
         pins, goals = [], []
         for i, e in enumerate(effectors):
@@ -176,7 +182,7 @@ class BodySolver:
         order = pins + goals
         n, npins, index = len(order), len(pins), self._bone_of
         tp, tr = np.zeros((n, 3)), np.zeros((n, 3, 3))
-        bones, flags, weights, fill = [], [], [], None
+        bones, flags, weights, bare = [], [], [], 0
         for k, i in enumerate(order):
             e = effectors[i]
             b = index.get(e.bone)
@@ -191,9 +197,7 @@ class BodySolver:
             f = (p is not None) | (r is not None) << 1
             if not f:  # a bare pin: it holds both where they are in the start pose
                 f = 3
-                if fill is None:
-                    fill = np.zeros(n, dtype=np.int64)
-                fill[k] = 12
+                bare |= 1 << k
             flags.append(f)
             weights += (e.position_weight, e.orientation_weight)
         if len(set(bones)) != n:
@@ -202,7 +206,7 @@ class BodySolver:
             raise InputError(
                 f"bone {self.skeleton.names[b]!r} is given twice (effectors {first} and {second})"
             )
-        return order, tuple(bones), tuple(flags), fill, npins, tp, tr, tuple(weights)
+        return order, tuple(bones), tuple(flags), bare, npins, tp, tr, tuple(weights)
 
     def _row_weights(self, flags, weights, rows) -> np.ndarray:
         """(M,) the task rows' weights (cached for the last flags and weights)."""
