@@ -689,14 +689,21 @@ def merits(e, m1, q, qref, cols, sw, posture):
 
 
 @nb.njit(cache=True)
-def done(perr, rerr, ef, prm):
-    """True when every effector is within epsilon (position) and angle epsilon."""
-    for k in range(perr.shape[0]):
-        if (ef[k] & 1) and not perr[k] < prm[Q_EPS]:
+def within(perr, rerr, ef, n, tol, atol):
+    """True when each of the first n effectors is within tol (position, length) and atol
+    (orientation, radians) of the goals it has."""
+    for k in range(n):
+        if (ef[k] & 1) and not perr[k] < tol:
             return False
-        if (ef[k] & 2) and not rerr[k] < prm[Q_AEPS]:
+        if (ef[k] & 2) and not rerr[k] < atol:
             return False
     return True
+
+
+@nb.njit(cache=True)
+def done(perr, rerr, ef, prm):
+    """True when every effector is within epsilon (position) and angle epsilon."""
+    return within(perr, rerr, ef, perr.shape[0], prm[Q_EPS], prm[Q_AEPS])
 
 
 @nb.njit(cache=True)
@@ -738,12 +745,7 @@ def progress(perr, rerr, perr_t, rerr_t, ef, prm):
 @nb.njit(cache=True)
 def pins_ok(perr, rerr, ef, npins, prm):
     """True when every pin is within the pin tolerance."""
-    for k in range(npins):
-        if (ef[k] & 1) and not perr[k] < prm[Q_PINTOL]:
-            return False
-        if (ef[k] & 2) and not rerr[k] < prm[Q_PINATOL]:
-            return False
-    return True
+    return within(perr, rerr, ef, npins, prm[Q_PINTOL], prm[Q_PINATOL])
 
 
 @nb.njit(cache=True)

@@ -263,22 +263,17 @@ class BodySolver:
         for e in effectors:
             bones.append(sk.bone_index(e.bone))
             flags.append(_flags(e))
-        cols = self.columns_for(bones)
-        col_of_dof = np.full(sk.n_dofs, -1, dtype=np.int64)
-        col_of_dof[cols] = np.arange(cols.size)
-        anc = np.zeros((len(bones), sk.n_bones), dtype=np.uint8)
-        for k, b in enumerate(bones):
-            anc[k, sk.ancestors(b)] = 1
-        rows = np.cumsum([0] + [3 * ((f & 1) + (f >> 1)) for f in flags]).astype(np.int64)
+        lay = self._layout(tuple(bones), tuple(flags), 0)
+        cols, col_of_dof, anc, rows, er, _sw, _lo, _hi, eb, _ef0, ef = lay
+        m = rows[-1]
         nb_ = sk.n_bones
         a, g = np.zeros((nb_, 3, 3)), np.zeros((nb_, 3, 3))
         s, e = np.zeros((nb_, 3)), np.zeros((nb_, 3))
         cs = np.zeros((sk.n_dofs, 2))
         K.fk_all(q, self._ip, self._fp, self._kind, a, g, s, e, np.zeros((3, 3)), cs)
-        jac = np.zeros((int(rows[-1]), cols.size))
+        jac = np.zeros((m, cols.size))
         K.body_jacobian(
-            cs, a, s, e, self._ip, self._kind, col_of_dof, np.array(bones, dtype=np.int64),
-            np.array(flags, dtype=np.int64), rows[:-1], np.ones(int(rows[-1])), anc,
+            cs, a, s, e, self._ip, self._kind, col_of_dof, eb, ef, er, np.ones(m), anc,
             np.ones(cols.size), jac, np.zeros((3, 3)),
         )  # fmt: skip
         return jac
