@@ -13,7 +13,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ._kernels import bone_step, rotate_right_cs
+from ._kernels import bone_step, cholesky_substitute, rotate_right_cs
 
 # indices into the float parameter vector
 (
@@ -291,16 +291,7 @@ def chol_solve(a, damp2, b, x):
             for k in range(j):
                 t -= L[i, k] * L[j, k]
             L[i, j] = t / d
-    for i in range(m):
-        t = b[i]
-        for k in range(i):
-            t -= L[i, k] * x[k]
-        x[i] = t / L[i, i]
-    for i in range(m - 1, -1, -1):
-        t = x[i]
-        for k in range(i + 1, m):
-            t -= L[k, i] * x[k]
-        x[i] = t / L[i, i]
+    cholesky_substitute(L, b, x)
     return True
 
 

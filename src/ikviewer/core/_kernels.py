@@ -67,6 +67,23 @@ def mat3_mul(a, b, out):
 
 
 @nb.njit(cache=True, inline="always")
+def cholesky_substitute(L, b, x):
+    """x <- (L L^T)^-1 b for the lower-triangular Cholesky factor in L (its upper part
+    is not read): a forward then a back substitution."""
+    m = b.shape[0]
+    for i in range(m):
+        t = b[i]
+        for k in range(i):
+            t -= L[i, k] * x[k]
+        x[i] = t / L[i, i]
+    for i in range(m - 1, -1, -1):
+        t = x[i]
+        for k in range(i + 1, m):
+            t -= L[k, i] * x[k]
+        x[i] = t / L[i, i]
+
+
+@nb.njit(cache=True, inline="always")
 def bone_step(i, q, ip, fp, kind, gparent, sparent, m, a, g, s, e, cs):
     """One bone of the FK pass.
 

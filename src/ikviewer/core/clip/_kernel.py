@@ -16,7 +16,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .._kernels import bone_step
+from .._kernels import bone_step, cholesky_substitute
 
 # params vector layout
 P_TOL, P_TOL_ORI, P_MAXIT, P_DAMP, P_MAXSTEP, P_ORI_SCALE = 0, 1, 2, 3, 4, 5
@@ -94,16 +94,7 @@ def cholesky_solve(A, b, x):
                 A[i, i] = math.sqrt(s) if s > 1e-300 else 1e-150
             else:
                 A[i, j] = s / A[j, j]
-    for i in range(n):
-        s = b[i]
-        for k in range(i):
-            s -= A[i, k] * x[k]
-        x[i] = s / A[i, i]
-    for i in range(n - 1, -1, -1):
-        s = x[i]
-        for k in range(i + 1, n):
-            s -= A[k, i] * x[k]
-        x[i] = s / A[i, i]
+    cholesky_substitute(A, b, x)
 
 
 @nb.njit(cache=True)
