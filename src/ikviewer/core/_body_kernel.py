@@ -1011,7 +1011,7 @@ def body_solve(
     have_checkpoint = soc and pins_ok(cur[9], cur[10], ef, npins, prm)
     while it < int(prm[Q_MAXIT]) or done(cur[9], cur[10], ef, prm):
         if done(cur[9], cur[10], ef, prm):
-            if not (soc and not pins_ok(cur[9], cur[10], ef, npins, prm)):
+            if not soc or pins_ok(cur[9], cur[10], ef, npins, prm):
                 status = STATUS_CONVERGED
                 break
             # pins that drifted within epsilon: made exact now, which moves the goals a
