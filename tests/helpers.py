@@ -140,3 +140,13 @@ def run_in_window(app, test) -> dict:
     out: dict = {}
     app.run_test(lambda a, ctx: test(a, ctx, out))
     return out
+
+
+def wait_for(ctx, cond, frames: int = 600) -> bool:
+    """Yield window frames (Test Engine ``ctx``) until ``cond()`` holds, at most
+    ``frames``; returns whether it held."""
+    for _ in range(frames):
+        if cond():
+            return True
+        ctx.yield_()
+    return bool(cond())

@@ -18,7 +18,7 @@ from ikviewer.app.layout import (  # noqa: E402
     panel_width_limits,
 )
 from ikviewer.app.presenter import UiFacts, covered_rects, panels_due  # noqa: E402
-from ikviewer.app.widgets import plot_axes  # noqa: E402
+from ikviewer.app.widgets import plot_axes, tick_labels  # noqa: E402
 from ikviewer.core.camera import OrbitCamera  # noqa: E402
 
 
@@ -108,6 +108,11 @@ def test_the_plot_of_a_zero_iteration_solve_has_sane_axes():
     assert x1 > x0 and y0 >= 1e-12 and y1 / y0 >= 10
 
 
+def test_an_error_of_zero_is_labelled_0_not_1e_12():
+    _, (y0, y1), ticks = plot_axes([0.0, 0.0])
+    assert tick_labels(ticks) == ["0"] and y0 <= ticks[0] <= y1
+
+
 def test_an_error_within_one_decade_still_gets_tick_labels():
     _, (y0, y1), ticks = plot_axes([0.5, 0.4, 0.31])
     inside = [t for t in ticks if y0 <= t <= y1]
@@ -132,6 +137,24 @@ def test_a_save_path_gets_its_suffix_once():
     assert with_suffix("save_pose", "/x/pose") == "/x/pose.amc"
     assert with_suffix("save_pose", "/x/POSE.AMC") == "/x/POSE.AMC"
     assert with_suffix("open", "/x/a") == "/x/a"
+
+
+def test_a_save_name_of_any_kind_the_dialog_offers_is_kept():
+    """``NAME.bvh`` typed, or a bare name with the BVH filter chosen (ImFileDialog adds
+    the filter's suffix), is saved as BVH, never as ``NAME.bvh.amc``; in every save
+    dialog of a motion (pose, motion with IK, edited clip)."""
+    for action in ("save_pose", "save_motion", "save_clip"):
+        assert with_suffix(action, "/x/walk.bvh") == "/x/walk.bvh"
+        assert with_suffix(action, "/x/WALK.BVH") == "/x/WALK.BVH"
+        assert with_suffix(action, "/x/walk") == "/x/walk.amc"
+        assert "*.bvh *.BVH" in native_filters(action)
+
+
+def test_the_imgui_filter_shows_each_kind_once_without_its_braces():
+    """ImFileDialog shows what follows the last ``}`` as one more filter: the string
+    ends with every file, so no kind is shown twice with "{.bvh,.BVH}" in its name."""
+    for action in ("save_pose", "save_motion", "save_clip", "screenshot", "open"):
+        assert imgui_filter(action).endswith("},.*")
 
 
 # --------------------------------------------------------------------- panel plan

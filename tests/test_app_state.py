@@ -477,3 +477,25 @@ def test_the_viewer_reaches_the_pose_the_api_gives_for_the_same_chain_and_target
         start_pose, target, **SolverOptions().solve_kwargs()
     )
     assert np.allclose(state.pose, api.pose)
+
+
+def test_a_motion_opened_with_effectors_starts_from_its_own_first_frame(data_file):
+    """The correction the effectors carried from frame to frame on the motion shown
+    before is not put on the new motion's frame 0 (it knotted the body until a step)."""
+    from ikviewer.app.document import load_motion_file, state_from_files
+    from ikviewer.app.effector_edits import apply_preset
+
+    st = state_from_files(data_file("skeleton.asf"), data_file("walk.amc"))
+    apply_preset(st, "pin both feet")
+    for f in range(0, 120, 10):  # play: the feet stay pinned, the correction grows
+        st.show_frame(f)
+        st.solve_until_done(50)
+    specs = st.effectors.items
+    assert load_motion_file(st, data_file("running.amc"))
+    st.solve_until_done(50)
+    fresh = state_from_files(data_file("skeleton.asf"), data_file("running.amc"))
+    fresh.effectors.items = specs
+    fresh.effectors.set_root(st.effectors.root)
+    fresh.touch()
+    fresh.solve_until_done(50)
+    assert np.allclose(st.pose, fresh.pose, atol=1e-6)

@@ -8,6 +8,7 @@ Every window test runs the real runner, the real moderngl renderer and the real 
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -441,6 +442,25 @@ def test_drop_files_load_in_background_and_play(app, data_file, tmp_path):
     assert out["recent"][:2] == [str(amc.resolve()), str(asf.resolve())]
 
 
+def test_a_motion_dropped_before_its_skeleton_loads_onto_that_skeleton(app, data_file):
+    """File managers send a drop in alphabetical order (``01_01.amc`` before ``01.asf``
+    here, as ``jump.amc`` before ``nycu_skeleton.asf``): the skeleton opens first."""
+    asf, amc = data_file("01.asf"), data_file("01_01.amc")
+
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        st = app.state
+        app.on_glfw_drop(app.window, [str(amc), str(asf)])
+        wait_for(ctx, lambda: st.motion_path == str(amc) or (st.error and st.busy is None), 900)
+        out["files"] = (st.skeleton_path, st.motion_path)
+        out["frames"] = st.motion.n_frames
+        out["error"] = st.error
+
+    out = run(app, test)
+    assert out["error"] is None
+    assert out["files"] == (str(asf), str(amc)) and out["frames"] == 2751
+
+
 def test_bad_file_shows_the_error_and_the_app_keeps_running(app, tmp_path):
     bad = tmp_path / "broken.asf"
     bad.write_text(":version 1.10\n:units\n  length many\n")
@@ -845,7 +865,7 @@ def slider_controls(st):
         (r"IK/iterations\/frame", lambda: st.iterations_per_frame, 1, 200, False),
         (r"IK/iterations\/solve", lambda: o().max_iterations, 1, 1000, False),
         ("IK/cutoff", lambda: o().cutoff, 1e-8, 0.5, True),
-        ("IK/max angle", lambda: o().max_angle, 0.01, 3.14, False),
+        ("IK/max angle", lambda: o().max_angle, math.radians(0.5), math.pi, False),
         ("IK/damping", lambda: o().damping, 1e-4, 10.0, True),
         ("Playback/speed", lambda: st.clock.speed, 0.05, 4.0, True),
         ("Playback/##frame", lambda: st.clock.frame, 0, st.clock.n_frames - 1, False),
@@ -881,6 +901,19 @@ def test_every_slider_moves_a_little_with_a_small_drag_and_stays_in_range(wave_a
 
 def stretch(st):
     st.set_target(st.end_position + [3 * st.size, 0.0, 0.0])
+
+
+def test_max_angle_is_typed_in_degrees_as_on_the_command_line(app):
+    """``solve --max-angle 30`` is 30 degrees: so is 30 typed into the panel's slider."""
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        ctx.item_input_value("IK/max angle", 30.0)
+        ctx.yield_()
+        out["max_angle"] = app.state.options.max_angle
+
+    out = run(app, test)
+    assert out["max_angle"] == pytest.approx(math.radians(30.0), rel=1e-6)
 
 
 def test_reset_pose_button_gets_out_of_a_stretched_pose(app):

@@ -243,3 +243,52 @@ def test_a_keyframe_dragged_on_the_timeline_moves_to_another_frame(app):
 
     out = run(app, test)
     assert out["keys"] == [25] and out["range"] == (0, 60)
+
+
+def test_a_keyframed_bar_moved_on_the_timeline_keeps_its_keys_and_undoes_in_one_step(app):
+    from imgui_bundle import imgui
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        clip, st = app.clip, app.state
+        st.show_frame(10)
+        ctx.item_click("Playback/Add")  # frames 10-70
+        for f in (20, 50):
+            st.show_frame(f)
+            ctx.item_click("Playback/Key")
+        ctx.yield_()
+        c = clip.constraints[0]
+        out["before"] = (c.start, c.end, [k.frame for k in c.keys])
+        rect = ctx.item_info("Playback/##timeline").rect_full
+        axis = FrameAxis(rect.min.x + LABEL_WIDTH, rect.max.x, clip.n_frames)
+        row = [r for r, (kind, _) in enumerate(rows_of(clip)) if kind == "constraint"][0]
+        y = rect.min.y + (row + 0.5) * ROW_HEIGHT
+        x = axis.x_of(35.5)  # the bar's body, away from both keys
+        ctx.mouse_move_to_pos((x, y))
+        ctx.mouse_down(0)
+        for k in (1, 2, 3):  # a drag over several frames
+            ctx.mouse_move_to_pos((x + k * 10 * axis.pixels_per_frame, y))
+            ctx.yield_()
+        ctx.mouse_up(0)
+        ctx.yield_()
+        c = clip.constraints[0]
+        out["moved"] = (c.start, c.end, [k.frame for k in c.keys])
+        ctx.mouse_move_to_pos((300, 200))
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.z)
+        ctx.yield_()
+        c = clip.constraints[0]
+        out["undone"] = (c.start, c.end, [k.frame for k in c.keys])
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.z)  # the second key
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.z)  # the first key
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.z)  # Add
+        ctx.yield_()
+        out["all_undone"] = len(clip.constraints)
+        ctx.key_press(imgui.Key.mod_ctrl | imgui.Key.y)
+        ctx.yield_()
+        out["redone"] = len(clip.constraints)
+
+    out = run(app, test)
+    assert out["before"] == (10, 70, [20, 50])
+    assert out["moved"] == (40, 100, [50, 80])
+    assert out["undone"] == out["before"]
+    assert out["all_undone"] == 0 and out["redone"] == 1

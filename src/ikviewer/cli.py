@@ -76,6 +76,9 @@ def cmd_info(args) -> int:
             f", frame rate: {mo.frame_rate:g} Hz, duration: {mo.duration:.3f} s, "
             f"angles in file: {mo.angle_unit}"
         )
+        from .core.limit_excess import limit_excess
+
+        print(f"  limits: {limit_excess(mo).line()}")
     return 0
 
 
@@ -398,6 +401,7 @@ def main(argv: list[str] | None = None) -> int:
             parser.print_help()
             return EXIT_BAD_INPUT
         _check_outputs(args)
+        order_files(args)
         return int(args.func(args) or 0)
     except IkViewerError as exc:
         _fail(str(exc))
@@ -412,6 +416,19 @@ def main(argv: list[str] | None = None) -> int:
             raise
         _fail(f"internal error ({type(exc).__name__}: {exc}); IKVIEWER_DEBUG=1 shows where")
     return EXIT_BAD_INPUT
+
+
+def order_files(args) -> None:
+    """The skeleton before its motion, whatever order they were given in (``info
+    01_01.amc 01.asf``); a motion (.amc) given without a skeleton is an InputError that
+    says so (an AMC read as an ASF only says the ``:root`` section is missing)."""
+    sk, mo = getattr(args, "skeleton", None), getattr(args, "motion", None)
+    if not isinstance(sk, str) or not sk.lower().endswith(".amc"):
+        return
+    if isinstance(mo, str) and mo.lower().endswith((".asf", ".bvh")):
+        args.skeleton, args.motion = mo, sk
+    elif mo is None:
+        raise InputError(f"{sk} is a motion; give its skeleton (.asf) first")
 
 
 def _fail(message: str) -> None:

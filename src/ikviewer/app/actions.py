@@ -21,7 +21,7 @@ def action_table(app) -> dict[str, Action]:
         from .imgui_internals import close_open_menus
 
         if not close_open_menus():
-            st().clear_error()
+            st().dismiss_banner()
 
     from .effector_input import effector_actions
 
@@ -62,7 +62,7 @@ def clip_actions(app) -> dict[str, Action]:
         "cleanup_feet": (lambda: clip.cleanup(st()), lambda: editable() and bool(clip.feet)),
         "add_constraint": (lambda: clip.add(st()), editable),
         "set_key": (lambda: clip.set_key(st()), selected),
-        "delete_constraint": (lambda: clip.delete(), selected),
+        "delete_constraint": (lambda: clip.delete(st()), selected),
         "solve_clip": (lambda: clip.solve(st()), lambda: editable() and bool(clip.constraints)),
         "save_clip": (lambda: app.files.show_dialog("save_clip"), editable),
         "toggle_ghost": (lambda: setattr(clip, "show_ghost", not clip.show_ghost), editable),

@@ -27,9 +27,9 @@ from ..core.clip import (
     solve_clip,
 )
 from ..core.fk import forward_kinematics
-from ..core.formats import save_motion_file
 from ..core.skeleton import Motion
 from .jobs import Job
+from .saving import saved_line, write_motion
 from .state import AppState, describe_exception
 
 #: a new constraint's length and blends, seconds
@@ -68,6 +68,22 @@ class ClipEditor:
         self.drag = None
         self._ghost: tuple[int, tuple] | None = None
 
+    # ------------------------------------------------------------------- undo
+    def undo_value(self) -> ClipUndo:
+        """The constraints as an undo step holds them (``AppState.undo_parts``)."""
+        return ClipUndo(self.generation, tuple(self.constraints), self.selected)
+
+    def undo_put(self, value: ClipUndo) -> None:
+        """Bring back constraints an undo step held (only on the motion they were of)."""
+        if value.generation != self.generation:
+            return
+        self.constraints, self.selected = list(value.constraints), value.selected
+        self.drag, self.stale = None, True
+
+    def register_undo(self, state: AppState) -> None:
+        """Make the constraints part of ``state``'s undo steps."""
+        state.undo_parts.append((self.undo_value, self.undo_put))
+
     # ---------------------------------------------------------------- opening
     def update(self, state: AppState, view) -> None:
         """Once per frame: :meth:`follow` the state; the view's ghost (``view.ghost``)."""
@@ -90,7 +106,8 @@ class ClipEditor:
             ends = forward_kinematics(sk, mo.values).ends
             self.contacts = detect_contacts(sk, ends, self.feet, mo.frame_rate)
         path = state.motion_path
-        if path and Path(path).suffix.lower() == ".amc" and constraints_path(path).is_file():
+        editable = path and Path(path).suffix.lower() in (".amc", ".bvh")
+        if editable and constraints_path(path).is_file():
             try:
                 self.constraints = load_constraints(constraints_path(path), sk)
             except Exception as exc:  # noqa: BLE001 - shown in the window
@@ -112,23 +129,30 @@ class ClipEditor:
         end = min(n - 1, f + max(1, int(round(NEW_LENGTH * rate))))
         blend = max(1, int(round(NEW_BLEND * rate)))
         bone = state.skeleton.names[state.end_bone]
+        state.checkpoint()
         self.constraints.append(Constraint(bone, f, end, "pin", blend, blend))
         self.selected = len(self.constraints) - 1
         self.stale = True
         return self.selected
 
-    def set_range(self, index: int, start: int, end: int) -> None:
-        """New frames ``start..end`` for constraint ``index``; keys outside it are dropped
-        (a keyframed constraint keeps at least its nearest key)."""
+    def set_range(self, index: int, start: int, end: int, base: Constraint | None = None) -> None:
+        """New frames ``start..end`` for constraint ``index``, from ``base`` (the
+        constraint as it was when a drag began; default: as it is). A range of the same
+        length moves its keyframes with it; a resized one drops the keys outside it (a
+        keyframed constraint keeps at least its nearest key)."""
         c = self.constraints[index]
+        b = c if base is None else base
         if (start, end) == (c.start, c.end):
             return
-        keys = tuple(k for k in c.keys if start <= k.frame <= end)
-        if c.hold == "keyframes" and not keys:
+        if end - start == b.end - b.start:  # moved: every key goes with the bar
+            keys = tuple(dataclasses.replace(k, frame=k.frame + start - b.start) for k in b.keys)
+        else:
+            keys = tuple(k for k in b.keys if start <= k.frame <= end)
+        if b.hold == "keyframes" and not keys:
             mid = (start + end) / 2
-            k = min(c.keys, key=lambda k: abs(k.frame - mid))
+            k = min(b.keys, key=lambda k: abs(k.frame - mid))
             keys = (dataclasses.replace(k, frame=min(max(k.frame, start), end)),)
-        self.constraints[index] = dataclasses.replace(c, start=start, end=end, keys=keys)
+        self.constraints[index] = dataclasses.replace(b, start=start, end=end, keys=keys)
         self.stale = True
 
     def set_key_frame(self, index: int, key: int, frame: int) -> None:
@@ -141,11 +165,14 @@ class ClipEditor:
         self.constraints[index] = dataclasses.replace(c, keys=tuple(keys))
         self.stale = True
 
-    def delete(self, index: int | None = None) -> bool:
-        """Remove constraint ``index`` (default: the selected one)."""
+    def delete(self, state: AppState | None = None, index: int | None = None) -> bool:
+        """Remove constraint ``index`` (default: the selected one); one undo step of
+        ``state``."""
         i = self.selected if index is None else index
         if i is None or not (0 <= i < len(self.constraints)):
             return False
+        if state is not None:
+            state.checkpoint()
         del self.constraints[i]
         self.selected = None
         self.stale = True
@@ -163,6 +190,7 @@ class ClipEditor:
         c, f = self.constraints[i], state.clock.frame
         keys = [k for k in c.keys if k.frame != f] if c.hold == "keyframes" else []
         keys.append(_key_here(state, c.bone, f))
+        state.checkpoint()
         self.constraints[i] = dataclasses.replace(
             c, start=min(c.start, f), end=max(c.end, f), hold="keyframes", keys=tuple(keys)
         )
@@ -206,6 +234,7 @@ class ClipEditor:
         rate, feet, contacts = self.source.frame_rate, self.feet, set(self.contacts)
 
         def done(result) -> None:
+            state.checkpoint()
             kept = [c for c in self.constraints if not _is_contact_pin(c, contacts)]
             self.constraints = kept + list(result.constraints)
             self.selected, self.stale = None, False
@@ -232,23 +261,46 @@ class ClipEditor:
         )
 
     def save(self, state: AppState, path: str | Path) -> Job:
-        """Bake (solve the constraints) in a job, then write the AMC at ``path`` and the
-        constraints JSON beside it; a cancelled bake writes nothing."""
+        """Bake (solve the constraints) in a job, then write the motion at ``path`` (AMC
+        or BVH by its suffix, ``saving.write_motion``) and the constraints JSON beside it;
+        a cancelled bake writes nothing."""
         sk, src, cons, opts = self._inputs(state)
-        source = self.source
+        source, skeleton_path = self.source, state.skeleton_path
 
         def run(progress):
             values = self.solve_fn(sk, src, cons, opts, progress=progress).values if cons else src
-            save_motion_file(_with_values(source, values), path)
+            asf = write_motion(_with_values(source, values), path, skeleton_path)
             save_constraints(cons, constraints_path(path), motion=Path(path).name)
-            return values
+            return values, asf
 
-        def done(values) -> None:
+        def done(result) -> None:
+            values, asf = result
             self.stale = False
             self.preview(state, values)
-            state.notice = f"saved the edited motion to {path} (constraints beside it)"
+            state.notice = saved_line("the edited motion", path, asf) + ", constraints beside it"
 
         return state.jobs.add(Job("bake", run, done, str(path)))
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ClipUndo:
+    """The clip edit in an undo step: its constraints (immutable, replaced on each
+    edit, so an unchanged one is the same object), the selection, the motion's
+    generation they belong to."""
+
+    generation: int
+    constraints: tuple
+    selected: int | None
+
+    def __eq__(self, other) -> bool:
+        return (
+            isinstance(other, ClipUndo)
+            and (self.generation, self.selected) == (other.generation, other.selected)
+            and len(self.constraints) == len(other.constraints)
+            and all(a is b for a, b in zip(self.constraints, other.constraints, strict=True))
+        )
+
+    __hash__ = None
 
 
 def _is_contact_pin(c: Constraint, contacts: set) -> bool:

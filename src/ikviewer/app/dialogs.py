@@ -29,7 +29,7 @@ DIALOGS: dict[str, DialogSpec] = {
     "open": DialogSpec("Open skeleton or motion", False, (("Mocap files", tuple(OPENABLE)),)),
     "save_pose": DialogSpec("Save pose as AMC or BVH", True, _MOTION_KINDS),
     "save_motion": DialogSpec("Save motion with IK as AMC or BVH", True, _MOTION_KINDS),
-    "save_clip": DialogSpec("Save edited motion as AMC", True, (("AMC motion", (".amc",)),)),
+    "save_clip": DialogSpec("Save edited motion as AMC or BVH", True, _MOTION_KINDS),
     "screenshot": DialogSpec("Save screenshot", True, (("PNG image", (".png",)),)),
 }
 
@@ -45,13 +45,14 @@ def _cases(suffixes) -> list[str]:
 
 def imgui_filter(action: str) -> str:
     """ImFileDialog's filter string: each kind in lower and upper case (its match is
-    case-sensitive), then every file."""
+    case-sensitive), then every file. It always ends with every file (``.*``): ImFileDialog
+    shows the text after the last ``}`` as one more filter, so a string ending in a kind
+    showed it twice, once with its braces ("BVH motion (*.bvh){.bvh,.BVH}")."""
     parts = []
     for name, suffixes in DIALOGS[action].kinds:
         shown = " ".join(f"*{s}" for s in suffixes)
         parts.append(f"{name} ({shown}){{{','.join(_cases(suffixes))}}}")
-    if not DIALOGS[action].save:
-        parts.append(".*")
+    parts.append(".*")
     return ",".join(parts)
 
 
@@ -66,11 +67,15 @@ def native_filters(action: str) -> list[str]:
 
 
 def with_suffix(action: str, path: str) -> str:
-    """A save path with the action's suffix added when the user typed none of it."""
+    """A save path as typed when it ends in a suffix of any of the action's kinds (the
+    dialog adds the chosen filter's suffix to a bare name), else with the first kind's
+    suffix added."""
     if not DIALOGS[action].save:
         return path
-    suffixes = DIALOGS[action].kinds[0][1]
-    return path if Path(path).suffix.lower() in suffixes else path + suffixes[0]
+    kinds = DIALOGS[action].kinds
+    if any(Path(path).suffix.lower() in suffixes for _, suffixes in kinds):
+        return path
+    return path + kinds[0][1][0]
 
 
 def native_dialogs_available() -> bool:

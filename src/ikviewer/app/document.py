@@ -12,12 +12,12 @@ import numpy as np
 
 from ..core.amc import load_motion
 from ..core.asf import load_skeleton
-from ..core.formats import load_files, save_motion_file
+from ..core.formats import load_files
 from ..core.ik import IKSolver
 from ..core.options import SolverOptions
 from ..core.skeleton import Motion, Skeleton
 from ..errors import InputError
-from . import effector_edits, effector_solve
+from . import effector_edits, effector_solve, saving
 from .jobs import Job
 from .state import AppState, describe_exception
 
@@ -125,13 +125,15 @@ def load_motion_file(state: AppState, path: str | Path, background: bool = False
 
 
 def save_pose(state: AppState, path: str | Path) -> bool:
-    """The pose shown now as a one-frame AMC."""
+    """The pose shown now as a one-frame motion, AMC or BVH by the suffix of ``path``
+    (see ``saving.write_motion``)."""
     try:
-        save_motion_file(Motion(skeleton=state.skeleton, values=state.pose[None].copy()), path)
+        pose = Motion(skeleton=state.skeleton, values=state.pose[None].copy())
+        asf = saving.write_motion(pose, path, state.skeleton_path)
     except Exception as exc:  # noqa: BLE001
         state.report_error(describe_exception(exc, path))
         return False
-    state.notice = f"saved the pose to {path}"
+    state.notice = saving.saved_line("the pose", path, asf)
     return True
 
 
@@ -197,27 +199,28 @@ def _bake_chain(inp: BakeInputs, progress) -> np.ndarray:
 
 
 def save_baked_motion(state: AppState, path: str | Path, background: bool = False) -> bool | Job:
-    """Save :func:`bake_motion` of the state as it is now as AMC; in a cancellable thread
-    with ``background``."""
+    """Save :func:`bake_motion` of the state as it is now, AMC or BVH by the suffix of
+    ``path``; in a cancellable thread with ``background``."""
     try:
         inputs = BakeInputs.of(state)
     except InputError as exc:
         state.report_error(str(exc))
         return False
 
-    def run(progress):
-        save_motion_file(bake_motion(inputs, progress), path)
-        return path
+    skeleton_path = state.skeleton_path
 
-    def done(_):
-        state.notice = f"saved the motion with IK to {path}"
+    def run(progress):
+        return saving.write_motion(bake_motion(inputs, progress), path, skeleton_path)
+
+    def done(asf):
+        state.notice = saving.saved_line("the motion with IK", path, asf)
 
     if background:
         return state.jobs.add(Job("save", run, done, str(path)))
     try:
-        run(None)
+        asf = run(None)
     except Exception as exc:  # noqa: BLE001
         state.report_error(describe_exception(exc, path))
         return False
-    done(None)
+    done(asf)
     return True

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from . import document
-from .dialogs import FileDialogs, with_suffix
+from .dialogs import DIALOGS, FileDialogs, with_suffix
 from .state import describe_exception
 
 
@@ -22,17 +22,23 @@ class FileActions:
         self._pending: list[tuple[str, str]] = []  # (action, path) for the next frame
 
     def dropped(self, paths) -> None:
-        self._pending.extend(("open", str(p)) for p in paths)
+        """Files dropped together open skeletons first, whatever order the file manager
+        sent them in (alphabetical: ``jump.amc`` before ``nycu_skeleton.asf``), so that
+        each motion loads onto the skeleton dropped with it."""
+        self._pending.extend(("open", str(p)) for p in sorted(map(str, paths), key=_open_rank))
 
     def open_path(self, path: str | Path):
         """Open a file as if dropped on the window or chosen in the dialog."""
         return document.open_path(self.app.state, path, background=self.app.background_loads)
 
     def show_dialog(self, action: str, folder: str | None = None) -> None:
-        """Show the dialog of ``action`` (dialogs.DIALOGS), in ``folder`` or the folder
-        of the files open now."""
+        """Show the dialog of ``action`` (dialogs.DIALOGS), in ``folder``, else (a save
+        dialog) the folder saved to last, else the folder of the files open now."""
         st = self.app.state
         if folder is None:
+            saved = self.app.settings.save_folder if DIALOGS[action].save else ""
+            folder = saved if saved and Path(saved).is_dir() else ""
+        if not folder:
             folder = next(
                 (str(Path(p).resolve().parent) for p in (st.motion_path, st.skeleton_path) if p),
                 "",
@@ -54,6 +60,8 @@ class FileActions:
         """Do what was chosen or dropped since the last frame; poll the dialogs."""
         pending, self._pending = self._pending, []
         for action, path in pending:
+            if DIALOGS[action].save:
+                self.app.settings.save_folder = str(Path(path).resolve().parent)
             self._run(action, with_suffix(action, path))
         for action, path in self.dialogs.poll():
             self.chosen(action, path)
@@ -95,6 +103,11 @@ class FileActions:
             return False
         app.state.notice = f"saved a screenshot to {path}"
         return True
+
+
+def _open_rank(path: str) -> int:
+    """0 for what holds a skeleton (.asf, .bvh), 1 for the rest (motions)."""
+    return 0 if "skeleton" in document.OPENABLE.get(Path(path).suffix.lower(), "") else 1
 
 
 def save_window_png(path: Path) -> None:

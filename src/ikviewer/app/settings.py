@@ -39,6 +39,8 @@ class Settings:
     window_width: int = 1280
     window_height: int = 720
     recent_files: list[str] = field(default_factory=list)
+    #: the folder of the last file saved through a save dialog ("" before the first)
+    save_folder: str = ""
     #: one line each about config files set aside (shown in the window; never saved)
     notices: list[str] = field(default_factory=list, compare=False)
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..core.fk import FKResult, forward_kinematics
 from ..core.ik import IKResult, IKSolver
+from ..core.limit_excess import limit_excess
 from ..core.options import SolverOptions
 from ..core.skeleton import Motion, Skeleton
 from ..errors import IkViewerError, InputError
@@ -36,6 +37,18 @@ def describe_exception(exc: BaseException, path: str | Path | None = None) -> st
         return str(exc)
     where = f"{path}: " if path is not None else ""
     return f"{where}unexpected error: {type(exc).__name__}: {exc}"
+
+
+def limits_warning(motion: Motion | None) -> str | None:
+    """``NAME: N of M frames outside the skeleton's joint limits ...`` when the motion
+    leaves them (a motion on the wrong skeleton shows at once), else None."""
+    if motion is None or motion.n_frames == 0:
+        return None
+    excess = limit_excess(motion)
+    if not excess.outside:
+        return None
+    name = Path(motion.path).name if getattr(motion, "path", None) else "the motion"
+    return f"{name}: {excess.line()}"
 
 
 def covered_space(sk: Skeleton, motion: Motion | None) -> tuple[np.ndarray, np.ndarray]:
@@ -72,9 +85,15 @@ class AppState:
         self.ik_enabled = True
         self.pick_mode = "none"  # "none" | "start" | "end": what a click on a bone sets
         self.error: str | None = None
+        #: a line the banner shows when there is no error: how far the motion shown
+        #: leaves its skeleton's joint limits (None: it does not)
+        self.warning: str | None = None
         self.notice: str | None = None
         self.jobs = JobQueue()
         self.history_of_edits = UndoHistory()
+        #: (get, put) of more things an undo step holds (the window's clip edit registers
+        #: its constraints): ``get()`` a comparable value, ``put(value)`` brings it back
+        self.undo_parts: list[tuple] = []
         self.clock = PlaybackClock()
         self.generation = 0  # bumped whenever the skeleton or motion changes
         self.include_root = False
@@ -108,6 +127,11 @@ class AppState:
             raise InputError("the motion belongs to another skeleton")
         self.motion = motion
         self.generation += 1
+        self.notice = None  # a line about the file shown before ("loaded the effectors")
+        self.warning = limits_warning(motion)
+        # the effectors' results and the correction carried from frame to frame belong
+        # to the motion shown before: carried onto this one's frame 0 they knot the body
+        self.effectors.results = self.effectors.goals = self.effectors.carry = None
         self.clock = (
             PlaybackClock(motion.n_frames, motion.frame_rate) if motion else PlaybackClock()
         )
@@ -249,23 +273,29 @@ class AppState:
     def redo_stack(self) -> list:
         return self.history_of_edits.redo_stack
 
-    def checkpoint(self) -> None:
-        """Remember the pose and target before an edit (a drag start, a slider, a reset)."""
-        self.history_of_edits.checkpoint(self._snapshot())
+    def checkpoint(self, snap: tuple | None = None) -> None:
+        """Remember the pose and target before an edit (a drag start, a slider, a reset);
+        ``snap``: a :meth:`snapshot` taken earlier (a drag remembers the press)."""
+        self.history_of_edits.checkpoint(self.snapshot() if snap is None else snap)
 
-    def _snapshot(self) -> tuple:
-        return (self.pose.copy(), self.target.copy(), self.effectors.snapshot())
+    def snapshot(self) -> tuple:
+        """What an undo step brings back: pose, target, effectors and the values of the
+        :attr:`undo_parts` (the window's clip edit)."""
+        parts = tuple(get() for get, _ in self.undo_parts)
+        return (self.pose.copy(), self.target.copy(), self.effectors.snapshot(), *parts)
 
     def undo(self) -> bool:
-        return self._restore(self.history_of_edits.undo(self._snapshot()))
+        return self._restore(self.history_of_edits.undo(self.snapshot()))
 
     def redo(self) -> bool:
-        return self._restore(self.history_of_edits.redo(self._snapshot()))
+        return self._restore(self.history_of_edits.redo(self.snapshot()))
 
     def _restore(self, snap) -> bool:
         if snap is None:
             return False
-        pose, target, effectors = snap
+        pose, target, effectors, *parts = snap
+        for (_, put), value in zip(self.undo_parts, parts, strict=False):
+            put(value)
         if pose.shape == self.pose.shape:
             self._set_pose(pose)
         self.target = self.clamp_target(target)
@@ -344,6 +374,12 @@ class AppState:
         self.error = message
 
     def clear_error(self) -> None:
+        self.error = None
+
+    def dismiss_banner(self) -> None:
+        """The banner's Dismiss (and Esc): the error, else the warning, goes."""
+        if self.error is None:
+            self.warning = None
         self.error = None
 
     def poll_jobs(self) -> None:

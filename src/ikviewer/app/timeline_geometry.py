@@ -19,7 +19,8 @@ PARTS = ("start", "end", "body", "key")
 @dataclass(frozen=True)
 class Drag:
     """A drag on the timeline: constraint ``index``, the ``part`` pressed, the mouse x at
-    the press, the range then, and for a ``"key"`` drag the keyframe's index and frame."""
+    the press, the range then, and for a ``"key"`` drag the keyframe's index and frame;
+    ``base``: the constraint at the press, ``before``: the undo snapshot then."""
 
     index: int
     part: str
@@ -28,6 +29,8 @@ class Drag:
     end: int
     key: int | None = None
     key_frame: int = 0
+    base: object = None
+    before: object = None
 
 
 @dataclass(frozen=True)

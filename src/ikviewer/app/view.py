@@ -63,5 +63,6 @@ class UiState:
 
     filters: dict = field(default_factory=lambda: {"start": "", "end": ""})
     show_controls: bool = False
+    show_about: bool = False
     controls_placed: tuple | None = None
     tooltip: str | None = None

@@ -96,6 +96,7 @@ class ViewerApp:
         self._callbacks = []  # keep glfw callbacks alive
         self.files = FileActions(self)
         self.clip = ClipEditor()  # the clip edit of the open motion (clip_edit.py)
+        self.clip.register_undo(state)  # timeline edits are undo steps too
         self.dialogs = self.files.dialogs
         self.actions = action_table(self)
 
@@ -268,7 +269,7 @@ class ViewerApp:
     def _frame_work(self, dt: float) -> None:
         """The order of work in one frame."""
         from .input import handle_keys
-        from .panels import ik_panel, menus, overlays, playback
+        from .panels import about, ik_panel, menus, overlays, playback
 
         self._follow_generation()
         self.files.run_pending()
@@ -292,6 +293,7 @@ class ViewerApp:
         overlays.banner(self)
         overlays.progress(self)
         overlays.controls_window(self)
+        about.about_window(self)
         overlays.bone_tooltip(self)
         if self.runner_params is not None:
             idle = self.tiers.idle_sleep and nothing_moves(self.state, self.view)

@@ -44,9 +44,20 @@ def plot_axes(history) -> tuple[tuple[float, float], tuple[float, float], list[f
     else:
         lo = math.floor(math.log10(float(h.min())))
         hi = max(lo + 1, math.ceil(math.log10(float(h.max()))))
+    if h.size and float(h.max()) <= PLOT_FLOOR:  # solved exactly: one tick, "0"
+        return (0.0, x1), (PLOT_FLOOR, 10.0 * PLOT_FLOOR), [PLOT_FLOOR]
     if hi - lo <= 2:
         ticks = [m * 10.0**k for k in range(lo, hi) for m in (1, 2, 5)] + [10.0**hi]
     else:
         step = math.ceil((hi - lo) / 4)
         ticks = [10.0**k for k in range(lo, hi + 1, step)]
     return (0.0, x1), (10.0**lo, 10.0**hi), ticks
+
+
+def tick_labels(ticks) -> list[str]:
+    """The plot's y labels: ``1e-3``, ``5e-4``...; the floor (an error of 0) is ``0``."""
+    out = []
+    for t in ticks:
+        text = f"{t:.0e}".replace("e-0", "e-").replace("e+0", "e")
+        out.append("0" if t <= PLOT_FLOOR else text)
+    return out

@@ -90,7 +90,7 @@ def effector_table(app) -> None:
     st = app.state
     es = st.effectors
     if not es.items:
-        imgui.text_disabled("no effectors: the chain below is solved")
+        imgui.text_disabled("no effectors: the chain above is solved")
         return
     flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.sizing_fixed_fit
     if not imgui.begin_table("##effectors", 7, flags):
@@ -145,8 +145,10 @@ def _goal_boxes(st, i: int, e) -> None:
 
 
 def _error_text(r) -> str:
-    deg = "" if r.orientation_error is None else f" {math.degrees(r.orientation_error):.2g}deg"
-    return f"{r.error:.2g}{deg}"
+    """``"0.0012"``, with the orientation: ``"0.0012 / 1.5 deg"`` (never "0 0deg")."""
+    if r.orientation_error is None:
+        return f"{r.error:.2g}"
+    return f"{r.error:.2g} / {math.degrees(r.orientation_error):.2g} deg"
 
 
 def selected_details(app) -> None:

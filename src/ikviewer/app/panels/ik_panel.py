@@ -3,13 +3,15 @@ chain, solver. One function per section, each a function of the app's state and 
 
 from __future__ import annotations
 
+import math
+
 from imgui_bundle import imgui, implot
 
 from ...core.options import METHODS, PRESETS
 from .. import solver_settings
 from ..layout import MENU_HEIGHT, initial_panel_width, panel_width_limits
 from ..view import CONSTRAINT_LABELS, CONSTRAINTS
-from ..widgets import log_slider, plot_axes, tip
+from ..widgets import log_slider, plot_axes, tick_labels, tip
 from .effectors_panel import effectors_section
 
 STATUS_COLORS = {
@@ -90,8 +92,7 @@ def convergence_plot(history) -> None:
     implot.setup_axes("iteration", "error")
     implot.setup_axis_scale(implot.ImAxis_.y1, implot.Scale_.log10)
     implot.setup_axes_limits(x0, x1, y0, y1, implot.Cond_.always)
-    labels = [f"{t:.0e}".replace("e-0", "e-").replace("e+0", "e") for t in ticks]
-    implot.setup_axis_ticks(implot.ImAxis_.y1, ticks, labels, False)
+    implot.setup_axis_ticks(implot.ImAxis_.y1, ticks, tick_labels(ticks), False)
     if len(history):
         import numpy as np
 
@@ -253,7 +254,9 @@ def solver_numbers(app) -> None:
     if changed:
         st.set_options(cutoff=v)
     imgui.end_disabled()
-    changed, v = imgui.slider_float("max angle", min(o.max_angle, 3.14), 0.01, 3.14, "%.2f rad")
-    tip("trust region: the most a dof turns per iteration, radians")
+    # degrees at the UI's edge, as 'ikviewer solve --max-angle' takes them; radians inside
+    shown = math.degrees(min(o.max_angle, math.pi))
+    changed, v = imgui.slider_float("max angle", shown, 0.5, 180.0, "%.1f deg")
+    tip("trust region: the most a dof turns per iteration, degrees (solve --max-angle)")
     if changed:
-        st.set_options(max_angle=v)
+        st.set_options(max_angle=math.radians(v))

@@ -39,10 +39,13 @@ def menu_bar(app) -> None:
         imgui.end_menu()
     if imgui.begin_menu("Help"):
         _item(app, "Controls", "controls")
+        if imgui.menu_item_simple("Documentation, version, settings folder..."):
+            app.ui.show_about = True
+        tip("where the docs and settings live, and the version")
         imgui.end_menu()
     st = app.state
     name = Path(st.skeleton_path).name if st.skeleton_path else "skeleton"
-    if st.motion_path:
+    if st.motion_path and st.motion_path != st.skeleton_path:  # a BVH holds both: once
         name += f"  +  {Path(st.motion_path).name}"
     imgui.text_disabled(f"   {name}")
     imgui.end_main_menu_bar()
@@ -92,7 +95,7 @@ def clip_menu(app) -> None:
         ("Keyframe at the ball", "set_key", "key the selected constraint here at the ball"),
         ("Delete constraint", "delete_constraint", "delete the selected constraint"),
         ("Solve constraints (preview)", "solve_clip", "solve the clip and show the edit"),
-        ("Save edited motion (AMC + constraints)...", "save_clip", "bake, save AMC + JSON"),
+        ("Save edited motion (AMC/BVH + constraints)...", "save_clip", "bake, save + JSON"),
     ):
         _item(app, label, action)
         tip(help_text)

@@ -25,25 +25,33 @@ _FIXED = (
 CONTROLS_SIZE = (600.0, 540.0)
 
 
+#: the banner's (background, border) colours: an error, a warning (the motion's limits)
+ERROR_COLOURS = ((0.55, 0.08, 0.08, 0.95), (1.0, 0.4, 0.4, 1.0))
+WARNING_COLOURS = ((0.45, 0.32, 0.04, 0.95), (0.95, 0.75, 0.3, 1.0))
+
+
 def banner(app) -> None:
+    """The error (red), else the warning (amber: how far the motion leaves its limits),
+    over the top of the view, with Dismiss."""
     st = app.state
-    if not st.error:
+    text = st.error or st.warning
+    if not text:
         return
     x0, y0, x1, _ = app.free_rect()
     width = min(x1 - x0 - 24, 900)
     imgui.set_next_window_pos((x0 + (x1 - x0 - width) / 2, y0 + 14))
     imgui.set_next_window_size((width, 0))
-    imgui.push_style_color(imgui.Col_.window_bg, (0.55, 0.08, 0.08, 0.95))
-    imgui.push_style_color(imgui.Col_.border, (1.0, 0.4, 0.4, 1.0))
-    imgui.begin(
-        "##error", None, _FIXED | imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_collapse
-    )
+    bg, border = ERROR_COLOURS if st.error else WARNING_COLOURS
+    imgui.push_style_color(imgui.Col_.window_bg, bg)
+    imgui.push_style_color(imgui.Col_.border, border)
+    name = "##error" if st.error else "##warning"
+    imgui.begin(name, None, _FIXED | imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_collapse)
     imgui.push_text_wrap_pos(width - 90)
-    imgui.text_wrapped(st.error)
+    imgui.text_wrapped(text)
     imgui.pop_text_wrap_pos()
     imgui.same_line(width - 80)
     if imgui.button("Dismiss"):
-        st.clear_error()
+        st.dismiss_banner()
     imgui.end()
     imgui.pop_style_color(2)
 

@@ -68,7 +68,7 @@ def _buttons(app) -> None:
         ("Key", "set_key", "keyframe the selected constraint at this frame at the ball (K)"),
         ("Delete", "delete_constraint", "delete the selected constraint (Delete)"),
         ("Solve", "solve_clip", "solve the constraints over the clip and preview the edit"),
-        ("Save edited...", "save_clip", "bake the edit and save it as AMC + constraints JSON"),
+        ("Save edited...", "save_clip", "bake the edit, save it as AMC or BVH + constraints JSON"),
     ):
         imgui.begin_disabled(not app.action_enabled(action))
         if imgui.button(label):
@@ -170,7 +170,8 @@ def _interact(app, rows, axis, top) -> None:
             c = clip.constraints[i]
             clip.selected = i
             kf = c.keys[key].frame if key is not None else 0
-            clip.drag = Drag(i, part, mouse.x, c.start, c.end, key, kf)
+            before = app.state.snapshot()
+            clip.drag = Drag(i, part, mouse.x, c.start, c.end, key, kf, c, before)
         else:
             clip.selected, clip.drag = None, None
             app.state.show_frame(axis.frame_at(mouse.x))
@@ -185,9 +186,11 @@ def _interact(app, rows, axis, top) -> None:
                 clip.set_key_frame(d.index, d.key, f)
             else:
                 s, e = dragged_range(d.start, d.end, d.part, frames, clip.n_frames)
-                clip.set_range(d.index, s, e)
+                clip.set_range(d.index, s, e, base=d.base)
         if not imgui.is_item_active():
             clip.drag = None
+            if d.index < len(clip.constraints) and clip.constraints[d.index] is not d.base:
+                app.state.checkpoint(d.before)  # the whole drag is one undo step
 
 
 def _hover_text(clip, rows, axis, top) -> str:
@@ -214,7 +217,8 @@ def _hover_text(clip, rows, axis, top) -> str:
 
 
 def _describe(c) -> str:
-    keys = f", {len(c.keys)} keyframes" if c.keys else ""
+    n = len(c.keys)
+    keys = f", {n} keyframe{'' if n == 1 else 's'}" if c.keys else ""
     return (
         f"{c.kind} on {c.bone}, frames {c.start}-{c.end}, blends {c.blend_in} in / "
         f"{c.blend_out} out (frames), holds {c.hold}{keys}"

@@ -1,0 +1,75 @@
+"""How far a motion leaves its skeleton's joint limits: the frames and dofs outside them
+and the largest excess. A motion read onto the wrong skeleton, or a take beyond its own
+limits, shows at once (an AMC header's ``#!OML:ASF`` name is no check: CMU's own files
+name other skeletons)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .skeleton import Motion
+
+#: values within this of a limit count as inside it (the rounding of the files' decimals):
+#: radians for rotations, file units for translations
+TOLERANCE = 1e-5
+
+
+@dataclass(frozen=True)
+class LimitExcess:
+    """``frames`` of ``n_frames`` have a dof outside its limits; ``dofs``: how many
+    dofs are outside in some frame; the largest rotation excess ``largest`` (radians,
+    0 when only translations are outside) at dof ``dof`` ("bone.rx") in ``frame``
+    (0-based)."""
+
+    frames: int
+    n_frames: int
+    dofs: int
+    largest: float
+    dof: str
+    frame: int
+
+    @property
+    def outside(self) -> bool:
+        return self.frames > 0
+
+    def line(self) -> str:
+        """One line for a user: ``N of M frames outside the joint limits (K dofs);
+        largest excess X deg (bone.rz, frame F)``, or that the motion is within them."""
+        if not self.outside:
+            every = "the frame" if self.n_frames == 1 else f"all {self.n_frames} frames"
+            return f"{every} within the skeleton's joint limits"
+        fs = "" if self.n_frames == 1 else "s"
+        ds = "" if self.dofs == 1 else "s"
+        out = (
+            f"{self.frames} of {self.n_frames} frame{fs} outside the skeleton's joint "
+            f"limits ({self.dofs} dof{ds})"
+        )
+        if self.largest > 0:
+            deg = math.degrees(self.largest)
+            out += f"; largest excess {deg:.1f} deg ({self.dof}, frame {self.frame})"
+        return out
+
+
+def limit_excess(motion: Motion) -> LimitExcess:
+    """The :class:`LimitExcess` of ``motion`` against ``motion.skeleton``'s limits
+    (values (F, D), limits (D, 2); unlimited dofs never count)."""
+    sk = motion.skeleton
+    v = np.asarray(motion.values, dtype=np.float64)
+    lo, hi = sk.limits[:, 0], sk.limits[:, 1]
+    with np.errstate(invalid="ignore"):
+        excess = np.maximum(lo - v, v - hi)  # (F, D), > 0 outside
+    excess = np.where(np.isfinite(excess), excess, 0.0)
+    out = excess > TOLERANCE
+    rotation = np.array([t[0] == "r" for i in range(sk.n_bones) for t in sk.dofs[i]], dtype=bool)
+    rot = np.where(out & rotation[None, :], excess, 0.0)
+    if rot.size and rot.max() > 0:
+        f, d = np.unravel_index(int(np.argmax(rot)), rot.shape)
+        largest, dof, frame = float(rot[f, d]), sk.dof_names[d], int(f)
+    else:
+        largest, dof, frame = 0.0, "", 0
+    return LimitExcess(
+        int(out.any(axis=1).sum()), int(v.shape[0]), int(out.any(axis=0).sum()), largest, dof, frame
+    )
