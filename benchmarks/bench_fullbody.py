@@ -1,6 +1,6 @@
 """Benchmark 3: full-body IK (pins, orientation goals, root free, limits) vs peers.
 
-    python benchmarks/bench_fullbody.py [--quick] [--problems N]
+    python benchmarks/bench_fullbody.py [--quick] [--problems N] [--qp daqp] [--cpu K]
 
 The problem: CMU ``01.asf`` with start poses from ``01_01.amc`` (random frames, fixed
 seed); both feet pinned (position and orientation, at their start-pose values); both hands
@@ -9,23 +9,44 @@ trunk and arms of another frame (clamped into the limits), so every goal is reac
 the feet where they are; root free; limits on. A second case pushes the right hand's goal
 two body heights away (out of reach).
 
-Peers, on the URDF that ``urdf.skeleton_urdf`` generates (FK checked equal first): pink
-(Pinocchio; the pins as QP equality constraints, the hands as frame tasks, solver daqp),
-mink (MuJoCo, loading the same URDF; pins as constraints, daqp) and a weighted damped
-least-squares loop on Pinocchio in numpy (pins weighted 1000). Each runs full steps (dt =
-1) from the same start pose and stops on the same rule as ikviewer: every effector within
-``tol x height`` and ``tol`` radians, or 100 iterations. Every solver goes over the
-problems twice and the second pass is timed (steady state for all). Errors, pin drift and limit
-violations are re-measured with ikviewer's FK outside the timed part.
+Peers, on the URDF that ``urdf.skeleton_urdf`` generates (FK checked equal first), each
+run the way its own docs and examples write the loop:
+
+- pink (Pinocchio): one ``pink.Configuration`` made once and moved to each start pose with
+  ``update(q)``; frame tasks made once (``set_target`` per problem); the pins as
+  ``constraints=``; ``solve_ik`` with its default limits (configuration *and* velocity
+  limits, as documented) and the QP solver of ``--qp``; ``integrate_inplace(v, dt=1)``.
+- mink (MuJoCo, same URDF): one ``mink.Configuration`` kept and ``update(q)``-ed, tasks
+  and ``[ConfigurationLimit]`` made once, pins as ``constraints=``, same QP solver.
+- both stop as mink's examples do (``converge_ik``): after a step, every task's
+  ``compute_error`` within ``tol x height`` (linear part) and ``tol`` rad (angular part),
+  or 100 steps. Only ``solve_ik`` + ``integrate_inplace`` are timed: making the
+  configuration, setting targets and the stopping check are not.
+- a weighted damped least-squares loop on Pinocchio in numpy (pins weighted 1000): not a
+  library's loop; its error check is part of its step and timed.
+
+ikviewer: one ``BodySolver`` kept, ``solve(start, effectors, options)`` timed whole (its
+checks, set-up and stopping test included), same tolerances.
+
+The contenders are interleaved: problem by problem, each solves it three times in a row,
+the order of the contenders rotating: *after another solver* (the first solve, right after
+another contender ran: caches cold for this one), *warm* (the same problem again, back to
+back) and *after gc.collect()*. Wall time (``perf_counter``) and CPU time of the thread
+(``process_time``: every thread of the process, so a peer's BLAS threads count too)
+are reported side by side. A few untimed solves per contender come first
+(imports, numba's cache, first-call dispatch). Errors, pin drift and limit violations are
+re-measured with ikviewer's FK outside the timed part.
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import os
 import time
 from dataclasses import dataclass, field
+from importlib import metadata
 
 import numpy as np
 from _common import data_dir, fmt, machine, optional, table
@@ -37,10 +58,28 @@ from ikviewer.core.effectors import Effector
 from ikviewer.core.options import SolverOptions
 
 MAXIT = 100
+WARMUP = 3  # untimed solves per contender before the timed ones
 PINS = ("lfoot", "rfoot")
 HANDS = ("lhand", "rhand")
 UPPER = ("lowerback", "upperback", "thorax", "lclavicle", "rclavicle", "lhumerus", "rhumerus")
 UPPER += ("lradius", "rradius", "lwrist", "rwrist", "lhand", "rhand")
+#: the timing conditions, in the order each problem is solved
+COLD, WARM, GC = "after another solver", "warm", "after gc.collect()"
+CONDITIONS = (WARM, COLD, GC)
+
+
+@dataclass
+class Run:
+    solver: str
+    wall: dict = field(default_factory=lambda: {c: [] for c in CONDITIONS})  # seconds
+    cpu: dict = field(default_factory=lambda: {c: [] for c in CONDITIONS})  # seconds
+    iters: list = field(default_factory=list)  # the quality lists: from the warm solve
+    pos_err: list = field(default_factory=list)  # worst goal position error / height
+    near_err: list = field(default_factory=list)  # worst error of the left hand / height
+    rot_err: list = field(default_factory=list)  # worst goal orientation error, rad
+    drift: list = field(default_factory=list)  # worst pin drift / height
+    violations: int = 0
+    failures: int = 0  # solves ended by the peer's QP failing
 
 
 @dataclass
@@ -48,20 +87,6 @@ class Problem:
     start: np.ndarray
     pins: dict  # bone -> (p, R)
     goals: dict  # bone -> (p, R)
-
-
-@dataclass
-class Run:
-    solver: str
-    times: list = field(default_factory=list)
-    iters: list = field(default_factory=list)
-    pos_err: list = field(default_factory=list)  # worst goal position error / height
-    near_err: list = field(default_factory=list)  # worst error of the left hand / height
-    rot_err: list = field(default_factory=list)  # worst goal orientation error, rad
-    drift: list = field(default_factory=list)  # worst pin drift / height
-    violations: int = 0
-    failures: int = 0  # solves ended by the peer's QP failing
-    note: str = ""
 
 
 def problems(sk, mo, n, seed, far=False):
@@ -117,29 +142,43 @@ def _angle(r) -> float:
     return math.atan2(s, (np.trace(r) - 1) / 2)
 
 
+def _version(dist: str) -> str:
+    try:
+        return metadata.version(dist)
+    except metadata.PackageNotFoundError:
+        return "?"
+
+
+def _timed(fn, *args):
+    """(result, wall s, CPU s) of one call."""
+    w0, c0 = time.perf_counter(), time.process_time()
+    out = fn(*args)
+    c1, w1 = time.process_time(), time.perf_counter()
+    return out, w1 - w0, c1 - c0
+
+
 # ----- ikviewer -----------------------------------------------------------------------
-def run_ikviewer(sk, probs, tol, cols) -> Run:
-    solver = BodySolver(sk, "free")
-    h = sk.height()
-    opts = SolverOptions(epsilon=tol * h, angle_epsilon=tol, max_iterations=MAXIT)
-    run = Run("ikviewer solve_body (strict priorities)")
+class IkviewerContender:
+    """ikviewer's ``BodySolver``, kept; one ``solve`` call timed whole."""
 
-    def effs(pb):
-        e = [Effector.pin(b) for b in pb.pins]
-        return e + [Effector(b, p, r) for b, (p, r) in pb.goals.items()]
+    def __init__(self, sk, tol):
+        self.solver = BodySolver(sk, "free")
+        h = sk.height()
+        self.opts = SolverOptions(epsilon=tol * h, angle_epsilon=tol, max_iterations=MAXIT)
+        self.name = "ikviewer BodySolver.solve (strict priorities)"
+        self.short = "ikviewer"
 
-    solver.solve(probs[0].start, effs(probs[0]), opts)  # compile / load the cache
-    for pb in probs:
-        e = effs(pb)
-        t0 = time.perf_counter()
-        res = solver.solve(pb.start, e, opts)
-        run.times.append(time.perf_counter() - t0)
-        run.iters.append(res.iterations)
-        measure(sk, pb, res.pose, run, cols)
-    return run
+    def prepare(self, pb: Problem) -> None:
+        self.start = pb.start
+        self.effs = [Effector.pin(b) for b in pb.pins]
+        self.effs += [Effector(b, p, r) for b, (p, r) in pb.goals.items()]
+
+    def solve(self):
+        res, wall, cpu = _timed(self.solver.solve, self.start, self.effs, self.opts)
+        return wall, cpu, res.iterations, res.pose, False
 
 
-# ----- peers: shared joint mapping ----------------------------------------------------
+# ----- peers: shared joint mapping and loop ------------------------------------------
 class Mapping:
     """ikviewer pose <-> a peer's joint vector, by URDF joint name."""
 
@@ -158,66 +197,6 @@ class Mapping:
         return pose
 
 
-def _done(errs, tol_p, tol_r):
-    return all(pe < tol_p and re < tol_r for pe, re in errs)
-
-
-def run_pink(sk, probs, tol, cols, pin, pink) -> Run:
-    ex = skeleton_urdf(sk)
-    model = pin.buildModelFromXML(ex.xml)
-    data = model.createData()
-    mp = Mapping(ex, lambda j: model.joints[model.getJointId(j)].idx_q)
-    h = sk.height()
-    olen = 0.1 * h
-    check_fk(sk, probs[0].start, mp, model.nq, _pin_fk(pin, model, data, ex))
-    run = Run("pink 4.4 (QP, daqp; pins as equality constraints)")
-    for pb in probs:
-        pins, goals = [], []
-        for bone, (p, r) in pb.pins.items():
-            t = pink.tasks.FrameTask(ex.tips[bone], position_cost=1.0, orientation_cost=olen)
-            t.set_target(pin.SE3(r, p))
-            pins.append(t)
-        for bone, (p, r) in pb.goals.items():
-            t = pink.tasks.FrameTask(ex.tips[bone], position_cost=1.0, orientation_cost=olen)
-            t.set_target(pin.SE3(r, p))
-            goals.append(t)
-        q = mp.to_q(pb.start, model.nq)
-        t0 = time.perf_counter()
-        conf = pink.Configuration(model, data, q)
-        it = 0
-        while it < MAXIT:
-            errs = [_se3_err(pin, conf.get_transform_frame_to_world(t.frame), t) for t in goals]
-            errs += [_se3_err(pin, conf.get_transform_frame_to_world(t.frame), t) for t in pins]
-            if _done(errs, tol * h, tol):
-                break
-            try:
-                v = pink.solve_ik(conf, goals, 1.0, solver="daqp", constraints=pins)
-            except Exception:  # noqa: BLE001 - the QP failed: this solve ends here
-                run.failures += 1
-                break
-            conf.integrate_inplace(v, 1.0)
-            it += 1
-        run.times.append(time.perf_counter() - t0)
-        run.iters.append(it)
-        measure(sk, pb, mp.to_pose(conf.q, pb.start), run, cols)
-    return run
-
-
-def _se3_err(pin, placement, task):
-    tgt = task.transform_target_to_world
-    pe = float(np.linalg.norm(placement.translation - tgt.translation))
-    re = float(np.linalg.norm(pin.log3(tgt.rotation @ placement.rotation.T)))
-    return pe, re
-
-
-def _pin_fk(pin, model, data, ex):
-    def fk(q):
-        pin.framesForwardKinematics(model, data, q)
-        return {b: data.oMf[model.getFrameId(t)].translation.copy() for b, t in ex.tips.items()}
-
-    return fk
-
-
 def check_fk(sk, pose, mp, nq, fk_peer):
     """The peer's FK of the exported model equals ikviewer's (else the run is wrong)."""
     mine = ik.forward_kinematics(sk, pose)
@@ -228,114 +207,219 @@ def check_fk(sk, pose, mp, nq, fk_peer):
     return worst
 
 
-def run_mink(sk, probs, tol, cols, mujoco, mink) -> Run:
-    ex = skeleton_urdf(sk)
-    xml = ex.xml.replace(
-        '<robot name="skeleton">',
-        '<robot name="skeleton">\n  <mujoco><compiler fusestatic="false"/></mujoco>',
-    )
-    model = mujoco.MjModel.from_xml_string(xml)
-    mp = Mapping(ex, lambda j: int(model.joint(j).qposadr[0]))
-    h = sk.height()
-    olen = 0.1 * h
+class QpPeer:
+    """What pink and mink share: tasks made once, a configuration kept, the loop of
+    their examples. Subclasses set ``conf``, ``pins``, ``goals`` (bone -> task),
+    ``mp``, ``nq``, ``failure`` (the peer's no-solution exception) and ``step()``."""
 
-    def fk(q):
-        data = mujoco.MjData(model)
-        data.qpos[:] = q
-        mujoco.mj_kinematics(model, data)
-        return {b: data.body(t).xpos.copy() for b, t in ex.tips.items()}
+    def __init__(self, sk, tol):
+        self.tol_p, self.tol_r = tol * sk.height(), tol
 
-    check_fk(sk, probs[0].start, mp, model.nq, fk)
-    limits = [mink.ConfigurationLimit(model)]
-    run = Run("mink 1.3 (QP, daqp; pins as equality constraints)")
-    for pb in probs:
-        pins, goals = [], []
-        for group, src in ((pins, pb.pins), (goals, pb.goals)):
+    def prepare(self, pb: Problem) -> None:
+        for tasks, src in ((self.pins, pb.pins), (self.goals, pb.goals)):
             for bone, (p, r) in src.items():
-                t = mink.FrameTask(ex.tips[bone], "body", position_cost=1.0, orientation_cost=olen)
-                t.set_target(mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(r), p))
-                group.append((t, p, r, ex.tips[bone]))
-        q = mp.to_q(pb.start, model.nq)
-        t0 = time.perf_counter()
-        conf = mink.Configuration(model, q)
-        it = 0
-        while it < MAXIT:
-            errs = []
-            for _t, p, r, body in goals + pins:
-                x = conf.data.body(body)
-                errs.append(
-                    (
-                        float(np.linalg.norm(x.xpos - p)),
-                        _angle(r @ x.xmat.reshape(3, 3).T),
-                    )
-                )
-            if _done(errs, tol * h, tol):
-                break
+                tasks[bone].set_target(self.target(p, r))
+        self.start = pb.start
+        self.conf.update(self.mp.to_q(pb.start, self.nq))
+
+    def converged(self) -> bool:
+        """mink's ``converge_ik`` rule, over every task (untimed)."""
+        for task in (*self.pins.values(), *self.goals.values()):
+            e = task.compute_error(self.conf)
+            if np.linalg.norm(e[:3]) > self.tol_p or np.linalg.norm(e[3:]) > self.tol_r:
+                return False
+        return True
+
+    def solve(self):
+        wall = cpu = 0.0
+        it, failed = 0, False
+        while it < MAXIT and not self.converged():
+            w0, c0 = time.perf_counter(), time.process_time()
             try:
-                v = mink.solve_ik(
-                    conf,
-                    [g[0] for g in goals],
-                    1.0,
-                    solver="daqp",
-                    limits=limits,
-                    constraints=[p[0] for p in pins],
-                )
-            except mink.exceptions.NoSolutionFound:  # the QP failed: this solve ends here
-                run.failures += 1
+                self.step()
+            except self.failure:  # the QP has no solution: this solve ends here
+                failed = True
+            cpu += time.process_time() - c0
+            wall += time.perf_counter() - w0
+            if failed:
                 break
-            conf.integrate_inplace(v, 1.0)
             it += 1
-        run.times.append(time.perf_counter() - t0)
-        run.iters.append(it)
-        measure(sk, pb, mp.to_pose(conf.q, pb.start), run, cols)
-    return run
+        return wall, cpu, it, self.mp.to_pose(np.asarray(self.conf.q), self.start), failed
 
 
-def run_pin_dls(sk, probs, tol, cols, pin) -> Run:
-    ex = skeleton_urdf(sk)
-    model = pin.buildModelFromXML(ex.xml)
-    data = model.createData()
-    mp = Mapping(ex, lambda j: model.joints[model.getJointId(j)].idx_q)
-    lo, hi = model.lowerPositionLimit.copy(), model.upperPositionLimit.copy()
-    h = sk.height()
-    olen = 0.1 * h
-    lam2 = (1e-3 * h) ** 2
-    frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    run = Run("Pinocchio + numpy weighted DLS (pins weight 1000)")
-    for pb in probs:
-        tasks = [(model.getFrameId(ex.tips[b]), p, r, 1000.0) for b, (p, r) in pb.pins.items()]
-        tasks += [(model.getFrameId(ex.tips[b]), p, r, 1.0) for b, (p, r) in pb.goals.items()]
-        q = mp.to_q(pb.start, model.nq)
-        t0 = time.perf_counter()
-        it = 0
+class PinkContender(QpPeer):
+    def __init__(self, sk, tol, probe, pin, pink, qp):
+        super().__init__(sk, tol)
+        ex = skeleton_urdf(sk)
+        model = pin.buildModelFromXML(ex.xml)
+        data = model.createData()
+        self.mp = Mapping(ex, lambda j: model.joints[model.getJointId(j)].idx_q)
+        self.nq = model.nq
+        check_fk(sk, probe, self.mp, self.nq, _pin_fk(pin, model, data, ex))
+        olen = 0.1 * sk.height()
+
+        def task(bone):
+            return pink.tasks.FrameTask(ex.tips[bone], position_cost=1.0, orientation_cost=olen)
+
+        self.pins = {b: task(b) for b in PINS}
+        self.goals = {b: task(b) for b in HANDS}
+        self.pin_list, self.goal_list = list(self.pins.values()), list(self.goals.values())
+        self.conf = pink.Configuration(model, data, pin.neutral(model))
+        self.pin, self.pink, self.qp = pin, pink, qp
+        self.failure = pink.exceptions.PinkError
+        self.name = (
+            f"pink {_version('pin-pink')} + {qp} {_version(qp)} (pins as constraints; "
+            "default limits: configuration + velocity)"
+        )
+        self.short = f"pink {_version('pin-pink')}"
+
+    def target(self, p, r):
+        return self.pin.SE3(r, p)
+
+    def step(self) -> None:
+        conf = self.conf
+        v = self.pink.solve_ik(conf, self.goal_list, 1.0, solver=self.qp, constraints=self.pin_list)
+        conf.integrate_inplace(v, 1.0)
+
+
+def _pin_fk(pin, model, data, ex):
+    def fk(q):
+        pin.framesForwardKinematics(model, data, q)
+        return {b: data.oMf[model.getFrameId(t)].translation.copy() for b, t in ex.tips.items()}
+
+    return fk
+
+
+class MinkContender(QpPeer):
+    def __init__(self, sk, tol, probe, mujoco, mink, qp):
+        super().__init__(sk, tol)
+        ex = skeleton_urdf(sk)
+        xml = ex.xml.replace(
+            '<robot name="skeleton">',
+            '<robot name="skeleton">\n  <mujoco><compiler fusestatic="false"/></mujoco>',
+        )
+        model = mujoco.MjModel.from_xml_string(xml)
+        self.mp = Mapping(ex, lambda j: int(model.joint(j).qposadr[0]))
+        self.nq = model.nq
+
+        def fk(q):
+            data = mujoco.MjData(model)
+            data.qpos[:] = q
+            mujoco.mj_kinematics(model, data)
+            return {b: data.body(t).xpos.copy() for b, t in ex.tips.items()}
+
+        check_fk(sk, probe, self.mp, self.nq, fk)
+        olen = 0.1 * sk.height()
+
+        def task(bone):
+            return mink.FrameTask(ex.tips[bone], "body", position_cost=1.0, orientation_cost=olen)
+
+        self.pins = {b: task(b) for b in PINS}
+        self.goals = {b: task(b) for b in HANDS}
+        self.pin_list, self.goal_list = list(self.pins.values()), list(self.goals.values())
+        self.limits = [mink.ConfigurationLimit(model)]
+        self.conf = mink.Configuration(model)
+        self.mink, self.qp = mink, qp
+        self.failure = mink.exceptions.NoSolutionFound
+        self.name = (
+            f"mink {_version('mink')} (MuJoCo {_version('mujoco')}) + {qp} {_version(qp)} "
+            "(pins as constraints; ConfigurationLimit)"
+        )
+        self.short = f"mink {_version('mink')}"
+
+    def target(self, p, r):
+        return self.mink.SE3.from_rotation_and_translation(self.mink.SO3.from_matrix(r), p)
+
+    def step(self) -> None:
+        conf = self.conf
+        v = self.mink.solve_ik(
+            conf, self.goal_list, 1.0, self.qp, limits=self.limits, constraints=self.pin_list
+        )
+        conf.integrate_inplace(v, 1.0)
+
+
+class PinDlsContender:
+    """A weighted damped least-squares loop on Pinocchio in numpy (pins weight 1000): not
+    a library's loop; its error check is part of its step, so it is timed."""
+
+    def __init__(self, sk, tol, pin):
+        ex = skeleton_urdf(sk)
+        self.pin, self.ex = pin, ex
+        self.model = pin.buildModelFromXML(ex.xml)
+        self.data = self.model.createData()
+        self.mp = Mapping(ex, lambda j: self.model.joints[self.model.getJointId(j)].idx_q)
+        self.lo = self.model.lowerPositionLimit.copy()
+        self.hi = self.model.upperPositionLimit.copy()
+        self.h, self.tol = sk.height(), tol
+        self.name = "Pinocchio + numpy weighted DLS (pins weight 1000)"
+        self.short = "Pinocchio + numpy weighted DLS"
+
+    def prepare(self, pb: Problem) -> None:
+        fid = self.model.getFrameId
+        tips = self.ex.tips
+        self.tasks = [(fid(tips[b]), p, r, 1000.0) for b, (p, r) in pb.pins.items()]
+        self.tasks += [(fid(tips[b]), p, r, 1.0) for b, (p, r) in pb.goals.items()]
+        self.start = pb.start
+        self.q0 = self.mp.to_q(pb.start, self.model.nq)
+
+    def solve(self):
+        (q, it), wall, cpu = _timed(self._loop)
+        return wall, cpu, it, self.mp.to_pose(q, self.start), False
+
+    def _loop(self):
+        pin, model, data = self.pin, self.model, self.data
+        olen, lam2, tp = 0.1 * self.h, (1e-3 * self.h) ** 2, self.tol * self.h
+        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        q, it = self.q0.copy(), 0
         while True:
             pin.computeJointJacobians(model, data, q)
             pin.updateFramePlacements(model, data)
-            rows, jac, errs = [], [], []
-            for fid, p, r, w in tasks:
+            rows, jac, done = [], [], True
+            for fid, p, r, w in self.tasks:
                 x = data.oMf[fid]
                 ep = p - x.translation
                 er = pin.log3(r @ x.rotation.T)
-                errs.append((float(np.linalg.norm(ep)), float(np.linalg.norm(er))))
+                done = done and np.linalg.norm(ep) < tp and np.linalg.norm(er) < self.tol
                 rows.append(w * np.r_[ep, olen * er])
                 j = pin.getFrameJacobian(model, data, fid, frame)
                 jac.append(w * np.r_[j[:3], olen * j[3:]])
-            if _done(errs, tol * h, tol) or it == MAXIT:
-                break
+            if done or it == MAXIT:
+                return q, it
             e, jm = np.concatenate(rows), np.vstack(jac)
-            q = np.clip(q + jm.T @ np.linalg.solve(jm @ jm.T + lam2 * np.eye(e.size), e), lo, hi)
+            dq = jm.T @ np.linalg.solve(jm @ jm.T + lam2 * np.eye(e.size), e)
+            q = np.clip(q + dq, self.lo, self.hi)
             it += 1
-        run.times.append(time.perf_counter() - t0)
-        run.iters.append(it)
-        measure(sk, pb, mp.to_pose(q, pb.start), run, cols)
-    return run
+
+
+# ----- the interleaved runs -----------------------------------------------------------
+def run_case(sk, contenders, probs, cols) -> list[Run]:
+    """Every contender on every problem, interleaved (see the module docstring)."""
+    runs = [Run(c.name) for c in contenders]
+    for c in contenders:  # untimed first calls
+        for pb in probs[:WARMUP]:
+            c.prepare(pb)
+            c.solve()
+    n = len(contenders)
+    for k, pb in enumerate(probs):
+        for j in [(k + i) % n for i in range(n)]:
+            c, run = contenders[j], runs[j]
+            for cond in (COLD, WARM, GC):
+                c.prepare(pb)
+                if cond == GC:
+                    gc.collect()
+                wall, cpu, iters, pose, failed = c.solve()
+                run.wall[cond].append(wall)
+                run.cpu[cond].append(cpu)
+                if cond == WARM:
+                    run.iters.append(iters)
+                    run.failures += failed
+                    measure(sk, pb, pose, run, cols)
+    return runs
 
 
 # ----- report -------------------------------------------------------------------------
-HEAD = [
+QUALITY_HEAD = [
     "solver",
-    "med us/converged",
-    "p95 us/converged",
     "its med",
     "its p95",
     "success 1e-3",
@@ -344,12 +428,8 @@ HEAD = [
     "limit violations",
     "QP failures",
 ]
-
-
 FAR_HEAD = [
     "solver",
-    "med us/solve",
-    "p95 us/solve",
     "its med",
     "left hand within 1e-3",
     "worst pin drift x h",
@@ -358,30 +438,18 @@ FAR_HEAD = [
 ]
 
 
-def far_row(run: Run) -> list:
-    t = np.asarray(run.times) * 1e6
-    return [
-        run.solver,
-        fmt(float(np.median(t))),
-        fmt(float(np.percentile(t, 95))),
-        f"{np.median(run.iters):.0f}",
-        f"{100 * np.mean(np.asarray(run.near_err) < 1e-3):.0f}%",
-        f"{max(run.drift):.1e}",
-        str(run.violations),
-        str(run.failures),
-    ]
-
-
-def row(run: Run, tol: float) -> list:
+def converged(run: Run, tol: float | None) -> np.ndarray:
+    """Which solves reached ``tol`` (all of them when ``tol`` is None)."""
     pe, re = np.asarray(run.pos_err), np.asarray(run.rot_err)
-    ok3 = (pe < 1e-3) & (re < 1e-3)
-    ok6 = (pe < 1e-6) & (re < 1e-6)
-    ok = ok3 if tol >= 1e-3 else ok6
-    t = np.asarray(run.times)[ok] * 1e6 if ok.any() else np.array([np.nan])
+    if tol is None:
+        return np.ones(pe.size, bool)
+    return (pe < tol) & (re < tol)
+
+
+def quality_row(run: Run) -> list:
+    ok3, ok6 = converged(run, 1e-3), converged(run, 1e-6)
     return [
         run.solver,
-        fmt(float(np.median(t))),
-        fmt(float(np.percentile(t, 95))),
         f"{np.median(run.iters):.0f}",
         f"{np.percentile(run.iters, 95):.0f}",
         f"{100 * ok3.mean():.0f}%",
@@ -392,52 +460,113 @@ def row(run: Run, tol: float) -> list:
     ]
 
 
-def _second(runner, *args) -> Run:
-    """The Run of runner's second pass over the same problems (the first warms up)."""
-    runner(*args)
-    return runner(*args)
+def far_row(run: Run) -> list:
+    return [
+        run.solver,
+        f"{np.median(run.iters):.0f}",
+        f"{100 * np.mean(np.asarray(run.near_err) < 1e-3):.0f}%",
+        f"{max(run.drift):.1e}",
+        str(run.violations),
+        str(run.failures),
+    ]
+
+
+def _us(values, ok) -> np.ndarray:
+    v = np.asarray(values)[ok] * 1e6
+    return v if v.size else np.array([np.nan])
+
+
+def time_table(runs: list[Run], tol: float | None) -> str:
+    """Wall median / p95 and CPU median per (converged) solve, us, per condition."""
+    head = ["solver"]
+    for cond in CONDITIONS:
+        head += [f"{cond}: wall med / p95", "CPU med"]
+    rows = []
+    for run in runs:
+        ok = converged(run, tol)
+        row = [run.solver.split(" (")[0]]
+        for cond in CONDITIONS:
+            w, c = _us(run.wall[cond], ok), _us(run.cpu[cond], ok)
+            row += [f"{fmt(float(np.median(w)))} / {fmt(float(np.percentile(w, 95)))}"]
+            row += [fmt(float(np.median(c)))]
+        rows.append(row)
+    return table(head, rows)
+
+
+def ratio_lines(runs: list[Run], contenders, tol: float | None) -> list[str]:
+    """Peer median / ikviewer median, wall and CPU, for each condition."""
+    base = runs[0]
+    ok0 = converged(base, tol)
+    out = []
+    for cond in CONDITIONS:
+        parts = []
+        bw = np.median(_us(base.wall[cond], ok0))
+        bc = np.median(_us(base.cpu[cond], ok0))
+        for run, c in zip(runs[1:], contenders[1:], strict=True):
+            ok = converged(run, tol)
+            w = np.median(_us(run.wall[cond], ok)) / bw
+            cp = np.median(_us(run.cpu[cond], ok)) / bc
+            parts.append(f"{c.short}: {w:.1f}x (CPU {cp:.1f}x)")
+        what = "converged solve" if tol is not None else "solve"
+        out.append(f"median time per {what}, peer / ikviewer, {cond}: " + "; ".join(parts))
+    return out
+
+
+def contenders_for(sk, tol, probe, mods, qp) -> list:
+    """ikviewer first (the ratios' base), then the peers that import; ``probe``: the pose
+    their FK is checked on."""
+    pin, pink, mujoco, mink = mods
+    out = [IkviewerContender(sk, tol)]
+    if pin is not None and pink is not None:
+        out.append(PinkContender(sk, tol, probe, pin, pink, qp))
+    if mujoco is not None and mink is not None:
+        out.append(MinkContender(sk, tol, probe, mujoco, mink, qp))
+    if pin is not None:
+        out.append(PinDlsContender(sk, tol, pin))
+    return out
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="few problems, smoke run")
     ap.add_argument("--problems", type=int, default=None, help="problems per case (50)")
+    ap.add_argument("--qp", default="daqp", help="the peers' QP solver (qpsolvers name)")
+    ap.add_argument("--cpu", type=int, default=None, help="pin the process to this core")
     args = ap.parse_args(argv)
+    if args.cpu is not None:
+        os.sched_setaffinity(0, {args.cpu})
     n = args.problems or (5 if args.quick else 50)
     d = data_dir()
     sk = ik.load_skeleton(d / "01.asf")
     mo = ik.load_motion(d / "01_01.amc", sk)
     cols = BodySolver(sk, "free").columns_for([sk.bone_index(b) for b in PINS + HANDS])
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
-    print(f"## bench_fullbody ({n} problems per case)\n\nMachine: {machine()}; load {load}\n")
-    pin = optional("pinocchio", "Pinocchio")
-    pink = optional("pink", "pink")
-    mink = optional("mink", "mink")
-    mujoco = optional("mujoco", "MuJoCo")
+    pinned = f"; pinned to core {args.cpu}" if args.cpu is not None else ""
+    print(f"## bench_fullbody ({n} problems per case)\n\nMachine: {machine()}; load {load}")
+    print(f"{pinned}\n" if pinned else "")
+    mods = (
+        optional("pinocchio", "Pinocchio"),
+        optional("pink", "pink"),
+        optional("mujoco", "MuJoCo"),
+        optional("mink", "mink"),
+    )
     for far, tol in ((False, 1e-3), (False, 1e-6), (True, 1e-3)):
         probs = problems(sk, mo, n, seed=11, far=far)
-        # every solver runs the problems twice and keeps the second pass: steady state
-        # (warm caches and dispatch) for all, as the viewer calls the solver every frame
-        runs = [_second(run_ikviewer, sk, probs, tol, cols)]
-        if pin is not None and pink is not None:
-            runs.append(_second(run_pink, sk, probs, tol, cols, pin, pink))
-        if mujoco is not None and mink is not None:
-            runs.append(_second(run_mink, sk, probs, tol, cols, mujoco, mink))
-        if pin is not None:
-            runs.append(_second(run_pin_dls, sk, probs, tol, cols, pin))
+        contenders = contenders_for(sk, tol, probs[0].start, mods, args.qp)
+        runs = run_case(sk, contenders, probs, cols)
         what = "right hand two heights out of reach" if far else "all goals reachable"
         print(f"### 4 effectors, {what}, stopping at {tol:g} x height and {tol:g} rad\n")
-        if far:
-            print(table(FAR_HEAD, [far_row(r) for r in runs]))
-        else:
-            print(table(HEAD, [row(r, tol) for r in runs]))
-        if not far:
-            base = np.median(runs[0].times)
-            ratios = [
-                f"{r.solver.split(' (')[0]}: {np.median(r.times) / base:.1f}x" for r in runs[1:]
-            ]
-            print("\nmedian time per solve, peer / ikviewer: " + "; ".join(ratios))
-        print()
+        print(
+            table(
+                FAR_HEAD if far else QUALITY_HEAD,
+                [(far_row if far else quality_row)(r) for r in runs],
+            )
+        )
+        timed = None if far else tol
+        print(f"\nus per {'solve' if far else 'converged solve'}:\n")
+        print(time_table(runs, timed))
+        print("\n" + "\n".join(ratio_lines(runs, contenders, timed)) + "\n")
+    print(f"load average at the end: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
 
 
 if __name__ == "__main__":
