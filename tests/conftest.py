@@ -74,3 +74,13 @@ def config_dir(tmp_path, monkeypatch) -> Path:
     monkeypatch.setenv("IKVIEWER_CONFIG_DIR", str(d))
     monkeypatch.chdir(tmp_path)  # nothing may be written here
     return d
+
+
+@pytest.fixture(scope="session")
+def g1_dir(data_dir: Path) -> Path:
+    """The Unitree G1 description in shared data (``robots/unitree_g1`` beside the ASF/AMC
+    folder); skips the test when it is not there."""
+    d = data_dir.parent / "robots" / "unitree_g1"
+    if not (d / "g1_mocap_29dof.xml").is_file():
+        pytest.skip(f"the G1 robot description was not found in {d}")
+    return d

@@ -53,3 +53,7 @@ class ConstraintsError(ParseError):
 
 class Cancelled(IkViewerError):
     """A long operation was stopped because its progress callback returned False."""
+
+
+class RobotError(ParseError):
+    """A bad robot description (MJCF or URDF) or mesh; the message names the element."""
