@@ -141,6 +141,27 @@ def test_radian_values_from_ik_survive_a_radian_save_exactly(tmp_path):
     assert _same_bits(ik.load_motion(tmp_path / "r.amc", sk).values, values)
 
 
+@pytest.mark.parametrize("unit", ["deg", "rad"])
+@pytest.mark.parametrize("asf,amc", PAIRS)
+def test_the_compiled_amc_writer_gives_the_same_text(data_file, asf, amc, unit):
+    sk = ik.load_skeleton(data_file(asf))
+    mo = ik.load_motion(data_file(amc), sk)
+    assert ik.format_amc(mo, unit, fast=True) == ik.format_amc(mo, unit, fast=False)
+
+
+def test_the_compiled_amc_writer_gives_the_same_text_for_odd_values():
+    sk = ik.load_skeleton(ASSETS_DIR / "default.asf")
+    rng = np.random.default_rng(5)
+    shape = (40, sk.n_dofs)
+    values = rng.normal(size=shape) * 10.0 ** rng.integers(-9, 9, size=shape)
+    values[::2] = np.round(values[::2], 4)
+    edge = [0.0, -0.0, 1e-300, 5e-324, -1e20, 1e-4, 9.99e-5, 1e15, np.inf, -np.inf, np.nan]
+    values[3, : len(edge)] = edge[: sk.n_dofs]
+    mo = ik.Motion(skeleton=sk, values=values, frame_numbers=np.arange(-5, 35), angle_unit="deg")
+    for unit in ("deg", "rad"):
+        assert ik.format_amc(mo, unit, fast=True) == ik.format_amc(mo, unit, fast=False)
+
+
 def test_a_non_normalised_direction_is_stable_after_one_save(tmp_path):
     text = (ASSETS_DIR / "default.asf").read_text()
     sk = ik.load_skeleton(ASSETS_DIR / "default.asf")

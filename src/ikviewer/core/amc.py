@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import AmcError, InputError
 from .files import write_atomic
-from .floattext import texts
+from .floattext import fallback_text, texts
 from .lexer import parse_float, read_text
 from .skeleton import Motion, Skeleton
 
@@ -327,28 +327,85 @@ def load_motion(
     return parse_amc(text, skeleton, path, frame_rate, progress, fast=fast)
 
 
-def format_amc(motion: Motion, angle_unit: str | None = None) -> str:
+def format_amc(motion: Motion, angle_unit: str | None = None, *, fast: bool | None = None) -> str:
     """AMC text of a motion (LF line ends), rotations in ``angle_unit`` ("deg" or "rad";
-    default: the unit the motion was read in). Bones in ASF order."""
+    default: the unit the motion was read in). Bones in ASF order. Every number is the
+    shortest decimal that reads back to the same double (``floattext``).
+
+    ``fast``: whether the text is made by the compiled writer (``_amc_kernel``, ~5x
+    faster) or in Python; by default compiled once numba is loaded (the process runs
+    kernels anyway), else in Python, which costs less than loading numba for one file.
+    Both give the same text."""
     sk = motion.skeleton
     unit = angle_unit or motion.angle_unit
     if unit not in ("deg", "rad"):
         raise InputError(f"angle unit must be 'deg' or 'rad', got {unit!r}")
-    n = sk.n_dofs
-    txt = texts(motion.values, sk.rotation_mask if unit == "deg" else False)
-    bones = [i for i in sk.file_order if sk.dof_count[i]]
-    slices = [(sk.names[i], sk.dof_slice(i)) for i in bones]
-    out = [
+    head = [
         "# AMC written by ikviewer",
         ":FULLY-SPECIFIED",
         ":DEGREES" if unit == "deg" else ":RADIANS",
     ]
+    deg = sk.rotation_mask if unit == "deg" else np.zeros(sk.n_dofs, dtype=bool)
+    bones = [i for i in sk.file_order if sk.dof_count[i]]
+    if fast is None:
+        fast = "numba" in sys.modules
+    if fast and motion.values.size:
+        return "\n".join(head) + "\n" + _frames_compiled(motion, deg, bones)
+    n = sk.n_dofs
+    txt = texts(motion.values, deg)
+    slices = [(sk.names[i], sk.dof_slice(i)) for i in bones]
+    out = head
     for f, num in enumerate(motion.frame_numbers.tolist()):
         out.append(str(num))
         row = txt[f * n : (f + 1) * n]
         for name, sl in slices:
             out.append(name + " " + " ".join(row[sl]))
     return "\n".join(out) + "\n"
+
+
+def _frames_compiled(motion: Motion, deg: np.ndarray, bones: list[int]) -> str:
+    """The frame lines of :func:`format_amc` from the compiled writer."""
+    from ._amc_kernel import decimal_parts, write_frames
+    from .warmup import announce_if_cold
+
+    announce_if_cold()
+    sk = motion.skeleton
+    values = np.ascontiguousarray(motion.values, dtype=np.float64)
+    m = np.empty(values.shape, dtype=np.int64)
+    k = np.empty(values.shape, dtype=np.int64)
+    slot = np.zeros(values.shape, dtype=np.int64)
+    extra: list[bytes] = []  # texts of the values outside the plain range, rare
+    if decimal_parts(values, deg, m, k):
+        for f, j in zip(*np.nonzero(k < 0), strict=True):
+            slot[f, j] = len(extra)
+            extra.append(fallback_text(float(values[f, j]), bool(deg[j])).encode())
+    names = [sk.names[i].encode() for i in bones]
+    widest = max([27] + [len(e) + 1 for e in extra])
+    size = values.shape[0] * (22 + sum(len(n) + 1 for n in names) + values.shape[1] * widest)
+    out = np.empty(size, dtype=np.uint8)
+    end = write_frames(
+        values,
+        m,
+        k,
+        slot,
+        _bytes(extra),
+        _offsets(extra),
+        np.concatenate([np.arange(sk.n_dofs)[sk.dof_slice(i)] for i in bones]).astype(np.int64),
+        np.array([sk.dof_count[i] for i in bones], dtype=np.int64),
+        _bytes(names),
+        _offsets(names),
+        np.ascontiguousarray(motion.frame_numbers, dtype=np.int64),
+        out,
+    )
+    return out[:end].tobytes().decode()
+
+
+def _bytes(parts: list[bytes]) -> np.ndarray:
+    return np.frombuffer(b"".join(parts) or b" ", dtype=np.uint8)
+
+
+def _offsets(parts: list[bytes]) -> np.ndarray:
+    return np.cumsum([0] + [len(p) for p in parts]).astype(np.int64)
 
 
 def save_motion(motion: Motion, path: str | Path, angle_unit: str | None = None) -> None:

@@ -26,24 +26,94 @@ def number_text(v: float) -> str:
     return s[:-2] if s.endswith(".0") else s
 
 
+def number_texts(x: np.ndarray) -> list[str]:
+    """:func:`number_text` of each value of ``x`` (N,) float64, with ``repr`` run over the
+    whole list at once (a third of the time of one call per value)."""
+    if not x.size:
+        return []
+    out = repr(x.tolist())[1:-1].split(", ")
+    whole = np.isfinite(x) & (x == np.rint(x)) & (np.abs(x) < 1e16)  # repr ends in ".0"
+    for i in np.flatnonzero(whole).tolist():
+        out[i] = out[i][:-2]
+    return out
+
+
 def texts(values, to_degrees: np.ndarray | bool = False) -> list[str]:
     """Texts of ``values`` (any shape, flattened in C order); where ``to_degrees`` is
     True (a bool or a bool array broadcast to ``values``) the value is in radians and is
-    written in degrees such that reading it back as degrees gives the same double."""
+    written in degrees such that reading it back as degrees gives the same double: the
+    decimal of fewest digits that does (:func:`exact_decimals`)."""
     x = np.asarray(values, dtype=np.float64)
     mask = np.broadcast_to(np.asarray(to_degrees, dtype=bool), x.shape).ravel()
     x = x.ravel()
     if not mask.any():
-        return [number_text(v) for v in x.tolist()]
-    d = np.where(mask, x * RAD2DEG, x)
-    miss = np.flatnonzero(mask & (d * DEG2RAD != x) & np.isfinite(x))
-    for k in miss.tolist():
-        d[k] = _degree_preimage(float(x[k]), float(d[k]))
-    out = [number_text(v) for v in d.tolist()]
-    for k in np.flatnonzero(mask).tolist():
-        if len(out[k]) > 12:  # a shorter decimal may read back the same
-            out[k] = number_text(_shortest(float(x[k]), float(d[k])))
+        return number_texts(x)
+    m, k = exact_decimals(x, mask)
+    found = k >= 0
+    out = number_texts(np.copysign(m / POW10[np.where(found, k, 0)], x))
+    for i in np.flatnonzero(~found).tolist():
+        out[i] = fallback_text(float(x[i]), bool(mask[i]))
     return out
+
+
+#: exact powers of ten (10**22 is the last one a double holds exactly)
+POW10 = 10.0 ** np.arange(23)
+_EXACT_MAX = 2.0**53
+
+
+def exact_decimals(x: np.ndarray, to_degrees: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each value of ``x`` (N,) the decimal ``m * 10**-k`` of fewest decimals that
+    reads back to it exactly (where ``to_degrees``: whose product with ``DEG2RAD`` is the
+    value): (m (N,) float64 integers, k (N,) int64), ``k = -1`` where there is none in
+    the plain range ``1e-4 <= |text| < 1e15``, ``m < 2**53``, ``k <= 22`` (then
+    :func:`other_text` writes it). Each try, ``rint(|d| * 10**k) / 10**k``, is the double
+    nearest that decimal (both operands exact, one rounding), so ``repr`` of it is the
+    decimal. The compiled writer (``_amc_kernel.decimal_parts``) makes the same tries."""
+    a = np.abs(x)
+    d = np.where(to_degrees, a * RAD2DEG, a)
+    m = np.zeros(x.shape)
+    k = np.full(x.shape, -1, dtype=np.int64)
+    plain = (d == 0) | ((d >= 1e-4) & (d < 1e15))
+    todo = np.flatnonzero(np.isfinite(a) & plain)
+    for kk in range(POW10.size):
+        if not todo.size:
+            break
+        mm = np.rint(d[todo] * POW10[kk])
+        c = mm / POW10[kk]
+        deg = to_degrees[todo]
+        raw = np.where(deg, c * DEG2RAD == a[todo], c == a[todo])
+        over = mm >= _EXACT_MAX
+        hit = raw & ~over & ((c == 0) | ((c >= 1e-4) & (c < 1e15)))
+        m[todo[hit]] = mm[hit]
+        k[todo[hit]] = kk
+        todo = todo[~raw & ~over]
+    return m, k
+
+
+def fallback_text(x: float, to_degrees: bool) -> str:
+    """The text of a value :func:`exact_decimals` found none for: in degrees, the 17
+    significant digits of the degree value that reads back to ``x`` (or of the nearest
+    one), when that is plain; else :func:`other_text`. The compiled writer
+    (``_amc_kernel._digits17``) makes the same digits."""
+    if to_degrees and math.isfinite(x):
+        d = x * RAD2DEG
+        if d * DEG2RAD != x:
+            d = _degree_preimage(x, d)
+        if d != 0 and 1e-4 <= abs(d) < 1e15:
+            return f"{d:.17g}"
+    return other_text(x, to_degrees)
+
+
+def other_text(x: float, to_degrees: bool) -> str:
+    """The text of a value outside :func:`exact_decimals`' plain range (or of one whose
+    degrees no short decimal reads back to: the nearest degree value)."""
+    if not to_degrees:
+        return number_text(x)
+    d = x * RAD2DEG
+    if math.isfinite(x) and d * DEG2RAD != x:
+        d = _degree_preimage(x, d)
+    text = number_text(d)
+    return number_text(_shortest(x, d)) if len(text) > 12 else text
 
 
 def _degree_preimage(x: float, d: float) -> float:

@@ -109,7 +109,7 @@ _AMC = ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\na 1 2 3\nb 4\n"
 
 def compile_all() -> float:
     """Run every kernel once; returns the seconds it took."""
-    from .amc import parse_amc
+    from .amc import format_amc, parse_amc
     from .asf import parse_asf
     from .body import solve_body
     from .bvh import parse_bvh
@@ -121,6 +121,7 @@ def compile_all() -> float:
     t0 = time.perf_counter()
     sk = parse_asf(_ASF)
     mo = parse_amc(_AMC * 1, sk, fast=True)
+    format_amc(mo)  # the compiled writer (numba is loaded by now)
     forward_kinematics(sk, mo.values)
     forward_kinematics(sk, mo.values[0])
     solver = IKSolver(sk, "a", "b")
