@@ -161,6 +161,17 @@ def test_a_pin_with_orientation_holds_the_bone_rotation(data_file):
     assert np.all(np.arccos(np.clip((turn - 1) / 2, -1, 1)) < 0.02)
 
 
+def test_an_orientation_pin_a_half_turn_off_is_turned_to_not_counted_as_met(data_file):
+    from ikviewer.core.rotations import axis_rotation, rotation_angle
+
+    sk, values, fk, hand = _hand_setup(data_file)
+    goal = axis_rotation(0, np.pi) @ fk.rotations[40, hand]
+    c = Constraint("lhand", 40, 60, "pin", orient=True, orientation=goal)
+    now = ik.forward_kinematics(sk, solve_clip(sk, values, [c]).values).rotations[41:61, hand]
+    # the old small-angle error (sin of the angle) read 0 there and left it ~179 degrees off
+    assert np.degrees(rotation_angle(goal @ np.swapaxes(now, -1, -2))).max() < 15
+
+
 def test_keyframes_are_met_at_their_frames(data_file):
     sk, values, fk, hand = _hand_setup(data_file)
     p0 = fk.ends[80, hand]

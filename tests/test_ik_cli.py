@@ -115,3 +115,10 @@ def test_bad_effector_arguments_are_one_line_and_exit_2(default_asf, extra, word
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and words in lines[0], proc.stderr
     assert lines[0].startswith("ikviewer: ")
+
+
+def test_an_orientation_at_a_90_degree_tilt_keeps_its_turn_in_the_json(default_asf):
+    args = ["solve", default_asf, "--effector", "rhand", 0, 20, 0]
+    args += ["--orient", "rhand", 0, 90, 30, "--max-iterations", 1, "--json"]
+    rhand = json.loads(run(*args, check=False).stdout)["effectors"][0]
+    assert np.allclose(rhand["orientation"], [0, 90, 30], atol=1e-9)

@@ -246,6 +246,21 @@ def test_the_set_is_saved_beside_the_motion_and_restored_when_it_is_opened(files
     assert b[2].follow and not b[0].follow
 
 
+def test_a_saved_orientation_at_a_90_degree_tilt_reloads_exactly(state):
+    from ikviewer.app.effectors import EffectorSpec, set_specs
+    from ikviewer.core.rotations import axis_rotation
+
+    r = axis_rotation(2, np.radians(30)) @ axis_rotation(1, np.radians(90))
+    b = bone(state, "rhand")
+    spec = EffectorSpec(b, (0.0, 20.0, 0.0), tuple(r.ravel()), use_orientation=True)
+    set_specs(state.effectors, [spec])
+    doc = effector_file.to_json(state.effectors, state.skeleton.names)
+    assert np.allclose(doc["effectors"][0]["orientation_deg"], [0, 90, 30], atol=1e-9)
+    effector_file.from_json(json.loads(json.dumps(doc)), state.effectors, state.skeleton)
+    back = np.reshape(state.effectors.items[0].rotation, (3, 3))
+    assert np.abs(back - r).max() < 1e-15
+
+
 def test_opening_the_motion_from_the_window_restores_its_set(files, state):
     from ikviewer.app.document import load_motion_file, load_skeleton_file
 

@@ -96,20 +96,16 @@ def effectors_from_args(args, sk) -> list:
     return effs
 
 
-def _angles_deg(r) -> list[float]:
-    """(rx, ry, rz) degrees with r = Rz @ Ry @ Rx."""
-    ry = math.asin(max(-1.0, min(1.0, -r[2, 0])))
-    rx = math.atan2(r[2, 1], r[2, 2])
-    rz = math.atan2(r[1, 0], r[0, 0])
-    return [math.degrees(rx), math.degrees(ry), math.degrees(rz)]
-
-
 def _effector_doc(e) -> dict:
+    from .core.rotations import euler_degrees_xyz
+
     return {
         "bone": e.bone,
         "kind": e.kind,
         "target": None if e.target is None else e.target.tolist(),
-        "orientation": None if e.target_orientation is None else _angles_deg(e.target_orientation),
+        "orientation": None
+        if e.target_orientation is None
+        else euler_degrees_xyz(e.target_orientation),
         "position": e.position.tolist(),
         "error": e.error,
         "orientation_error_deg": None

@@ -6,12 +6,11 @@ as in ``ikviewer solve --orient``; positions in the file's length units."""
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np
 
-from ..core.rotations import euler_matrix
+from ..core.rotations import euler_degrees_xyz, matrix_xyz_degrees
 from ..errors import InputError
 from .effectors import EffectorSet, EffectorSpec, rot_matrix, set_specs
 
@@ -26,19 +25,8 @@ def path_beside(motion_path, skeleton_path=None) -> Path | None:
     return None if base is None else Path(base).with_suffix(SUFFIX)
 
 
-def angles_deg(r) -> list[float]:
-    """(rx, ry, rz) degrees with ``r = Rz @ Ry @ Rx``."""
-    r = np.asarray(r, dtype=np.float64).reshape(3, 3)
-    ry = math.asin(max(-1.0, min(1.0, -r[2, 0])))
-    return [
-        math.degrees(math.atan2(r[2, 1], r[2, 2])),
-        math.degrees(ry),
-        math.degrees(math.atan2(r[1, 0], r[0, 0])),
-    ]
-
-
 def _matrix(deg) -> tuple[float, ...]:
-    return tuple(euler_matrix("xyz", np.radians(np.asarray(deg, dtype=np.float64))).ravel())
+    return tuple(matrix_xyz_degrees(deg).ravel())
 
 
 def to_json(es: EffectorSet, names) -> dict:
@@ -51,13 +39,13 @@ def to_json(es: EffectorSet, names) -> dict:
                 "kind": e.kind,
                 "position": list(e.position),
                 "use_position": e.use_position,
-                "orientation_deg": angles_deg(rot_matrix(e.rotation)),
+                "orientation_deg": euler_degrees_xyz(rot_matrix(e.rotation)),
                 "use_orientation": e.use_orientation,
                 "position_weight": e.position_weight,
                 "orientation_weight": e.orientation_weight,
                 "follow": e.follow,
                 "offset": list(e.offset),
-                "orientation_offset_deg": angles_deg(rot_matrix(e.rotation_offset)),
+                "orientation_offset_deg": euler_degrees_xyz(rot_matrix(e.rotation_offset)),
                 "hidden": e.hidden,
             }
         )

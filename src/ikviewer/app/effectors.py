@@ -18,6 +18,7 @@ import numpy as np
 
 from ..core.body import ROOT_MODES
 from ..core.effectors import Effector
+from ..core.rotations import nearest_rotation
 from ..errors import InputError
 
 #: where the posture pull draws the dofs the effectors leave free
@@ -38,16 +39,6 @@ def _rot(r) -> Rot:
 def rot_matrix(r: Rot) -> np.ndarray:
     """(3, 3) float64 from 9 row-major floats."""
     return np.asarray(r, dtype=np.float64).reshape(3, 3)
-
-
-def orthonormal(r) -> np.ndarray:
-    """The rotation nearest the (3, 3) matrix ``r`` (a gizmo's matrix drifts)."""
-    u, _, vt = np.linalg.svd(np.asarray(r, dtype=np.float64).reshape(3, 3))
-    m = u @ vt
-    if np.linalg.det(m) < 0:
-        u[:, -1] *= -1
-        m = u @ vt
-    return m
 
 
 @dataclass(frozen=True)
@@ -244,7 +235,7 @@ def moved(spec: EffectorSpec, position, frame_end=None) -> dict:
 
 def turned(spec: EffectorSpec, rotation, frame_rot=None) -> dict:
     """The fields that make ``spec``'s orientation goal ``rotation`` (3, 3)."""
-    r = orthonormal(rotation)
+    r = nearest_rotation(rotation)
     out = {"rotation": _rot(r)}
     if spec.follow and frame_rot is not None:
         out["rotation_offset"] = _rot(np.asarray(frame_rot).T @ r)

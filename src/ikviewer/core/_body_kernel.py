@@ -14,6 +14,7 @@ import numba as nb
 import numpy as np
 
 from ._kernels import bone_step, cholesky_substitute, rotate_right_cs
+from ._rotations_kernel import log_into
 
 # indices into the float parameter vector
 (
@@ -113,43 +114,6 @@ def path_bones(anc):
 
 
 @nb.njit(cache=True)
-def rotation_vector(r, out):
-    """out (3,) <- the rotation vector (axis x angle, radians) of the rotation r (3, 3)."""
-    v0 = 0.5 * (r[2, 1] - r[1, 2])
-    v1 = 0.5 * (r[0, 2] - r[2, 0])
-    v2 = 0.5 * (r[1, 0] - r[0, 1])
-    s = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)  # sin(angle)
-    c = 0.5 * (r[0, 0] + r[1, 1] + r[2, 2] - 1.0)  # cos(angle)
-    ang = math.atan2(s, c)
-    if c > -0.99:
-        f = ang / s if s > 1e-300 else 1.0
-        out[0] = v0 * f
-        out[1] = v1 * f
-        out[2] = v2 * f
-        return
-    # near a half turn: the axis from the symmetric part, its sign from the skew part
-    k = 0
-    for i in range(1, 3):
-        if r[i, i] > r[k, k]:
-            k = i
-    a0 = 0.5 * (r[0, k] + r[k, 0])
-    a1 = 0.5 * (r[1, k] + r[k, 1])
-    a2 = 0.5 * (r[2, k] + r[k, 2])
-    if k == 0:
-        a0 = r[0, 0] - c
-    elif k == 1:
-        a1 = r[1, 1] - c
-    else:
-        a2 = r[2, 2] - c
-    n = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
-    if a0 * v0 + a1 * v1 + a2 * v2 < 0.0:
-        n = -n
-    out[0] = a0 / n * ang
-    out[1] = a1 / n * ang
-    out[2] = a2 / n * ang
-
-
-@nb.njit(cache=True)
 def task_errors(G, E, eb, ef, er, tp, tr, rw, e, perr, rerr, t3, v3):
     """The weighted error vector e (M,) and each effector's position error perr (E,)
     (length) and orientation error rerr (E,) (radians, the angle of R_goal R^T)."""
@@ -172,7 +136,7 @@ def task_errors(G, E, eb, ef, er, tp, tr, rw, e, perr, rerr, t3, v3):
                 for j in range(3):
                     t3[i, j] = tr[k, i, 0] * G[b, j, 0] + tr[k, i, 1] * G[b, j, 1]
                     t3[i, j] += tr[k, i, 2] * G[b, j, 2]
-            rotation_vector(t3, v3)
+            log_into(t3, v3)
             rerr[k] = math.sqrt(v3[0] * v3[0] + v3[1] * v3[1] + v3[2] * v3[2])
             e[r] = rw[r] * v3[0]
             e[r + 1] = rw[r + 1] * v3[1]

@@ -17,37 +17,7 @@ import math
 import numba as nb
 import numpy as np
 
-
-@nb.njit(cache=True, inline="always")
-def rotate_left_cs(axis, c, s, m):
-    """m <- R_axis @ m for a rotation of cosine ``c`` and sine ``s``, in place."""
-    if axis == 0:
-        i, j = 1, 2
-    elif axis == 1:
-        i, j = 2, 0
-    else:
-        i, j = 0, 1
-    for col in range(3):
-        a = m[i, col]
-        b = m[j, col]
-        m[i, col] = c * a - s * b
-        m[j, col] = s * a + c * b
-
-
-@nb.njit(cache=True, inline="always")
-def rotate_right_cs(axis, c, s, m):
-    """m <- m @ R_axis for a rotation of cosine ``c`` and sine ``s``, in place."""
-    if axis == 0:
-        i, j = 1, 2
-    elif axis == 1:
-        i, j = 2, 0
-    else:
-        i, j = 0, 1
-    for row in range(3):
-        a = m[row, i]
-        b = m[row, j]
-        m[row, i] = c * a + s * b
-        m[row, j] = -s * a + c * b
+from ._rotations_kernel import rotate_left_cs, rotate_right_cs  # noqa: F401 (used by kernels)
 
 
 @nb.njit(cache=True, inline="always")

@@ -22,23 +22,10 @@ import numpy as np
 
 from ..errors import InputError
 from .files import write_atomic
-from .rotations import AXIS_INDEX
+from .rotations import AXIS_INDEX, axis_rotations, matrix_to_euler
 from .skeleton import Motion, Skeleton
 
 ORDERS = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
-
-
-def _axis_rotations(axis: int, angles: np.ndarray) -> np.ndarray:
-    """(F, 3, 3) rotations about ``axis`` by ``angles`` (F,) radians."""
-    c, s = np.cos(angles), np.sin(angles)
-    r = np.zeros((angles.shape[0], 3, 3))
-    r[:, axis, axis] = 1.0
-    i, j = [(1, 2), (2, 0), (0, 1)][axis]
-    r[:, i, i] = c
-    r[:, j, j] = c
-    r[:, i, j] = -s
-    r[:, j, i] = s
-    return r
 
 
 def _motion_matrices(sk: Skeleton, values: np.ndarray, bone: int) -> np.ndarray:
@@ -47,23 +34,15 @@ def _motion_matrices(sk: Skeleton, values: np.ndarray, bone: int) -> np.ndarray:
     start = int(sk.dof_start[bone])
     for k, tok in enumerate(sk.dofs[bone]):
         if tok[0] == "r":
-            m = _axis_rotations(AXIS_INDEX[tok[1]], values[:, start + k]) @ m
+            m = axis_rotations(AXIS_INDEX[tok[1]], values[:, start + k]) @ m
     return m
 
 
 def euler_from_matrices(r: np.ndarray, order: str) -> np.ndarray:
     """(F, 3) angles (a, b, c) in radians with ``R = R_A(a) @ R_B(b) @ R_C(c)`` for the
-    intrinsic ``order`` "ABC" (e.g. "ZYX"), from rotations ``r`` (F, 3, 3).
-
-    ``a`` comes from the third column, ``c`` and ``b`` from ``R_A(a)^T @ R``, so the angles
-    rebuild ``r`` to rounding error even at gimbal lock."""
-    i, j, k = (AXIS_INDEX[a] for a in order.lower())
-    s = 1.0 if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
-    a = np.arctan2(-s * r[:, j, k], r[:, k, k])
-    n = np.swapaxes(_axis_rotations(i, a), 1, 2) @ r
-    c = np.arctan2(s * n[:, j, i], n[:, j, j])
-    b = np.arctan2(s * n[:, i, k], n[:, k, k])
-    return np.stack([a, b, c], axis=1)
+    intrinsic ``order`` "ABC" (e.g. "ZYX"), from rotations ``r`` (F, 3, 3): the fixed-axis
+    sequence "CBA" of ``rotations.matrix_to_euler``, read backwards."""
+    return matrix_to_euler(r, order[::-1].lower())[..., ::-1]
 
 
 def _check(sk: Skeleton, order: str, decimals: int | None) -> str:

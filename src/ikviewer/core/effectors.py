@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import InputError
 from ._ik_kernel import MAX_COORDINATE
-from .rotations import euler_matrix
+from .rotations import euler_matrix, nearest_rotation
 
 #: the two priorities an effector can have
 KINDS: tuple[str, ...] = ("pin", "goal")
@@ -170,10 +170,7 @@ def check_orientation(value, what: str) -> np.ndarray:
     dev = float(np.abs(r.T @ r - np.eye(3)).max())
     if dev > 1e-6 or det <= 0:
         raise InputError(f"{what} is not a rotation matrix (orthonormal, determinant +1)")
-    if dev > 1e-14:
-        u, _, vt = np.linalg.svd(r)
-        r = u @ vt
-    return r
+    return nearest_rotation(r) if dev > 1e-14 else r
 
 
 def check_weight(value, what: str) -> float:

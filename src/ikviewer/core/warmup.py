@@ -22,6 +22,7 @@ KERNEL_MODULES = (
     "_amc_kernel",
     "_body_kernel",
     "_bvh_kernel",
+    "_rotations_kernel",
 )
 _announced = False
 
@@ -128,6 +129,9 @@ def compile_all() -> float:
     solver.solve(mo.values[0], [0.5, 1.2, 0.3])
     solve_body(sk, mo.values[0], [Effector("b", position=[0.5, 1.2, 0.3])])
     parse_bvh(format_bvh(sk, mo))
+    from .rotations import exp_rotation, log_rotation
+
+    exp_rotation(log_rotation(forward_kinematics(sk, mo.values).rotations))
     from .clip import warm_up as warm_up_clip
 
     warm_up_clip()

@@ -17,6 +17,7 @@ import numba as nb
 import numpy as np
 
 from .._kernels import bone_step, cholesky_substitute
+from .._rotations_kernel import exp_into, log_into, log_relative
 
 # params vector layout
 P_TOL, P_TOL_ORI, P_MAXIT, P_DAMP, P_MAXSTEP, P_ORI_SCALE = 0, 1, 2, 3, 4, 5
@@ -61,19 +62,8 @@ def effector_residual(G, E, eff, k, goal_p, goal_r, wp, wr, ori_scale, r):
         d = goal_p[k, c] - E[j, c]
         r[6 * k + c] = wp[k] * d
         d2 += d * d
-    # 0.5 * sum_i g_i x h_i: the rotation vector from G to the goal for small angles
-    o0 = 0.0
-    o1 = 0.0
-    o2 = 0.0
-    for i in range(3):
-        g0, g1, g2 = G[j, 0, i], G[j, 1, i], G[j, 2, i]
-        h0, h1, h2 = goal_r[k, 0, i], goal_r[k, 1, i], goal_r[k, 2, i]
-        o0 += g1 * h2 - g2 * h1
-        o1 += g2 * h0 - g0 * h2
-        o2 += g0 * h1 - g1 * h0
-    o0 *= 0.5
-    o1 *= 0.5
-    o2 *= 0.5
+    # the rotation vector from G to the goal (a half turn is pi, not 0)
+    o0, o1, o2 = log_relative(goal_r[k], G[j])
     s = wr[k] * ori_scale
     r[6 * k + 3] = s * o0
     r[6 * k + 4] = s * o1
@@ -263,40 +253,6 @@ def gauss_newton(q, src, dofs, tree, goal, prm, lam2, maxit):
 
 
 @nb.njit(cache=True)
-def rot_log(r, v):
-    """v <- the rotation vector (radians) of the 3x3 rotation r."""
-    c = (r[0, 0] + r[1, 1] + r[2, 2] - 1.0) * 0.5
-    c = min(1.0, max(-1.0, c))
-    ang = math.acos(c)
-    x, y, z = r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]
-    sn = math.sin(ang)
-    f = 0.5 if sn < 1e-9 else ang / (2.0 * sn)
-    v[0], v[1], v[2] = x * f, y * f, z * f
-
-
-@nb.njit(cache=True)
-def rot_exp(v, r):
-    """r <- the rotation of rotation vector v (Rodrigues)."""
-    ang = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-    for i in range(3):
-        for j in range(3):
-            r[i, j] = 1.0 if i == j else 0.0
-    if ang < 1e-15:
-        return
-    x, y, z = v[0] / ang, v[1] / ang, v[2] / ang
-    s, c1 = math.sin(ang), 1.0 - math.cos(ang)
-    r[0, 0] -= c1 * (y * y + z * z)
-    r[1, 1] -= c1 * (x * x + z * z)
-    r[2, 2] -= c1 * (x * x + y * y)
-    r[0, 1] += -s * z + c1 * x * y
-    r[1, 0] += s * z + c1 * x * y
-    r[0, 2] += s * y + c1 * x * z
-    r[2, 0] += -s * y + c1 * x * z
-    r[1, 2] += -s * x + c1 * y * z
-    r[2, 1] += s * x + c1 * y * z
-
-
-@nb.njit(cache=True)
 def blend_goals(q, tree, gp, gr, bw, gp2, gr2):
     """Goals of the effectors whose blend weight ``bw`` is in (0, 1): ``bw`` of the way
     from where the pose ``q`` has them to what they hold (positions linearly,
@@ -331,10 +287,10 @@ def blend_goals(q, tree, gp, gr, bw, gp2, gr2):
                     + gr[k, i, 1] * G[j0, j, 1]
                     + gr[k, i, 2] * G[j0, j, 2]
                 )
-        rot_log(rel, v)
+        log_into(rel, v)
         for i in range(3):
             v[i] *= w
-        rot_exp(v, rel)
+        exp_into(v, rel)
         for i in range(3):
             for j in range(3):
                 gr2[k, i, j] = (

@@ -21,8 +21,9 @@ import numpy as np
 from ...errors import InputError
 from ..fk import forward_kinematics
 from ..options import SolverOptions
+from ..rotations import exp_rotation, log_rotation
 from ..skeleton import Skeleton
-from .constraints import Constraint, exp_rotation, log_rotation
+from .constraints import Constraint
 from .contacts import Contact, ContactThresholds, contact_slide, default_feet, detect_contacts
 from .solve import ClipEdit, solve_clip
 

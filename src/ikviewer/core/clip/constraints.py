@@ -20,12 +20,12 @@ are (3, 3) world rotation matrices (the bone's ``G``, see ``docs/conventions.md`
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ...errors import InputError
+from ..rotations import exp_rotation, log_rotation
 
 KINDS = ("pin", "goal")
 HOLDS = ("fixed", "keyframes", "follow")
@@ -184,41 +184,6 @@ def slerp_keys(key_frames, key_rots, frames: np.ndarray) -> np.ndarray:
     t = smoothstep((x - kf[i]) / (kf[i + 1] - kf[i]))
     rel = log_rotation(kr[i + 1] @ np.swapaxes(kr[i], -1, -2))
     return exp_rotation(rel * t[:, None]) @ kr[i]
-
-
-def log_rotation(r: np.ndarray) -> np.ndarray:
-    """(..., 3) rotation vectors (radians) of (..., 3, 3) rotation matrices."""
-    r = np.asarray(r, dtype=np.float64)
-    cos = np.clip((np.trace(r, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
-    ang = np.arccos(cos)
-    v = np.stack(
-        [r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]], -1
-    )
-    sin = np.sin(ang)
-    small = sin < 1e-9
-    fac = np.where(small, 0.5, ang / (2.0 * np.where(small, 1.0, sin)))
-    out = v * fac[..., None]
-    near_pi = small & (cos < 0)
-    if np.any(near_pi):  # a half turn: the axis is the column of R + I with the largest norm
-        for idx in zip(*np.nonzero(near_pi), strict=False):
-            m = r[idx] + np.eye(3)
-            col = m[:, int(np.argmax(np.linalg.norm(m, axis=0)))]
-            out[idx] = col / np.linalg.norm(col) * math.pi
-    return out
-
-
-def exp_rotation(v: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) rotation matrices of (..., 3) rotation vectors (Rodrigues)."""
-    v = np.asarray(v, dtype=np.float64)
-    ang = np.linalg.norm(v, axis=-1)
-    safe = np.where(ang < 1e-12, 1.0, ang)
-    k = v / safe[..., None]
-    kx = np.zeros(v.shape[:-1] + (3, 3))
-    kx[..., 0, 1], kx[..., 0, 2] = -k[..., 2], k[..., 1]
-    kx[..., 1, 0], kx[..., 1, 2] = k[..., 2], -k[..., 0]
-    kx[..., 2, 0], kx[..., 2, 1] = -k[..., 1], k[..., 0]
-    s, c = np.sin(ang)[..., None, None], np.cos(ang)[..., None, None]
-    return np.eye(3) + s * kx + (1.0 - c) * (kx @ kx)
 
 
 def _vec3(v, name: str) -> np.ndarray:

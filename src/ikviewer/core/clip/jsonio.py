@@ -17,7 +17,7 @@ import numpy as np
 
 from ...errors import ConstraintsError, InputError
 from ..files import write_atomic
-from ..rotations import euler_matrix
+from ..rotations import euler_degrees_xyz, matrix_xyz_degrees
 from ..skeleton import Skeleton
 from .constraints import HOLDS, KINDS, Constraint, Key
 
@@ -36,18 +36,6 @@ def constraints_path(motion_path: str | Path) -> Path:
     return p.with_name(p.stem + ".constraints.json")
 
 
-def euler_degrees(r: np.ndarray) -> list[float]:
-    """XYZ Euler angles in degrees of a rotation ``R = Rz @ Ry @ Rx``."""
-    ry = math.asin(max(-1.0, min(1.0, -float(r[2, 0]))))
-    if abs(r[2, 0]) < 1.0 - 1e-12:
-        rx = math.atan2(r[2, 1], r[2, 2])
-        rz = math.atan2(r[1, 0], r[0, 0])
-    else:  # gimbal lock: put the whole turn about z
-        rx = 0.0
-        rz = math.atan2(-r[0, 1], r[1, 1])
-    return [math.degrees(rx), math.degrees(ry), math.degrees(rz)]
-
-
 def constraints_to_dict(constraints, motion: str | None = None) -> dict:
     """The JSON document (a dict) of ``constraints``."""
     out = []
@@ -58,7 +46,7 @@ def constraints_to_dict(constraints, motion: str | None = None) -> dict:
             if c.position is not None:
                 d["position"] = [float(v) for v in c.position]
             if c.orientation is not None:
-                d["orientation"] = euler_degrees(c.orientation)
+                d["orientation"] = euler_degrees_xyz(c.orientation)
             d["orient"] = bool(c.orient)
         elif c.hold == "keyframes":
             d["keys"] = [_key_dict(k) for k in c.keys]
@@ -76,7 +64,7 @@ def constraints_to_dict(constraints, motion: str | None = None) -> dict:
 def _key_dict(k: Key) -> dict:
     d: dict = {"frame": k.frame, "position": [float(v) for v in k.position]}
     if k.orientation is not None:
-        d["orientation"] = euler_degrees(k.orientation)
+        d["orientation"] = euler_degrees_xyz(k.orientation)
     return d
 
 
@@ -217,5 +205,4 @@ def _vec(v, err, field: str) -> np.ndarray:
 
 
 def _euler(v, err, field: str) -> np.ndarray:
-    a = _vec(v, err, field)
-    return euler_matrix("xyz", np.radians(a))
+    return matrix_xyz_degrees(_vec(v, err, field))

@@ -27,13 +27,12 @@ import numpy as np
 
 from ..fk import forward_kinematics
 from ..options import SolverOptions
+from ..rotations import exp_rotation, log_rotation
 from ..skeleton import Skeleton
 from .constraints import (
     Constraint,
     constraint_weights,
-    exp_rotation,
     held_track,
-    log_rotation,
     smoothstep,
 )
 from .goals import GoalSolver
