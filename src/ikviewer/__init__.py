@@ -60,6 +60,8 @@ _EXPORTS = {
     "PRESETS": ".core.options",
     "SolverOptions": ".core.options",
     "Motion": ".core.skeleton",
+    "RetargetOptions": ".core.retarget",
+    "retarget": ".core.retarget",
     "Skeleton": ".core.skeleton",
 }
 
