@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..render.robot_meshes import robot_meshes
 from ..render.scene import BONE_RADIUS_FRACTION, JOINT_SCALE, TARGET_SCALE, Scene
 from . import effector_scene
 from .state import AppState
@@ -69,6 +70,7 @@ def scene_for(state: AppState, view: ViewState | None = None) -> Scene:
         colors=colors,
         markers=effector_scene.markers(state, bone_radius(state)) if state.effectors else None,
         ghost=view.ghost,
+        meshes=robot_meshes(state.skeleton, fk),
         **scene_style(state),
     )
 

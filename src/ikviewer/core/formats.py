@@ -36,9 +36,16 @@ def load_files(
     - ``.bvh`` + ``.bvh``: the second file's motion on the first's skeleton; both must have
       the same joints and channels.
 
+    - ``.xml``/``.mjcf`` (MJCF) or ``.urdf`` [+ ``.npz``/``.csv`` qpos, or ``.amc``]: a
+      robot's skeleton (``core/robot_io.py``).
+
     Other extensions read as ASF and AMC. Raises the readers' errors, or InputError.
     """
     rate = 120.0 if frame_rate is None else frame_rate
+    from .robot_io import is_robot_file
+
+    if is_robot_file(skeleton_path):
+        return _load_robot_files(skeleton_path, motion_path, frame_rate)
     if is_bvh(skeleton_path):
         sk, mo = load_bvh(skeleton_path)
     else:
@@ -59,6 +66,20 @@ def load_files(
     if mo2 is None:
         return sk, None
     return sk, replace(mo2, skeleton=sk)
+
+
+def _load_robot_files(skeleton_path, motion_path, frame_rate) -> tuple[Skeleton, Motion | None]:
+    from .robot_io import load_robot, load_robot_motion
+
+    robot = load_robot(skeleton_path)
+    if motion_path is None:
+        return robot.skeleton, None
+    if Path(motion_path).suffix.lower() in (".npz", ".csv"):
+        return robot.skeleton, load_robot_motion(robot, motion_path, frame_rate)
+    if is_bvh(motion_path):
+        raise InputError(f"{motion_path}: a BVH holds its own skeleton, not this robot's")
+    rate = 120.0 if frame_rate is None else frame_rate
+    return robot.skeleton, load_motion(motion_path, robot.skeleton, frame_rate=rate)
 
 
 def acclaim_skeleton(skeleton: Skeleton) -> Skeleton:

@@ -8,6 +8,8 @@ ring.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import moderngl
 import numpy as np
 
@@ -66,6 +68,7 @@ class SceneRenderer:
         self._line_vao = ctx.vertex_array(
             prog["line"], [(self._line_vbo, "3f 1f", "in_pos", "in_along")]
         )
+        self._meshes = None  # a robot's meshes (robot_meshes.RobotMeshes), made when drawn
 
     def _grow(self, rows: int) -> None:
         if self._inst is not None:
@@ -91,7 +94,10 @@ class SceneRenderer:
         last = self._last_rows
         if last is not None and last[0] is scene:
             return last[1]  # the same scene object again (drawn and measured in a frame)
-        rows = instance_rows(scene)
+        shown = scene
+        if scene.meshes is not None:  # a robot's meshes: its bones thin inside them
+            shown = replace(scene, bone_radius=0.3 * scene.radius())
+        rows = instance_rows(shown)
         self._last_rows = (scene, rows)
         return rows
 
@@ -146,6 +152,8 @@ class SceneRenderer:
             self.backdrop.draw(pal, grid, camera, h, vp_bytes)
 
         self._draw_shapes(scene, camera, vp_bytes)
+        if scene.meshes is not None:
+            self._draw_meshes(scene.meshes, camera, vp_bytes)
         self._draw_overlays(scene, camera, vp_bytes)
 
     def _draw_shapes(self, scene: Scene, camera: OrbitCamera, vp_bytes: bytes) -> None:
@@ -171,6 +179,20 @@ class SceneRenderer:
         ctx.depth_func = "<"
         self._shape_vao.render(moderngl.TRIANGLES, instances=rows.shape[0])
         ctx.disable(moderngl.CULL_FACE)
+
+    def _draw_meshes(self, pose, camera: OrbitCamera, vp_bytes: bytes) -> None:
+        """A robot's meshes (one draw call; the GL buffers made once per robot)."""
+        from .robot_meshes import RobotMeshes
+
+        if self._meshes is None or self._meshes.robot is not pose.robot:
+            if self._meshes is not None:
+                self._meshes.release()
+            self._meshes = RobotMeshes(self.ctx, pose.robot)
+        right, up, fwd = camera.basis()
+        light = _KEY_CAM[0] * right + _KEY_CAM[1] * up - _KEY_CAM[2] * fwd
+        lights = {"u_light_dir": tuple(float(v) for v in light), "u_sky": _SKY}
+        lights.update(u_ground=_GROUND, u_key=_KEY)
+        self._meshes.draw(pose, vp_bytes, camera.eye, lights)
 
     def _draw_overlays(self, scene: Scene, camera: OrbitCamera, vp_bytes: bytes) -> None:
         """The blended link line and effector ring (no depth writes)."""
@@ -218,6 +240,8 @@ class SceneRenderer:
     def release(self) -> None:
         """Free the GL objects (the context itself is not touched)."""
         self.backdrop.release()
+        if self._meshes is not None:
+            self._meshes.release()
         for vao in (self._shape_vao, self._ring_vao, self._line_vao):
             vao.release()
         for obj in (self._inst, self._cube_vbo, self._cube_ibo, self._quad_vbo, self._line_vbo):

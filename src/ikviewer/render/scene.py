@@ -59,6 +59,9 @@ class Scene:
       (3), emissive (1), file units; None: none
     - ``ghost``: (starts, ends) (B', 3) of a second skeleton drawn thin in the ghost
       colour (a clip edit's source pose), or None
+    - ``meshes``: a robot's bodies to draw with their meshes (a
+      :class:`~ikviewer.render.robot_meshes.RobotPose`), or None; the bones are then drawn
+      thin inside them
     """
 
     starts: np.ndarray
@@ -76,6 +79,7 @@ class Scene:
     show_grid: bool = True
     markers: np.ndarray | None = None
     ghost: tuple | None = None
+    meshes: object | None = None
     _palette: dict = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
