@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..render.robot_meshes import robot_meshes
+from ..render.robot_pose import robot_meshes
 from ..render.scene import BONE_RADIUS_FRACTION, JOINT_SCALE, TARGET_SCALE, Scene
 from . import effector_scene
 from .state import AppState

@@ -9,8 +9,6 @@ bodies' world frames (a small float texture), lit like the bones.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import moderngl
 import numpy as np
 
@@ -19,34 +17,10 @@ from ..core.stl import load_stl
 from ..errors import IkViewerError
 from .meshes import unit_cube
 from .resources import load_program
+from .robot_pose import RobotPose
 
 #: radius of the stand-in capsule of a body whose mesh is missing, metres
 MISSING_RADIUS = 0.025
-
-
-@dataclass
-class RobotPose:
-    """What :class:`RobotMeshes` draws: the robot and its bodies' world frames
-    ``rotations`` (N, 3, 3) and ``origins`` (N, 3), in the scene's (y-up) world."""
-
-    robot: Robot
-    rotations: np.ndarray
-    origins: np.ndarray
-
-
-def robot_pose(robot: Robot, fk) -> RobotPose:
-    """The :class:`RobotPose` of one FK result (rotations (B, 3, 3), starts (B, 3))."""
-    rot, origin = robot.body_frames(fk.rotations, fk.starts)
-    return RobotPose(robot, rot, origin)
-
-
-def robot_meshes(skeleton, fk) -> RobotPose | None:
-    """The :class:`RobotPose` to draw when ``skeleton`` is a robot's (read by
-    ``core.robot_io.load_robot``), else None."""
-    from ..core.robot_io import robot_of
-
-    robot = robot_of(skeleton)
-    return None if robot is None else robot_pose(robot, fk)
 
 
 def _sphere_grid(n_around: int = 16, n_up: int = 9) -> tuple[np.ndarray, np.ndarray]:

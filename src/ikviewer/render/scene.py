@@ -60,7 +60,7 @@ class Scene:
     - ``ghost``: (starts, ends) (B', 3) of a second skeleton drawn thin in the ghost
       colour (a clip edit's source pose), or None
     - ``meshes``: a robot's bodies to draw with their meshes (a
-      :class:`~ikviewer.render.robot_meshes.RobotPose`), or None; the bones are then drawn
+      :class:`~ikviewer.render.robot_pose.RobotPose`), or None; the bones are then drawn
       thin inside them
     """
 
