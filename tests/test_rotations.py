@@ -164,3 +164,17 @@ def test_the_kernels_log_of_a_relative_turn_is_the_log_of_a_times_b_transposed()
     assert np.array(log_relative(a, b)) == pytest.approx(rot.log_rotation(a @ b.T), abs=1e-14)
     half = rot.axis_rotation(2, math.pi) @ b
     assert np.linalg.norm(log_relative(half, b)) == pytest.approx(math.pi)
+
+
+def test_the_kernels_log_and_exp_equal_the_numpy_ones_on_random_and_edge_turns():
+    from ikviewer.core._rotations_kernel import exp_many, log_many
+
+    edge = [np.eye(3), rot.axis_rotation(0, math.pi), rot.axis_rotation(2, math.pi - 1e-9)]
+    edge.append(rot.from_axis_angle([1.0, -2.0, 0.5], math.pi))
+    r = np.concatenate([_random_rotations(200), np.array(edge)])
+    v = np.empty((r.shape[0], 3))
+    log_many(r, v)
+    assert np.abs(v - rot.log_rotation(r)).max() < 1e-14
+    back = np.empty_like(r)
+    exp_many(v, back)
+    assert np.abs(back - rot.exp_rotation(v)).max() < 1e-15

@@ -15,10 +15,10 @@ Representations:
 - quaternion (..., 4) as ``(w, x, y, z)``, ``w >= 0``;
 - axis and angle.
 
-The numpy functions take any batch shape. The compiled helpers for the numba kernels
-(``log_into``, ``exp_into``, ``rotate_left_cs``, ``rotate_right_cs``) live beside it in
-``_rotations_kernel.py`` (so that reading a file loads no numba); the numpy rotation log and
-exp run through them, so each formula exists once.
+The numpy functions take any batch shape and load no numba (readers use them). The
+compiled helpers for the numba kernels (``log_into``, ``log_relative``, ``exp_into``,
+``rotate_left_cs``, ``rotate_right_cs``) live beside it in ``_rotations_kernel.py``; the
+log and exp there take the same steps as here, and tests/test_rotations.py holds them equal.
 """
 
 from __future__ import annotations
@@ -141,25 +141,43 @@ def matrix_xyz_degrees(deg) -> np.ndarray:
 
 def log_rotation(r) -> np.ndarray:
     """(..., 3) rotation vectors (axis x angle, angle in [0, pi] radians) of rotations
-    ``r`` (..., 3, 3); a single (3, 3) gives (3,). A half turn has length pi."""
+    ``r`` (..., 3, 3); a single (3, 3) gives (3,). Exact at the identity (0) and at a half
+    turn (length pi). The numpy twin of ``_rotations_kernel.log_into`` (same steps)."""
     r = _mats(r)
-    from ._rotations_kernel import log_many
-
-    flat = np.ascontiguousarray(r.reshape(-1, 3, 3))
-    out = np.empty((flat.shape[0], 3))
-    log_many(flat, out)
-    return out.reshape(r.shape[:-2] + (3,))
+    v = 0.5 * np.stack(
+        [r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]],
+        axis=-1,
+    )
+    s = np.linalg.norm(v, axis=-1)  # sin(angle)
+    c = 0.5 * (np.trace(r, axis1=-2, axis2=-1) - 1.0)  # cos(angle)
+    ang = np.arctan2(s, c)
+    out = v * np.where(s > 1e-300, ang / np.where(s > 1e-300, s, 1.0), 1.0)[..., None]
+    near = c <= -0.99
+    if np.any(near):  # the axis from the symmetric part, its sign from the skew part
+        rn, cn, vn = r[near], c[near], v[near]
+        k = np.argmax(np.diagonal(rn, axis1=-2, axis2=-1), axis=-1)
+        col = np.take_along_axis(rn, k[:, None, None], axis=2)[..., 0]
+        row = np.take_along_axis(rn, k[:, None, None], axis=1)[:, 0, :]
+        a = 0.5 * (col + row)
+        a[np.arange(k.size), k] -= cn
+        n = np.linalg.norm(a, axis=-1) * np.where(np.sum(a * vn, axis=-1) < 0.0, -1.0, 1.0)
+        out[near] = a * (ang[near] / n)[:, None]
+    return out
 
 
 def exp_rotation(v) -> np.ndarray:
-    """(..., 3, 3) rotations of rotation vectors ``v`` (..., 3) radians (Rodrigues)."""
+    """(..., 3, 3) rotations of rotation vectors ``v`` (..., 3) radians (Rodrigues); exactly
+    the identity at 0. The numpy twin of ``_rotations_kernel.exp_into``."""
     v = _vecs(v, 3, "rotation vectors")
-    from ._rotations_kernel import exp_many
-
-    flat = np.ascontiguousarray(v.reshape(-1, 3))
-    out = np.empty((flat.shape[0], 3, 3))
-    exp_many(flat, out)
-    return out.reshape(v.shape[:-1] + (3, 3))
+    ang = np.linalg.norm(v, axis=-1)
+    k = v / np.where(ang > 0.0, ang, 1.0)[..., None]
+    s = np.sin(ang)[..., None, None]
+    c1 = (2.0 * np.sin(0.5 * ang) ** 2)[..., None, None]  # 1 - cos, no cancellation
+    kx = np.zeros(v.shape[:-1] + (3, 3))
+    kx[..., 0, 1], kx[..., 0, 2] = -k[..., 2], k[..., 1]
+    kx[..., 1, 0], kx[..., 1, 2] = k[..., 2], -k[..., 0]
+    kx[..., 2, 0], kx[..., 2, 1] = -k[..., 1], k[..., 0]
+    return np.eye(3) + s * kx + c1 * (kx @ kx)
 
 
 def rotation_angle(r) -> np.ndarray:
@@ -225,3 +243,49 @@ def nearest_rotation(m) -> np.ndarray:
         u[:, -1] *= -1
         r = u @ vt
     return r
+
+
+def axis_angle_matrix(axis, angle: float) -> np.ndarray:
+    """(3, 3) rotation by ``angle`` radians about ``axis`` (see :func:`from_axis_angle`)."""
+    return from_axis_angle(axis, angle)
+
+
+#: quaternion (w, x, y, z) -> matrix, matrix -> quaternion (short names used by readers)
+quat_matrix = quaternion_to_matrix
+matrix_quat = matrix_to_quaternion
+
+
+def axis_frame_angles(m, order: str = "XYZ") -> np.ndarray:
+    """The inverse of :func:`axis_frame`: angles (x, y, z) radians with
+    ``axis_frame(order, angles) == m`` for a rotation ``m`` (3, 3), any of the six orders.
+    Pick the order with :func:`best_axis_order` when the frame is arbitrary."""
+    seq = order.lower()
+    out = np.zeros(3)
+    out[[AXIS_INDEX[a] for a in seq]] = matrix_to_euler(m, seq)
+    return out
+
+
+def best_axis_order(m) -> str:
+    """The axis order whose middle angle keeps furthest from gimbal lock for ``m``."""
+    orders = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+    return min(orders, key=lambda o: abs(m[AXIS_INDEX[o[2].lower()], AXIS_INDEX[o[0].lower()]]))
+
+
+def vector_turn(src, dst) -> np.ndarray:
+    """The smallest (3, 3) rotation taking the unit vector ``src`` onto the unit vector
+    ``dst``: exactly the identity when they are equal, a half turn about a principal axis
+    perpendicular to both when they are opposite principal axes (exact zeros and ones)."""
+    a = np.asarray(src, dtype=np.float64)
+    b = np.asarray(dst, dtype=np.float64)
+    if np.all(a == b):
+        return np.eye(3)
+    c = np.cross(a, b)
+    s = float(np.linalg.norm(c))
+    if s < 1e-14:  # opposite: turn half way about the axis least along src
+        k = int(np.argmin(np.abs(a)))
+        u = np.zeros(3)
+        u[k] = 1.0
+        u = u - a * np.dot(a, u)
+        u /= np.linalg.norm(u)
+        return 2.0 * np.outer(u, u) - np.eye(3)
+    return from_axis_angle(c / s, np.arctan2(s, float(np.dot(a, b))))
