@@ -22,6 +22,7 @@ KERNEL_MODULES = (
     "_amc_kernel",
     "_body_kernel",
     "_bvh_kernel",
+    "_rotations_kernel",
 )
 _announced = False
 
@@ -109,7 +110,7 @@ _AMC = ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\na 1 2 3\nb 4\n"
 
 def compile_all() -> float:
     """Run every kernel once; returns the seconds it took."""
-    from .amc import parse_amc
+    from .amc import format_amc, parse_amc
     from .asf import parse_asf
     from .body import solve_body
     from .bvh import parse_bvh
@@ -121,6 +122,7 @@ def compile_all() -> float:
     t0 = time.perf_counter()
     sk = parse_asf(_ASF)
     mo = parse_amc(_AMC * 1, sk, fast=True)
+    format_amc(mo)  # the compiled writer (numba is loaded by now)
     forward_kinematics(sk, mo.values)
     forward_kinematics(sk, mo.values[0])
     solver = IKSolver(sk, "a", "b")
@@ -128,6 +130,14 @@ def compile_all() -> float:
     solver.solve(mo.values[0], [0.5, 1.2, 0.3])
     solve_body(sk, mo.values[0], [Effector("b", position=[0.5, 1.2, 0.3])])
     parse_bvh(format_bvh(sk, mo))
+    import numpy as np
+
+    from ._rotations_kernel import exp_many, log_many
+
+    rot = forward_kinematics(sk, mo.values).rotations[0]
+    vec = np.zeros((rot.shape[0], 3))
+    log_many(rot, vec)
+    exp_many(vec, rot)
     from .clip import warm_up as warm_up_clip
 
     warm_up_clip()
