@@ -1211,3 +1211,77 @@ def test_at_800x600_the_panel_is_narrow_and_the_time_fits(default_asf):
     out = run(app, test)
     assert out["panel"] <= 320
     assert out["room"] >= 0
+
+
+def test_enter_in_the_bone_filter_takes_the_only_match(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.item_click("end bone")
+        ctx.key_chars("rhan")
+        ctx.key_press(imgui.Key.enter)
+        ctx.yield_(2)
+        out["end"] = app.state.skeleton.names[app.state.end_bone]
+        out["open"] = ctx.item_exists("//$FOCUSED/##filter")
+
+    out = run(app, test)
+    assert out["end"] == "rhand" and not out["open"]
+
+
+def test_one_escape_closes_the_bone_combo_while_typing_in_its_filter(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.item_click("start bone")
+        ctx.key_chars("thor")
+        ctx.yield_()
+        out["open"] = ctx.item_exists("//$FOCUSED/thorax")
+        ctx.key_press(imgui.Key.escape)
+        ctx.yield_(2)
+        out["closed"] = not ctx.item_exists("//$FOCUSED/thorax")
+
+    out = run(app, test)
+    assert out["open"] and out["closed"]
+
+
+def test_a_small_bone_is_picked_by_a_click_a_few_pixels_off_it(data_file):
+    """On a skeleton framed ~190 px tall, rhand is a few pixels long and thinner than a
+    pixel: a click 4 px beside it (on the side away from the other bones) takes it, and
+    the hover shows it before the click."""
+    st = state_from_files(data_file("01.asf"), data_file("01_01.amc"))
+    app = ViewerApp(st, size=SIZE, settings=Settings(), save_settings=False)
+
+    def test(app, ctx, out):
+        ctx.yield_(40)  # framed
+        app.view.show_gizmo = False  # the ball's gizmo sits on the right hand at start
+        cam = app.view.camera
+        cam.distance *= 2.6  # ~190 px tall
+        ctx.yield_(2)
+        st = app.state
+        fk, b = st.fk, st.skeleton.bone_index("rhand")
+        px = lambda p: np.array(app.screen_position(p))  # noqa: E731
+        a, e = px(fk.starts[b]), px(fk.ends[b])
+        out["height"] = float(np.ptp([px(p)[1] for p in fk.ends]))
+        n = np.array([-(e - a)[1], (e - a)[0]]) / max(np.linalg.norm(e - a), 1e-9)
+        mid = 0.5 * (a + e)
+
+        def nearest_other(q):
+            others = [i for i in range(st.skeleton.n_bones) if i != b]
+            return min(np.linalg.norm(q - (px(fk.starts[i]) + px(fk.ends[i])) / 2) for i in others)
+
+        q = max((mid + 4 * n, mid - 4 * n), key=nearest_other)
+        ctx.mouse_move_to_pos(tuple(q))
+        ctx.yield_(2)
+        out["hover"] = app.view.hover_bone
+        hw = imgui.get_current_context().hovered_window
+        out["dbg"] = (q, hw.name if hw else None)
+        ctx.key_down(imgui.Key.mod_alt)
+        ctx.mouse_click(0)
+        ctx.key_up(imgui.Key.mod_alt)
+        ctx.yield_()
+        out["end"] = st.skeleton.names[st.end_bone]
+        out["rhand"] = b
+
+    out = run(app, test)
+    assert out["height"] < 260
+    assert out["hover"] == out["rhand"] and out["end"] == "rhand", out["dbg"]

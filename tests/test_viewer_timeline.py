@@ -292,3 +292,28 @@ def test_a_keyframed_bar_moved_on_the_timeline_keeps_its_keys_and_undoes_in_one_
     assert out["moved"] == (40, 100, [50, 80])
     assert out["undone"] == out["before"]
     assert out["all_undone"] == 0 and out["redone"] == 1
+
+
+def test_showing_a_solved_edit_turns_live_ik_off_and_says_so(app):
+    """Live chain IK pulled the hand to the ball on every frame of the edited clip and so
+    hid the edit: showing an edit turns it off, with a line saying so."""
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        st = app.state
+        out["ik_before"] = st.ik_enabled
+        ctx.item_click("Playback/Add")
+        st.set_target(st.target + [0.0, 0.2 * st.skeleton.height(), 0.0], clamp=False)
+        ctx.item_click("Playback/Key")
+        ctx.item_click("Playback/Solve")
+        wait_for(ctx, lambda: idle(app)() and app.clip.edited is not None)
+        st.show_frame(20)
+        ctx.yield_(3)
+        out["ik_after"] = st.ik_enabled
+        out["notice"] = st.notice
+        out["shows_edit"] = np.allclose(st.pose, app.clip.edited[20])
+
+    out = run(app, test)
+    assert out["ik_before"] and not out["ik_after"]
+    assert "live IK turned off" in out["notice"]
+    assert out["shows_edit"]

@@ -30,8 +30,11 @@ from ..core.fk import forward_kinematics
 from ..core.skeleton import Motion
 from .jobs import Job
 from .saving import saved_line, write_motion
+from .solver_settings import set_ik_enabled
 from .state import AppState, describe_exception
 
+#: what the panel says when showing an edit turned live IK off
+IK_OFF_NOTICE = "live IK turned off to show the edited clip (IK on: solve on top of it again)"
 #: a new constraint's length and blends, seconds
 NEW_LENGTH = 0.5
 NEW_BLEND = 0.1
@@ -205,6 +208,10 @@ class ClipEditor:
         self.edited = values
         state.motion = self.source if values is None else _with_values(self.source, values)
         state.show_frame(state.clock.frame)
+        if values is not None and state.ik_enabled:
+            # live IK would pull the chain to the ball on every frame, hiding the edit
+            set_ik_enabled(state, False)
+            state.notice = IK_OFF_NOTICE
 
     def ghost(self, state: AppState):
         """(starts, ends) (B, 3) of the source's pose at the frame shown while an edit is
@@ -241,7 +248,8 @@ class ClipEditor:
             self.preview(state, result.values)
             after = max(result.slide_after, default=0.0)
             before = max(result.slide_before, default=0.0)
-            state.notice = f"feet cleaned up: largest slide {before:.3g} -> {after:.3g}"
+            line = f"feet cleaned up: largest slide {before:.3g} -> {after:.3g}"
+            state.notice = line if state.notice != IK_OFF_NOTICE else f"{line}; {IK_OFF_NOTICE}"
 
         def run(progress):
             return cleanup_feet(sk, src, rate, feet, options=opts, progress=progress)
@@ -277,7 +285,8 @@ class ClipEditor:
             values, asf = result
             self.stale = False
             self.preview(state, values)
-            state.notice = saved_line("the edited motion", path, asf) + ", constraints beside it"
+            line = saved_line("the edited motion", path, asf) + ", constraints beside it"
+            state.notice = line if state.notice != IK_OFF_NOTICE else f"{line}; {IK_OFF_NOTICE}"
 
         return state.jobs.add(Job("bake", run, done, str(path)))
 

@@ -10,10 +10,11 @@ import numpy as np
 from imgui_bundle import imgui
 
 from ..core.camera import screen_to_ndc
-from ..core.picking import closest_point_on_axis, drag_plane_point, pick_bone, ray_sphere
+from ..core.picking import closest_point_on_axis, drag_plane_point, ray_sphere
 from . import effector_input
 from .keymap import KEYMAP, actions_for, parse_chord
 from .scene_view import ball_radius, bone_radius
+from .screen_pick import pick_on_screen
 from .view import Drag
 
 _AXES = {
@@ -21,8 +22,7 @@ _AXES = {
     "y": np.array([0.0, 1.0, 0.0]),
     "z": np.array([0.0, 0.0, 1.0]),
 }
-#: pick radii, in bone / ball radii (a little generous: bones are thin on screen)
-BONE_PICK = 1.4
+#: the ball's pick radius, in ball radii (bones: screen_pick.py)
 BALL_PICK = 1.35
 
 
@@ -79,10 +79,14 @@ class ViewInput:
             return effector_input.hit_ball(self.app, o, r)
         return ray_sphere(o, r, st.target, BALL_PICK * ball_radius(st))
 
-    def hit_bone(self, o, r) -> int | None:
+    def hit_bone(self, mx: float, my: float) -> int | None:
+        """The bone a click at (mx, my) takes: the nearest on screen (screen_pick.py)."""
         st = self.app.state
         fk = st.fk
-        return pick_bone(o, r, fk.starts, fk.ends, BONE_PICK * bone_radius(st))
+        cam = self.app.view.camera
+        return pick_on_screen(
+            cam, self.app.view_size, (mx, my), fk.starts, fk.ends, bone_radius(st)
+        )
 
     def anchor(self, d: Drag, mouse: tuple[float, float], mode: str) -> None:
         """(Re)start the ball drag's reference at the current target and mouse."""
@@ -147,7 +151,7 @@ class ViewInput:
         t_ball = self.hit_ball(o, r)
         if self.app.gizmo.active and t_ball is None:
             return  # over a gizmo arrow or square: the gizmo has the mouse
-        bone = self.hit_bone(o, r)
+        bone = self.hit_bone(mx, my)
         view.hover_ball = t_ball is not None
         view.hover_bone = None if view.hover_ball else bone
         if io.mouse_wheel:

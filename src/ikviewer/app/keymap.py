@@ -27,7 +27,12 @@ KEYMAP: tuple[Binding, ...] = (
     Binding(("Space",), "play", "play / pause"),
     Binding(("LeftArrow",), "prev_frame", "previous frame (pauses)", repeat=True),
     Binding(("RightArrow",), "next_frame", "next frame (pauses)", repeat=True),
-    Binding(("Ctrl+Z",), "undo", "undo the last target move, pose or effector edit", always=True),
+    Binding(
+        ("Ctrl+Z",),
+        "undo",
+        "undo the last target move, pose, effector or timeline edit",
+        always=True,
+    ),
     Binding(("Ctrl+Shift+Z", "Ctrl+Y"), "redo", "redo", always=True),
     Binding(
         ("Ctrl+O",), "open", "open a skeleton (.asf), a motion (.amc) or both (.bvh)", always=True

@@ -30,6 +30,8 @@ class LimitExcess:
     largest: float
     dof: str
     frame: int
+    #: how many dofs have a finite limit (0: nothing to check, e.g. a BVH skeleton)
+    limited: int = 1
 
     @property
     def outside(self) -> bool:
@@ -38,6 +40,8 @@ class LimitExcess:
     def line(self) -> str:
         """One line for a user: ``N of M frames outside the joint limits (K dofs);
         largest excess X deg (bone.rz, frame F)``, or that the motion is within them."""
+        if not self.limited:
+            return "none to check (the skeleton has no joint limits)"
         if not self.outside:
             every = "the frame" if self.n_frames == 1 else f"all {self.n_frames} frames"
             return f"{every} within the skeleton's joint limits"
@@ -70,6 +74,6 @@ def limit_excess(motion: Motion) -> LimitExcess:
         largest, dof, frame = float(rot[f, d]), sk.dof_names[d], int(f)
     else:
         largest, dof, frame = 0.0, "", 0
-    return LimitExcess(
-        int(out.any(axis=1).sum()), int(v.shape[0]), int(out.any(axis=0).sum()), largest, dof, frame
-    )
+    limited = int((np.isfinite(lo) | np.isfinite(hi)).sum())
+    n_out, n_dofs = int(out.any(axis=1).sum()), int(out.any(axis=0).sum())
+    return LimitExcess(n_out, int(v.shape[0]), n_dofs, largest, dof, frame, limited)

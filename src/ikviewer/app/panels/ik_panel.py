@@ -149,17 +149,25 @@ def bone_combo(app, label: str, key: str, current: int) -> int | None:
     opened = imgui.begin_combo(label, names[current], imgui.ComboFlags_.height_large)
     imgui.pop_style_color()
     if opened:
+        if imgui.is_key_pressed(imgui.Key.escape, False):
+            imgui.close_current_popup()  # one Esc, also while typing in the filter
         if imgui.is_window_appearing():
             app.ui.filters[key] = ""
             imgui.set_keyboard_focus_here()
-        _, app.ui.filters[key] = imgui.input_text_with_hint(
-            "##filter", "type to filter", app.ui.filters[key]
+        entered, app.ui.filters[key] = imgui.input_text_with_hint(
+            "##filter",
+            "type to filter",
+            app.ui.filters[key],
+            imgui.InputTextFlags_.enter_returns_true,
         )
         f = app.ui.filters[key].strip().lower()
-        for i, n in enumerate(names):
-            if f and f not in n.lower():
-                continue
-            if imgui.selectable(n, i == current)[0]:
+        shown = [i for i, n in enumerate(names) if not f or f in n.lower()]
+        exact = [i for i in shown if names[i].lower() == f]
+        if entered and (len(shown) == 1 or exact):  # Enter takes the only (or exact) match
+            chosen = (exact or shown)[0]
+            imgui.close_current_popup()
+        for i in shown:
+            if imgui.selectable(names[i], i == current)[0]:
                 chosen = i
         imgui.end_combo()
     return chosen
