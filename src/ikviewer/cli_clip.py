@@ -46,6 +46,10 @@ def add_parsers(sub) -> None:
     sp.add_argument("--out", required=True, help="output folder (mirrors the input's layout)")
     sp.add_argument("--jobs", type=int, help="parallel processes (default: all cores)")
     sp.add_argument(
+        "--retarget-to", metavar="TARGET", help="retarget every take onto this ASF or BVH skeleton"
+    )
+    sp.add_argument("--map", help="with --retarget-to: bone map JSON (docs/retargeting.md)")
+    sp.add_argument(
         "--contact",
         action="append",
         metavar="NAME=VALUE",
@@ -250,8 +254,10 @@ def cmd_batch(args) -> int:
     from tqdm import tqdm
 
     root, dest = Path(args.input), Path(args.out)
-    if not args.cleanup_feet:
-        raise InputError("batch: nothing to do; give --cleanup-feet")
+    if not args.cleanup_feet and not args.retarget_to:
+        raise InputError("batch: nothing to do; give --cleanup-feet or --retarget-to TARGET")
+    if args.cleanup_feet and args.retarget_to:
+        raise InputError("batch: give --cleanup-feet or --retarget-to, not both")
     if not root.is_dir():
         raise InputError(f"{root}: not a folder")
     jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
@@ -262,15 +268,18 @@ def cmd_batch(args) -> int:
     tasks, skipped = [], 0
     for asf, amc in pairs:
         out = dest / amc.relative_to(root)
-        if _up_to_date(out, (asf, amc)):
+        extra = tuple(Path(p) for p in (args.retarget_to, args.map) if p)
+        if _up_to_date(out, (asf, amc, *extra)):
             skipped += 1
+        elif args.retarget_to:
+            tasks.append((str(asf), str(amc), args.retarget_to, args.map, str(out)))
         else:
             tasks.append((str(asf), str(amc), str(out), thresholds))
     failed = [(str(p), f"{p}: {why}") for p, why in orphans]
     frames, done, t0 = 0, 0, time.perf_counter()
     bar = tqdm(total=len(tasks), unit="file", file=sys.stderr, dynamic_ncols=True)
     try:
-        for amc, n, error in _run(tasks, jobs):
+        for amc, n, error in _run(tasks, jobs, _worker(args)):
             if error is None:
                 frames += n
                 done += 1
@@ -285,8 +294,9 @@ def cmd_batch(args) -> int:
         ) from None
     bar.close()
     seconds = time.perf_counter() - t0
+    verb = "retargeted" if args.retarget_to else "cleaned"
     print(
-        f"cleaned {done} clips ({frames} frames) in {seconds:.1f} s "
+        f"{verb} {done} clips ({frames} frames) in {seconds:.1f} s "
         f"({frames / max(seconds, 1e-9):.0f} frames/s, {jobs} jobs); "
         f"{skipped} up to date; {len(failed)} failed"
     )
@@ -295,11 +305,21 @@ def cmd_batch(args) -> int:
     return EXIT_FAILED if failed else 0
 
 
-def _run(tasks, jobs: int):
+def _worker(args):
+    """The function a batch job runs: the cleanup, or ``cli_retarget.retarget_file``."""
+    if args.retarget_to:
+        from .cli_retarget import check_batch_target, retarget_file
+
+        check_batch_target(args.retarget_to, args.map)
+        return retarget_file
+    return _clean_one
+
+
+def _run(tasks, jobs: int, worker=_clean_one):
     """Yield each task's result as it finishes (in this process when ``jobs`` is 1)."""
     if jobs == 1 or len(tasks) <= 1:
         for t in tasks:
-            yield _clean_one(t)
+            yield worker(t)
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -311,6 +331,6 @@ def _run(tasks, jobs: int):
         warm_up()  # load the kernels once here: forked workers start with them loaded
         ctx = multiprocessing.get_context("fork")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-        futures = [pool.submit(_clean_one, t) for t in tasks]
+        futures = [pool.submit(worker, t) for t in tasks]
         for fut in as_completed(futures):
             yield fut.result()

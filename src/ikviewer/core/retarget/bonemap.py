@@ -247,8 +247,7 @@ def map_document(mapping: dict[str, str], source: str = "", target: str = "") ->
 
 
 def save_map(mapping: dict[str, str], path: str | Path, source: str = "", target: str = "") -> None:
-    """Write ``mapping`` as a bone-map JSON file (atomically: a temporary file renamed)."""
-    p = Path(path)
-    tmp = p.with_name(p.name + ".tmp")
-    tmp.write_text(json.dumps(map_document(mapping, source, target), indent=2) + "\n")
-    tmp.replace(p)
+    """Write ``mapping`` as a bone-map JSON file (atomically)."""
+    from ..files import write_atomic
+
+    write_atomic(path, json.dumps(map_document(mapping, source, target), indent=2) + "\n")

@@ -3,8 +3,8 @@ full-body solver (:class:`~ikviewer.core.body.BodySolver`, root free, strict pri
 
 - Goals: the feet, hands and head at the scaled source positions (``goals``, file units
   of the target). Frames in a source foot contact hold that foot as a *pin*, exactly, at
-  one position per contact; around a contact the goal runs into and out of it over
-  :data:`BLEND_SECONDS`, so the foot lands where it will stay.
+  one position per contact; around a contact the goal runs into and out of that
+  position over :data:`BLEND_SECONDS`, so the foot lands where it will stay.
 - The posture pulled toward is the transferred frame (limbs keep the source's
   directions where the goals leave them free); the start is the previous frame's
   solution moved by the transfer's change since then.
@@ -13,9 +13,10 @@ full-body solver (:class:`~ikviewer.core.body.BodySolver`, root free, strict pri
   wider; the solver never takes it beyond that.
 - Velocity limit: a dof other than the root's moves between two frames at most ``1.2 x``
   the transfer's own largest step of that dof ``+ 0.5 degree`` (or ``1e-3 x`` height for
-  translations); a solution that would jump further is clamped there (a pop is never
-  written). The root's angles are free: near a gimbal pose its Euler angles jump as the
-  source's own do, while the body barely turns.
+  translations); a solution that would jump further is clamped there, on frames
+  without pins (the pins come first). The root's angles are free:
+  near a gimbal pose its Euler angles jump as the source's own do, while the body barely
+  turns.
 """
 
 from __future__ import annotations
@@ -36,6 +37,9 @@ from ..skeleton import Skeleton
 BLEND_SECONDS = 0.2
 #: a hand's or the head's goal counts this much against a free foot's
 HAND_WEIGHT = 0.3
+#: how readily the root moves against the other dofs (small: the pelvis keeps the
+#: source's turn, the legs and the hips' height do the reaching)
+ROOT_WEIGHT = 0.05
 #: the velocity limit: this times the transfer's largest step of a dof, plus the margin
 STEP_FACTOR = 1.2
 STEP_MARGIN = math.radians(0.5)
@@ -52,14 +56,15 @@ def policy_limits(sk: Skeleton, values: np.ndarray) -> np.ndarray:
 
 
 def blended_goals(goals: np.ndarray, pins: np.ndarray, held: np.ndarray, rate: float):
-    """(F, 3) one effector's goal: ``pins`` (F, 3) where ``held`` (F,) bool, elsewhere
-    ``goals`` (F, 3) moved toward the nearest contact's pin, smoothly, within the blend."""
+    """One effector's goal (F, 3): ``pins`` (F, 3) where ``held`` (F,) bool, elsewhere
+    ``goals`` (F, 3) moved toward the nearest contact's pin, smoothly, within the blend;
+    and the (F,) bool mask of the blend's frames."""
     n = goals.shape[0]
     blend = max(1, int(round(BLEND_SECONDS * rate)))
     out = goals.copy()
     out[held] = pins[held]
     if not held.any():
-        return out
+        return out, np.zeros(n, dtype=bool)
     idx = np.arange(n)
     on = np.nonzero(held)[0]
     # the nearest held frame before and after each frame
@@ -75,12 +80,12 @@ def blended_goals(goals: np.ndarray, pins: np.ndarray, held: np.ndarray, rate: f
     free = ~held & (wsum > 0)
     scale = np.where(wsum > 1.0, 1.0 / np.maximum(wsum, 1e-12), 1.0)
     out[free] += (acc * scale[:, None])[free]
-    return out
+    return out, free
 
 
-def _misses(res, held) -> tuple[float, float]:
+def _misses(res) -> tuple[float, float]:
     """(largest pin error, weighted goal error) of a solve, to compare two."""
-    pins = [e.error for e, h in zip(res.effectors, held, strict=True) if h]
+    pins = [e.error for e in res.effectors if e.kind == "pin"]
     return (max(pins, default=0.0), res.error)
 
 
@@ -105,12 +110,12 @@ def ik_pass(
 ) -> PassResult:
     """Solve every frame (see the module docstring). ``bones`` (E,) effector bones,
     ``goals`` (F, E, 3) their goals (pins where ``held`` (F, E) is True), ``weights`` (E,)
-    position weights of the goals."""
+    position weights of the goals (0: the effector is placed only where it is held)."""
     lim = policy_limits(target, transferred)
     sk = dataclasses.replace(target, limits=lim, warnings=[])
     h = max(target.height(), 1e-9)
     o = options or SolverOptions(epsilon=1e-5 * h, max_iterations=30, angle_epsilon=1e-4)
-    solver = BodySolver(sk, root="free")
+    solver = BodySolver(sk, root="free", weights={sk.names[0]: ROOT_WEIGHT})
     vmax = STEP_FACTOR * max_dof_steps(transferred)
     vmax += np.where(target.rotation_mask, STEP_MARGIN, STEP_MARGIN_LENGTH * h)
     vmax[target.dof_slice(0)] = np.inf  # the root's angles turn as the source's do
@@ -118,28 +123,32 @@ def ik_pass(
     names = [sk.names[b] for b in bones]
     prev = None
     clamps = iters = 0
+    pins: list = [None] * len(names)
     for f in range(transferred.shape[0]):
         start = transferred[f] if prev is None else prev + (transferred[f] - transferred[f - 1])
         start = np.clip(start, lim[:, 0], lim[:, 1])
-        effs = [
-            Effector.pin(n, goals[f, k]) if held[f, k]
-            else Effector(n, goals[f, k], position_weight=weights[k])
-            for k, n in enumerate(names)
-        ]  # fmt: skip
+        effs = []
+        for k, n in enumerate(names):
+            if held[f, k]:  # one pin object for the whole contact (its goal holds still)
+                if f == 0 or not held[f - 1, k] or pins[k] is None:
+                    pins[k] = Effector.pin(n, goals[f, k])
+                effs.append(pins[k])
+            elif weights[k] > 0:
+                effs.append(Effector(n, goals[f, k], position_weight=weights[k]))
         res = solver.solve(start, effs, o, posture=transferred[f])
         iters += res.iterations
-        if prev is not None and held[f].any() and _misses(res, held[f])[0] > 1e-9 * h:
+        if prev is not None and held[f].any() and _misses(res)[0] > 1e-9 * h:
             # a warm start across a fast turn can stall: try from the transfer itself
             again = solver.solve(np.clip(transferred[f], lim[:, 0], lim[:, 1]), effs, o,
                                  posture=transferred[f])  # fmt: skip
             iters += again.iterations
-            if _misses(again, held[f]) < _misses(res, held[f]):
+            if _misses(again) < _misses(res):
                 res = again
         q = res.pose
         if prev is not None:
             step = q - prev
             over = np.abs(step) > vmax
-            if over.any():
+            if over.any() and not held[f].any():  # the pins come first
                 clamps += int(over.sum())
                 q = prev + np.clip(step, -vmax, vmax)
         out[f] = q

@@ -38,6 +38,10 @@ REPORT_KEYS = (
 )  # fmt: skip
 
 
+#: the effectors the IK pass may place
+REACH = ("feet", "hands", "head")
+
+
 @dataclass(frozen=True)
 class RetargetOptions:
     """How a retarget runs.
@@ -47,14 +51,24 @@ class RetargetOptions:
       then follow the source around its own root; contacts are not pinned)
     - ``scale``: the root path's scale; ``None`` = the ratio of hip heights
     - ``frame_rate``: of the take, when the motion does not say (frames per second)
+    - ``reach``: what the IK pass places besides the pinned contacts: any of ``"feet"``
+      (the feet out of contact at the scaled source positions), ``"hands"``, ``"head"``
+      (held in the world where the transfer puts them while the legs and the hips move).
+      The default is the feet only: the posture (the transferred frame) already keeps
+      the arms and the head as the source has them, moving with the hips, where world
+      goals for them would compete with the feet's
     """
 
     ik: bool = True
     in_place: bool = False
     scale: float | None = None
     frame_rate: float | None = None
+    reach: tuple[str, ...] = ("feet",)
 
     def __post_init__(self) -> None:
+        bad = [r for r in self.reach if r not in REACH]
+        if bad:
+            raise InputError(f"reach must name some of {', '.join(REACH)}, got {bad[0]!r}")
         if self.scale is not None and not (np.isfinite(self.scale) and self.scale > 0):
             raise InputError(f"scale must be a number > 0, got {self.scale!r}")
 
@@ -129,11 +143,13 @@ def retarget(
         clamps, goal_err = 0, np.zeros(1)
         if o.ik:
             bones, goals, held, weights = _goals(src, tgt, fk_s, fk_t, ls, lt, mapping,
-                                                 contacts_t, scale, rate, o.in_place)  # fmt: skip
+                                                 contacts_t, scale, rate, o)  # fmt: skip
             res = ik_pass(tgt, out, bones, goals, held, weights)
             out, clamps = res.values, res.limit_clamps
             fk_t = forward_kinematics(tgt, out)
-            goal_err = np.linalg.norm(fk_t.ends[:, bones] - goals, axis=-1).ravel()
+            placed = held | (weights[None, :] > 0)
+            err = np.linalg.norm(fk_t.ends[:, bones] - goals, axis=-1)[placed]
+            goal_err = err if err.size else np.zeros(1)
         after = contact_slide(fk_t.ends, tgt, contacts_t)
     motion = Motion(tgt, out, frame_rate=rate)
     h = max(tgt.height(), 1e-12)
@@ -185,7 +201,7 @@ def _chain_length(sk: Skeleton, bones) -> float:
     return float(sum(sk.lengths[b] for b in bones))
 
 
-def _goals(src, tgt, fk_s, fk_t, ls, lt, mapping, contacts_t, scale, rate, in_place):
+def _goals(src, tgt, fk_s, fk_t, ls, lt, mapping, contacts_t, scale, rate, o):
     """Effector bones (E,), goals (F, E, 3), held (F, E) and weights (E,) of the IK pass:
     feet (the contact bones) at the target root plus the source's offset from its root
     times ``scale``; each hand and the head at its target limb's base plus the source's
@@ -200,32 +216,43 @@ def _goals(src, tgt, fk_s, fk_t, ls, lt, mapping, contacts_t, scale, rate, in_pl
     for t in dict.fromkeys(tgt.bone_index(c.bone) for c in contacts_t):
         bones.append(t)
         goals.append(root_t + scale * (fk_s.ends[:, deepest[t]] - root_s))
-        weights.append(1.0)
-    for chain_s, chain_t in ((ls.larm, lt.larm), (ls.rarm, lt.rarm), (ls.trunk, lt.trunk)):
+        weights.append(1.0 if "feet" in o.reach else 0.0)  # 0: placed only when pinned
+    limbs = [(lt.larm, "hands"), (lt.rarm, "hands"), (lt.trunk, "head")]
+    for chain_t in (c for c, what in limbs if what in o.reach):
         t = _effector_of(tgt, chain_t, deepest)
-        if t is None or t in bones or deepest[t] not in chain_s:
+        if t is None or t in bones:
             continue
-        s = deepest[t]
-        up_s = chain_s[: chain_s.index(s) + 1]
-        ratio = _chain_length(tgt, chain_t[: chain_t.index(t) + 1]) / max(
-            _chain_length(src, up_s), 1e-12
-        )
-        base_t, base_s = fk_t.starts[:, chain_t[0]], fk_s.starts[:, chain_s[0]]
-        goals.append(base_t + ratio * (fk_s.ends[:, s] - base_s))
+        # where the transfer puts it: the source's limb directions on the target's limb
+        # lengths (the source's offset from the limb's base, scaled bone by bone)
+        goals.append(fk_t.ends[:, t].copy())
         bones.append(t)
         weights.append(HAND_WEIGHT)
     if not bones:
         return [], np.zeros((n, 0, 3)), np.zeros((n, 0), bool), np.zeros(0)
     goals = np.stack(goals, axis=1)
     held = np.zeros((n, len(bones)), dtype=bool)
-    if not in_place:
+    _toes_on_feet(tgt, bones, goals, held)
+    if not o.in_place:
         for k, b in enumerate(bones):
             pins = goals[:, k].copy()
             for c in (c for c in contacts_t if tgt.bone_index(c.bone) == b):
                 held[c.start : c.end + 1, k] = True
                 pins[c.start : c.end + 1] = _pin_position(tgt, goals, bones, held, c, k)
-            goals[:, k] = blended_goals(goals[:, k], pins, held[:, k], rate)
+            goals[:, k] = blended_goals(goals[:, k], pins, held[:, k], rate)[0]
+        _toes_on_feet(tgt, bones, goals, held)
     return bones, goals, held, np.array(weights)
+
+
+def _toes_on_feet(tgt, bones, goals, held) -> None:
+    """Put each toe's goal one toe length from its foot's (where the toe is not held)."""
+    for k, b in enumerate(bones):
+        par = int(tgt.parents[b])
+        if par in bones[:k]:
+            j = bones.index(par)
+            d = goals[:, k] - goals[:, j]
+            norm = np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+            free = ~held[:, k]
+            goals[free, k] = (goals[:, j] + d / norm * tgt.lengths[b])[free]
 
 
 def _effector_of(tgt: Skeleton, chain, deepest) -> int | None:
