@@ -364,6 +364,9 @@ def build_parser() -> argparse.ArgumentParser:
     from . import cli_clip
 
     cli_clip.add_parsers(sub)
+    from .cli_robot import add_robot_parser
+
+    add_robot_parser(sub)
     try:
         from .app import commands as app_commands
     except ImportError:
@@ -377,7 +380,8 @@ def with_default_command(argv: list[str]) -> list[str]:
     """``view`` is the default: ``ikviewer``, ``ikviewer FILE.asf [FILE.amc]``,
     ``ikviewer FILE.bvh`` and
     ``ikviewer --option ...`` all open the viewer."""
-    known = {"view", "render", "info", "fk", "solve", "convert", "edit", "batch", "-h", "--help"}
+    known = {"view", "render", "info", "fk", "solve", "convert", "edit", "batch", "retarget"}
+    known |= {"-h", "--help"}
     if (
         not argv
         or argv[0] not in known

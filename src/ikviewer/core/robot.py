@@ -121,7 +121,20 @@ class Robot:
     body_align: np.ndarray
     body_anchor: np.ndarray
     free: bool
+    body_first: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     _root_rest: np.ndarray = field(default_factory=lambda: np.eye(3))
+
+    def origin_bone(self, body: int) -> int:
+        """The bone whose end point is ``body``'s origin (its first joint's anchor)."""
+        first = int(self.body_first[body])
+        return 0 if first == 0 else int(self.skeleton.parents[first])
+
+    def exit_point(self, body: int) -> np.ndarray:
+        """(3,) the end point of ``body``'s frame bone in the body's frame, metres."""
+        sk = self.skeleton
+        bone = int(self.body_bone[body])
+        rest = sk.frames[bone] @ self.body_align[body].T if bone else np.eye(3)
+        return rest.T @ (sk.directions[bone] * sk.lengths[bone]) + self.body_anchor[body]
 
     @property
     def nq(self) -> int:
@@ -206,6 +219,7 @@ class _Builder:
         self.body_bone = np.zeros(n, dtype=np.int64)
         self.body_align = np.tile(np.eye(3), (n, 1, 1))
         self.body_anchor = np.zeros((n, 3))
+        self.body_first = np.zeros(n, dtype=np.int64)
         self.rest = [np.eye(3)] * n  # body rest rotation in the root's frame
         self.exit = [np.zeros(3)] * n  # body-frame point where the frame bone ends
 
@@ -292,6 +306,7 @@ class _Builder:
         if np.any(gap != 0.0):
             bone = self.add(f"{body.name}_attach", bone, parent_rest, parent_rest @ gap)
         rest = self.rest[b]
+        self.body_first[b] = len(self.names)
         anchors = [j.anchor for j in body.joints] + [self.exit[b]]
         if not body.joints:
             bone = self.add(body.name, bone, rest, rest @ self.exit[b])
@@ -356,5 +371,6 @@ def build_robot(tree: RobotTree) -> Robot:
         body_align=b.body_align,
         body_anchor=b.body_anchor,
         free=any(body.free for body in tree.bodies),
+        body_first=b.body_first,
         _root_rest=rest_root,
     )

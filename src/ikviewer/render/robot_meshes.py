@@ -75,11 +75,7 @@ def _flat_normals(tri: np.ndarray) -> np.ndarray:
 
 def _stand_in(robot: Robot, body: int) -> tuple[np.ndarray, np.ndarray]:
     """A capsule from the body's origin to its frame bone's end (a sphere for a leaf)."""
-    sk = robot.skeleton
-    bone = int(robot.body_bone[body])
-    step = sk.directions[bone] * sk.lengths[bone]  # in the root's rest frame
-    rest = sk.frames[bone] @ robot.body_align[body].T  # the body's rest frame there
-    local = rest.T @ step + robot.body_anchor[body]
+    local = robot.exit_point(body)
     half = 0.5 * float(np.linalg.norm(local))
     tri, nrm = shape_triangles("capsule", np.array([MISSING_RADIUS, half, 0.0]))
     if half > 0:

@@ -1,0 +1,91 @@
+"""``ikviewer retarget SOURCE_SKELETON SOURCE_MOTION --to ROBOT.xml|ROBOT.urdf --out OUT``:
+a human take put onto a robot (``docs/robots.md``).
+
+``--out`` by extension: ``.npz`` or ``.csv`` (MuJoCo qpos layout, ``core/robot_io.py``),
+``.amc`` (for the robot's skeleton: view it with ``ikviewer ROBOT.xml OUT.amc``) or
+``.bvh``. ``--report R.json`` writes the report.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from .errors import InputError
+
+ROBOT_OUTPUTS = (".npz", ".csv", ".amc", ".bvh")
+
+
+def add_robot_arguments(sp) -> None:
+    """``--to``, ``--map``, ``--out``, ``--report``, ``--fps`` of a robot retarget."""
+    sp.add_argument("--to", metavar="ROBOT", help="the robot: an MJCF (.xml) or URDF file")
+    sp.add_argument("--map", metavar="MAP.json", help="bone map {source bone: robot body}")
+    sp.add_argument("--out", required=True, help="output: .npz, .csv, .amc or .bvh")
+    sp.add_argument("--report", metavar="R.json", help="write the report as JSON")
+    sp.add_argument("--fps", type=float, help="frame rate of the take (AMC: default 120)")
+
+
+def add_robot_parser(sub) -> None:
+    """The ``retarget`` subcommand, unless another module registered it already (then
+    that one calls :func:`run_robot_retarget` for ``--to``)."""
+    if "retarget" in sub.choices:
+        return
+    sp = sub.add_parser(
+        "retarget",
+        help="retarget a take onto a robot (MJCF or URDF)",
+        description="Put a human take onto a robot: ikviewer retarget SOURCE_SKELETON "
+        "SOURCE_MOTION --to ROBOT.xml --out OUT.npz [--report R.json]",
+    )
+    sp.add_argument("skeleton", help="the take's skeleton: ASF or BVH")
+    sp.add_argument("motion", nargs="?", help="the take: AMC (or BVH)")
+    add_robot_arguments(sp)
+    sp.set_defaults(func=run_robot_retarget)
+
+
+def run_robot_retarget(args) -> int:
+    """Run ``retarget ... --to ROBOT``; prints one line with the figures."""
+    from .cli import check_output
+    from .core.formats import load_files
+    from .core.robot_io import is_robot_file, load_robot
+    from .core.robot_retarget import RobotRetargetOptions, load_robot_map, retarget_to_robot
+
+    if not args.to or not is_robot_file(args.to):
+        raise InputError("--to: give the robot as an MJCF (.xml) or URDF (.urdf) file")
+    check_output(args.out, "--out", ROBOT_OUTPUTS)
+    if args.report:
+        check_output(args.report, "--report", (".json",))
+    sk, mo = load_files(args.skeleton, args.motion, args.fps)
+    if mo is None:
+        raise InputError(f"{args.skeleton}: no motion to retarget (give SOURCE_MOTION)")
+    robot = load_robot(args.to)
+    mapping = load_robot_map(args.map) if args.map else None
+    res = retarget_to_robot(sk, mo, robot, mapping, RobotRetargetOptions(frame_rate=args.fps))
+    write_robot_output(robot, res.motion, args.out)
+    if args.report:
+        from .core.files import write_atomic
+
+        write_atomic(args.report, json.dumps(res.report, indent=1) + "\n")
+    r = res.report
+    print(
+        f"wrote {args.out}: {r['frames']} frames onto {Path(args.to).name}, "
+        f"{r['frames_per_second']:.0f} frames/s, {r['limit_violations']} limit violations, "
+        f"foot slide {r['foot_slide_mm']:.2f} mm"
+    )
+    return 0
+
+
+def write_robot_output(robot, motion, path) -> None:
+    """The robot's motion to ``path`` by its extension (see the module's docstring)."""
+    from .core.robot_io import save_robot_motion
+
+    suffix = Path(path).suffix.lower()
+    if suffix in (".npz", ".csv"):
+        save_robot_motion(robot, motion, path)
+    elif suffix == ".bvh":
+        from .core.bvh_write import save_bvh
+
+        save_bvh(robot.skeleton, motion, path)
+    else:
+        from .core.amc import save_motion
+
+        save_motion(motion, path, "rad")
