@@ -367,6 +367,9 @@ def build_parser() -> argparse.ArgumentParser:
     from . import cli_retarget
 
     cli_retarget.add_parser(sub)
+    from .cli_robot import add_robot_parser
+
+    add_robot_parser(sub)
     try:
         from .app import commands as app_commands
     except ImportError:
