@@ -140,7 +140,7 @@ def test_batch_skips_outputs_newer_than_their_input(tmp_path, data_file):
     later = walk.stat().st_mtime + 10
     os.utime(src, (later, later))  # the input changed after its output: redo it
     proc = run("batch", root, "--cleanup-feet", "--out", out, "--jobs", "1", check=False)
-    assert "cleaned 1 clips" in proc.stdout and "1 up to date" in proc.stdout
+    assert "cleaned 1 clip (" in proc.stdout and "1 up to date" in proc.stdout
 
 
 def test_batch_output_equals_edit_output(tmp_path, data_file):

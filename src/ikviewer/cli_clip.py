@@ -1,21 +1,23 @@
 """``ikviewer edit`` and ``ikviewer batch``: whole-clip editing from the command line.
 
 ``edit`` cleans one take (foot contacts pinned) and/or applies a constraints file;
-``batch`` cleans every ASF/AMC pair under a folder in parallel (``docs/cli.md``).
+``batch`` (``cli_batch.py``) cleans every ASF/AMC pair under a folder in parallel
+(``docs/cli.md``).
 """
 
 from __future__ import annotations
 
 import json
-import os
-import sys
 import time
 from pathlib import Path
 
-from .errors import IkViewerError, InputError
+from .errors import InputError
 
-#: exit status of ``batch`` when some files failed (bad input, like every CLI failure)
-EXIT_FAILED = 2
+#: the help of ``--contact`` (``edit`` and ``batch``)
+CONTACT_HELP = (
+    "a contact-detection threshold, e.g. speed_on=0.2 (repeatable; the names and "
+    "defaults of ContactThresholds: docs/clip-editing.md)"
+)
 
 
 def add_parsers(sub) -> None:
@@ -32,27 +34,16 @@ def add_parsers(sub) -> None:
         "--contact",
         action="append",
         metavar="NAME=VALUE",
-        help="a contact-detection threshold, e.g. speed_on=0.2 (repeatable; the names and "
-        "defaults of ContactThresholds: docs/clip-editing.md)",
+        help=CONTACT_HELP,
     )
     sp.add_argument("--constraints", help="constraints JSON file (docs/clip-editing.md)")
     sp.add_argument("--out", required=True, help="edited motion to write (.amc, or .bvh)")
     sp.add_argument("--report", help="write a JSON report of contacts, slide and steps")
     sp.set_defaults(func=cmd_edit)
 
-    sp = sub.add_parser("batch", help="clean up the feet of every ASF/AMC pair under a folder")
-    sp.add_argument("input", help="folder of ASF/AMC files (CMU layout)")
-    sp.add_argument("--cleanup-feet", action="store_true", help="pin every foot contact")
-    sp.add_argument("--out", required=True, help="output folder (mirrors the input's layout)")
-    sp.add_argument("--jobs", type=int, help="parallel processes (default: all cores)")
-    sp.add_argument(
-        "--contact",
-        action="append",
-        metavar="NAME=VALUE",
-        help="a contact-detection threshold, e.g. speed_on=0.2 (repeatable; the names and "
-        "defaults of ContactThresholds: docs/clip-editing.md)",
-    )
-    sp.set_defaults(func=cmd_batch)
+    from .cli_batch import add_parser as add_batch_parser
+
+    add_batch_parser(sub)
 
 
 # ----- edit ---------------------------------------------------------------------------
@@ -182,135 +173,3 @@ def _write_json(path: str, doc) -> None:
     from .core.files import write_atomic
 
     write_atomic(path, json.dumps(doc, indent=2) + "\n")
-
-
-# ----- batch --------------------------------------------------------------------------
-def find_pairs(
-    root: Path, skip: Path | None = None
-) -> tuple[list[tuple[Path, Path]], list[tuple[Path, str]]]:
-    """Every (ASF, AMC) pair under ``root`` (not looking inside ``skip``, the output
-    folder): an AMC takes the only ASF beside it, else the one whose name is the longest
-    prefix of its own (``01.asf`` for ``01_02.amc``). Returns the pairs and the AMCs
-    without an ASF (with the reason)."""
-    pairs, orphans = [], []
-    skip_r = skip.resolve() if skip is not None else None
-    for folder, dirs, files in os.walk(root):
-        folder_p = Path(folder)
-        dirs[:] = sorted(d for d in dirs if (folder_p / d).resolve() != skip_r)
-        asfs = sorted(f for f in files if f.lower().endswith(".asf"))
-        for f in sorted(f for f in files if f.lower().endswith(".amc")):
-            stem = Path(f).stem.lower()
-            if len(asfs) == 1:
-                pairs.append((folder_p / asfs[0], folder_p / f))
-                continue
-            match = [a for a in asfs if stem.startswith(Path(a).stem.lower())]
-            if match:
-                best = max(match, key=lambda a: len(Path(a).stem))
-                pairs.append((folder_p / best, folder_p / f))
-            elif asfs:
-                orphans.append((folder_p / f, "several ASF files beside it, none named like it"))
-            else:
-                orphans.append((folder_p / f, "no ASF file beside it"))
-    return pairs, orphans
-
-
-def _clean_one(task: tuple) -> tuple[str, int, str | None]:
-    """Worker: clean one pair; returns (AMC, frames, error message or None)."""
-    from .core.amc import load_motion, save_motion
-    from .core.asf import load_skeleton
-    from .core.clip import default_feet
-    from .core.skeleton import Motion
-
-    asf, amc, out, thresholds = task
-    try:
-        sk = load_skeleton(asf)
-        mo = load_motion(amc, sk)
-        feet = default_feet(sk)
-        if not feet:
-            raise InputError("the skeleton has none of lfoot, ltoes, rfoot, rtoes")
-        values = edit_clip(sk, mo, True, feet, thresholds=thresholds)[0]
-        Path(out).parent.mkdir(parents=True, exist_ok=True)
-        save_motion(Motion(sk, values, mo.frame_numbers, mo.frame_rate, mo.angle_unit), out)
-        return amc, mo.n_frames, None
-    except IkViewerError as exc:
-        return amc, 0, str(exc)
-    except Exception as exc:  # one bad take must not end the batch: report it, go on
-        return amc, 0, f"{amc}: {type(exc).__name__}: {exc}"
-
-
-def _up_to_date(out: Path, inputs: tuple[Path, ...]) -> bool:
-    try:
-        t = out.stat().st_mtime
-    except OSError:
-        return False
-    return all(t > p.stat().st_mtime for p in inputs)
-
-
-def cmd_batch(args) -> int:
-    from tqdm import tqdm
-
-    root, dest = Path(args.input), Path(args.out)
-    if not args.cleanup_feet:
-        raise InputError("batch: nothing to do; give --cleanup-feet")
-    if not root.is_dir():
-        raise InputError(f"{root}: not a folder")
-    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
-    if jobs < 1:
-        raise InputError(f"--jobs must be at least 1, got {jobs}")
-    thresholds = contact_thresholds(args.contact)
-    pairs, orphans = find_pairs(root, dest)
-    tasks, skipped = [], 0
-    for asf, amc in pairs:
-        out = dest / amc.relative_to(root)
-        if _up_to_date(out, (asf, amc)):
-            skipped += 1
-        else:
-            tasks.append((str(asf), str(amc), str(out), thresholds))
-    failed = [(str(p), f"{p}: {why}") for p, why in orphans]
-    frames, done, t0 = 0, 0, time.perf_counter()
-    bar = tqdm(total=len(tasks), unit="file", file=sys.stderr, dynamic_ncols=True)
-    try:
-        for amc, n, error in _run(tasks, jobs):
-            if error is None:
-                frames += n
-                done += 1
-            else:
-                failed.append((amc, error))
-            bar.update(1)
-            bar.set_postfix_str(f"{frames / max(time.perf_counter() - t0, 1e-9):.0f} frames/s")
-    except KeyboardInterrupt:
-        bar.close()
-        raise InputError(
-            f"stopped after {done} clips; run the same command again to go on"
-        ) from None
-    bar.close()
-    seconds = time.perf_counter() - t0
-    print(
-        f"cleaned {done} clips ({frames} frames) in {seconds:.1f} s "
-        f"({frames / max(seconds, 1e-9):.0f} frames/s, {jobs} jobs); "
-        f"{skipped} up to date; {len(failed)} failed"
-    )
-    for _amc, msg in failed:
-        print(f"ikviewer: {msg}", file=sys.stderr)
-    return EXIT_FAILED if failed else 0
-
-
-def _run(tasks, jobs: int):
-    """Yield each task's result as it finishes (in this process when ``jobs`` is 1)."""
-    if jobs == 1 or len(tasks) <= 1:
-        for t in tasks:
-            yield _clean_one(t)
-        return
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    from .core.clip import warm_up
-
-    ctx = None
-    if "fork" in multiprocessing.get_all_start_methods():
-        warm_up()  # load the kernels once here: forked workers start with them loaded
-        ctx = multiprocessing.get_context("fork")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-        futures = [pool.submit(_clean_one, t) for t in tasks]
-        for fut in as_completed(futures):
-            yield fut.result()
