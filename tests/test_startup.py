@@ -78,15 +78,14 @@ def test_a_fresh_copy_of_the_package_knows_its_kernel_cache_is_cold(tmp_path):
     shutil.copytree(src, tmp_path / "ikviewer", ignore=shutil.ignore_patterns("__pycache__"))
     code = (
         "from ikviewer.core.warmup import announce_if_cold, cache_is_cold\n"
-        "print(cache_is_cold())\nannounce_if_cold()\nannounce_if_cold()"
+        "print(cache_is_cold())\nannounce_if_cold()"
     )
     env = {"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"}
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60
     )
     assert out.stdout.strip() == "True", out.stderr
-    lines = out.stderr.splitlines()
-    assert len(lines) == 1 and "compiling the numba kernels" in lines[0]
+    assert out.stderr == ""  # nothing compiled yet: no notice (test_compile_notice.py)
 
 
 def test_the_installed_tree_with_a_warm_cache_says_nothing():

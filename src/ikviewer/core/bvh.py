@@ -351,7 +351,9 @@ def _motion_values(body: str, first_line: int, n_frames, n_ch, path, frames_line
     total = n_frames * n_ch
     if total <= len(body) // 2 + 1:
         from ._bvh_kernel import scan_numbers  # numba: loaded on the first BVH with frames
+        from .warmup import announce_if_cold
 
+        announce_if_cold()
         buf = np.frombuffer(body.encode("latin-1", "replace"), dtype=np.uint8)
         out = np.empty(total)
         hard = np.empty((total, 2), dtype=np.int64)

@@ -14,8 +14,8 @@ import sys
 import time
 from pathlib import Path
 
-#: the modules of compiled kernels (add a new kernel module here): their cache is checked
-#: before first use, so that a cold start says it is compiling rather than look hung
+#: the modules of compiled kernels (add a new kernel module here); ``cache_is_cold`` checks
+#: their numba cache (the notice of a cold start comes from numba's compile events)
 KERNEL_MODULES = (
     "_kernels",
     "_ik_kernel",
@@ -59,19 +59,39 @@ def _mtime(p: Path) -> float:
 
 
 def announce_if_cold() -> None:
-    """Say once on stderr that the kernels are being compiled, when numba's cache is
-    empty or stale (``IKVIEWER_QUIET=1`` silences it)."""
+    """From now on, say once on stderr that the kernels are being compiled, at the moment
+    numba really starts compiling one (a cache miss), and never when every kernel comes
+    from numba's cache (``IKVIEWER_QUIET=1`` silences it). Called before a kernel's first
+    use; cheap after the first call."""
     global _announced
     if _announced:
         return
     _announced = True
-    if os.environ.get("IKVIEWER_QUIET") or not cache_is_cold():
+    if os.environ.get("IKVIEWER_QUIET"):
         return
-    print(
-        "ikviewer: first use: compiling the numba kernels (about 10 s, once; cached afterwards)",
-        file=sys.stderr,
-        flush=True,
-    )
+    from numba.core import event
+
+    class CompileNotice(event.Listener):
+        """Prints the notice at the first compile it sees (numba's ``numba:compile``
+        event fires on a cache miss only)."""
+
+        said = False
+
+        def on_start(self, ev) -> None:
+            if self.said:
+                return
+            self.said = True
+            print(
+                "ikviewer: first use: compiling the numba kernels "
+                "(about 10 s, once; cached afterwards)",
+                file=sys.stderr,
+                flush=True,
+            )
+
+        def on_end(self, ev) -> None:
+            pass
+
+    event.register("numba:compile", CompileNotice())
 
 
 _ASF = """:version 1.10
