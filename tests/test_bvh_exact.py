@@ -181,10 +181,10 @@ def test_failed_bvh_save_keeps_the_old_file(tmp_path, monkeypatch, default_asf):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.bvh"]
 
 
-def test_dofless_bones_on_their_parent_joint_are_left_out_unless_asked(data_file):
+def test_every_bone_is_a_joint_unless_the_compact_form_is_asked(data_file):
     sk = ik.load_skeleton(data_file("01.asf"))
-    lean = ik.format_bvh(sk)
-    full = ik.format_bvh(sk, keep_empty_joints=True)
+    lean = ik.format_bvh(sk, keep_empty_joints=False)
+    full = ik.format_bvh(sk)
     assert "JOINT lhipjoint" not in lean and "JOINT lfemur" in lean
     assert "JOINT lhipjoint" in full and "CHANNELS 0" in full
     assert lean.count("JOINT") == sk.n_bones - 3 and full.count("JOINT") == sk.n_bones - 1

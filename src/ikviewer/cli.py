@@ -177,7 +177,7 @@ def cmd_convert(args) -> int:
             dst,
             order=args.order,
             decimals=args.decimals,
-            keep_empty_joints=args.keep_empty_joints,
+            keep_empty_joints=not args.compact,
         )
     elif dst.suffix.lower() == ".asf" or src.suffix.lower() == ".asf":
         from .core.asf import save_skeleton
@@ -350,11 +350,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="BVH output: digits after the point (default: the shortest exact text)",
     )
     sp.add_argument(
-        "--keep-empty-joints",
+        "--compact",
         action="store_true",
-        help="BVH output: also write dof-less bones that sit on their parent's joint "
-        "(e.g. CMU's lhipjoint), which are left out by default",
+        help="BVH output: leave out dof-less bones that sit on their parent's joint (e.g. "
+        "CMU's lhipjoint); by default every bone is a joint, as in CMU's BVH releases",
     )
+    sp.add_argument("--keep-empty-joints", action="store_true", help=argparse.SUPPRESS)
     sp.set_defaults(func=cmd_convert)
 
     from .cli_solve import add_solve_parser

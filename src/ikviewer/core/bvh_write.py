@@ -8,9 +8,11 @@ root's position channels hold ``position + t`` (its OFFSET is 0). A bone with tr
 dofs gets position channels holding its whole offset (OFFSET written 0, so readers that add
 the channels to the OFFSET and readers that replace it agree).
 
-Bones with no dofs whose joint would coincide with its parent joint (zero OFFSET, e.g.
-CMU's ``lhipjoint``) add nothing and are left out unless ``keep_empty_joints``: their
-children hang from the nearest written ancestor with the summed offset.
+Every bone is a joint by default, as the public CMU BVH releases write them (tools and
+retargeting presets key on names like ``lhipjoint``). ``keep_empty_joints=False`` writes
+the compact form: bones with no dofs whose joint would coincide with its parent joint (zero
+OFFSET, e.g. CMU's ``lhipjoint``) are left out, their children hang from the nearest
+written ancestor with the summed offset. FK is exact either way.
 """
 
 from __future__ import annotations
@@ -150,14 +152,15 @@ def format_bvh(
     order: str = "ZYX",
     decimals: int | None = None,
     frame_rate: float | None = None,
-    keep_empty_joints: bool = False,
+    keep_empty_joints: bool = True,
 ) -> str:
     """BVH text (LF line ends) of ``skeleton`` with ``motion`` (None: one rest-pose frame).
 
     ``order``: rotation channel order of every joint, e.g. "ZYX" (``R = Rz @ Ry @ Rx``);
     ``decimals``: digits after the point (None: the shortest text that reads back as the
     same float); ``frame_rate``: frames per second for ``Frame Time`` (default: the
-    motion's); ``keep_empty_joints``: also write dof-less bones at zero offset."""
+    motion's); ``keep_empty_joints`` (default True): write dof-less bones at zero offset too
+    (False: the compact form without them)."""
     order = _check(skeleton, order, decimals)
     sk = skeleton
     if motion is not None and motion.skeleton is not sk:
@@ -211,7 +214,7 @@ def save_bvh(
     order: str = "ZYX",
     decimals: int | None = None,
     frame_rate: float | None = None,
-    keep_empty_joints: bool = False,
+    keep_empty_joints: bool = True,
 ) -> None:
     """Write ``skeleton`` and ``motion`` to ``path`` as BVH, atomically (see
     :func:`format_bvh` for the options)."""
