@@ -63,11 +63,8 @@ def run_tasks(fn: Callable, tasks: Iterable, workers: int) -> Iterator:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    from .core.clip import warm_up
-
-    ctx = None
+    ctx = None  # fork where there is fork: workers start with what this process loaded
     if "fork" in multiprocessing.get_all_start_methods():
-        warm_up()  # load the kernels once here: forked workers start with them loaded
         ctx = multiprocessing.get_context("fork")
     with ProcessPoolExecutor(
         max_workers=workers, mp_context=ctx, initializer=die_with_parent, initargs=(os.getpid(),)
