@@ -209,6 +209,14 @@ def cmd_render(args) -> int:
     from ..render import save_png
 
     size = parse_size(args.size)
+    if (args.out is None) == (args.video is None):
+        raise InputError("render: give --out FILE.png (one frame) or --video FILE.mp4|.gif")
+    if args.video is not None:
+        from .video_export import render_video
+
+        return render_video(args, size)
+    if args.effectors or args.frames or args.fps is not None:
+        raise InputError("render: --effectors, --frames and --fps go with --video")
     img, state = render_image(
         args.skeleton,
         args.motion,
@@ -269,9 +277,9 @@ def add_parsers(sub) -> None:
 
     sp = sub.add_parser(
         "render",
-        help="render one frame to PNG offscreen (no window)",
-        description="Render one frame through EGL with the viewer's renderer, after solving "
-        "IK toward --target when given.",
+        help="render one frame to PNG, or a motion to MP4/GIF, offscreen (no window)",
+        description="Render one frame (--out) or a video of the motion (--video) through EGL "
+        "with the viewer's renderer, after solving IK toward --target when given.",
     )
     sp.add_argument("skeleton", help="ASF skeleton file")
     sp.add_argument("motion", nargs="?", help="AMC motion file")
@@ -290,7 +298,21 @@ def add_parsers(sub) -> None:
         action="store_true",
         help="show the target ball where the viewer puts it at start, solved (as --target)",
     )
-    sp.add_argument("--out", required=True, metavar="FILE.png", help="PNG file to write")
+    sp.add_argument("--out", metavar="FILE.png", help="PNG file to write (one frame)")
+    sp.add_argument(
+        "--video",
+        metavar="OUT.mp4",
+        help="write the motion as a video instead: .mp4 (H.264) or .gif (docs/cli.md)",
+    )
+    sp.add_argument("--frames", metavar="A-B", help="video: 0-based frame range (default all)")
+    sp.add_argument(
+        "--fps",
+        type=float,
+        help="video: frames per second, played in real time (default: the motion's; GIF 25)",
+    )
+    sp.add_argument(
+        "--effectors", metavar="FILE.json", help="video: an effector set solved on every frame"
+    )
     sp.add_argument(
         "--size", default="1280x720", metavar="WxH", help="image size (default 1280x720)"
     )

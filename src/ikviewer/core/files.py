@@ -17,8 +17,10 @@ import errno
 import os
 import secrets
 import stat
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import BinaryIO
 
 from ..errors import IkViewerError
 
@@ -31,9 +33,20 @@ def write_atomic(
     """Write ``text`` (a string or bytes, or an iterable of such chunks; strings as UTF-8)
     to ``path`` atomically. ``unnamed=False`` skips the unnamed temporary file (used where it is not
     wanted, and by the tests of the fallback). Raises IkViewerError naming the file."""
+    chunks = [text] if isinstance(text, str | bytes) else text
+    with open_atomic(path, unnamed=unnamed) as f:
+        for chunk in chunks:
+            f.write(chunk.encode("utf-8") if isinstance(chunk, str) else chunk)
+
+
+@contextmanager
+def open_atomic(path: str | Path, *, unnamed: bool = True) -> Iterator[BinaryIO]:
+    """A binary file (seekable) whose content replaces ``path`` atomically when the
+    ``with`` block ends without an exception; on an exception, or if the process is
+    killed, ``path`` is left as it was and nothing is left behind. Raises IkViewerError
+    naming the file (for writers that need a file object, e.g. a video muxer)."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
-    chunks = [text] if isinstance(text, str | bytes) else text
     try:
         mode = _existing_mode(path)
         _remove_stale_temporaries(folder, path.name)
@@ -44,8 +57,8 @@ def write_atomic(
         try:
             if mode is not None:
                 os.fchmod(fd, mode)
-            for chunk in chunks:
-                _write_all(fd, chunk.encode("utf-8") if isinstance(chunk, str) else chunk)
+            with os.fdopen(fd, "w+b", closefd=False) as f:
+                yield f
             os.fsync(fd)
             if tmp is None:  # unnamed: give it a temporary name, then rename
                 tmp = _link_unnamed(fd, folder, path.name)
