@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import random
+import re
 import signal
 import subprocess
 import sys
@@ -41,7 +43,7 @@ def test_progress_in_a_log_is_one_line_per_take_and_a_summary(tmp_path, data_fil
     proc = run("batch", tmp_path / "in", "--cleanup-feet", "--out", tmp_path / "out",
                "--jobs", "1")  # fmt: skip
     assert "\r" not in proc.stderr  # no carriage-return bar in a redirected log
-    lines = proc.stderr.splitlines()
+    lines = [ln for ln in proc.stderr.splitlines() if "compiling the numba" not in ln]
     assert len(lines) == 2 and lines[0].startswith("[1/2] ") and lines[1].startswith("[2/2] ")
     assert all(ln.endswith(": 120 frames") for ln in lines)
     assert proc.stdout.startswith("cleaned 2 clips (240 frames) in ")
@@ -159,3 +161,35 @@ def test_kill_9_of_the_batch_leaves_no_worker_behind(tmp_path, data_file):
     sk = ik.load_skeleton(root / "skeleton.asf")
     for done in out.glob("*.amc") if out.exists() else []:
         assert ik.load_motion(done, sk).n_frames == 400  # whole outputs only
+
+
+def test_seeded_damaged_takes_each_end_cleaned_or_listed(tmp_path, data_file):
+    """A bounded fuzz of a batch folder: takes cut, garbled or emptied at seeded places;
+    every take is either cleaned or listed once as failed, and the summary adds up."""
+    rng = random.Random(19)
+    root = tmp_path / "in"
+    good = _take(root, data_file, "take0.amc", frames=60).read_bytes()
+    names = ["take0.amc"]
+    for k in range(1, 7):
+        data = bytearray(good)
+        kind = k % 3
+        if kind == 0:
+            data = data[: rng.randrange(len(data))]  # cut anywhere
+        elif kind == 1:
+            for _ in range(5):
+                data[rng.randrange(len(data))] = rng.randrange(256)  # garbled bytes
+        else:
+            data = bytearray(b"\x00" * rng.randrange(64))  # empty or zeros
+        (root / f"take{k}.amc").write_bytes(bytes(data))
+        names.append(f"take{k}.amc")
+    proc = run("batch", root, "--cleanup-feet", "--out", tmp_path / "out", "--jobs", "2",
+               check=False)  # fmt: skip
+    m = re.search(r"cleaned (\d+) clips? .*; (\d+) failed", proc.stdout)
+    assert m, proc.stdout + proc.stderr
+    cleaned, failed = int(m.group(1)), int(m.group(2))
+    listed = _failed_lines(proc.stderr)
+    assert cleaned + failed == len(names) and len(listed) == failed >= 2
+    for name in names:
+        done = (tmp_path / "out" / name).is_file()
+        assert done != any(name in ln for ln in listed), name
+    assert proc.returncode == (2 if failed else 0)

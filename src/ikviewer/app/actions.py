@@ -41,6 +41,7 @@ def action_table(app) -> dict[str, Action]:
         "save_pose": (lambda: files.show_dialog("save_pose"), always),
         "save_motion": (lambda: files.show_dialog("save_motion"), has_motion),
         "screenshot": (lambda: files.show_dialog("screenshot"), always),
+        "export_video": (lambda: files.show_dialog("export_video"), always),
         "controls": (lambda: setattr(app.ui, "show_controls", True), always),
         "quit": (app.quit, always),
         "escape": (escape, always),

@@ -31,6 +31,9 @@ DIALOGS: dict[str, DialogSpec] = {
     "save_motion": DialogSpec("Save motion with IK as AMC or BVH", True, _MOTION_KINDS),
     "save_clip": DialogSpec("Save edited motion as AMC", True, (("AMC motion", (".amc",)),)),
     "screenshot": DialogSpec("Save screenshot", True, (("PNG image", (".png",)),)),
+    "export_video": DialogSpec(
+        "Export video", True, (("MP4 video", (".mp4",)), ("GIF animation", (".gif",)))
+    ),
 }
 
 

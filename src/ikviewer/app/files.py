@@ -59,6 +59,10 @@ class FileActions:
             self.chosen(action, path)
         if self.dialogs.failure:
             self.app.state.notice, self.dialogs.failure = self.dialogs.failure, None
+        if self.app.state.jobs:
+            from .video_export import step_window_exports
+
+            step_window_exports(self.app)  # GL work: on this thread, a share each frame
 
     def _run(self, action: str, path: str) -> None:
         st = self.app.state
@@ -72,6 +76,10 @@ class FileActions:
             self.app.clip.save(st, path)
         elif action == "screenshot":
             self.save_view_png(path)
+        elif action == "export_video":
+            from .video_export import start_window_export
+
+            start_window_export(self.app, path)
 
     def save_view_png(self, path: str | Path) -> bool:
         """Render the 3D view (no panels) at the window's size into a PNG."""

@@ -9,6 +9,7 @@ import sys
 from collections.abc import Callable, Iterator
 
 from ..errors import IkViewerError, InputError
+from .jobs import Job
 from .state import AppState
 from .view import ViewState
 
@@ -167,3 +168,113 @@ def _drive(export: VideoExport) -> None:
     finally:
         if bar is not None:
             bar.close()
+
+
+# ------------------------------------------------------------------ the window
+class WindowExport(Job):
+    """File > Export video: a job of the window's queue (its progress window and Cancel
+    button) that runs on the GUI thread, a few frames per window frame (GL needs that
+    thread), through :func:`step_window_exports`. Playback is paused while it runs; the
+    frame shown before comes back at the end."""
+
+    #: seconds of work per window frame, so that the window stays responsive
+    BUDGET = 0.03
+
+    def __init__(self, app, path: str) -> None:
+        super().__init__("export", lambda progress: None, self._finished, path)
+        self.app, self.export, self.target = app, None, None
+        self.restore = app.state.clock.frame if app.state.motion is not None else None
+
+    def start(self) -> WindowExport:  # no thread: stepped on the GUI thread
+        return self
+
+    def begin(self) -> None:
+        """Set up the target and the encoder (raises on a bad name or size)."""
+        import copy
+        import dataclasses
+
+        from ..render import OffscreenTarget
+        from ..render.video import VideoWriter, sample_frames
+
+        app, st = self.app, self.app.state
+        st.clock.playing = False
+        w, h = _view_pixels()
+        size = (w - w % 2, h - h % 2)
+        mo = st.motion
+        rate = mo.frame_rate if mo is not None else 30.0
+        fps = rate if self.path.lower().endswith(".mp4") else min(rate, 25.0)
+        frames = sample_frames(0, mo.n_frames - 1 if mo is not None else 0, rate, fps)
+        view = dataclasses.replace(app.view, hover_bone=None, hover_ball=False, drag=None)
+        camera = copy.deepcopy(app.view.camera)
+        writer = VideoWriter(self.path, size, fps)
+        self.target = OffscreenTarget(app.ctx, size)
+
+        def ghost(state, v) -> None:
+            v.ghost = app.clip.ghost(state)
+
+        def render(scene):
+            self.target.render(scene, camera)
+            return self.target.read()
+
+        frames_iter = scenes(st, view, frames, solve=st.ik_enabled, before=ghost)
+        self.export = VideoExport(frames_iter, len(frames), render, writer)
+
+    def tick(self) -> None:
+        """One window frame's share of the work."""
+        import time
+
+        if self.done:
+            return
+        try:
+            if self.cancelled:
+                if self.export is not None:
+                    self.export.cancel()
+                self._end()
+                return
+            if self.export is None:
+                self.begin()
+            t0 = time.perf_counter()
+            while self.export.step(1) and time.perf_counter() - t0 < self.BUDGET:
+                pass
+            self.progress = self.export.fraction
+            if self.export.finished:
+                self._end()
+        except Exception as exc:  # noqa: BLE001 - shown in the banner by the queue
+            self.exception = exc
+            self._end()
+        finally:
+            self.app.ctx.screen.use()
+
+    def _end(self) -> None:
+        if self.target is not None:
+            self.target.release()
+            self.target = None
+        if self.restore is not None:
+            self.app.state.show_frame(self.restore)
+        self.done = True
+
+    def _finished(self, _result) -> None:
+        self.app.state.notice = f"exported {self.export.done} frames to {self.path}"
+
+
+def _view_pixels() -> tuple[int, int]:
+    """The window's framebuffer size in pixels (what the 3D view is drawn at)."""
+    from imgui_bundle import imgui
+
+    io = imgui.get_io()
+    return (
+        int(io.display_size.x * io.display_framebuffer_scale.x),
+        int(io.display_size.y * io.display_framebuffer_scale.y),
+    )
+
+
+def start_window_export(app, path: str) -> WindowExport:
+    """File > Export video chose ``path`` (.mp4 or .gif): queue the export."""
+    return app.state.jobs.add(WindowExport(app, path))
+
+
+def step_window_exports(app) -> None:
+    """Once per window frame, on the GUI thread: advance the exports in the queue."""
+    for job in list(app.state.jobs):
+        if isinstance(job, WindowExport):
+            job.tick()

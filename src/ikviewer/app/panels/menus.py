@@ -59,6 +59,7 @@ def file_menu(app) -> None:
     _item(app, "Save pose (AMC or BVH)...", "save_pose")
     _item(app, "Save motion with IK (AMC or BVH)...", "save_motion")
     _item(app, "Save screenshot (PNG)...", "screenshot")
+    _item(app, "Export video (MP4 or GIF)...", "export_video")
     imgui.separator()
     changed, native = imgui.menu_item(
         "System file dialogs", "", app.dialogs.native, enabled=native_dialogs_available()
