@@ -185,16 +185,16 @@ def _size(path: str) -> int:
 
 
 def load_kernels() -> None:
-    """Load the compiled kernels a take needs (the AMC scanner, FK, the clip solver) from
+    """Load the compiled kernels a take needs (AMC scanner and writer, FK, clip solver) from
     numba's cache, before the clock starts and before workers are forked (so that each
     starts with them): about 1 s that is not the takes' time."""
-    from .core.amc import parse_amc
+    from .core.amc import format_amc, parse_amc
     from .core.asf import parse_asf
     from .core.clip import warm_up
     from .core.warmup import _AMC, _ASF
 
     warm_up()
-    parse_amc(_AMC, parse_asf(_ASF), fast=True)
+    format_amc(parse_amc(_AMC, parse_asf(_ASF), fast=True))
 
 
 def _cpu_seconds() -> float:
