@@ -47,29 +47,59 @@ def forward_kinematics(skeleton: Skeleton, pose) -> FKResult:
     Rotations in radians, translations in file length units; returns an :class:`FKResult`
     whose arrays have a leading frame axis exactly when ``pose`` has one.
     """
-    from ._kernels import fk_frames  # numba: loaded at the first FK, not at import
-
     ip, fp, kind = kernel_data(skeleton)
-    n = skeleton.n_dofs
+    n, b = skeleton.n_dofs, ip.shape[0]
     if (
         type(pose) is np.ndarray
-        and pose.dtype == np.float64
+        and pose.dtype is _F64
+        and pose.strides == (8,)
         and pose.shape == (n,)
-        and pose.flags.c_contiguous
     ):
-        values = pose  # the per-frame fast path: no conversion
-    else:
-        values = np.ascontiguousarray(skeleton.check_pose(pose))
+        # one contiguous float64 pose, as the viewer and the solvers pass it: no conversion;
+        # the kernel entered without numba's per-call type dispatch
+        rot = np.empty((1, b, 3, 3))
+        pos = np.empty((1, b, 2, 3))
+        flags = pose.flags
+        entry = _entries.get((flags.writeable, flags.aligned)) or _fk_pose
+        if not entry(pose.reshape(1, n), ip, fp, kind, rot, pos):
+            raise InputError("pose holds NaN or infinite values")
+        return FKResult(rot[0], pos[0, :, 0], pos[0, :, 1])
+    values = np.ascontiguousarray(skeleton.check_pose(pose))
     single = values.ndim == 1
     v2 = values.reshape(-1, n)
-    nf, b = v2.shape[0], skeleton.n_bones
+    nf = v2.shape[0]
     rot = np.empty((nf, b, 3, 3))
     pos = np.empty((nf, b, 2, 3))
-    if not fk_frames(v2, ip, fp, kind, rot, pos):
+    if not _fk_frames()(v2, ip, fp, kind, rot, pos):
         raise InputError("pose holds NaN or infinite values")
     if single:
         return FKResult(rot[0], pos[0, :, 0], pos[0, :, 1])
     return FKResult(rot, pos[:, :, 0], pos[:, :, 1])
+
+
+_F64 = np.dtype(np.float64)
+_entries: dict[tuple[bool, bool], object] = {}
+
+
+def _fk_frames():
+    """The compiled FK of frames (numba is loaded at the first FK, not at import)."""
+    from ._kernels import fk_frames
+
+    return fk_frames
+
+
+def _fk_pose(*args) -> bool:
+    """The compiled FK of one (1, D) pose through numba's dispatcher, keeping the entry
+    point it compiled for these argument types in ``_entries`` (the pose's flags are the
+    only part of them that can vary): later calls skip the per-call type dispatch."""
+    import numba
+
+    kernel = _fk_frames()
+    ok = kernel(*args)
+    compiled = kernel.overloads.get(tuple(numba.typeof(a) for a in args))
+    if compiled is not None:
+        _entries[(args[0].flags.writeable, args[0].flags.aligned)] = compiled.entry_point
+    return ok
 
 
 def rest_positions(skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray]:
