@@ -19,9 +19,10 @@ from .skeleton import Motion, Skeleton
 #: once a process has read this many characters of AMC (this file included), regular
 #: files go to the compiled scanner: loading numba and the cached kernel costs ~0.3 s,
 #: the careful reader ~35 ms per MB more than the scanner, so a one-shot read of a usual
-#: file is quicker without the scanner and a batch of files soon pays for loading it
+#: file is quicker without the scanner and a batch of files soon pays for loading it.
+#: Once numba is imported (the process runs kernels: the viewer, ``edit``, ``batch``)
+#: the scanner is used at once: only its cached code is left to load (~10 ms).
 SCANNER_MIN_CHARS = 8_000_000
-_SCANNER = __name__.rsplit(".", 1)[0] + "._amc_kernel"
 _careful_chars = 0
 
 #: a frame-number line: ASCII digits only (``int()`` would also take "²" or "١")
@@ -42,8 +43,8 @@ def parse_amc(
     ``progress`` (optional) is called with the fraction of lines read so far.
 
     ``fast``: whether the compiled scanner may read a regular file (True), never (False),
-    or, by default, once it is loaded or the process has read ``SCANNER_MIN_CHARS`` of
-    AMC text: a one-shot read of a usual file is quicker without loading it. The result
+    or, by default, once numba is imported or the process has read ``SCANNER_MIN_CHARS``
+    of AMC text: a one-shot read of a usual file is quicker without loading it. The result
     (frames or error) is the same either way."""
     where = str(path) if path is not None else None
 
@@ -63,7 +64,7 @@ def parse_amc(
 
     global _careful_chars
     if fast is None:
-        fast = _SCANNER in sys.modules or _careful_chars + len(text) >= SCANNER_MIN_CHARS
+        fast = "numba" in sys.modules or _careful_chars + len(text) >= SCANNER_MIN_CHARS
     regular = _parse_regular(text, lines, i, skeleton) if fast else None
     if regular is not None:
         values, nums = regular
