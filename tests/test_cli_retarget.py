@@ -97,7 +97,7 @@ def test_batch_retargets_a_folder_and_resumes(short_take, data_file):
     args = ("batch", short_take, "--retarget-to", data_file("skeleton.asf"), "--out", dest,
             "--jobs", "1")  # fmt: skip
     proc = run_ikviewer(*args)
-    assert "retargeted 1 clips (240 frames)" in proc.stdout
+    assert "retargeted 1 clip (240 frames)" in proc.stdout
     mo = ik.load_motion(dest / "01_01.amc", ik.load_skeleton(data_file("skeleton.asf")))
     assert mo.n_frames == 240
     assert "1 up to date" in run_ikviewer(*args).stdout

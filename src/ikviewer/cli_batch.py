@@ -252,8 +252,9 @@ def cmd_batch(args) -> int:
     progress.close()
     seconds = time.perf_counter() - t0
     busy = (_cpu_seconds() - cpu0) / max(seconds, 1e-9)
+    verb = "retargeted" if retarget else "cleaned"
     print(
-        f"{'retargeted' if retarget else 'cleaned'} {plural(done, 'clip')} ({frames} frames) in {seconds:.1f} s "
+        f"{verb} {plural(done, 'clip')} ({frames} frames) in {seconds:.1f} s "
         f"({frames / max(seconds, 1e-9):.0f} frames/s; {plural(workers, 'worker')}, "
         f"{busy:.1f} of {plural(usable_cores(), 'core')} busy); "
         f"{skipped} up to date; {len(failed)} failed"
