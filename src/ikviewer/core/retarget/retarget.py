@@ -5,9 +5,10 @@
    follows its source bone's, through the rest-pose alignment; the root's path is
    scaled by the ratio of hip heights (target / source), and the floor kept: the lowest
    point of the feet in their contacts lands on the source's floor height.
-3. The IK pass (:mod:`.ikpass`): the feet, hands and head reach the scaled source
-   positions, the source's foot contacts are pinned exactly, within the target's limits
-   (widened to what the transfer does), no pops.
+3. The IK pass (:mod:`.ikpass`): the feet reach the scaled source positions (the hands
+   and head, with ``reach``, where the transfer puts them), the source's foot contacts
+   are pinned exactly, within the target's limits (widened to what the transfer does),
+   with a velocity limit.
 4. The report (:class:`RetargetResult.report`, keys as ``docs/retargeting.md`` lists).
 
 A retarget onto the source's own skeleton with the identity map returns the source
@@ -83,6 +84,8 @@ class RetargetResult:
     contacts: list[Contact] = field(default_factory=list)
     scale: float = 1.0
     bone_map: dict[str, str] = field(default_factory=dict)
+    #: seconds per phase: "map", "contacts", "transfer", "ik"
+    timings: dict[str, float] = field(default_factory=dict)
 
 
 def same_skeleton(a: Skeleton, b: Skeleton) -> bool:
@@ -112,7 +115,7 @@ def retarget(
     ``source_skeleton`` put onto ``target_skeleton``; ``bone_map`` {source bone: target
     bone} (default :func:`~.bonemap.auto_map`). Raises InputError for a map naming
     missing bones or a skeleton without legs."""
-    t0 = time.perf_counter()
+    clock = _Clock()
     o = options or RetargetOptions()
     src, tgt = source_skeleton, target_skeleton
     rate = o.frame_rate or getattr(source_motion, "frame_rate", None) or 120.0
@@ -125,9 +128,11 @@ def retarget(
         raise InputError("the bone map is empty: no source bone drives a target bone")
     ls, lt = find_limbs(src), find_limbs(tgt)
     scale = o.scale or hip_height(tgt, lt) / hip_height(src, ls)
+    clock.lap("map")
     fk_s = forward_kinematics(src, values)
     contacts_s = _source_contacts(src, fk_s, ls, mapping, rate)
     contacts_t = [Contact(mapping[c.bone], c.start, c.end) for c in contacts_s]
+    clock.lap("contacts")
     identity = same_skeleton(src, tgt) and all(s.lower() == t.lower() for s, t in mapping.items())
     if identity and len(mapping) == src.n_bones and o.scale in (None, 1.0) and not o.in_place:
         out = values.copy()
@@ -141,6 +146,7 @@ def retarget(
         fk_t = forward_kinematics(tgt, out)
         before = contact_slide(fk_t.ends, tgt, contacts_t)
         clamps, goal_err = 0, np.zeros(1)
+        clock.lap("transfer")
         if o.ik:
             bones, goals, held, weights = _goals(src, tgt, fk_s, fk_t, ls, lt, mapping,
                                                  contacts_t, scale, rate, o)  # fmt: skip
@@ -150,14 +156,40 @@ def retarget(
             placed = held | (weights[None, :] > 0)
             err = np.linalg.norm(fk_t.ends[:, bones] - goals, axis=-1)[placed]
             goal_err = err if err.size else np.zeros(1)
+            clock.lap("ik")
         after = contact_slide(fk_t.ends, tgt, contacts_t)
-    motion = Motion(tgt, out, frame_rate=rate)
+    report = _report(tgt, out, mapping, contacts_t, before, after, goal_err, clamps)
+    report["seconds"] = clock.total()
+    res = RetargetResult(Motion(tgt, out, frame_rate=rate), report, contacts_t, float(scale))
+    res.bone_map, res.timings = dict(mapping), clock.laps
+    return res
+
+
+class _Clock:
+    """Seconds per phase (``laps``: map, contacts, transfer, ik) and in all."""
+
+    def __init__(self) -> None:
+        self.t0 = self.last = time.perf_counter()
+        self.laps: dict[str, float] = {}
+
+    def lap(self, name: str) -> None:
+        now = time.perf_counter()
+        self.laps[name] = now - self.last
+        self.last = now
+
+    def total(self) -> float:
+        return time.perf_counter() - self.t0
+
+
+def _report(tgt, out, mapping, contacts_t, before, after, goal_err, clamps) -> dict:
+    """The report (keys :data:`REPORT_KEYS`; ``seconds`` filled in by the caller)."""
     h = max(tgt.height(), 1e-12)
     steps = np.abs(np.diff(out[:, tgt.rotation_mask], axis=0))
-    report = {
+    mapped = set(mapping.values())
+    return {
         "frames": int(out.shape[0]),
         "bone_map": dict(mapping),
-        "unmapped": [n for n in tgt.names if n not in set(mapping.values())],
+        "unmapped": [n for n in tgt.names if n not in mapped],
         "contacts": [c.as_dict() for c in contacts_t],
         "slide_before": [float(x) for x in before],
         "slide_after": [float(x) for x in after],
@@ -167,9 +199,8 @@ def retarget(
         },
         "limit_clamps": int(clamps),
         "max_dof_step_deg": float(np.degrees(steps.max())) if steps.size else 0.0,
-        "seconds": time.perf_counter() - t0,
+        "seconds": 0.0,
     }
-    return RetargetResult(motion, report, contacts_t, float(scale), dict(mapping))
 
 
 def _source_contacts(src, fk_s, ls: Limbs, mapping, rate) -> list[Contact]:
