@@ -48,6 +48,8 @@ def clip_row(d: Path, asf: str, amc: str, repeats: int) -> tuple[list, dict]:
     h = sk.height()
     res = cleanup_feet(sk, mo.values, mo.frame_rate)  # warm-up (compiles on a cold cache)
     seconds = median_time(lambda: cleanup_feet(sk, mo.values, mo.frame_rate), repeats)
+    edited = ik.Motion(sk, res.values, mo.frame_numbers, mo.frame_rate, mo.angle_unit)
+    write = median_time(lambda: ik.format_amc(edited), repeats)  # what edit then writes
     src, out = max_dof_steps(mo.values), max_dof_steps(res.values)
     allowance = np.where(sk.rotation_mask, np.radians(0.5), 1e-3 * h)
     pop = float(np.max(out / (1.2 * src + allowance)))
@@ -67,6 +69,7 @@ def clip_row(d: Path, asf: str, amc: str, repeats: int) -> tuple[list, dict]:
         f"{exact} ({100 * (~cover).mean():.0f} % of frames)",
         f"{seconds * 1e3:.0f}",
         fmt(n / seconds),
+        f"{write * 1e3:.0f}",
     ]
     return row, {"after_h": after / h, "pop": pop, "exact": exact, "seconds": seconds, "n": n}
 
@@ -111,7 +114,8 @@ def main() -> None:
         figures.append(fig)
     print("\n### Foot-skate cleanup, one core, warm\n")
     headers = ["clip", "frames", "contacts", "largest slide before (heights)",
-               "after (heights)", "worst pop ratio", "outside exact", "ms", "frames/s"]  # fmt: skip
+               "after (heights)", "worst pop ratio", "outside exact", "ms", "frames/s",
+               "write AMC ms"]  # fmt: skip
     print(table(headers, rows))
     ok = all(f["after_h"] <= 1e-3 and f["pop"] <= 1 and f["exact"] for f in figures)
     print(f"\nfigures (slide <= 1e-3 heights, pop ratio <= 1, outside exact): {ok}")

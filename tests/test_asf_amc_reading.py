@@ -294,6 +294,19 @@ def test_fast_and_careful_amc_readers_agree(data_file, asf, amc):
     assert fast.warnings == careful.warnings
 
 
+@pytest.mark.parametrize("asf,amc", PAIRS)
+def test_the_numpy_and_line_by_line_amc_readers_agree(data_file, asf, amc):
+    # without numba a usual file is read token by token; a comment line sends the same
+    # frames through the line-by-line reader
+    sk = ik.load_skeleton(data_file(asf))
+    text = data_file(amc).read_bytes().decode("latin-1")
+    plain = ik.parse_amc(text, sk, fast=False)
+    lines = ik.parse_amc(text + "# a comment sends the file line by line\n", sk, fast=False)
+    assert plain.values.tobytes() == lines.values.tobytes()
+    assert np.array_equal(plain.frame_numbers, lines.frame_numbers)
+    assert plain.warnings == lines.warnings
+
+
 @pytest.mark.parametrize(
     "value",
     [

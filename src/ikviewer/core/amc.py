@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import operator
 import re
 import sys
 from collections.abc import Callable
@@ -65,11 +66,15 @@ def parse_amc(
     global _careful_chars
     if fast is None:
         fast = "numba" in sys.modules or _careful_chars + len(text) >= SCANNER_MIN_CHARS
-    regular = _parse_regular(text, lines, i, skeleton) if fast else None
+    if not fast:
+        _careful_chars += len(text)
+    layout = _regular_layout(text, lines, i, skeleton)
+    regular = None
+    if layout is not None:
+        regular = _parse_regular(layout, skeleton) if fast else _parse_split(text, layout, skeleton)
     if regular is not None:
         values, nums = regular
     else:
-        _careful_chars += len(text)
         values, nums = _parse_careful(lines, i, skeleton, error, warn, progress)
     if angle_unit == "deg":
         values[:, skeleton.rotation_mask] *= math.pi / 180.0
@@ -227,11 +232,11 @@ def _place_values(tokens, dest, ncount, entry_line, shape, error) -> np.ndarray:
     return values.reshape(shape)
 
 
-def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
-    """Fast path for the usual file: every frame lists the same bones in the same order,
-    one line each, with no comments (a compiled scanner, ``_amc_kernel``). Returns
-    (values (F, D) in file units, frame numbers) or None when the file is not that regular
-    (the careful line-by-line reader then handles it and names any error)."""
+def _regular_layout(text: str, lines: list[str], first: int, skeleton: Skeleton):
+    """The usual file's layout, when it has it: every frame lists the same bones in the
+    same order, one line each, ASCII with no control characters but tab and line ends.
+    Returns (the first frame's bone names, their bone indices, the body from the first
+    frame line on as bytes) or None."""
     body = lines[first:]
     while body and not body[-1].strip():
         body.pop()
@@ -261,14 +266,27 @@ def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
         return None
     if not _plain_lines(buf):
         return None
-    encoded = [n.encode("ascii", "replace") for n in names]
-    name_off = np.cumsum([0] + [len(n) for n in encoded]).astype(np.int64)
-    counts = np.array([skeleton.dof_count[b] for b in bones], dtype=np.int64)
-    cols = np.array(
+    return names, bones, buf
+
+
+def _pose_columns(skeleton: Skeleton, bones: list[int]) -> np.ndarray:
+    """The pose column of each value of a frame, in file order."""
+    return np.array(
         [skeleton.dof_start[b] + k for b in bones for k in range(skeleton.dof_count[b])],
         dtype=np.int64,
     )
-    max_frames = len(body) // (len(names) + 1) + 1
+
+
+def _parse_regular(layout, skeleton: Skeleton):
+    """Fast path for the usual file (:func:`_regular_layout`): a compiled scanner
+    (``_amc_kernel``). Returns (values (F, D) in file units, frame numbers) or None when
+    the file is not that regular (the careful line-by-line reader then handles it and
+    names any error)."""
+    names, bones, buf = layout
+    encoded = [n.encode("ascii", "replace") for n in names]
+    name_off = np.cumsum([0] + [len(n) for n in encoded]).astype(np.int64)
+    counts = np.array([skeleton.dof_count[b] for b in bones], dtype=np.int64)
+    max_frames = int(np.count_nonzero(buf == 10)) // (len(names) + 1) + 2
     values = np.zeros((max_frames, skeleton.n_dofs))
     nums = np.zeros(max_frames, dtype=np.int64)
     from ._amc_kernel import scan_frames
@@ -276,11 +294,82 @@ def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
 
     announce_if_cold()
     nf = scan_frames(
-        buf, np.frombuffer(b"".join(encoded), dtype=np.uint8), name_off, counts, cols, values, nums
+        buf,
+        np.frombuffer(b"".join(encoded), dtype=np.uint8),
+        name_off,
+        counts,
+        _pose_columns(skeleton, bones),
+        values,
+        nums,
     )
     if nf <= 0:
         return None
     return values[:nf], nums[:nf]
+
+
+def _parse_split(text: str, layout, skeleton: Skeleton):
+    """The usual file (:func:`_regular_layout`) without numba: every token at its place
+    (``str.split``, names checked at the start of their lines in the bytes), the numbers
+    converted in one ``np.array`` call as the careful reader does. Returns (values (F, D)
+    in file units, frame numbers) or None when anything differs from the layout, a frame
+    number is not plain digits, or a number does not convert to a finite float (the
+    careful reader then reads the file and names any error)."""
+    names, bones, buf = layout
+    if b"#"[0] in buf:
+        return None
+    toks = text[len(text) - buf.size :].split()
+    counts = [int(skeleton.dof_count[b]) for b in bones]
+    per_frame = 1 + len(names) + sum(counts)
+    nf = len(toks) // per_frame
+    if nf == 0 or len(toks) != nf * per_frame or not _lines_start_with(buf, names, nf):
+        return None
+    place = 1
+    numbers = []
+    for name, c in zip(names, counts, strict=True):
+        if toks[place::per_frame].count(name) != nf:
+            return None
+        numbers.extend(range(place + 1, place + 1 + c))
+        place += 1 + c
+    frames = toks[0::per_frame]
+    if not all(t.isdigit() and len(t) <= 15 for t in frames):
+        return None
+    idx = (np.arange(nf)[:, None] * per_frame + np.asarray(numbers)[None, :]).ravel()
+    try:
+        flat = np.array(operator.itemgetter(*idx.tolist())(toks), dtype=np.float64)
+    except ValueError:
+        return None
+    if not np.all(np.isfinite(flat)):
+        return None
+    values = np.zeros((nf, skeleton.n_dofs))
+    values[:, _pose_columns(skeleton, bones)] = flat.reshape(nf, -1)
+    return values, np.array([int(t) for t in frames], dtype=np.int64)
+
+
+def _lines_start_with(buf: np.ndarray, names: list[str], nf: int) -> bool:
+    """The body ``buf`` has exactly ``nf`` frames of lines: a frame number line (starts
+    with a digit), then one line per name, each starting with its name and a blank."""
+    stride = 1 + len(names)
+    ends = np.flatnonzero(buf == 10)
+    if ends.size and ends[-1] == buf.size - 1:
+        ends = ends[:-1]  # the last line's LF
+    starts = np.concatenate(([0], ends + 1))
+    if starts.size != nf * stride:
+        return False
+    guard = np.concatenate((buf, np.zeros(64, np.uint8)))
+    first = guard[starts[0::stride]]
+    if not np.all((first >= 48) & (first <= 57)):
+        return False
+    for j, name in enumerate(names):
+        at = starts[j + 1 :: stride]
+        if len(name) > 63:
+            return False
+        for i, ch in enumerate(name.encode("ascii")):
+            if not np.all(guard[at + i] == ch):
+                return False
+        after = guard[at + len(name)]
+        if not np.all((after == 32) | (after == 9)):
+            return False
+    return True
 
 
 def _plain_lines(buf: np.ndarray) -> bool:
