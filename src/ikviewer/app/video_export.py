@@ -102,7 +102,7 @@ def render_video(args, size: tuple[int, int]) -> int:
     from ..cli import check_output
     from ..core.camera import OrbitCamera
     from ..render import render_offscreen
-    from ..render.video import GIF_DEFAULT_FPS, VideoWriter, check_video, sample_frames, video_kind
+    from ..render.video import VideoWriter, check_video, default_fps, sample_frames, video_kind
     from .commands import _apply_chain
     from .document import state_from_files
     from .effector_edits import load_set
@@ -113,9 +113,7 @@ def render_video(args, size: tuple[int, int]) -> int:
     state = state_from_files(args.skeleton, args.motion)
     mo = state.motion
     rate = mo.frame_rate if mo is not None else 30.0
-    fps = (
-        args.fps if args.fps is not None else min(rate, GIF_DEFAULT_FPS) if kind == "gif" else rate
-    )
+    fps = args.fps if args.fps is not None else default_fps(kind, rate)
     check_video(args.video, size, fps)
     first, last = video_range(args.frames, mo.n_frames if mo is not None else 1)
     frames = sample_frames(first, last, rate, fps)
@@ -194,7 +192,7 @@ class WindowExport(Job):
         import dataclasses
 
         from ..render import OffscreenTarget
-        from ..render.video import VideoWriter, sample_frames
+        from ..render.video import VideoWriter, default_fps, sample_frames, video_kind
 
         app, st = self.app, self.app.state
         st.clock.playing = False
@@ -202,7 +200,7 @@ class WindowExport(Job):
         size = (w - w % 2, h - h % 2)
         mo = st.motion
         rate = mo.frame_rate if mo is not None else 30.0
-        fps = rate if self.path.lower().endswith(".mp4") else min(rate, 25.0)
+        fps = default_fps(video_kind(self.path), rate)
         frames = sample_frames(0, mo.n_frames - 1 if mo is not None else 0, rate, fps)
         view = dataclasses.replace(app.view, hover_bone=None, hover_ball=False, drag=None)
         camera = copy.deepcopy(app.view.camera)

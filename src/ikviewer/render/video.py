@@ -32,6 +32,12 @@ def video_kind(path: str | Path) -> str:
     return suffix[1:]
 
 
+def default_fps(kind: str, motion_rate: float) -> float:
+    """The frame rate of a video when none is asked for: the motion's for MP4 (every
+    frame), at most :data:`GIF_DEFAULT_FPS` for GIF."""
+    return min(motion_rate, GIF_DEFAULT_FPS) if kind == "gif" else motion_rate
+
+
 def check_video(path: str | Path, size: tuple[int, int], fps: float) -> str:
     """Check a video's name, size (W, H) and frame rate before any work; returns its kind."""
     kind = video_kind(path)
