@@ -365,6 +365,9 @@ def build_parser() -> argparse.ArgumentParser:
     from . import cli_clip
 
     cli_clip.add_parsers(sub)
+    from . import cli_retarget
+
+    cli_retarget.add_parser(sub)
     from .cli_robot import add_robot_parser
 
     add_robot_parser(sub)

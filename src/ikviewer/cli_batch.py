@@ -32,6 +32,10 @@ def add_parser(sub) -> None:
         "--jobs", type=int, help="parallel processes (default: the cores this process may use)"
     )
     sp.add_argument("--contact", action="append", metavar="NAME=VALUE", help=CONTACT_HELP)
+    sp.add_argument(
+        "--retarget-to", metavar="TARGET", help="retarget every take onto this ASF or BVH skeleton"
+    )
+    sp.add_argument("--map", help="with --retarget-to: bone map JSON (docs/retargeting.md)")
     sp.set_defaults(func=cmd_batch)
 
 
@@ -161,15 +165,18 @@ def _on_terminal(stream) -> bool:
 
 
 # ----- the command --------------------------------------------------------------------
-def _tasks(root: Path, dest: Path, thresholds):
+def _tasks(root: Path, dest: Path, thresholds, retarget=None):
     """(tasks, up-to-date count, failed list) for the takes under ``root``; the tasks
-    largest file first."""
+    largest file first. ``retarget``: (target, map or None) for ``--retarget-to``."""
     pairs, orphans = find_pairs(root, dest)
     tasks, skipped = [], 0
+    extra = tuple(Path(p) for p in retarget or () if p)
     for asf, amc in pairs:
         out = dest / amc.relative_to(root)
-        if _up_to_date(out, (asf, amc)):
+        if _up_to_date(out, (asf, amc, *extra)):
             skipped += 1
+        elif retarget:
+            tasks.append((str(asf), str(amc), *retarget, str(out)))
         else:
             tasks.append((str(asf), str(amc), str(out), thresholds))
     tasks.sort(key=lambda t: -_size(t[1]))  # longest first: the workers end together
@@ -207,14 +214,20 @@ def cmd_batch(args) -> int:
     from .cli_clip import contact_thresholds
 
     root, dest = Path(args.input), Path(args.out)
-    if not args.cleanup_feet:
-        raise InputError("batch: nothing to do; give --cleanup-feet")
+    if args.cleanup_feet == bool(args.retarget_to):
+        raise InputError("batch: give --cleanup-feet or --retarget-to TARGET (one of them)")
+    worker, retarget = clean_one, None
+    if args.retarget_to:
+        from .cli_retarget import check_batch_target, retarget_file
+
+        check_batch_target(args.retarget_to, args.map)
+        worker, retarget = retarget_file, (args.retarget_to, args.map)
     if not root.is_dir():
         raise InputError(f"{root}: not a folder")
     jobs = args.jobs if args.jobs is not None else usable_cores()
     if jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {jobs}")
-    tasks, skipped, failed = _tasks(root, dest, contact_thresholds(args.contact))
+    tasks, skipped, failed = _tasks(root, dest, contact_thresholds(args.contact), retarget)
     tail = f"{skipped} up to date; {len(failed)} failed"
     if not tasks:
         print(f"nothing to clean under {root}: {tail}")
@@ -225,7 +238,7 @@ def cmd_batch(args) -> int:
     t0, cpu0 = time.perf_counter(), _cpu_seconds()
     progress = Progress(len(tasks))
     try:
-        for amc, n, error in run_tasks(clean_one, tasks, workers):
+        for amc, n, error in run_tasks(worker, tasks, workers):
             if error is None:
                 frames, done = frames + n, done + 1
             else:
@@ -239,8 +252,9 @@ def cmd_batch(args) -> int:
     progress.close()
     seconds = time.perf_counter() - t0
     busy = (_cpu_seconds() - cpu0) / max(seconds, 1e-9)
+    verb = "retargeted" if retarget else "cleaned"
     print(
-        f"cleaned {plural(done, 'clip')} ({frames} frames) in {seconds:.1f} s "
+        f"{verb} {plural(done, 'clip')} ({frames} frames) in {seconds:.1f} s "
         f"({frames / max(seconds, 1e-9):.0f} frames/s; {plural(workers, 'worker')}, "
         f"{busy:.1f} of {plural(usable_cores(), 'core')} busy); "
         f"{skipped} up to date; {len(failed)} failed"
