@@ -1285,3 +1285,23 @@ def test_a_small_bone_is_picked_by_a_click_a_few_pixels_off_it(data_file):
     out = run(app, test)
     assert out["height"] < 260
     assert out["hover"] == out["rhand"] and out["end"] == "rhand", out["dbg"]
+
+
+def test_the_panel_controls_stay_put_when_status_lines_come_and_go(app, tmp_path):
+    """A notice ("saved ...") or the frame-time line appearing pushed the panel down
+    15-19 px, so a click meant for one control landed on another."""
+
+    def test(app, ctx, out):
+        ctx.yield_()
+        ys = [ctx.item_info("IK/Reset target").rect_full.min.y]
+        ctx.yield_(40)  # the frame-time line has figures now
+        ys.append(ctx.item_info("IK/Reset target").rect_full.min.y)
+        app.dialog_result("save_pose", str(tmp_path / "a_pose_with_a_long_name_to_save.amc"))
+        ctx.yield_(3)
+        out["notice"] = app.state.notice
+        ys.append(ctx.item_info("IK/Reset target").rect_full.min.y)
+        out["ys"] = ys
+
+    out = run(app, test)
+    assert out["notice"].startswith("saved the pose")
+    assert max(out["ys"]) - min(out["ys"]) < 0.5, out["ys"]

@@ -69,6 +69,8 @@ def status_section(app) -> None:
         imgui.text(f"  {max(len(st.history) - 1, 0)} iterations ({res.iterations} last frame)")
         imgui.text(f"error: {res.error:.3e}   epsilon: {st.options.epsilon:.1e}")
         tip("distance from the end effector to the target, file length units")
+    else:  # the same lines whatever is known, so that nothing below moves
+        imgui.text(f"error: -   epsilon: {st.options.epsilon:.1e}")
     ee = st.end_position
     imgui.text(f"end effector: {ee[0]:.2f} {ee[1]:.2f} {ee[2]:.2f}")
     tip("where the end bone's tip is, file length units")
@@ -78,10 +80,13 @@ def status_section(app) -> None:
         imgui.text_disabled(
             f"frame {ft['median_ms']:.1f} ms median, {ft['p99_ms']:.1f} ms p99, {ft['fps']:.0f} fps"
         )
+    else:
+        imgui.text_disabled("frame time: measuring")
+    # one line, always there (a notice coming or going never moves the controls below,
+    # where a click meant for one would land on another); the whole text as its tooltip
+    imgui.text_colored(NOTICE_COLOR, st.notice or " ")
     if st.notice:
-        imgui.push_text_wrap_pos(0.0)
-        imgui.text_colored(NOTICE_COLOR, st.notice)
-        imgui.pop_text_wrap_pos()
+        tip(st.notice)
 
 
 def convergence_plot(history) -> None:
