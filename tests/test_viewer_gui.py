@@ -1305,3 +1305,29 @@ def test_the_panel_controls_stay_put_when_status_lines_come_and_go(app, tmp_path
     out = run(app, test)
     assert out["notice"].startswith("saved the pose")
     assert max(out["ys"]) - min(out["ys"]) < 0.5, out["ys"]
+
+
+def test_with_four_converged_effectors_the_window_idles(app):
+    """Nothing moving (four effectors converged, no playback, no drag): the window
+    idles at about one frame a second, waking on input, instead of redrawing."""
+    from ikviewer.app.effector_edits import apply_preset
+    from ikviewer.app.runner import IDLE_FPS
+
+    app.tiers.idle_sleep = True  # as 'ikviewer view' runs it
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        apply_preset(app.state, "feet pinned, hands reach")
+        out["n"] = len(app.state.effectors.items)
+        wait_for(ctx, lambda: app.state.status == "converged")
+        ctx.mouse_move_to_pos((300, 300))
+        seen = []
+        for _ in range(10):
+            ctx.yield_()
+            seen.append(app.runner_params.fps_idling.enable_idling)
+        out["idling"] = seen
+        out["fps_idle"] = app.runner_params.fps_idling.fps_idle
+
+    out = run(app, test)
+    assert out["n"] == 4 and all(out["idling"])
+    assert out["fps_idle"] == IDLE_FPS <= 1.0

@@ -3,6 +3,11 @@ hand-over a window needs after an offscreen render in the same process."""
 
 from __future__ import annotations
 
+#: frames a second while nothing moves (the window idles: ``ViewerApp`` turns idling on
+#: when ``presenter.nothing_moves``); any input wakes it at once. hello_imgui's 9 kept
+#: ~13 % of a core busy on software GL redrawing a still scene
+IDLE_FPS = 1.0
+
 
 def runner_params(app):
     from imgui_bundle import hello_imgui
@@ -17,6 +22,7 @@ def runner_params(app):
     rp.renderer_backend_options.open_gl_options.anti_aliasing_samples = 0
     rp.fps_idling.enable_idling = False
     rp.fps_idling.vsync_to_monitor = False
+    rp.fps_idling.fps_idle = IDLE_FPS
     ini = app.settings.usable_imgui_ini()  # a bad or odd file is set aside
     if app.settings.notices:
         app.state.report_error(app.settings.banner(app.state.error))
