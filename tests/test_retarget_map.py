@@ -133,3 +133,52 @@ def test_report_has_exactly_the_documented_keys(data_file):
         "effector_error", "limit_clamps", "max_dof_step_deg", "seconds",
     ]  # fmt: skip
     json.dumps(res.report)
+
+
+def test_many_to_one_map_drives_one_spine_bone(data_file):
+    src = ik.load_skeleton(data_file("01.asf"))
+    mo = ik.load_motion(data_file("01_01.amc"), src)
+    tgt = ik.load_skeleton(data_file("11.asf"))
+    m = {n: n for n in src.names if n not in ("upperback", "thorax")}
+    m["upperback"] = m["thorax"] = "lowerback"  # three source bones onto one
+    res = retarget(src, mo.values[:120], tgt, m, ik.RetargetOptions(ik=False))
+    assert set(res.report["unmapped"]) == {"upperback", "thorax"}
+    # the target's lowerback turns as the source's thorax (the deepest of the three)
+    fs = ik.forward_kinematics(src, mo.values[:120])
+    ft = ik.forward_kinematics(tgt, res.motion.values)
+    gs = fs.rotations[:, src.bone_index("thorax")]
+    gt = ft.rotations[:, tgt.bone_index("lowerback")]
+    turn_s = gs @ gs[0].T
+    turn_t = gt @ gt[0].T
+    assert np.abs(turn_s - turn_t).max() <= 1e-9
+
+
+def test_in_place_holds_the_root_horizontally(data_file):
+    src = ik.load_skeleton(data_file("01.asf"))
+    mo = ik.load_motion(data_file("01_01.amc"), src)
+    tgt = ik.load_skeleton(data_file("skeleton.asf"))
+    res = retarget(src, mo.values[:240], tgt, options=ik.RetargetOptions(in_place=True))
+    root = ik.forward_kinematics(tgt, res.motion.values).starts[:, 0]
+    assert np.ptp(root[:, [0, 2]], axis=0).max() <= 1e-9
+
+
+def test_hands_and_head_can_be_held_where_the_transfer_puts_them(data_file):
+    src = ik.load_skeleton(data_file("01.asf"))
+    mo = ik.load_motion(data_file("01_01.amc"), src)
+    tgt = ik.load_skeleton(data_file("11.asf"))
+    opts = ik.RetargetOptions(reach=("feet", "hands", "head"))
+    res = retarget(src, mo.values[:240], tgt, options=opts)
+    plain = retarget(src, mo.values[:240], tgt, options=ik.RetargetOptions(ik=False))
+    for bone in ("lhand", "rhand", "head"):
+        b = tgt.bone_index(bone)
+        got = ik.forward_kinematics(tgt, res.motion.values).ends[:, b]
+        want = ik.forward_kinematics(tgt, plain.motion.values).ends[:, b]
+        assert np.median(np.linalg.norm(got - want, axis=1)) <= 1e-3 * tgt.height()
+    assert max(res.report["slide_after"]) <= 1e-3 * tgt.height()
+
+
+def test_bad_options_are_refused():
+    with pytest.raises(InputError, match="reach must name"):
+        ik.RetargetOptions(reach=("tail",))
+    with pytest.raises(InputError, match="scale"):
+        ik.RetargetOptions(scale=-1.0)

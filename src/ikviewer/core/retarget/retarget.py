@@ -151,6 +151,10 @@ def retarget(
             bones, goals, held, weights = _goals(src, tgt, fk_s, fk_t, ls, lt, mapping,
                                                  contacts_t, scale, rate, o)  # fmt: skip
             res = ik_pass(tgt, out, bones, goals, held, weights)
+            if o.in_place:  # the hips stay where the transfer holds them horizontally
+                xz = [d for d in range(*tgt.dof_slice(0).indices(tgt.n_dofs))
+                      if tgt.dof_kind[d] in (3, 5)]  # fmt: skip
+                res.values[:, xz] = out[:, xz]
             out, clamps = res.values, res.limit_clamps
             fk_t = forward_kinematics(tgt, out)
             placed = held | (weights[None, :] > 0)
