@@ -11,3 +11,37 @@ def test_no_class_or_function_in_app_and_render_is_over_its_limit(repo_root, cap
     tool = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tool)
     assert tool.main([]) == 0, capsys.readouterr().out
+
+
+#: over the limits today and being split (each entry leaves this list when it is)
+PENDING = {
+    "src/ikviewer/core/_ik_kernel.py:ik_solve",
+    "src/ikviewer/core/_ik_kernel.py:solve_dq",
+    "src/ikviewer/core/_body_kernel.py:priority_step",
+    "src/ikviewer/core/_body_kernel.py:body_solve",
+    "src/ikviewer/core/_body_kernel.py:limited_step",
+    "src/ikviewer/core/body.py:BodySolver.solve",
+    "src/ikviewer/core/ik.py:IKSolver.__init__",
+    "src/ikviewer/core/amc.py:_parse_careful",
+    "src/ikviewer/core/asf.py:_Reader",
+    "src/ikviewer/core/asf.py:_Reader.assemble",
+    "src/ikviewer/core/asf.py:_Reader.build",
+    "src/ikviewer/core/asf.py:_Reader.parse_bonedata",
+    "src/ikviewer/core/bvh_write.py:format_bvh",
+    "src/ikviewer/core/retarget/retarget.py:retarget",
+}
+
+
+def test_the_core_and_the_command_line_keep_the_same_limits(repo_root):
+    spec = importlib.util.spec_from_file_location("longest", repo_root / "tools" / "longest.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    src = repo_root / "src" / "ikviewer"
+    files = sorted((src / "core").rglob("*.py")) + sorted(src.glob("cli*.py"))
+    over = set()
+    for path in files:
+        for kind, name, n in tool.definitions(path):
+            if n > (300 if kind == "class" else 60):
+                over.add(f"{path.relative_to(repo_root).as_posix()}:{name}")
+    assert over - PENDING == set(), "over the limits (split it)"
+    assert PENDING - over == set(), "within the limits now: take it off PENDING"

@@ -159,3 +159,28 @@ def test_batch_into_a_folder_inside_its_input_leaves_the_outputs_alone(tmp_path,
     proc = run("batch", root, "--cleanup-feet", "--out", out, "--jobs", "1", check=False)
     assert "2 up to date; 2 failed" in proc.stdout  # the broken and the orphan AMC only
     assert not (out / "clean").exists()
+
+
+def test_the_viewer_and_ikviewer_edit_write_the_same_cleaned_motion(tmp_path, data_file):
+    from ikviewer.app.clip_edit import ClipEditor
+    from ikviewer.app.document import state_from_files
+
+    asf, amc = data_file("skeleton.asf"), data_file("walk.amc")
+    (tmp_path / "cli").mkdir()
+    (tmp_path / "window").mkdir()
+    cli_out, window_out = tmp_path / "cli" / "clean.amc", tmp_path / "window" / "clean.amc"
+    run("edit", asf, amc, "--cleanup-feet", "--out", cli_out)
+
+    def fail(exc, path):
+        raise exc
+
+    state = state_from_files(asf, amc)
+    clip = ClipEditor()
+    clip.follow(state)
+    for start in (lambda: clip.cleanup(state), lambda: clip.save(state, window_out)):
+        job = start()
+        assert job.wait(120)
+        state.jobs.poll(fail)
+    assert window_out.read_bytes() == cli_out.read_bytes()
+    cons = "clean.constraints.json"
+    assert (tmp_path / "window" / cons).read_bytes() == (tmp_path / "cli" / cons).read_bytes()

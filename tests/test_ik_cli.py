@@ -122,3 +122,9 @@ def test_an_orientation_at_a_90_degree_tilt_keeps_its_turn_in_the_json(default_a
     args += ["--orient", "rhand", 0, 90, 30, "--max-iterations", 1, "--json"]
     rhand = json.loads(run(*args, check=False).stdout)["effectors"][0]
     assert np.allclose(rhand["orientation"], [0, 90, 30], atol=1e-9)
+
+
+def test_solve_has_no_frame_rate_option(default_asf):
+    # a one-pose solve has no use for a frame rate: the option is refused, not ignored
+    proc = run("solve", default_asf, "--pin", "lfoot", "--frame-rate", 60, check=False)
+    assert proc.returncode == 2 and "--frame-rate" in proc.stderr

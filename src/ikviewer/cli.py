@@ -15,21 +15,13 @@ import re
 import sys
 from pathlib import Path
 
+from .cli_common import WHOLE_NUMBER
+from .cli_common import load as _load
+from .cli_common import print_warnings as _print_warnings
+from .core.defaults import DEFAULT_FRAME_RATE
 from .errors import IkViewerError, InputError
 
 EXIT_BAD_INPUT = 2
-
-
-def _load(asf: str, amc: str | None, frame_rate: float = 120.0):
-    from .core.formats import load_files
-
-    return load_files(asf, amc, frame_rate)
-
-
-def _print_warnings(*objs) -> None:
-    for o in objs:
-        for w in getattr(o, "warnings", None) or []:
-            print(f"warning: {w}", file=sys.stderr)
 
 
 def _deg(v: float) -> str:
@@ -80,7 +72,7 @@ def cmd_info(args) -> int:
 
 
 # ----- fk -----------------------------------------------------------------------------
-_INDEX = re.compile(r"[0-9]+")
+_INDEX = WHOLE_NUMBER
 _RANGE = re.compile(r"([0-9]+)-([0-9]+)")
 
 
@@ -236,18 +228,6 @@ def cmd_solve(args) -> int:
 
 
 # ----- argument checks ----------------------------------------------------------------
-def iteration_budget(text: str) -> int:
-    """``--max-iterations``: a whole number 0..MAX_ITERATIONS_LIMIT (not 1e3, not 2.5)."""
-    from .core.options import MAX_ITERATIONS_LIMIT as MAX_ITERATIONS
-
-    if not _INDEX.fullmatch(text.strip()) or len(text.strip()) > 12:
-        raise argparse.ArgumentTypeError(f"expected a whole number of iterations, found {text!r}")
-    n = int(text)
-    if n > MAX_ITERATIONS:
-        raise argparse.ArgumentTypeError(f"{n} is more than the limit of {MAX_ITERATIONS:,}")
-    return n
-
-
 #: output files per command: (argument, its option name, required suffixes or None)
 OUTPUTS = {
     "render": ("out", "--out", (".png",)),
@@ -311,8 +291,9 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument(
             "--frame-rate",
             type=float,
-            default=120.0,
-            help="frames per second of the motion (AMC stores none; default 120)",
+            default=DEFAULT_FRAME_RATE,
+            help=f"frames per second of the motion (AMC stores none; default "
+            f"{DEFAULT_FRAME_RATE:g})",
         )
 
     sp = sub.add_parser("info", help="bones, dofs, limits, units, frames, frame rate")
@@ -325,6 +306,25 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print JSON")
     sp.set_defaults(func=cmd_fk)
 
+    _add_convert_parser(sub)
+
+    from .cli_solve import add_solve_parser
+
+    add_solve_parser(sub, cmd_solve)
+
+    from . import cli_clip
+
+    cli_clip.add_parsers(sub)
+    try:
+        from .app import commands as app_commands
+    except ImportError:
+        app_commands = None
+    if app_commands is not None:
+        app_commands.add_parsers(sub)
+    return p
+
+
+def _add_convert_parser(sub) -> None:
     sp = sub.add_parser(
         "convert", help="convert between ASF/AMC and BVH, or re-write a file canonically"
     )
@@ -335,7 +335,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--angles", choices=["degrees", "radians"], help="angle unit to write (default: as read)"
     )
     sp.add_argument(
-        "--fps", type=float, help="frame rate of the motion (default: the BVH's; AMC: 120)"
+        "--fps",
+        type=float,
+        help=f"frame rate of the motion (default: the BVH's; AMC: {DEFAULT_FRAME_RATE:g})",
     )
     sp.add_argument(
         "--order",
@@ -356,21 +358,6 @@ def build_parser() -> argparse.ArgumentParser:
         "(e.g. CMU's lhipjoint), which are left out by default",
     )
     sp.set_defaults(func=cmd_convert)
-
-    from .cli_solve import add_solve_parser
-
-    add_solve_parser(sub, cmd_solve)
-
-    from . import cli_clip
-
-    cli_clip.add_parsers(sub)
-    try:
-        from .app import commands as app_commands
-    except ImportError:
-        app_commands = None
-    if app_commands is not None:
-        app_commands.add_parsers(sub)
-    return p
 
 
 def with_default_command(argv: list[str]) -> list[str]:

@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+from .cli_common import add_option_args, solver_options
 from .errors import IkViewerError, InputError
 
 #: exit status of ``batch`` when some files failed (bad input, like every CLI failure)
@@ -38,6 +39,7 @@ def add_parsers(sub) -> None:
     sp.add_argument("--constraints", help="constraints JSON file (docs/clip-editing.md)")
     sp.add_argument("--out", required=True, help="edited motion to write (.amc, or .bvh)")
     sp.add_argument("--report", help="write a JSON report of contacts, slide and steps")
+    add_option_args(sp)
     sp.set_defaults(func=cmd_edit)
 
     sp = sub.add_parser("batch", help="clean up the feet of every ASF/AMC pair under a folder")
@@ -91,24 +93,18 @@ def _feet(sk, spec: str | None) -> tuple[str, ...]:
     return tuple(sk.names[sk.bone_index(n)] for n in names)
 
 
-def edit_clip(sk, mo, cleanup: bool, feet, constraints=(), thresholds=None):
-    """The edit of ``edit``: returns (edited values, contacts, all constraints, slide
-    before, slide after, seconds)."""
-    from .core.clip import contact_constraints, contact_slide, detect_contacts, solve_clip
-    from .core.fk import forward_kinematics
+def edit_clip(sk, mo, cleanup: bool, feet, constraints=(), thresholds=None, options=None):
+    """The edit of ``edit`` (``core.clip.edit_clip``, the viewer's too): returns (edited
+    values, contacts, all constraints, slide before, slide after, seconds)."""
+    from .core.clip import edit_clip as edit
 
     t0 = time.perf_counter()
-    fk = forward_kinematics(sk, mo.values)
-    contacts = detect_contacts(sk, fk.ends, feet, mo.frame_rate, thresholds) if feet else []
-    cons = list(constraints)
-    if cleanup:
-        cons = contact_constraints(sk, mo.values, contacts, mo.frame_rate, fk=fk) + cons
-    edit = solve_clip(sk, mo.values, cons)
+    res = edit(
+        sk, mo.values, mo.frame_rate, constraints, cleanup=cleanup, feet=feet,
+        thresholds=thresholds, options=options,
+    )  # fmt: skip
     seconds = time.perf_counter() - t0
-    after = forward_kinematics(sk, edit.values)
-    before_s = contact_slide(fk.ends, sk, contacts)
-    after_s = contact_slide(after.ends, sk, contacts)
-    return edit.values, contacts, cons, before_s, after_s, seconds
+    return res.values, res.contacts, res.constraints, res.slide_before, res.slide_after, seconds
 
 
 def _check_frames(constraints, n_frames: int, path: str) -> None:
@@ -151,8 +147,9 @@ def cmd_edit(args) -> int:
         cons = load_constraints(args.constraints, sk)
         _check_frames(cons, mo.n_frames, args.constraints)
     values, contacts, used, before, after, seconds = edit_clip(
-        sk, mo, args.cleanup_feet, feet, cons, contact_thresholds(args.contact)
-    )
+        sk, mo, args.cleanup_feet, feet, cons, contact_thresholds(args.contact),
+        solver_options(args),
+    )  # fmt: skip
     out = Motion(sk, values, mo.frame_numbers, mo.frame_rate, mo.angle_unit)
     save_motion_file(out, args.out)
     save_constraints(used, constraints_path(args.out), Path(args.out).name)

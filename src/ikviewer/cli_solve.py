@@ -7,38 +7,12 @@ Angles on the command line and in the output are degrees; orientation goals are
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
 
+from .cli_common import add_option_args, load, print_warnings, solver_options
 from .errors import InputError
-
-
-def _max_angle(degrees: float) -> float:
-    if not degrees > 0:
-        raise InputError(f"--max-angle must be a number of degrees > 0, got {degrees}")
-    return math.radians(degrees)
-
-
-def solve_options(args):
-    """The SolverOptions of a ``solve`` call: ``--preset`` (default ``"default"``) with
-    the options given on the command line applied (their defaults come from the preset)."""
-    from .core.options import PRESETS
-
-    changes = {
-        "step": args.step,
-        "epsilon": args.epsilon,
-        "max_iterations": args.max_iterations,
-        "method": args.method,
-        "damping": args.damping,
-        "weights": args.weights,
-        "max_angle": None if args.max_angle is None else _max_angle(args.max_angle),
-        "priorities": args.priorities,
-    }
-    if args.no_limits:
-        changes["use_limits"] = False
-    return PRESETS[args.preset].replace(**{k: v for k, v in changes.items() if v is not None})
 
 
 def _start_pose(args, sk, mo):
@@ -185,7 +159,6 @@ def _print_pose(sk, pose, unit) -> None:
 def run_solve(args) -> int:
     import numpy as np
 
-    from .cli import _load, _print_warnings
     from .core.amc import save_motion
     from .core.skeleton import Motion
 
@@ -197,10 +170,10 @@ def run_solve(args) -> int:
         raise InputError(
             "solve needs --start, --end and --target, or at least one --effector, --orient or --pin"
         )
-    sk, mo = _load(args.skeleton, args.motion)
-    _print_warnings(sk, mo)
+    sk, mo = load(args.skeleton, args.motion)
+    print_warnings(sk, mo)
     pose, unit = _start_pose(args, sk, mo)
-    options = solve_options(args)
+    options = solver_options(args)
     solve = _solve_body if body else _solve_chain
     solved = solve(args, sk, pose, unit, options)
     if args.out:
@@ -217,66 +190,17 @@ def add_solve_parser(sub, func) -> None:
     sp.add_argument("skeleton", help="ASF skeleton file")
     sp.add_argument("--motion", help="AMC file whose frame is the start pose")
     sp.add_argument("--frame", type=int, default=0, help="0-based frame index (default 0)")
-    sp.add_argument("--frame-rate", type=float, default=120.0, help=argparse.SUPPRESS)
     sp.add_argument("--start", help="chain: start bone (the last bone that moves)")
     sp.add_argument("--end", help="chain: end bone (its end point reaches the target)")
     sp.add_argument(
         "--target", type=float, nargs=3, metavar=("X", "Y", "Z"), help="chain: target, file units"
     )
     add_effector_args(sp)
-    _add_option_args(sp)
+    add_option_args(sp)
+    sp.add_argument("--include-root", action="store_true", help="chain: let the root rotate too")
     sp.add_argument("--json", action="store_true", help="print JSON")
     sp.add_argument("--out", help="write the solved pose as a one-frame AMC")
     sp.set_defaults(func=func)
-
-
-def _add_option_args(sp) -> None:
-    """The solver options; their defaults (shown in the help) are SolverOptions'."""
-    from .cli import iteration_budget
-    from .core.options import METHODS, PRESETS, PRIORITIES, WEIGHTS, SolverOptions
-
-    d = SolverOptions()
-    sp.add_argument(
-        "--preset",
-        choices=list(PRESETS),
-        default="default",
-        help="named solver options that the options below change (default: default)",
-    )
-    sp.add_argument("--step", type=float, help=f"fraction of the step taken (default {d.step})")
-    sp.add_argument(
-        "--epsilon", type=float, help=f"converged below this error, file units ({d.epsilon})"
-    )
-    sp.add_argument(
-        "--max-iterations",
-        metavar="N",
-        type=iteration_budget,
-        help=f"iteration budget (default {d.max_iterations})",
-    )
-    sp.add_argument("--method", choices=list(METHODS), help=f"(default {d.method})")
-    sp.add_argument(
-        "--damping",
-        type=float,
-        help=f"damped least squares: lambda as a fraction of the chain length ({d.damping})",
-    )
-    sp.add_argument(
-        "--priorities",
-        choices=list(PRIORITIES),
-        help=f"effectors: pins before goals, or one weighted sum (default {d.priorities})",
-    )
-    sp.add_argument("--include-root", action="store_true", help="chain: let the root rotate too")
-    sp.add_argument(
-        "--weights",
-        choices=list(WEIGHTS),
-        help=f"joint weights (default {d.weights}): uniform, the plain minimum-norm step, or "
-        "natural, trunk, neck and clavicles stiff",
-    )
-    sp.add_argument("--no-limits", action="store_true", help="ignore the ASF joint limits")
-    sp.add_argument(
-        "--max-angle",
-        type=float,
-        help="largest turn of any dof in one iteration, degrees (default "
-        f"{math.degrees(d.max_angle):.3g}; inf for the plain step)",
-    )
 
 
 def add_effector_args(sp) -> None:

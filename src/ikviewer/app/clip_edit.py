@@ -18,13 +18,12 @@ import numpy as np
 from ..core.clip import (
     Constraint,
     Key,
-    cleanup_feet,
     constraints_path,
     default_feet,
     detect_contacts,
+    edit_clip,
     load_constraints,
     save_constraints,
-    solve_clip,
 )
 from ..core.fk import forward_kinematics
 from ..core.formats import save_motion_file
@@ -62,8 +61,9 @@ class ClipEditor:
         self.stale = False
         self.selected: int | None = None
         self.show_ghost = True
-        #: the clip solve the jobs call (``core.clip.solve_clip``; a test may wrap it)
-        self.solve_fn = solve_clip
+        #: the clip edit the jobs call (``core.clip.edit_clip``, as ``ikviewer edit`` does;
+        #: a test may wrap it)
+        self.solve_fn = edit_clip
         #: the timeline drag in progress (a ``timeline_geometry.Drag``), or None
         self.drag = None
         self._ghost: tuple[int, tuple] | None = None
@@ -215,21 +215,25 @@ class ClipEditor:
             state.notice = f"feet cleaned up: largest slide {before:.3g} -> {after:.3g}"
 
         def run(progress):
-            return cleanup_feet(sk, src, rate, feet, options=opts, progress=progress)
+            return self.solve_fn(
+                sk, src, rate, cleanup=True, feet=feet, options=opts, progress=progress
+            )
 
         return state.jobs.add(Job("cleanup", run, done))
 
     def solve(self, state: AppState) -> Job:
         """Solve the constraints in a job and preview the edit."""
         sk, src, cons, opts = self._inputs(state)
+        rate = self.source.frame_rate
 
         def done(values) -> None:
             self.stale = False
             self.preview(state, values)
 
-        return state.jobs.add(
-            Job("solve", lambda p: self.solve_fn(sk, src, cons, opts, progress=p).values, done)
-        )
+        def run(progress):
+            return self.solve_fn(sk, src, rate, cons, options=opts, progress=progress).values
+
+        return state.jobs.add(Job("solve", run, done))
 
     def save(self, state: AppState, path: str | Path) -> Job:
         """Bake (solve the constraints) in a job, then write the AMC at ``path`` and the
@@ -238,7 +242,13 @@ class ClipEditor:
         source = self.source
 
         def run(progress):
-            values = self.solve_fn(sk, src, cons, opts, progress=progress).values if cons else src
+            rate = source.frame_rate
+            edit = (
+                self.solve_fn(sk, src, rate, cons, options=opts, progress=progress)
+                if cons
+                else None
+            )
+            values = edit.values if edit is not None else src
             save_motion_file(_with_values(source, values), path)
             save_constraints(cons, constraints_path(path), motion=Path(path).name)
             return values

@@ -12,8 +12,8 @@ import numpy as np
 
 from ..core.amc import load_motion
 from ..core.asf import load_skeleton
+from ..core.clip.bake import bake_chain
 from ..core.formats import load_files, save_motion_file
-from ..core.ik import IKSolver
 from ..core.options import SolverOptions
 from ..core.skeleton import Motion, Skeleton
 from ..errors import InputError
@@ -184,16 +184,16 @@ def bake_motion(inp: BakeInputs, progress: Callable[[float], None] | None = None
 
 
 def _bake_chain(inp: BakeInputs, progress) -> np.ndarray:
-    sk, mo = inp.skeleton, inp.motion
-    solver = IKSolver(sk, inp.start, inp.end, include_root=inp.include_root)
-    solver.set_weights(inp.options.weights)
-    kw = inp.options.solve_kwargs()
-    out = mo.values.copy()
-    for f in range(mo.n_frames):
-        if progress is not None and f % 16 == 0:
-            progress(f / mo.n_frames)
-        out[f] = solver.solve(mo.values[f], inp.target, **kw).pose
-    return out
+    return bake_chain(
+        inp.skeleton,
+        inp.motion.values,
+        inp.start,
+        inp.end,
+        inp.target,
+        include_root=inp.include_root,
+        options=inp.options,
+        progress=progress,
+    )
 
 
 def save_baked_motion(state: AppState, path: str | Path, background: bool = False) -> bool | Job:

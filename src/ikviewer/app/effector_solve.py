@@ -12,15 +12,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.body import solve_body
+from ..core.clip.bake import BakeEffector, bake_effectors, posture_pull
 from ..core.effectors import BodyResult
 from ..core.fk import FKResult, forward_kinematics
 from ..core.options import SolverOptions
 from ..core.skeleton import Motion, Skeleton
 from .effector_scene import ball_centres
-from .effectors import (
-    EffectorSet,
-    EffectorSpec,
-)
+from .effectors import EffectorSet, EffectorSpec, rot_matrix
 
 #: the per-effector error trace keeps this many points
 MAX_TRACE = 2000
@@ -50,10 +48,7 @@ def goals_of(items, fk: FKResult | None) -> list[tuple[np.ndarray, np.ndarray]]:
 def posture_of(es: EffectorSet, skeleton: Skeleton, pose, reference) -> np.ndarray | None:
     """The posture reference the solver gets: ``posture_weight`` of the way from ``pose``
     toward ``reference`` (None when the pull is off or its weight 0)."""
-    if es.posture == "off" or es.posture_weight <= 0 or reference is None:
-        return None
-    q = np.asarray(pose, dtype=np.float64)
-    return q + es.posture_weight * (np.asarray(reference, dtype=np.float64) - q)
+    return None if es.posture == "off" else posture_pull(pose, reference, es.posture_weight)
 
 
 def _reference(state):
@@ -139,25 +134,21 @@ def bake(
     options: SolverOptions,
     progress: Callable[[float], None] | None = None,
 ) -> np.ndarray:
-    """(frames, D) the motion with the effectors applied on every frame: each frame
-    starts from the motion's pose plus the correction of the frame before (as in
-    playback); followers take their goals from that frame."""
-    es = EffectorSet()
-    es.posture, es.posture_weight = body.posture, body.posture_weight
-    out = motion.values.copy()
-    follow = any(e.follow for e in body.items)
-    carry = np.zeros(skeleton.n_dofs)
-    for f in range(motion.n_frames):
-        if progress is not None and f % 16 == 0:
-            progress(f / motion.n_frames)
-        q = motion.values[f]
-        fk = forward_kinematics(skeleton, q) if follow else None
-        goals = goals_of(body.items, fk)
-        effs = [e.core(p, r) for e, (p, r) in zip(body.items, goals, strict=True)]
-        ref = skeleton.rest_pose() if body.posture == "rest" else q
-        start = q + carry  # as in playback: the last frame's correction carried on
-        posture = posture_of(es, skeleton, start, ref)
-        res = solve_body(skeleton, start, effs, root=body.root, options=options, posture=posture)
-        out[f] = res.pose
-        carry = res.pose - q
-    return out
+    """(frames, D) the motion with the effectors applied on every frame
+    (``core.clip.bake.bake_effectors``: each frame starts from the motion's pose plus the
+    correction of the frame before, as in playback; followers take their goals from
+    that frame)."""
+    effs = [
+        BakeEffector(e.core(*e.goal()), e.follow, e.offset, rot_matrix(e.rotation_offset))
+        for e in body.items
+    ]
+    return bake_effectors(
+        skeleton,
+        motion.values,
+        effs,
+        root=body.root,
+        posture=body.posture,
+        posture_weight=body.posture_weight,
+        options=options,
+        progress=progress,
+    )

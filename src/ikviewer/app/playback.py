@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+from ..core.defaults import DEFAULT_FRAME_RATE
+
 
 def motion_duration(n_frames: int, frame_rate: float) -> float:
     """Seconds from the first frame to the last: ``(n_frames - 1) / frame_rate``, the
@@ -19,7 +21,7 @@ class PlaybackClock:
     playback stops on the last frame.
     """
 
-    def __init__(self, n_frames: int = 1, frame_rate: float = 120.0) -> None:
+    def __init__(self, n_frames: int = 1, frame_rate: float = DEFAULT_FRAME_RATE) -> None:
         self.n_frames = max(1, int(n_frames))
         self.frame_rate = float(frame_rate)
         self.speed = 1.0

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import AmcError, InputError
+from .defaults import DEFAULT_FRAME_RATE
 from .files import write_atomic
 from .floattext import texts
 from .lexer import parse_float, read_text
@@ -33,7 +34,7 @@ def parse_amc(
     text: str,
     skeleton: Skeleton,
     path: str | Path | None = None,
-    frame_rate: float = 120.0,
+    frame_rate: float = DEFAULT_FRAME_RATE,
     progress: Callable[[float], None] | None = None,
     *,
     fast: bool | None = None,
@@ -312,7 +313,7 @@ def _raise_bad_number(tokens, ncount, entry_line, error) -> None:
 def load_motion(
     path: str | Path,
     skeleton: Skeleton,
-    frame_rate: float = 120.0,
+    frame_rate: float = DEFAULT_FRAME_RATE,
     progress: Callable[[float], None] | None = None,
     *,
     fast: bool | None = None,

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import BvhError
+from .defaults import DEFAULT_FRAME_RATE
 from .lexer import read_text
 from .skeleton import Motion, Skeleton
 
@@ -419,8 +420,8 @@ def _frames(lines, motion_index, path) -> tuple[int, float, int, int, list[str]]
     if dt is None or dt < 0:
         raise BvhError(f"Frame Time: expected a number of seconds > 0, found {tok!r}", path, i + 1)
     if dt == 0:
-        warnings.append(f"{where}:{i + 1}: Frame Time 0: frame rate set to 120")
-        rate = 120.0
+        warnings.append(f"{where}:{i + 1}: Frame Time 0: frame rate set to {DEFAULT_FRAME_RATE:g}")
+        rate = DEFAULT_FRAME_RATE
     else:
         rate = 1.0 / dt
         if abs(rate - round(rate)) < 1e-9 * rate:

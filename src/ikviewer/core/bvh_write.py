@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .defaults import DEFAULT_FRAME_RATE
 from .files import write_atomic
 from .rotations import AXIS_INDEX, axis_rotations, matrix_to_euler
 from .skeleton import Motion, Skeleton
@@ -142,7 +143,11 @@ def format_bvh(
     if motion is not None and motion.skeleton is not sk:
         sk.check_pose(motion.values, "motion values")
     values = sk.rest_pose()[None] if motion is None else motion.values
-    rate = frame_rate if frame_rate is not None else (motion.frame_rate if motion else 120.0)
+    rate = (
+        frame_rate
+        if frame_rate is not None
+        else (motion.frame_rate if motion else DEFAULT_FRAME_RATE)
+    )
     if not (isinstance(rate, int | float) and math.isfinite(rate) and rate > 0):
         raise InputError(f"frame rate must be a positive number, got {rate!r}")
     written, parent, offset, vec = _layout(sk, keep_empty_joints)

@@ -14,6 +14,7 @@ from .amc import load_motion, save_motion
 from .asf import load_skeleton
 from .bvh import load_bvh
 from .bvh_write import save_bvh
+from .defaults import DEFAULT_FRAME_RATE
 from .skeleton import Motion, Skeleton
 
 
@@ -41,7 +42,7 @@ def load_files(
 
     Other extensions read as ASF and AMC. Raises the readers' errors, or InputError.
     """
-    rate = 120.0 if frame_rate is None else frame_rate
+    rate = DEFAULT_FRAME_RATE if frame_rate is None else frame_rate
     from .robot_io import is_robot_file
 
     if is_robot_file(skeleton_path):
@@ -78,7 +79,7 @@ def _load_robot_files(skeleton_path, motion_path, frame_rate) -> tuple[Skeleton,
         return robot.skeleton, load_robot_motion(robot, motion_path, frame_rate)
     if is_bvh(motion_path):
         raise InputError(f"{motion_path}: a BVH holds its own skeleton, not this robot's")
-    rate = 120.0 if frame_rate is None else frame_rate
+    rate = DEFAULT_FRAME_RATE if frame_rate is None else frame_rate
     return robot.skeleton, load_motion(motion_path, robot.skeleton, frame_rate=rate)
 
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from .defaults import DEFAULT_FRAME_RATE
 from .rotations import axis_frame
 
 #: dof tokens, in the code order used by the compiled kernels
@@ -213,7 +214,7 @@ class Motion:
     skeleton: Skeleton
     values: np.ndarray
     frame_numbers: np.ndarray | None = None
-    frame_rate: float = 120.0
+    frame_rate: float = DEFAULT_FRAME_RATE
     angle_unit: str = "deg"
     header: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)

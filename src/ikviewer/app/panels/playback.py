@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
+from ...core.defaults import DEFAULT_FRAME_RATE
 from ..layout import GAP
 from ..widgets import log_slider, tip
 from .timeline import timeline
@@ -73,7 +74,7 @@ def _controls(app) -> None:
     tip("start again after the last frame")
     imgui.same_line()
     changed, v = imgui.input_float("fps", c.frame_rate, 0, 0, "%.1f")
-    tip("the motion's frame rate, frames per second (AMC files store none: 120)")
+    tip(f"the motion's frame rate, frames per second (AMC stores none: {DEFAULT_FRAME_RATE:g})")
     if changed:
         c.set_frame_rate(v)
     imgui.pop_item_width()

@@ -4,7 +4,7 @@ Pure functions on arrays (a timeline can draw ``Contact`` ranges and constraint 
 and preview ``ClipEdit.values``); ``docs/clip-editing.md`` explains the method.
 """
 
-from .cleanup import Cleanup, cleanup_feet, contact_constraints, max_dof_steps
+from .cleanup import Cleanup, contact_constraints, max_dof_steps
 from .constraints import Constraint, Key, constraint_weights, held_track
 from .contacts import (
     DEFAULT_FEET,
@@ -16,6 +16,7 @@ from .contacts import (
     detect_contacts,
     point_speed,
 )
+from .edit import cleanup_feet, edit_clip
 from .goals import GoalSolver
 from .jsonio import (
     constraints_path,
@@ -47,6 +48,7 @@ __all__ = [
     "contact_slide",
     "default_feet",
     "detect_contacts",
+    "edit_clip",
     "held_track",
     "max_dof_steps",
     "point_speed",

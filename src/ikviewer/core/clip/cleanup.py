@@ -18,14 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...errors import InputError
 from ..fk import forward_kinematics
-from ..options import SolverOptions
 from ..rotations import exp_rotation, log_rotation
 from ..skeleton import Skeleton
 from .constraints import Constraint
-from .contacts import Contact, ContactThresholds, contact_slide, default_feet, detect_contacts
-from .solve import ClipEdit, solve_clip
+from .contacts import Contact
+from .solve import ClipEdit
 
 #: default blend length on each side of a contact, seconds
 BLEND_SECONDS = 0.2
@@ -109,39 +107,6 @@ def _overlapping_parent(skeleton: Skeleton, contacts: Sequence[Contact], n: int)
             if overlap > best_overlap:
                 best, best_overlap = i, overlap
     return best
-
-
-def cleanup_feet(
-    skeleton: Skeleton,
-    source,
-    frame_rate: float = 120.0,
-    feet: Sequence[str] | None = None,
-    thresholds: ContactThresholds | None = None,
-    blend: float = BLEND_SECONDS,
-    options: SolverOptions | None = None,
-    progress=None,
-) -> Cleanup:
-    """Detect the contacts of ``feet`` (default :func:`default_feet`) in ``source`` (F, D)
-    and pin each one; returns a :class:`Cleanup`. ``progress`` as in :func:`solve_clip`."""
-    src = np.ascontiguousarray(skeleton.check_pose(source)).reshape(-1, skeleton.n_dofs)
-    if feet is None:
-        feet = default_feet(skeleton)
-        if not feet:
-            raise InputError(
-                "this skeleton has none of the bones lfoot, ltoes, rfoot, rtoes: name the feet"
-            )
-    fk = forward_kinematics(skeleton, src)
-    contacts = detect_contacts(skeleton, fk.ends, feet, frame_rate, thresholds)
-    cons = contact_constraints(skeleton, src, contacts, frame_rate, blend, fk)
-    edit = solve_clip(skeleton, src, cons, options, move_root=MOVE_ROOT, progress=progress)
-    after = forward_kinematics(skeleton, edit.values)
-    return Cleanup(
-        edit,
-        contacts,
-        cons,
-        contact_slide(fk.ends, skeleton, contacts),
-        contact_slide(after.ends, skeleton, contacts),
-    )
 
 
 def max_dof_steps(values: np.ndarray) -> np.ndarray:

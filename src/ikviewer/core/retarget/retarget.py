@@ -23,6 +23,7 @@ import numpy as np
 
 from ...errors import InputError
 from ..clip.contacts import Contact, contact_slide, default_feet, detect_contacts
+from ..defaults import DEFAULT_FRAME_RATE
 from ..fk import forward_kinematics
 from ..skeleton import Motion, Skeleton
 from .bonemap import auto_map, check_map
@@ -101,7 +102,7 @@ def retarget(
     t0 = time.perf_counter()
     o = options or RetargetOptions()
     src, tgt = source_skeleton, target_skeleton
-    rate = o.frame_rate or getattr(source_motion, "frame_rate", None) or 120.0
+    rate = o.frame_rate or getattr(source_motion, "frame_rate", None) or DEFAULT_FRAME_RATE
     values = source_motion.values if isinstance(source_motion, Motion) else source_motion
     values = np.ascontiguousarray(src.check_pose(values), dtype=np.float64).reshape(-1, src.n_dofs)
     if not np.isfinite(values).all():

@@ -1,0 +1,118 @@
+"""Helpers shared by the command-line modules (``cli``, ``cli_solve``, ``cli_clip`` and the
+app's ``view``/``render``): loading files with their warnings, the solver options, argument
+checks. It imports no other command module, so the command modules form no import circle.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import sys
+
+from .core.defaults import DEFAULT_FRAME_RATE
+from .errors import InputError
+
+#: a whole number as the command line takes it (no sign, no exponent)
+WHOLE_NUMBER = re.compile(r"[0-9]+")
+
+
+def load(asf: str, amc: str | None, frame_rate: float = DEFAULT_FRAME_RATE):
+    """(skeleton, motion or None) of the files (``core.formats.load_files``)."""
+    from .core.formats import load_files
+
+    return load_files(asf, amc, frame_rate)
+
+
+def print_warnings(*objs) -> None:
+    """Each object's ``warnings`` on stderr, one line each."""
+    for o in objs:
+        for w in getattr(o, "warnings", None) or []:
+            print(f"warning: {w}", file=sys.stderr)
+
+
+def iteration_budget(text: str) -> int:
+    """``--max-iterations``: a whole number 0..MAX_ITERATIONS_LIMIT (not 1e3, not 2.5)."""
+    from .core.options import MAX_ITERATIONS_LIMIT as MAX_ITERATIONS
+
+    if not WHOLE_NUMBER.fullmatch(text.strip()) or len(text.strip()) > 12:
+        raise argparse.ArgumentTypeError(f"expected a whole number of iterations, found {text!r}")
+    n = int(text)
+    if n > MAX_ITERATIONS:
+        raise argparse.ArgumentTypeError(f"{n} is more than the limit of {MAX_ITERATIONS:,}")
+    return n
+
+
+def _max_angle(degrees: float) -> float:
+    if not degrees > 0:
+        raise InputError(f"--max-angle must be a number of degrees > 0, got {degrees}")
+    return math.radians(degrees)
+
+
+def solver_options(args):
+    """The SolverOptions of a ``solve`` or ``edit`` call: ``--preset`` (default
+    ``"default"``) with the options given on the command line applied (their defaults come
+    from the preset)."""
+    from .core.options import PRESETS
+
+    changes = {
+        "step": args.step,
+        "epsilon": args.epsilon,
+        "max_iterations": args.max_iterations,
+        "method": args.method,
+        "damping": args.damping,
+        "weights": args.weights,
+        "max_angle": None if args.max_angle is None else _max_angle(args.max_angle),
+        "priorities": args.priorities,
+    }
+    if args.no_limits:
+        changes["use_limits"] = False
+    return PRESETS[args.preset].replace(**{k: v for k, v in changes.items() if v is not None})
+
+
+def add_option_args(sp) -> None:
+    """The solver options of ``solve`` and ``edit``; their defaults (shown in the help)
+    are SolverOptions', never a copy."""
+    from .core.options import METHODS, PRESETS, PRIORITIES, WEIGHTS, SolverOptions
+
+    d = SolverOptions()
+    sp.add_argument(
+        "--preset",
+        choices=list(PRESETS),
+        default="default",
+        help="named solver options that the options below change (default: default)",
+    )
+    sp.add_argument("--step", type=float, help=f"fraction of the step taken (default {d.step})")
+    sp.add_argument(
+        "--epsilon", type=float, help=f"converged below this error, file units ({d.epsilon})"
+    )
+    sp.add_argument(
+        "--max-iterations",
+        metavar="N",
+        type=iteration_budget,
+        help=f"iteration budget (default {d.max_iterations})",
+    )
+    sp.add_argument("--method", choices=list(METHODS), help=f"(default {d.method})")
+    sp.add_argument(
+        "--damping",
+        type=float,
+        help=f"damped least squares: lambda as a fraction of the chain length ({d.damping})",
+    )
+    sp.add_argument(
+        "--priorities",
+        choices=list(PRIORITIES),
+        help=f"effectors: pins before goals, or one weighted sum (default {d.priorities})",
+    )
+    sp.add_argument(
+        "--weights",
+        choices=list(WEIGHTS),
+        help=f"joint weights (default {d.weights}): uniform, the plain minimum-norm step, or "
+        "natural, trunk, neck and clavicles stiff",
+    )
+    sp.add_argument("--no-limits", action="store_true", help="ignore the ASF joint limits")
+    sp.add_argument(
+        "--max-angle",
+        type=float,
+        help="largest turn of any dof in one iteration, degrees (default "
+        f"{math.degrees(d.max_angle):.3g}; inf for the plain step)",
+    )
