@@ -23,10 +23,6 @@ PENDING = {
     "src/ikviewer/core/body.py:BodySolver.solve",
     "src/ikviewer/core/ik.py:IKSolver.__init__",
     "src/ikviewer/core/amc.py:_parse_careful",
-    "src/ikviewer/core/asf.py:_Reader",
-    "src/ikviewer/core/asf.py:_Reader.assemble",
-    "src/ikviewer/core/asf.py:_Reader.build",
-    "src/ikviewer/core/asf.py:_Reader.parse_bonedata",
     "src/ikviewer/core/bvh_write.py:format_bvh",
     "src/ikviewer/core/retarget/retarget.py:retarget",
 }

@@ -66,3 +66,20 @@ def test_the_command_line_modules_import_each_other_in_no_circle():
 
     for n in sorted(graph):
         visit(n)
+
+
+def test_the_default_frame_rate_is_written_once():
+    import ast
+    from pathlib import Path
+
+    import ikviewer
+
+    root = Path(ikviewer.__file__).parent
+    found = []
+    for path in sorted(root.rglob("*.py")):
+        if path.name == "defaults.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Constant) and node.value == 120.0 and type(node.value) is float:
+                found.append(f"{path.relative_to(root)}:{node.lineno}")
+    assert found == [], "use core.defaults.DEFAULT_FRAME_RATE"

@@ -127,7 +127,7 @@ class _Reader:
             else:
                 self.warn(n, f"unknown section {toks[0]!r} ignored")
                 self.skip_section()
-        return self.build()
+        return _build(self)
 
     def section_lines(self):
         """Yield the lines up to the next ':' keyword line (and consume them)."""
@@ -219,7 +219,7 @@ class _Reader:
                 last_key = ""
                 continue
             if key == "end":
-                self.bones.append(self.check_bone(bone, ln))
+                self.bones.append(_check_bone(self, bone, ln))
                 bone = None
                 continue
             if key == "begin":
@@ -230,47 +230,51 @@ class _Reader:
                 bone.limits += self.limit_values(ln, toks, bone.name)
                 continue
             last_key = key
-            if key == "id":
-                bone.id = " ".join(toks[1:]) or None
-            elif key == "name":
-                if len(toks) != 2:
-                    raise self.error(ln, f"name: expected one bone name, found {len(toks) - 1}")
-                bone.name, bone.name_line = toks[1], ln
-            elif key == "direction":
-                bone.direction = self.numbers(ln, toks[1:], 3, "direction")
-            elif key == "length":
-                v = self.numbers(ln, toks[1:], 1, "length")[0]
-                if v < 0:
-                    raise self.error(ln, f"length: expected a finite number >= 0, found {v}")
-                bone.length = v
-            elif key == "axis":
-                if len(toks) != 5 or not _is_axis_order(toks[4]):
-                    raise self.error(
-                        ln,
-                        "axis: expected three angles and an order such as "
-                        f"XYZ, found {' '.join(toks[1:])!r}",
-                    )
-                bone.axis = self.numbers(ln, toks[1:4], 3, "axis")
-                bone.axis_order = toks[4].upper()
-            elif key == "dof":
-                dofs = [t.lower() for t in toks[1:]]
-                for t in dofs:
-                    if t not in DOF_CODE:
-                        raise self.error(ln, f"dof: expected rx ry rz tx ty tz or l, found {t!r}")
-                if len(set(dofs)) != len(dofs):
-                    raise self.error(ln, "dof: a dof is listed twice")
-                bone.dofs, bone.dof_line = dofs, ln
-            elif key == "limits":
-                bone.limits_line = ln
-                bone.limits += self.limit_values(ln, toks[1:], bone.name)
-            else:
-                self.warn(ln, f"bone {bone.name or '?'}: unknown keyword {toks[0]!r} ignored")
+            self.bone_keyword(bone, ln, key, toks)
         if bone is not None:
             raise self.error(
                 self.last_line(),
                 f"expected 'end' for the bone begun at line "
                 f"{bone.line}, found end of file (truncated?)",
             )
+
+    def bone_keyword(self, bone: _Bone, ln: int, key: str, toks: list[str]) -> None:
+        """One ``KEY values...`` line inside a bone's begin..end."""
+        if key == "id":
+            bone.id = " ".join(toks[1:]) or None
+        elif key == "name":
+            if len(toks) != 2:
+                raise self.error(ln, f"name: expected one bone name, found {len(toks) - 1}")
+            bone.name, bone.name_line = toks[1], ln
+        elif key == "direction":
+            bone.direction = self.numbers(ln, toks[1:], 3, "direction")
+        elif key == "length":
+            v = self.numbers(ln, toks[1:], 1, "length")[0]
+            if v < 0:
+                raise self.error(ln, f"length: expected a finite number >= 0, found {v}")
+            bone.length = v
+        elif key == "axis":
+            if len(toks) != 5 or not _is_axis_order(toks[4]):
+                raise self.error(
+                    ln,
+                    "axis: expected three angles and an order such as "
+                    f"XYZ, found {' '.join(toks[1:])!r}",
+                )
+            bone.axis = self.numbers(ln, toks[1:4], 3, "axis")
+            bone.axis_order = toks[4].upper()
+        elif key == "dof":
+            dofs = [t.lower() for t in toks[1:]]
+            for t in dofs:
+                if t not in DOF_CODE:
+                    raise self.error(ln, f"dof: expected rx ry rz tx ty tz or l, found {t!r}")
+            if len(set(dofs)) != len(dofs):
+                raise self.error(ln, "dof: a dof is listed twice")
+            bone.dofs, bone.dof_line = dofs, ln
+        elif key == "limits":
+            bone.limits_line = ln
+            bone.limits += self.limit_values(ln, toks[1:], bone.name)
+        else:
+            self.warn(ln, f"bone {bone.name or '?'}: unknown keyword {toks[0]!r} ignored")
 
     def limit_values(self, ln: int, toks: list[str], name: str | None) -> list[float]:
         out = []
@@ -282,39 +286,6 @@ class _Reader:
                 )
             out.append(v)
         return out
-
-    def check_bone(self, b: _Bone, end_line: int) -> _Bone:
-        if b.name is None:
-            raise self.error(end_line, f"bone begun at line {b.line} has no 'name'")
-        if b.direction is None:
-            raise self.error(end_line, f"bone {b.name!r} has no 'direction'")
-        if b.length is None:
-            raise self.error(end_line, f"bone {b.name!r} has no 'length'")
-        if b.limits:
-            if not b.dofs:
-                raise self.error(b.limits_line, f"bone {b.name!r} has limits but no 'dof'")
-            if len(b.limits) != 2 * len(b.dofs):
-                raise self.error(
-                    b.limits_line,
-                    f"limits of bone {b.name!r}: expected {len(b.dofs)} (min max) "
-                    f"pairs for dof {' '.join(b.dofs)}, found {len(b.limits)} "
-                    "numbers",
-                )
-            for k in range(len(b.dofs)):
-                lo, hi = b.limits[2 * k], b.limits[2 * k + 1]
-                if lo == math.inf or hi == -math.inf:
-                    raise self.error(
-                        b.limits_line,
-                        f"limits of bone {b.name!r}: ({_num(lo)} {_num(hi)}) for {b.dofs[k]} "
-                        "is empty (only the min may be -inf and only the max inf)",
-                    )
-                if lo > hi:
-                    raise self.error(
-                        b.limits_line,
-                        f"limits of bone {b.name!r}: min {lo} is "
-                        f"greater than max {hi} for {b.dofs[k]}",
-                    )
-        return b
 
     def parse_hierarchy(self, n: int) -> None:
         rows: list[tuple[int, list[str]]] = []
@@ -343,152 +314,180 @@ class _Reader:
             + ("the next section" if self.pos < len(self.lines) else "end of file (truncated?)"),
         )
 
-    # assembling the skeleton -----------------------------------------------------------
-    def build(self) -> Skeleton:
-        last = self.last_line()
-        if self.root_line == 0:
-            raise self.error(last, "expected a :root section, found end of file")
-        if self.hier is None:
-            raise self.error(last, "expected a :hierarchy section, found end of file")
-        by_name: dict[str, int] = {}
-        for i, b in enumerate(self.bones):
-            k = b.name.lower()
-            if k == "root" or k in by_name:
-                first = self.root_line if k == "root" else self.bones[by_name[k]].name_line
-                raise self.error(
-                    b.name_line, f"duplicate bone name {b.name!r} (first defined at line {first})"
-                )
-            by_name[k] = i
-        # parent links; index -1 stands for the root
-        parent: dict[int, int] = {}
-        kids: dict[int, list[int]] = {-1: []}
-        for ln, toks in self.hier:
-            names = []
-            for t in toks:
-                k = t.lower()
-                if k == "root":
-                    names.append(-1)
-                elif k in by_name:
-                    names.append(by_name[k])
-                else:
-                    raise self.error(ln, f":hierarchy: unknown bone {t!r} (not in :bonedata)")
-            p = names[0]
-            for c in names[1:]:
-                if c == -1:
-                    raise self.error(ln, ":hierarchy: the root cannot be a child")
-                if c in parent:
-                    old = "root" if parent[c] < 0 else self.bones[parent[c]].name
-                    raise self.error(
-                        ln, f":hierarchy: bone {self.bones[c].name!r} already has parent {old!r}"
-                    )
-                if c == p:
-                    raise self.error(
-                        ln, f":hierarchy: bone {self.bones[c].name!r} is its own parent"
-                    )
-                parent[c] = p
-                kids.setdefault(p, []).append(c)
-        for i, b in enumerate(self.bones):
-            if i not in parent:
-                raise self.error(
-                    b.name_line,
-                    f"bone {b.name!r} has no parent in :hierarchy (line {self.hier_line})",
-                )
-        # breadth-first order from the root
-        order = [-1]
-        queue = deque([-1])
-        while queue:
-            p = queue.popleft()
-            for c in kids.get(p, []):
-                order.append(c)
-                queue.append(c)
-        if len(order) != len(self.bones) + 1:
-            lost = sorted(set(range(len(self.bones))) - set(order))
-            names = ", ".join(self.bones[i].name for i in lost)
-            raise self.error(
-                self.hier_line,
-                f":hierarchy has a cycle: bones {names} are not connected to the root",
+
+def _check_bone(r: _Reader, b: _Bone, end_line: int) -> _Bone:
+    """``b`` once its ``end`` is read: complete and consistent, or AsfError."""
+    if b.name is None:
+        raise r.error(end_line, f"bone begun at line {b.line} has no 'name'")
+    if b.direction is None:
+        raise r.error(end_line, f"bone {b.name!r} has no 'direction'")
+    if b.length is None:
+        raise r.error(end_line, f"bone {b.name!r} has no 'length'")
+    if b.limits:
+        if not b.dofs:
+            raise r.error(b.limits_line, f"bone {b.name!r} has limits but no 'dof'")
+        if len(b.limits) != 2 * len(b.dofs):
+            raise r.error(
+                b.limits_line,
+                f"limits of bone {b.name!r}: expected {len(b.dofs)} (min max) "
+                f"pairs for dof {' '.join(b.dofs)}, found {len(b.limits)} "
+                "numbers",
             )
-        return self.assemble(order)
+        for k in range(len(b.dofs)):
+            lo, hi = b.limits[2 * k], b.limits[2 * k + 1]
+            if lo == math.inf or hi == -math.inf:
+                raise r.error(
+                    b.limits_line,
+                    f"limits of bone {b.name!r}: ({_num(lo)} {_num(hi)}) for {b.dofs[k]} "
+                    "is empty (only the min may be -inf and only the max inf)",
+                )
+            if lo > hi:
+                raise r.error(
+                    b.limits_line,
+                    f"limits of bone {b.name!r}: min {lo} is greater than max {hi} for {b.dofs[k]}",
+                )
+    return b
 
-    def assemble(self, order: list[int]) -> Skeleton:
-        ang = math.pi / 180.0 if self.units["angle"] == "deg" else 1.0
-        bfs_index = {src: i for i, src in enumerate(order)}
-        root_order = self.root.get("order", ["tx", "ty", "tz", "rx", "ry", "rz"])
-        if "order" not in self.root:
-            self.warn(self.root_line, "root has no 'order': assuming TX TY TZ RX RY RZ")
-        names, parents, dirs, lens, axes, axis_orders, dofs, ids = [], [], [], [], [], [], [], []
-        limits: list[list[float]] = []
-        for src in order:
-            if src < 0:
-                names.append("root")
-                parents.append(-1)
-                dirs.append([0.0, 0.0, 0.0])
-                lens.append(0.0)
-                axes.append([0.0, 0.0, 0.0])
-                axis_orders.append(self.root.get("axis", "XYZ"))
-                dofs.append(tuple(root_order))
-                ids.append(None)
-                limits += [[-math.inf, math.inf]] * len(root_order)
-                continue
-            b = self.bones[src]
-            names.append(b.name)
-            parents.append(-1)  # filled below
-            d = _unit(np.array(b.direction, dtype=np.float64))
-            if not d.any() and b.length > 0:
-                self.warn(b.line, f"bone {b.name!r} has a zero direction; it is drawn as a point")
-            dirs.append(d)
-            lens.append(b.length)
-            axes.append([a * ang for a in b.axis])
-            axis_orders.append(b.axis_order)
-            dofs.append(tuple(b.dofs))
-            ids.append(b.id)
-            for k, t in enumerate(b.dofs):
-                if b.limits:
-                    lo, hi = b.limits[2 * k], b.limits[2 * k + 1]
-                else:
-                    lo, hi = -math.inf, math.inf
-                s = ang if t in ("rx", "ry", "rz") else 1.0
-                limits.append([lo * s, hi * s])
-        # parent indices in BFS numbering
-        parent_src = self._parent_map()
-        for i, src in enumerate(order):
-            if src >= 0:
-                parents[i] = bfs_index[parent_src[src]]
-        file_order = tuple([0] + [bfs_index[i] for i in range(len(self.bones))])
-        pos = self.root.get("position", [0.0, 0.0, 0.0])
-        ori = [a * ang for a in self.root.get("orientation", [0.0, 0.0, 0.0])]
-        return Skeleton(
-            names=tuple(names),
-            parents=np.array(parents),
-            directions=np.array(dirs),
-            lengths=np.array(lens),
-            axis_angles=np.array(axes),
-            axis_orders=tuple(axis_orders),
-            dofs=tuple(dofs),
-            limits=np.array(limits, dtype=np.float64).reshape(-1, 2),
-            root_position=np.array(pos),
-            root_orientation=np.array(ori),
-            root_axis_order=self.root.get("axis", "XYZ"),
-            length_unit=self.units["length"],
-            mass_unit=self.units["mass"],
-            angle_unit=self.units["angle"],
-            name=self.name,
-            version=self.version,
-            documentation="\n".join(self.doc),
-            file_order=file_order,
-            bone_ids=tuple(ids),
-            warnings=self.warnings,
-            path=self.path,
+
+# assembling the skeleton from what the reader parsed -------------------------------------
+def _build(r: _Reader) -> Skeleton:
+    last = r.last_line()
+    if r.root_line == 0:
+        raise r.error(last, "expected a :root section, found end of file")
+    if r.hier is None:
+        raise r.error(last, "expected a :hierarchy section, found end of file")
+    by_name: dict[str, int] = {}
+    for i, b in enumerate(r.bones):
+        k = b.name.lower()
+        if k == "root" or k in by_name:
+            first = r.root_line if k == "root" else r.bones[by_name[k]].name_line
+            raise r.error(
+                b.name_line, f"duplicate bone name {b.name!r} (first defined at line {first})"
+            )
+        by_name[k] = i
+    parent, kids = _links(r, by_name)
+    for i, b in enumerate(r.bones):
+        if i not in parent:
+            raise r.error(
+                b.name_line,
+                f"bone {b.name!r} has no parent in :hierarchy (line {r.hier_line})",
+            )
+    return _assemble(r, _breadth_first(r, kids), parent)
+
+
+def _links(r: _Reader, by_name: dict[str, int]) -> tuple[dict[int, int], dict[int, list[int]]]:
+    """(child -> parent, parent -> children) of the :hierarchy lines; -1 is the root."""
+    parent: dict[int, int] = {}
+    kids: dict[int, list[int]] = {-1: []}
+    for ln, toks in r.hier:
+        names = []
+        for t in toks:
+            k = t.lower()
+            if k == "root":
+                names.append(-1)
+            elif k in by_name:
+                names.append(by_name[k])
+            else:
+                raise r.error(ln, f":hierarchy: unknown bone {t!r} (not in :bonedata)")
+        p = names[0]
+        for c in names[1:]:
+            if c == -1:
+                raise r.error(ln, ":hierarchy: the root cannot be a child")
+            if c in parent:
+                old = "root" if parent[c] < 0 else r.bones[parent[c]].name
+                raise r.error(
+                    ln, f":hierarchy: bone {r.bones[c].name!r} already has parent {old!r}"
+                )
+            if c == p:
+                raise r.error(ln, f":hierarchy: bone {r.bones[c].name!r} is its own parent")
+            parent[c] = p
+            kids.setdefault(p, []).append(c)
+    return parent, kids
+
+
+def _breadth_first(r: _Reader, kids: dict[int, list[int]]) -> list[int]:
+    """The bones in breadth-first order from the root (-1 first)."""
+    order = [-1]
+    queue = deque([-1])
+    while queue:
+        p = queue.popleft()
+        for c in kids.get(p, []):
+            order.append(c)
+            queue.append(c)
+    if len(order) != len(r.bones) + 1:
+        lost = sorted(set(range(len(r.bones))) - set(order))
+        names = ", ".join(r.bones[i].name for i in lost)
+        raise r.error(
+            r.hier_line,
+            f":hierarchy has a cycle: bones {names} are not connected to the root",
         )
+    return order
 
-    def _parent_map(self) -> dict[int, int]:
-        by_name = {b.name.lower(): i for i, b in enumerate(self.bones)}
-        out = {}
-        for _, toks in self.hier:
-            p = -1 if toks[0].lower() == "root" else by_name[toks[0].lower()]
-            for t in toks[1:]:
-                out[by_name[t.lower()]] = p
-        return out
+
+def _bone_columns(r: _Reader, order: list[int], ang: float) -> dict:
+    """Per bone in ``order`` (-1 the root): names, directions, lengths, axis angles
+    (radians) and orders, dofs, ids; and per dof its limits (radians for rotations)."""
+    root_order = r.root.get("order", ["tx", "ty", "tz", "rx", "ry", "rz"])
+    if "order" not in r.root:
+        r.warn(r.root_line, "root has no 'order': assuming TX TY TZ RX RY RZ")
+    cols: dict[str, list] = {k: [] for k in ("names", "dirs", "lens", "axes", "orders", "dofs")}
+    cols["ids"], cols["limits"] = [], []
+    for src in order:
+        if src < 0:
+            row = ("root", [0.0, 0.0, 0.0], 0.0, [0.0, 0.0, 0.0], r.root.get("axis", "XYZ"))
+            for k, v in zip(("names", "dirs", "lens", "axes", "orders"), row, strict=True):
+                cols[k].append(v)
+            cols["dofs"].append(tuple(root_order))
+            cols["ids"].append(None)
+            cols["limits"] += [[-math.inf, math.inf]] * len(root_order)
+            continue
+        b = r.bones[src]
+        d = _unit(np.array(b.direction, dtype=np.float64))
+        if not d.any() and b.length > 0:
+            r.warn(b.line, f"bone {b.name!r} has a zero direction; it is drawn as a point")
+        row = (b.name, d, b.length, [a * ang for a in b.axis], b.axis_order)
+        for k, v in zip(("names", "dirs", "lens", "axes", "orders"), row, strict=True):
+            cols[k].append(v)
+        cols["dofs"].append(tuple(b.dofs))
+        cols["ids"].append(b.id)
+        for k, t in enumerate(b.dofs):
+            lo, hi = (b.limits[2 * k], b.limits[2 * k + 1]) if b.limits else (-math.inf, math.inf)
+            s = ang if t in ("rx", "ry", "rz") else 1.0
+            cols["limits"].append([lo * s, hi * s])
+    return cols
+
+
+def _assemble(r: _Reader, order: list[int], parent_src: dict[int, int]) -> Skeleton:
+    ang = math.pi / 180.0 if r.units["angle"] == "deg" else 1.0
+    bfs_index = {src: i for i, src in enumerate(order)}
+    cols = _bone_columns(r, order, ang)
+    parents = [-1 if src < 0 else bfs_index[parent_src[src]] for src in order]
+    file_order = tuple([0] + [bfs_index[i] for i in range(len(r.bones))])
+    pos = r.root.get("position", [0.0, 0.0, 0.0])
+    ori = [a * ang for a in r.root.get("orientation", [0.0, 0.0, 0.0])]
+    return Skeleton(
+        names=tuple(cols["names"]),
+        parents=np.array(parents),
+        directions=np.array(cols["dirs"]),
+        lengths=np.array(cols["lens"]),
+        axis_angles=np.array(cols["axes"]),
+        axis_orders=tuple(cols["orders"]),
+        dofs=tuple(cols["dofs"]),
+        limits=np.array(cols["limits"], dtype=np.float64).reshape(-1, 2),
+        root_position=np.array(pos),
+        root_orientation=np.array(ori),
+        root_axis_order=r.root.get("axis", "XYZ"),
+        length_unit=r.units["length"],
+        mass_unit=r.units["mass"],
+        angle_unit=r.units["angle"],
+        name=r.name,
+        version=r.version,
+        documentation="\n".join(r.doc),
+        file_order=file_order,
+        bone_ids=tuple(cols["ids"]),
+        warnings=r.warnings,
+        path=r.path,
+    )
 
 
 def _unit(d: np.ndarray) -> np.ndarray:
