@@ -15,7 +15,7 @@ import re
 import sys
 from pathlib import Path
 
-from .cli_common import WHOLE_NUMBER
+from .cli_common import WHOLE_NUMBER, check_output
 from .cli_common import load as _load
 from .cli_common import print_warnings as _print_warnings
 from .core.defaults import DEFAULT_FRAME_RATE
@@ -237,23 +237,6 @@ OUTPUTS = {
 }
 
 
-def check_output(path: str, option: str, suffixes: tuple[str, ...] | None = None) -> None:
-    """The one policy for files a command writes: not a folder, the right extension, and
-    a parent folder that exists (none is created). InputError otherwise."""
-    p = Path(path)
-    if not p.name or path.endswith(os.sep) or p.is_dir():
-        raise InputError(f"{option}: {path} is a folder; give a file name")
-    if suffixes and p.suffix.lower() not in suffixes:
-        raise InputError(
-            f"{option}: {path}: expected a file name ending in {' or '.join(suffixes)}"
-        )
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(
-            f"{option}: folder {parent} does not exist (it is not created: make it first)"
-        )
-
-
 def _check_outputs(args) -> None:
     spec = OUTPUTS.get(getattr(args, "command", None) or "")
     if spec and getattr(args, spec[0], None):
@@ -315,6 +298,9 @@ def build_parser() -> argparse.ArgumentParser:
     from . import cli_clip
 
     cli_clip.add_parsers(sub)
+    from .cli_robot import add_robot_parser
+
+    add_robot_parser(sub)
     try:
         from .app import commands as app_commands
     except ImportError:
@@ -364,7 +350,8 @@ def with_default_command(argv: list[str]) -> list[str]:
     """``view`` is the default: ``ikviewer``, ``ikviewer FILE.asf [FILE.amc]``,
     ``ikviewer FILE.bvh`` and
     ``ikviewer --option ...`` all open the viewer."""
-    known = {"view", "render", "info", "fk", "solve", "convert", "edit", "batch", "-h", "--help"}
+    known = {"view", "render", "info", "fk", "solve", "convert", "edit", "batch", "retarget"}
+    known |= {"-h", "--help"}
     if (
         not argv
         or argv[0] not in known

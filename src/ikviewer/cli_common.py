@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import re
 import sys
+from pathlib import Path
 
 from .core.defaults import DEFAULT_FRAME_RATE
 from .errors import InputError
@@ -41,6 +43,23 @@ def iteration_budget(text: str) -> int:
     if n > MAX_ITERATIONS:
         raise argparse.ArgumentTypeError(f"{n} is more than the limit of {MAX_ITERATIONS:,}")
     return n
+
+
+def check_output(path: str, option: str, suffixes: tuple[str, ...] | None = None) -> None:
+    """The one policy for files a command writes: not a folder, the right extension, and
+    a parent folder that exists (none is created). InputError otherwise."""
+    p = Path(path)
+    if not p.name or path.endswith(os.sep) or p.is_dir():
+        raise InputError(f"{option}: {path} is a folder; give a file name")
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise InputError(
+            f"{option}: {path}: expected a file name ending in {' or '.join(suffixes)}"
+        )
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(
+            f"{option}: folder {parent} does not exist (it is not created: make it first)"
+        )
 
 
 def _max_angle(degrees: float) -> float:
