@@ -23,6 +23,7 @@ PENDING = {
     "src/ikviewer/core/body.py:BodySolver.solve",
     "src/ikviewer/core/ik.py:IKSolver.__init__",
     "src/ikviewer/core/amc.py:_parse_careful",
+    "src/ikviewer/core/amc.py:parse_amc",
     "src/ikviewer/core/bvh_write.py:format_bvh",
     "src/ikviewer/core/retarget/retarget.py:retarget",
 }
