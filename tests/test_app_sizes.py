@@ -25,7 +25,6 @@ PENDING = {
     "src/ikviewer/core/amc.py:_parse_careful",
     "src/ikviewer/core/amc.py:parse_amc",
     "src/ikviewer/core/bvh_write.py:format_bvh",
-    "src/ikviewer/core/retarget/retarget.py:retarget",
 }
 
 
