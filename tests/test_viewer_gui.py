@@ -11,7 +11,6 @@ import json
 import os
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -407,12 +406,13 @@ def test_drop_files_load_in_background_and_play(app, data_file, tmp_path):
         ctx.mouse_move_to_pos((300, 400))
         ctx.key_press(imgui.Key.space)
         out["playing"] = st.clock.playing
-        t0 = time.monotonic()
         seen, errors = set(), []
-        while time.monotonic() - t0 < 1.0:
+        for _ in range(600):  # bounded by frames drawn, not by the wall clock
             ctx.yield_()
             seen.add(st.clock.frame)
             errors.append(st.result.error)
+            if len(seen) > 10:
+                break
         out["frames_seen"] = len(seen)
         out["first_errors"] = errors[:10]
         ctx.key_press(imgui.Key.space)
