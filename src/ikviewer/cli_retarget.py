@@ -51,7 +51,7 @@ def load_pair(source: str, motion: str | None, target: str, frame_rate=None, nee
 
 
 def cmd_retarget(args) -> int:
-    from .cli import check_output
+    from .cli_common import check_output
     from .core.retarget import RetargetOptions, auto_map, load_map, map_document, retarget
 
     t0 = time.perf_counter()

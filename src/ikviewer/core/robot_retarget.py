@@ -29,6 +29,7 @@ import numpy as np
 from ..errors import InputError
 from .body import BodySolver
 from .clip.contacts import detect_contacts
+from .defaults import DEFAULT_FRAME_RATE
 from .effectors import Effector
 from .fk import forward_kinematics
 from .options import SolverOptions
@@ -359,7 +360,7 @@ def retarget_to_robot(
     t0 = time.perf_counter()
     o = options or RobotRetargetOptions()
     src = source_skeleton
-    rate = o.frame_rate or getattr(source_motion, "frame_rate", None) or 120.0
+    rate = o.frame_rate or getattr(source_motion, "frame_rate", None) or DEFAULT_FRAME_RATE
     values = source_motion.values if isinstance(source_motion, Motion) else source_motion
     values = np.ascontiguousarray(src.check_pose(values), dtype=np.float64).reshape(-1, src.n_dofs)
     if not np.isfinite(values).all():
