@@ -40,7 +40,7 @@ def build_rig(data_dir, tmp_dir, pose: str):
     written to a BVH file and read back."""
     sk = ik.load_skeleton(data_dir / "01.asf")
     path = tmp_dir / f"rig_{pose}.bvh"
-    ik.save_bvh(sk, ik.Motion(sk, np.zeros((1, sk.n_dofs))), path)
+    ik.save_bvh(sk, ik.Motion(sk, np.zeros((1, sk.n_dofs))), path, keep_empty_joints=False)
     rig, _ = ik.load_bvh(path)
     lengths, directions = rig.lengths.copy(), rig.directions.copy()
     for name in ("lfemur", "rfemur", "ltibia", "rtibia"):

@@ -274,7 +274,11 @@ def add_parsers(sub) -> None:
         help="window size, e.g. 1280x720 (default: the size it had last time)",
     )
     sp.set_defaults(func=cmd_view)
+    add_render_parser(sub)
 
+
+def add_render_parser(sub) -> None:
+    """``render``: one frame to PNG, or a video of the motion."""
     sp = sub.add_parser(
         "render",
         help="render one frame to PNG, or a motion to MP4/GIF, offscreen (no window)",
