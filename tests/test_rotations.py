@@ -178,3 +178,17 @@ def test_the_kernels_log_and_exp_equal_the_numpy_ones_on_random_and_edge_turns()
     back = np.empty_like(r)
     exp_many(v, back)
     assert np.abs(back - rot.exp_rotation(v)).max() < 1e-15
+
+
+@pytest.mark.parametrize("order", ORDERS)
+def test_the_kernels_euler_angles_equal_the_numpy_ones_at_and_off_the_lock(order):
+    from ikviewer.core._rotations_kernel import euler_into
+
+    i, j, k = (rot.AXIS_INDEX[a] for a in order)
+    lock = _deg_matrix(order, [[a, t, c] for a in (0, 40) for t in (90, -90) for c in (30, -120)])
+    r = np.concatenate([_random_rotations(50), lock])
+    got, scratch = np.empty((r.shape[0], 3)), np.empty((3, 3))
+    for n in range(r.shape[0]):
+        euler_into(r[n], i, j, k, scratch, got[n])
+    assert np.abs(got - rot.matrix_to_euler(r, order)).max() < 1e-12
+    assert np.abs(rot.euler_matrix(order, got) - r).max() < 1e-14

@@ -11,6 +11,8 @@ import math
 
 import numba as nb
 
+from .rotations import GIMBAL_COS
+
 
 @nb.njit(cache=True, inline="always")
 def rotate_left_cs(axis, c, s, m):
@@ -132,3 +134,23 @@ def exp_many(vs, out):
     """out (N, 3, 3) <- exp_into of each of vs (N, 3)."""
     for n in range(vs.shape[0]):
         exp_into(vs[n], out[n])
+
+
+@nb.njit(cache=True)
+def euler_into(m, i, j, k, scratch, out):
+    """out (3,) <- (first, middle, last) radians about the distinct axes i, j, k (0 x,
+    1 y, 2 z) with ``m = R_k(last) @ R_j(middle) @ R_i(first)``: the steps of
+    ``rotations.matrix_to_euler`` (exact rebuild; at gimbal lock the whole turn in the
+    last angle). ``scratch``: a (3, 3) buffer."""
+    s = 1.0 if (j - i) % 3 == 1 else -1.0  # +1 for an even permutation of (x, y, z)
+    if math.hypot(m[i, i], m[j, i]) < GIMBAL_COS:
+        last = math.atan2(-s * m[i, j], m[j, j])
+    else:
+        last = math.atan2(s * m[j, i], m[i, i])
+    scratch[:, :] = m
+    rotate_left_cs(k, math.cos(last), -math.sin(last), scratch)  # R_k(last)^T @ m
+    first = math.atan2(-s * scratch[j, k], scratch[j, j])
+    rotate_right_cs(i, math.cos(first), -math.sin(first), scratch)  # ... @ R_i(first)^T
+    out[0] = first
+    out[1] = math.atan2(-s * scratch[k, i], scratch[i, i])
+    out[2] = last

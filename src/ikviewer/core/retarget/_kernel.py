@@ -15,6 +15,7 @@ import numba as nb
 import numpy as np
 
 from .._kernels import mat3_mul, rotate_left_cs
+from .._rotations_kernel import euler_into
 
 TWO_PI = 2.0 * math.pi
 
@@ -51,13 +52,11 @@ def _wrap_near(a, ref):
 
 
 @nb.njit(cache=True)
-def _euler(m, i, j, k, ref, out):
-    """Exact angles about distinct axes (i, j, k), ``m = R_k @ R_j @ R_i``; of the two
-    solutions the one nearest ``ref``."""
-    s = 1.0 if (j - i) % 3 == 1 else -1.0  # +1 for an even permutation of (x, y, z)
-    b = math.asin(min(1.0, max(-1.0, -s * m[k, i])))
-    a = math.atan2(s * m[k, j], m[k, k])
-    c = math.atan2(s * m[j, i], m[i, i])
+def _euler(m, i, j, k, ref, out, scratch):
+    """Exact angles about distinct axes (i, j, k), ``m = R_k @ R_j @ R_i``
+    (``_rotations_kernel.euler_into``); of the two solutions the one nearest ``ref``."""
+    euler_into(m, i, j, k, scratch, out)
+    a, b, c = out[0], out[1], out[2]
     a2, b2, c2 = a + math.pi, math.pi - b, c + math.pi
     d1 = abs(_wrap_near(a, ref[0]) - ref[0]) + abs(_wrap_near(b, ref[1]) - ref[1])
     d1 += abs(_wrap_near(c, ref[2]) - ref[2])
@@ -86,7 +85,7 @@ def decompose(m, axes, n, ref, out, rest):
         rotate_left_cs(j, math.cos(b), -math.sin(b), rest)
         out[0] = axis_fit(rest, i)
     elif n == 3 and axes[0] != axes[1] and axes[1] != axes[2] and axes[0] != axes[2]:
-        _euler(m, axes[0], axes[1], axes[2], ref, out)
+        _euler(m, axes[0], axes[1], axes[2], ref, out, rest)
     else:  # repeated axes: fit them one after the other, last first
         rest[:, :] = m
         for kk in range(n - 1, -1, -1):
