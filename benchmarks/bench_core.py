@@ -234,10 +234,16 @@ def bench_fk(d, quick):
             {
                 "ik": lambda: [ikviewer.forward_kinematics(sk, p) for p in poses],
                 "pin": lambda: [pin.forwardKinematics(model, data, q) for q in qlist],
+                "batch": lambda: ikviewer.forward_kinematics(sk, values),
             },
             repeats,
         )
         t_single, t_pin = tt["ik"][1] / len(poses), tt["pin"][1] / len(qlist)
+        t_batch = tt["batch"][1] / len(values)
+        rows[1] = [
+            "ikviewer, whole clip in one call (per frame; CPU, interleaved)",
+            f"{t_batch * 1e6:.2f}",
+        ]
         rows[0] = [
             "ikviewer, one pose per call (CPU, interleaved with Pinocchio)",
             f"{t_single * 1e6:.2f}",

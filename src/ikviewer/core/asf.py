@@ -226,7 +226,7 @@ class _Reader:
                 raise self.error(
                     ln, f"expected 'end' for the bone begun at line {bone.line}, found 'begin'"
                 )
-            if parse_float(toks[0]) is not None and last_key == "limits":
+            if last_key == "limits" and parse_float(toks[0]) is not None:
                 bone.limits += self.limit_values(ln, toks, bone.name)
                 continue
             last_key = key

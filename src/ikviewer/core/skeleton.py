@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from .rotations import axis_frame
+from .rotations import axis_frame, euler_matrix
 
 #: dof tokens, in the code order used by the compiled kernels
 DOF_KINDS = ("rx", "ry", "rz", "tx", "ty", "tz", "l")
@@ -89,9 +89,12 @@ class Skeleton:
         self.dof_names = tuple(f"{self.names[i]}.{t}" for i in range(b) for t in self.dofs[i])
         self._index = {n.lower(): i for i, n in enumerate(self.names)}
         # rest axis frames C and the pre-set root orientation O
-        self.frames = np.stack(
-            [axis_frame(o, a) for o, a in zip(self.axis_orders, self.axis_angles, strict=True)]
-        )
+        self.frames = np.empty((b, 3, 3))
+        for order in set(self.axis_orders):  # one batched call per axis order
+            sel = [i for i, o in enumerate(self.axis_orders) if o == order]
+            seq = order.lower()  # axis_frame's rule, for all these bones at once
+            angles = self.axis_angles[sel][:, ["xyz".index(a) for a in seq]]
+            self.frames[sel] = euler_matrix(seq, angles)
         self.frames[0] = np.eye(3)
         self.root_frame = axis_frame(self.root_axis_order, self.root_orientation)
         kids: list[list[int]] = [[] for _ in range(b)]
