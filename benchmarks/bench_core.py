@@ -127,7 +127,7 @@ def bench_parse(d, repeats):
     rows = [
         ["`load_skeleton` 01.asf", ms("asf"), *vs("asf", "pa_asf", ">= 1.0x")],
         [
-            "`load_motion` 01_01.amc, careful reader (a first read)",
+            "`load_motion` 01_01.amc, without numba (a first read)",
             ms("careful"),
             *vs("careful", "pa_amc", ">= 10x"),
         ],
