@@ -44,7 +44,7 @@ def add_robot_parser(sub) -> None:
 
 def run_robot_retarget(args) -> int:
     """Run ``retarget ... --to ROBOT``; prints one line with the figures."""
-    from .cli import check_output
+    from .cli_common import check_output
     from .core.formats import load_files
     from .core.robot_io import is_robot_file, load_robot
     from .core.robot_retarget import RobotRetargetOptions, load_robot_map, retarget_to_robot
