@@ -14,20 +14,21 @@ numba's plain loop. A process that imported numba before ikviewer is left as it 
 
 from __future__ import annotations
 
-import importlib.abc
-import importlib.util
 import sys
 
 _BLAS = "scipy.linalg.cython_blas"
 
 
-class _FirstNumbaImport(importlib.abc.MetaPathFinder):
-    """Finds nothing itself: wraps the loader of the first ``numba`` import."""
+class _FirstNumbaImport:
+    """A meta path finder (no ``importlib.abc`` base: importing that costs more than this
+    whole module) that finds nothing itself: it wraps the loader of the first ``numba``
+    import."""
 
     def find_spec(self, name, path=None, target=None):
         if name != "numba":
             return None
         uninstall()
+        import importlib.util
         spec = importlib.util.find_spec(name)
         if spec is None or spec.loader is None or not hasattr(spec.loader, "exec_module"):
             return spec
