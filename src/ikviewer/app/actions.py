@@ -19,9 +19,10 @@ def action_table(app) -> dict[str, Action]:
 
     def escape() -> None:
         from .imgui_internals import close_open_menus
+        from .panels.overlays import dismiss_banner
 
         if not close_open_menus():
-            st().dismiss_banner()
+            dismiss_banner(st())
 
     from .effector_input import effector_actions
 

@@ -49,3 +49,27 @@ def _same(a: Snapshot, b: Snapshot) -> bool:
         np.array_equal(x, y) if isinstance(x, np.ndarray) else x == y
         for x, y in zip(a, b, strict=True)
     )
+
+
+def snapshot_of(state) -> Snapshot:
+    """An :class:`~ikviewer.app.state.AppState`'s undo step: pose, target, effector set,
+    then the value of each of its ``undo_parts`` (``(get, put)`` pairs: the window's clip
+    edit registers its constraints; ``get()`` gives a comparable value)."""
+    parts = tuple(get() for get, _ in state.undo_parts)
+    return (state.pose.copy(), state.target.copy(), state.effectors.snapshot(), *parts)
+
+
+def restore_into(state, snap: Snapshot | None) -> bool:
+    """Bring ``state`` back to ``snap`` (:func:`snapshot_of`); False when there is none."""
+    if snap is None:
+        return False
+    pose, target, effectors, *parts = snap
+    for (_, put), value in zip(state.undo_parts, parts, strict=False):
+        put(value)
+    if pose.shape == state.pose.shape:
+        state._set_pose(pose)
+    state.target = state.clamp_target(target)
+    state.effectors.restore(effectors)
+    state.effectors.results = state.effectors.goals = state.effectors.carry = None
+    state.touch()
+    return True

@@ -21,7 +21,7 @@ from ..errors import IkViewerError, InputError
 from . import effector_edits, effector_solve
 from .chains import chain_for_choice, default_chain, reach_point
 from .effectors import EffectorSet
-from .history import UndoHistory
+from .history import UndoHistory, restore_into, snapshot_of
 from .jobs import Job, JobQueue
 from .playback import PlaybackClock
 
@@ -85,15 +85,11 @@ class AppState:
         self.ik_enabled = True
         self.pick_mode = "none"  # "none" | "start" | "end": what a click on a bone sets
         self.error: str | None = None
-        #: a line the banner shows when there is no error: how far the motion shown
-        #: leaves its skeleton's joint limits (None: it does not)
-        self.warning: str | None = None
+        self.warning: str | None = None  # the banner without an error: limits_warning
         self.notice: str | None = None
         self.jobs = JobQueue()
         self.history_of_edits = UndoHistory()
-        #: (get, put) of more things an undo step holds (the window's clip edit registers
-        #: its constraints): ``get()`` a comparable value, ``put(value)`` brings it back
-        self.undo_parts: list[tuple] = []
+        self.undo_parts: list[tuple] = []  # (get, put) of more undo state: history.py
         self.clock = PlaybackClock()
         self.generation = 0  # bumped whenever the skeleton or motion changes
         self.include_root = False
@@ -127,10 +123,8 @@ class AppState:
             raise InputError("the motion belongs to another skeleton")
         self.motion = motion
         self.generation += 1
-        self.notice = None  # a line about the file shown before ("loaded the effectors")
-        self.warning = limits_warning(motion)
-        # the effectors' results and the correction carried from frame to frame belong
-        # to the motion shown before: carried onto this one's frame 0 they knot the body
+        self.notice, self.warning = None, limits_warning(motion)  # (none of the last file's)
+        # the effectors' correction carried over from the last motion knots this one
         self.effectors.results = self.effectors.goals = self.effectors.carry = None
         self.clock = (
             PlaybackClock(motion.n_frames, motion.frame_rate) if motion else PlaybackClock()
@@ -279,30 +273,14 @@ class AppState:
         self.history_of_edits.checkpoint(self.snapshot() if snap is None else snap)
 
     def snapshot(self) -> tuple:
-        """What an undo step brings back: pose, target, effectors and the values of the
-        :attr:`undo_parts` (the window's clip edit)."""
-        parts = tuple(get() for get, _ in self.undo_parts)
-        return (self.pose.copy(), self.target.copy(), self.effectors.snapshot(), *parts)
+        """What an undo step brings back (``history.snapshot_of``)."""
+        return snapshot_of(self)
 
     def undo(self) -> bool:
-        return self._restore(self.history_of_edits.undo(self.snapshot()))
+        return restore_into(self, self.history_of_edits.undo(self.snapshot()))
 
     def redo(self) -> bool:
-        return self._restore(self.history_of_edits.redo(self.snapshot()))
-
-    def _restore(self, snap) -> bool:
-        if snap is None:
-            return False
-        pose, target, effectors, *parts = snap
-        for (_, put), value in zip(self.undo_parts, parts, strict=False):
-            put(value)
-        if pose.shape == self.pose.shape:
-            self._set_pose(pose)
-        self.target = self.clamp_target(target)
-        self.effectors.restore(effectors)
-        self.effectors.results = self.effectors.goals = self.effectors.carry = None
-        self.touch()
-        return True
+        return restore_into(self, self.history_of_edits.redo(self.snapshot()))
 
     def reset_pose(self) -> None:
         """Back to the rest pose (or the motion's pose of this frame), with the ball at
@@ -374,12 +352,6 @@ class AppState:
         self.error = message
 
     def clear_error(self) -> None:
-        self.error = None
-
-    def dismiss_banner(self) -> None:
-        """The banner's Dismiss (and Esc): the error, else the warning, goes."""
-        if self.error is None:
-            self.warning = None
         self.error = None
 
     def poll_jobs(self) -> None:

@@ -125,12 +125,6 @@ class ViewerApp:
         self.runner_params = runner_params(self)
         return self.runner_params
 
-    @staticmethod
-    def _add_ons():
-        from imgui_bundle import immapp
-
-        return immapp.AddOnsParams(with_implot=True)
-
     def run(
         self, frames: int | None = None, script: Callable[[ViewerApp, int], None] | None = None
     ) -> int:
@@ -144,7 +138,7 @@ class ViewerApp:
             self._frames_limit = 20
         rp = self.build_runner_params()
         release_current_egl_context()
-        immapp.run(rp, self._add_ons())
+        immapp.run(rp, _add_ons())
         if self._script_error is not None:
             raise self._script_error
         if self.screenshot_path is not None:
@@ -170,7 +164,7 @@ class ViewerApp:
         testing.run(
             test_function=lambda ctx: test(self, ctx),
             runner_params=rp,
-            add_ons_params=self._add_ons(),
+            add_ons_params=_add_ons(),
             run_speed=speeds[speed],
         )
         if self._script_error is not None:
@@ -339,6 +333,13 @@ class ViewerApp:
         from .scene_view import scene_for
 
         return scene_for(self.state, self.view)
+
+
+def _add_ons():
+    """The imgui-bundle add-ons the window uses (ImPlot: the convergence plots)."""
+    from imgui_bundle import immapp
+
+    return immapp.AddOnsParams(with_implot=True)
 
 
 def _open_files(skeleton_path, motion_path, settings) -> AppState:

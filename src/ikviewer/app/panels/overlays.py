@@ -51,9 +51,16 @@ def banner(app) -> None:
     imgui.pop_text_wrap_pos()
     imgui.same_line(width - 80)
     if imgui.button("Dismiss"):
-        st.dismiss_banner()
+        dismiss_banner(st)
     imgui.end()
     imgui.pop_style_color(2)
+
+
+def dismiss_banner(state) -> None:
+    """The banner's Dismiss (and Esc): the error, else the warning (limits), goes."""
+    if state.error is None:
+        state.warning = None
+    state.error = None
 
 
 def progress(app) -> None:
