@@ -134,6 +134,37 @@ def run_ikviewer(*args, check: bool = True, cwd=None, timeout: float = 300):
     return proc
 
 
+def run_ikviewer_on_a_terminal(*args, timeout: float = 300) -> tuple[int, str]:
+    """``python -m ikviewer ARGS`` with stdout and stderr on a pseudo-terminal of 120
+    columns (as in a user's shell); returns (exit status, everything it wrote)."""
+    import fcntl
+    import os
+    import pty
+    import struct
+    import termios
+
+    main, child = pty.openpty()
+    fcntl.ioctl(child, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "ikviewer", *map(str, args)],
+        stdin=subprocess.DEVNULL,
+        stdout=child,
+        stderr=child,
+    )
+    os.close(child)
+    out = b""
+    while True:
+        try:
+            data = os.read(main, 65536)
+        except OSError:  # the child closed its side
+            break
+        if not data:
+            break
+        out += data
+    os.close(main)
+    return proc.wait(timeout=timeout), out.decode("utf-8", "replace")
+
+
 def run_in_window(app, test) -> dict:
     """Run ``test(app, ctx, out)`` in the app's real window (ImGui Test Engine); returns
     what it recorded in ``out``."""

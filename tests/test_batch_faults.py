@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 from helpers import run_ikviewer as run
+from helpers import run_ikviewer_on_a_terminal
 
 import ikviewer as ik
 from ikviewer.batch_pool import run_tasks
@@ -47,6 +48,14 @@ def test_progress_in_a_log_is_one_line_per_take_and_a_summary(tmp_path, data_fil
     assert len(lines) == 2 and lines[0].startswith("[1/2] ") and lines[1].startswith("[2/2] ")
     assert all(ln.endswith(": 120 frames") for ln in lines)
     assert proc.stdout.startswith("cleaned 2 clips (240 frames) in ")
+
+
+def test_a_terminal_shows_a_progress_bar(tmp_path, data_file):
+    _take(tmp_path / "in", data_file)
+    rc, text = run_ikviewer_on_a_terminal(
+        "batch", tmp_path / "in", "--cleanup-feet", "--out", tmp_path / "out"
+    )
+    assert rc == 0 and "1/1 [" in text and "frames/s]" in text and "[1/1] " not in text
 
 
 def test_one_clip_is_one_clip(tmp_path, data_file):

@@ -7,6 +7,7 @@ import json
 
 import numpy as np
 import pytest
+from helpers import run_ikviewer_on_a_terminal
 
 from ikviewer.cli import main
 from ikviewer.render.video import count_frames, sample_frames
@@ -50,6 +51,16 @@ def test_effectors_are_solved_on_every_frame(data_file, tmp_path):
     assert main(["render", *common, "--video", str(solved), "--effectors", str(effectors)]) == 0
     a, b = _frames(plain), _frames(solved)
     assert len(a) == len(b) == 4 and np.abs(a[0].astype(int) - b[0].astype(int)).max() > 40
+
+
+def test_a_terminal_shows_a_progress_bar(data_file, tmp_path):
+    out = tmp_path / "walk.mp4"
+    rc, text = run_ikviewer_on_a_terminal(
+        "render", data_file("01.asf"), data_file("01_01.amc"), "--video", out,
+        "--frames", "0-99", "--size", "96x64",
+    )  # fmt: skip
+    assert rc == 0 and "100/100" in text and "frame/s" in text and "\r" in text
+    assert count_frames(out) == 100
 
 
 def test_sampled_frames_follow_the_clock():

@@ -29,6 +29,7 @@ class _FirstNumbaImport:
             return None
         uninstall()
         import importlib.util
+
         spec = importlib.util.find_spec(name)
         if spec is None or spec.loader is None or not hasattr(spec.loader, "exec_module"):
             return spec
