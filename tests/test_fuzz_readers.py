@@ -99,12 +99,13 @@ ASF_TEXTS, AMC_PAIRS = _base_texts()
 
 
 @st.composite
-def mutants(draw, text: str) -> str:
-    """``text`` with 1-4 edits: insert, overwrite or delete a piece; repeat or drop a line."""
+def mutants(draw, text: str, pieces: list[str] = PIECES) -> str:
+    """``text`` with 1-4 edits: insert, overwrite or delete a piece (of ``pieces``, or up to
+    3 random characters); repeat or drop a line."""
     for _ in range(draw(st.integers(1, 4))):
         kind = draw(st.sampled_from(["insert", "overwrite", "delete", "line", "cut"]))
         pos = draw(st.integers(0, max(len(text) - 1, 0)))
-        piece = draw(st.sampled_from(PIECES) | st.text(max_size=3))
+        piece = draw(st.sampled_from(pieces) | st.text(max_size=3))
         if kind == "insert":
             text = text[:pos] + piece + text[pos:]
         elif kind == "overwrite":

@@ -248,12 +248,13 @@ def iteration_budget(text: str) -> int:
     return n
 
 
-#: output files per command: (argument, its option name, required suffixes or None)
+#: output files per command: (argument, its option name, required suffixes or None)...
 OUTPUTS = {
-    "render": ("out", "--out", (".png",)),
-    "view": ("screenshot", "--screenshot", (".png",)),
-    "solve": ("out", "--out", None),
-    "convert": ("output", "OUT", None),
+    "render": [("out", "--out", (".png",))],
+    "view": [("screenshot", "--screenshot", (".png",)), ("save_pose", "--save-pose", None)],
+    "solve": [("out", "--out", None)],
+    "convert": [("output", "OUT", None)],
+    "edit": [("out", "--out", None), ("report", "--report", None)],
 }
 
 
@@ -275,9 +276,10 @@ def check_output(path: str, option: str, suffixes: tuple[str, ...] | None = None
 
 
 def _check_outputs(args) -> None:
-    spec = OUTPUTS.get(getattr(args, "command", None) or "")
-    if spec and getattr(args, spec[0], None):
-        check_output(getattr(args, spec[0]), spec[1], spec[2])
+    """Every output path of the command checked before any work (``check_output``)."""
+    for name, option, suffixes in OUTPUTS.get(getattr(args, "command", None) or "", []):
+        if getattr(args, name, None):
+            check_output(getattr(args, name), option, suffixes)
 
 
 class _UsageError(IkViewerError):
@@ -291,6 +293,21 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str):
         command = self.prog.partition(" ")[2]  # "" for the top level
         raise _UsageError(f"{command}: {message}" if command else message)
+
+    def _parse_optional(self, arg_string):
+        """A word that Python's ``float`` reads (``-1e-3``, ``-2E1``, ``-inf``) is a value,
+        never an option: argparse alone takes only ``-1`` and ``-1.5`` as numbers."""
+        if arg_string[:1] == "-" and _is_float(arg_string):
+            return None
+        return super()._parse_optional(arg_string)
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 # ----- parser -------------------------------------------------------------------------

@@ -57,22 +57,29 @@ def add_parsers(sub) -> None:
 
 # ----- edit ---------------------------------------------------------------------------
 def contact_thresholds(specs: list[str] | None):
-    """``--contact NAME=VALUE``... as a ContactThresholds (defaults for the rest)."""
+    """``--contact NAME=VALUE``... as a ContactThresholds (defaults for the rest); each
+    NAME at most once, each VALUE a plain finite decimal number."""
     import dataclasses
 
     from .core.clip import ContactThresholds
+    from .core.lexer import finite_float
 
     names = [f.name for f in dataclasses.fields(ContactThresholds)]
-    changes = {}
+    changes: dict[str, float] = {}
     for spec in specs or ():
-        name, sep, value = spec.partition("=")
-        if not sep or name.strip() not in names:
+        name, sep, value = (part.strip() for part in spec.partition("="))
+        if not sep or name not in names:
             raise InputError(f"--contact: expected NAME=VALUE with NAME one of {', '.join(names)}")
-        try:
-            changes[name.strip()] = float(value)
-        except ValueError:
-            raise InputError(f"--contact {name}: expected a number, found {value!r}") from None
-    return ContactThresholds(**changes)
+        if name in changes:
+            raise InputError(f"--contact {name}: given twice")
+        number = finite_float(value)
+        if number is None:
+            raise InputError(f"--contact {name}: expected a number, found {value[:40]!r}")
+        changes[name] = number
+    try:
+        return ContactThresholds(**changes)
+    except InputError as exc:
+        raise InputError(f"--contact: {exc}") from None
 
 
 def _feet(sk, spec: str | None) -> tuple[str, ...]:
@@ -111,18 +118,6 @@ def edit_clip(sk, mo, cleanup: bool, feet, constraints=(), thresholds=None):
     return edit.values, contacts, cons, before_s, after_s, seconds
 
 
-def _check_frames(constraints, n_frames: int, path: str) -> None:
-    from .errors import ConstraintsError
-
-    for i, c in enumerate(constraints):
-        if c.start >= n_frames:
-            raise ConstraintsError(
-                f"constraints[{i}].frames: first frame {c.start} is past the motion's last "
-                f"frame {n_frames - 1}",
-                path,
-            )
-
-
 def max_rotation_step_deg(sk, values) -> float:
     """Largest frame-to-frame change of any rotation dof, degrees."""
     import numpy as np
@@ -135,23 +130,28 @@ def max_rotation_step_deg(sk, values) -> float:
 
 def cmd_edit(args) -> int:
     from .core.clip import constraints_path, load_constraints, save_constraints
+    from .core.clip.jsonio import check_frames
     from .core.formats import load_files, save_motion_file
     from .core.skeleton import Motion
 
+    if not args.cleanup_feet and not args.constraints:
+        raise InputError("edit: nothing to do; give --cleanup-feet and/or --constraints")
+    thresholds = contact_thresholds(args.contact)
     sk, mo = load_files(args.skeleton, args.motion)
     if mo is None:
         raise InputError(f"edit: {args.skeleton} has no frames: give its motion (AMC or BVH)")
     feet = _feet(sk, args.feet)
     if args.cleanup_feet and not feet:
-        raise InputError("this skeleton has none of lfoot, ltoes, rfoot, rtoes: give --feet")
-    if not args.cleanup_feet and not args.constraints:
-        raise InputError("edit: nothing to do; give --cleanup-feet and/or --constraints")
+        raise InputError(
+            f"{args.skeleton}: the skeleton has none of lfoot, ltoes, rfoot, rtoes: give --feet "
+            "with its foot and toe bones, e.g. --feet LeftFoot,RightFoot"
+        )
     cons = []
     if args.constraints:
         cons = load_constraints(args.constraints, sk)
-        _check_frames(cons, mo.n_frames, args.constraints)
+        check_frames(cons, mo.n_frames, args.constraints)
     values, contacts, used, before, after, seconds = edit_clip(
-        sk, mo, args.cleanup_feet, feet, cons, contact_thresholds(args.contact)
+        sk, mo, args.cleanup_feet, feet, cons, thresholds
     )
     out = Motion(sk, values, mo.frame_numbers, mo.frame_rate, mo.angle_unit)
     save_motion_file(out, args.out)
@@ -227,7 +227,10 @@ def _clean_one(task: tuple) -> tuple[str, int, str | None]:
         mo = load_motion(amc, sk)
         feet = default_feet(sk)
         if not feet:
-            raise InputError("the skeleton has none of lfoot, ltoes, rfoot, rtoes")
+            raise InputError(
+                f"{asf}: the skeleton has none of lfoot, ltoes, rfoot, rtoes (batch cleans "
+                "only those; name other feet with edit --feet)"
+            )
         values = edit_clip(sk, mo, True, feet, thresholds=thresholds)[0]
         Path(out).parent.mkdir(parents=True, exist_ok=True)
         save_motion(Motion(sk, values, mo.frame_numbers, mo.frame_rate, mo.angle_unit), out)

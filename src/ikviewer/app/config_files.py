@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import errno
 import os
-import stat
 from pathlib import Path
+
+from ..core.lexer import read_bytes
 
 #: the largest settings.json read (the real one is a few hundred bytes)
 MAX_SETTINGS_BYTES = 64 * 1024
@@ -28,34 +29,25 @@ class BadConfig(Exception):
 def read_small_text(path: Path, limit: int) -> str | None:
     """The text of ``path`` (UTF-8), or None when there is no such file. Raises
     BadConfig for anything else than a regular file of at most ``limit`` bytes, never
-    blocking (a FIFO is opened non-blocking and refused)."""
+    blocking (the package's one reader, ``core.lexer.read_bytes``)."""
     try:
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+        data = read_bytes(path, limit)
     except FileNotFoundError:
         return None
-    except IsADirectoryError:
-        raise BadConfig("is a folder") from None
     except OSError as exc:
         if exc.errno == errno.ENOENT:
             return None
-        raise BadConfig(f"cannot be read ({exc.strerror or exc})") from None
-    try:
-        st = os.fstat(fd)
-        if stat.S_ISDIR(st.st_mode):
-            raise BadConfig("is a folder")
-        if not stat.S_ISREG(st.st_mode):
-            raise BadConfig("is not a regular file")
-        data = os.read(fd, limit + 1)
-    except OSError as exc:
-        raise BadConfig(f"cannot be read ({exc.strerror or exc})") from None
-    finally:
-        os.close(fd)
-    if len(data) > limit:
-        raise BadConfig(f"is larger than {limit // 1024} kB")
+        why = _WHY.get(exc.errno) or (
+            f"is {exc.strerror}" if exc.errno == errno.EFBIG else f"cannot be read ({exc})"
+        )
+        raise BadConfig(why) from None
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError:
         raise BadConfig("is not UTF-8 text") from None
+
+
+_WHY = {errno.EISDIR: "is a folder", errno.EINVAL: "is not a regular file"}
 
 
 def set_aside(path: Path, why: str) -> str:

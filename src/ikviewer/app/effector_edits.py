@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import IkViewerError
 from .effector_solve import frame_fk, sync_target
 from .effectors import feet, followed, hands, moved, set_specs, spec_at, turned
 
@@ -224,8 +225,8 @@ def save_set(state, path=None) -> bool:
         return False
     try:
         effector_file.save(state.effectors, state.skeleton, path)
-    except OSError as exc:
-        state.report_error(f"{path}: cannot save the effectors: {exc}")
+    except (OSError, IkViewerError) as exc:  # the old file is kept
+        state.report_error(f"cannot save the effectors: {exc}")
         return False
     state.notice = f"saved the effectors to {path}"
     return True

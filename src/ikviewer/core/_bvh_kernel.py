@@ -144,20 +144,30 @@ def _compose(w, sig, exp10, hi, lo, pow10):
 
 
 @nb.njit(cache=True)
-def scan_numbers(buf, out, hard):
-    """Read the numbers of ``buf`` (uint8) into ``out`` (float64, capacity N).
+def scan_numbers(buf, out, hard, width=0):
+    """Read the numbers of ``buf`` (uint8) into ``out`` (float64, capacity N), ``width``
+    numbers on each line that is not blank (LF, CR or CRLF line ends, as ``str.splitlines``;
+    ``width`` 0: any number per line).
 
     ``hard`` (N, 2) int64 receives (index, byte start) of tokens left for ``float()``.
     Returns (count, hard count, status): status 0 ok, 1 too many numbers for ``out``,
-    2 a token that is not a number (count = its index)."""
+    2 a token that is not a number (count = its index), 3 a line without ``width``
+    numbers."""
     n = buf.shape[0]
     pos = 0
     k = 0
     nh = 0
+    on_line = 0
     while True:
         while pos < n and _is_space(buf[pos]):
+            if buf[pos] == 10 or buf[pos] == 13:
+                if on_line != 0 and on_line != width and width > 0:
+                    return k, nh, 3
+                on_line = 0
             pos += 1
         if pos >= n:
+            if on_line != 0 and on_line != width and width > 0:
+                return k, nh, 3
             return k, nh, 0
         start = pos
         if k >= out.shape[0]:
@@ -171,3 +181,4 @@ def scan_numbers(buf, out, hard):
             nh += 1
         out[k] = v
         k += 1
+        on_line += 1

@@ -24,8 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import BvhError
+from .lexer import finite_float as _finite
 from .lexer import read_text
-from .skeleton import Motion, Skeleton
+from .skeleton import FRAME_RATE_RANGE, Motion, Skeleton
 
 _CHANNELS = {
     f"{axis}{kind}": f"{'r' if kind == 'rotation' else 't'}{axis.lower()}"
@@ -34,7 +35,11 @@ _CHANNELS = {
 }
 _MAX_EMPTY_FRAMES = 100_000
 _MOTION = re.compile(r"^[ \t]*MOTION\b", re.MULTILINE | re.IGNORECASE)
-_MAX_DEPTH = 300  # the readers recurse per level
+#: the largest OFFSET coordinate read (the IK bound on coordinates): a skeleton within it
+#: has finite lengths, heights and positions
+MAX_OFFSET = 1e12
+#: the most frames a BVH may declare (10 hours at 2,778 Hz)
+MAX_FRAMES = 100_000_000
 _CHANNEL_LIST = "Xposition Yposition Zposition Xrotation Yrotation Zrotation"
 
 
@@ -47,6 +52,7 @@ class _Joint:
     channels: list[str] = field(default_factory=list)
     children: list[int] = field(default_factory=list)
     end_site: np.ndarray | None = None
+    seen: set[str] = field(default_factory=set)  # OFFSET, CHANNELS: each at most once
 
 
 class _Hierarchy:
@@ -98,7 +104,11 @@ class _Hierarchy:
             line, tok = self.take(f"{count} numbers after {what}")
             v = _finite(tok)
             if v is None:
-                raise self.error(line, f"{what}: expected a finite number, found {tok!r}")
+                raise self.error(line, f"{what}: expected a finite number, found {tok[:40]!r}")
+            if abs(v) > MAX_OFFSET:
+                raise self.error(
+                    line, f"{what}: expected a number within +-{MAX_OFFSET:g}, found {tok!r}"
+                )
             out[k] = v
         return out
 
@@ -119,42 +129,48 @@ class _Hierarchy:
             )
         return "_".join(parts)
 
-    def parse_joint(self, line: int, parent: int, depth: int = 0) -> int:
-        if depth > _MAX_DEPTH:
-            raise self.error(line, f"expected joints nested at most {_MAX_DEPTH} deep, found more")
+    def begin_joint(self, line: int, parent: int) -> int:
+        """Read a joint's name and its ``{``; returns its index."""
         name = self.joint_name(line)
-        j = _Joint(name=name, line=line, parent=parent)
-        self.joints.append(j)
-        index = len(self.joints) - 1
+        self.joints.append(_Joint(name=name, line=line, parent=parent))
         self.expect("{", f"'{{' after joint {name!r}")
-        seen_offset = seen_channels = False
-        while True:
-            ln, tok = self.take(f"'}}' closing joint {name!r} (begun at line {line})")
+        return len(self.joints) - 1
+
+    def parse_root(self, line: int) -> None:
+        """The root joint and every joint below it, without recursion (any depth)."""
+        open_joints = [self.begin_joint(line, -1)]
+        while open_joints:
+            index = open_joints[-1]
+            j = self.joints[index]
+            ln, tok = self.take(f"'}}' closing joint {j.name!r} (begun at line {j.line})")
             key = tok.upper()
             if key == "}":
-                break
-            if key == "OFFSET" and not seen_offset:
-                j.offset, seen_offset = self.numbers(3, "OFFSET"), True
-            elif key == "CHANNELS" and not seen_channels:
-                j.channels, seen_channels = self.parse_channels(ln), True
+                if "OFFSET" not in j.seen:
+                    raise self.error(j.line, f"joint {j.name!r}: expected an OFFSET, found none")
+                open_joints.pop()
+            elif key == "OFFSET" and key not in j.seen:
+                j.offset = self.numbers(3, "OFFSET")
+                j.seen.add(key)
+            elif key == "CHANNELS" and key not in j.seen:
+                j.channels = self.parse_channels(ln)
+                j.seen.add(key)
             elif key == "JOINT":
-                j.children.append(self.parse_joint(ln, index, depth + 1))
+                child = self.begin_joint(ln, index)
+                j.children.append(child)
+                open_joints.append(child)
             elif key == "END":
                 self.expect("Site", "'Site' after 'End'")
                 self.parse_end_site(ln, j)
             else:
                 raise self.error(
                     ln,
-                    f"joint {name!r}: expected OFFSET, CHANNELS, JOINT, End Site or '}}', "
+                    f"joint {j.name!r}: expected OFFSET, CHANNELS, JOINT, End Site or '}}', "
                     f"found {tok!r}" + (" (given twice)" if key in ("OFFSET", "CHANNELS") else ""),
                 )
-        if not seen_offset:
-            raise self.error(line, f"joint {name!r}: expected an OFFSET, found none")
-        return index
 
     def parse_channels(self, line: int) -> list[str]:
         ln, tok = self.take("a channel count after CHANNELS")
-        if not (tok.isascii() and tok.isdigit()) or int(tok) > 6:
+        if not (tok.isascii() and tok.isdigit()) or len(tok) > 2 or int(tok) > 6:
             raise self.error(ln, f"CHANNELS: expected a count from 0 to 6, found {tok!r}")
         out: list[str] = []
         for _ in range(int(tok)):
@@ -175,16 +191,6 @@ class _Hierarchy:
         if j.end_site is not None:
             raise self.error(line, f"joint {j.name!r}: expected one End Site, found two")
         j.end_site = site
-
-
-def _finite(tok: str) -> float | None:
-    if not tok.isascii() or "_" in tok:  # float() also takes 1_000 and other digits
-        return None
-    try:
-        v = float(tok)
-    except ValueError:
-        return None
-    return v if math.isfinite(v) else None
 
 
 # ----- building the skeleton ------------------------------------------------------------
@@ -209,7 +215,6 @@ def _bones(joints: list[_Joint], warn) -> list[_Bone]:
     """Bones in BVH file order (parent before child), connectors before their child."""
     taken = {j.name.lower() for j in joints}
     bones: list[_Bone] = []
-    bone_of: dict[int, int] = {}
 
     def segment(j: _Joint) -> tuple[np.ndarray, bool]:
         """(rest vector of joint j's bone, children attach at its end directly)."""
@@ -225,22 +230,19 @@ def _bones(joints: list[_Joint], warn) -> list[_Bone]:
             return points[0].copy(), True
         return np.zeros(3), False
 
-    def visit(ji: int, parent_bone: int) -> None:
+    # depth-first without recursion (any depth): (joint, its parent bone, via a connector)
+    stack: list[tuple[int, int, bool]] = [(0, -1, False)]
+    while stack:
+        ji, parent_bone, connector = stack.pop()
         j = joints[ji]
+        if connector:
+            name = _unique(f"{joints[j.parent].name}_{j.name}", taken)
+            bones.append(_Bone(name, parent_bone, j.offset.copy(), -1))
+            parent_bone = len(bones) - 1
         vec, direct = segment(j) if ji else (np.zeros(3), False)
         bones.append(_Bone(j.name, parent_bone, vec, ji))
         me = len(bones) - 1
-        bone_of[ji] = me
-        for c in j.children:
-            off = joints[c].offset
-            if direct or not off.any():
-                visit(c, me)
-            else:
-                name = _unique(f"{j.name}_{joints[c].name}", taken)
-                bones.append(_Bone(name, me, off.copy(), -1))
-                visit(c, len(bones) - 1)
-
-    visit(0, -1)
+        stack.extend((c, me, not direct and joints[c].offset.any()) for c in reversed(j.children))
     return bones
 
 
@@ -336,9 +338,10 @@ def _split(text: str) -> tuple[list[str], str]:
     return lines, text[pos:]
 
 
-def _motion_values(body: str, first_line: int, n_frames, n_ch, path, frames_line) -> np.ndarray:
+def _motion_values(body: str, first_line: int, n_frames, n_ch, path, frames_line, fast=True):
     """(n_frames, n_ch) float64 from the frame lines ``body``, whose first line is line
-    ``first_line + 1`` of the file."""
+    ``first_line + 1`` of the file: by the compiled scanner where it reads every value
+    (``fast``), else by the careful reader; both take the same grammar."""
     if n_ch == 0:
         if n_frames > _MAX_EMPTY_FRAMES or body.strip():
             raise BvhError(
@@ -349,13 +352,13 @@ def _motion_values(body: str, first_line: int, n_frames, n_ch, path, frames_line
             )
         return np.zeros((n_frames, 0))
     total = n_frames * n_ch
-    if total <= len(body) // 2 + 1:
+    if fast and total <= len(body) // 2 + 1:
         from ._bvh_kernel import scan_numbers  # numba: loaded on the first BVH with frames
 
         buf = np.frombuffer(body.encode("latin-1", "replace"), dtype=np.uint8)
         out = np.empty(total)
         hard = np.empty((total, 2), dtype=np.int64)
-        count, n_hard, status = scan_numbers(buf, out, hard)
+        count, n_hard, status = scan_numbers(buf, out, hard, n_ch)
         if status == 0 and count == total:
             values = [_finite(body[start:].split(None, 1)[0]) for start in hard[:n_hard, 1]]
             if None not in values:
@@ -399,6 +402,13 @@ def _careful_values(lines, first_line, n_frames, n_ch, path, frames_line) -> np.
     )
 
 
+def rate_of_frame_time(dt: float) -> float:
+    """The frame rate of a ``Frame Time`` of ``dt`` > 0 seconds: ``1 / dt``, rounded to a
+    whole number when within 1e-9 of one."""
+    rate = 1.0 / dt
+    return float(round(rate)) if abs(rate - round(rate)) < 1e-9 * rate else rate
+
+
 def _frames(lines, motion_index, path) -> tuple[int, float, int, int, list[str]]:
     """(frame count, frame rate, index after the header, line of Frames:, warnings)."""
     warnings: list[str] = []
@@ -411,28 +421,39 @@ def _frames(lines, motion_index, path) -> tuple[int, float, int, int, list[str]]
             f"expected MOTION alone on its line, found {' '.join(extra)!r}", path, motion_index + 1
         )
     tok, i = _header_value(lines, motion_index + 1, "Frames", path)
-    if not (tok.isascii() and tok.isdigit()):
-        raise BvhError(f"Frames: expected a whole number, found {tok!r}", path, i + 1)
+    if not (tok.isascii() and tok.isdigit()) or len(tok) > 12 or int(tok) > MAX_FRAMES:
+        raise BvhError(
+            f"Frames: expected a whole number from 0 to {MAX_FRAMES:,}, found {tok[:40]!r}",
+            path,
+            i + 1,
+        )
     n_frames, frames_line = int(tok), i + 1
     tok, i = _header_value(lines, i + 1, "Frame Time", path)
     dt = _finite(tok)
-    if dt is None or dt < 0:
-        raise BvhError(f"Frame Time: expected a number of seconds > 0, found {tok!r}", path, i + 1)
+    lo, hi = FRAME_RATE_RANGE
     if dt == 0:
         warnings.append(f"{where}:{i + 1}: Frame Time 0: frame rate set to 120")
         rate = 120.0
+    elif dt is None or not 1.0 / hi <= dt <= 1.0 / lo:
+        raise BvhError(
+            f"Frame Time: expected seconds from {1.0 / hi:g} to {1.0 / lo:g} (or 0), "
+            f"found {tok[:40]!r}",
+            path,
+            i + 1,
+        )
     else:
-        rate = 1.0 / dt
-        if abs(rate - round(rate)) < 1e-9 * rate:
-            rate = float(round(rate))
+        rate = rate_of_frame_time(dt)
     return n_frames, rate, i + 1, frames_line, warnings
 
 
-def parse_bvh(text: str, path: str | Path | None = None) -> tuple[Skeleton, Motion | None]:
+def parse_bvh(
+    text: str, path: str | Path | None = None, fast: bool = True
+) -> tuple[Skeleton, Motion | None]:
     """Parse BVH text into ``(skeleton, motion)``; motion is None when ``Frames: 0``.
 
     Rotations become radians; positions stay in the file's units. ``path`` only names the
-    source in errors and warnings. Raises :class:`BvhError` (``file:line: expected ...,
+    source in errors and warnings; ``fast=False`` reads the frames without the compiled
+    scanner (same result, for tests). Raises :class:`BvhError` (``file:line: expected ...,
     found ...``) on bad input, and no other exception.
     """
     where = str(path) if path is not None else None
@@ -448,7 +469,7 @@ def parse_bvh(text: str, path: str | Path | None = None) -> tuple[Skeleton, Moti
         raise BvhError(f"expected HIERARCHY alone on its line, found {tail[0]!r}", where, first + 1)
     motion_index = reader.tokenize(first + 1)
     line = reader.expect("ROOT", "ROOT")
-    reader.parse_joint(line, -1)
+    reader.parse_root(line)
     ln, tok = reader.peek()
     if tok.upper() != "MOTION":
         raise BvhError(
@@ -467,7 +488,7 @@ def parse_bvh(text: str, path: str | Path | None = None) -> tuple[Skeleton, Moti
     n_ch = sum(len(j.channels) for j in joints)
     extra = lines[first_data:]
     body = "\n".join(extra) + "\n" + rest if extra else rest
-    raw = _motion_values(body, first_data, n_frames, n_ch, where, frames_line)
+    raw = _motion_values(body, first_data, n_frames, n_ch, where, frames_line, fast)
     if n_frames == 0:
         return sk, None
     # every dof is one channel: gather the columns into pose order, degrees to radians

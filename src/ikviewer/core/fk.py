@@ -61,7 +61,7 @@ def forward_kinematics(skeleton: Skeleton, pose) -> FKResult:
     else:
         values = np.ascontiguousarray(skeleton.check_pose(pose))
     single = values.ndim == 1
-    v2 = values.reshape(-1, n)
+    v2 = values.reshape(1 if single else values.shape[0], n)  # -1 is ambiguous for n = 0
     nf, b = v2.shape[0], skeleton.n_bones
     rot = np.empty((nf, b, 3, 3))
     pos = np.empty((nf, b, 2, 3))

@@ -19,8 +19,10 @@ _SEPARATORS = str.maketrans({",": " ", "(": " ", ")": " "})
 
 
 def read_bytes(path: str | Path, limit: int = MAX_FILE_BYTES) -> bytes:
-    """The bytes of a regular file of at most ``limit`` bytes. A FIFO, a device, a folder
-    or a larger file raises OSError saying so, without blocking or reading it."""
+    """The bytes of a regular file of at most ``limit`` bytes: the one reader of every file
+    the package reads (skeletons, motions, BVH, constraints, effector sets, settings). A
+    FIFO, a device, a folder or a larger file raises OSError saying so, at once, without
+    blocking or reading it (FileNotFoundError for a missing file)."""
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
     except IsADirectoryError:
@@ -32,17 +34,22 @@ def read_bytes(path: str | Path, limit: int = MAX_FILE_BYTES) -> bytes:
         if not stat.S_ISREG(st.st_mode):
             raise OSError(errno.EINVAL, "not a regular file (a FIFO, socket or device)")
         if st.st_size > limit:
-            raise OSError(errno.EFBIG, f"larger than {limit >> 20} MiB, the readers' limit")
+            raise OSError(errno.EFBIG, f"larger than {size_text(limit)}, the limit for it")
         chunks = []
         total = 0
-        while chunk := os.read(fd, 1 << 22):
+        while chunk := os.read(fd, min(1 << 22, limit + 1)):
             total += len(chunk)
             if total > limit:  # grew while read
-                raise OSError(errno.EFBIG, f"larger than {limit >> 20} MiB, the readers' limit")
+                raise OSError(errno.EFBIG, f"larger than {size_text(limit)}, the limit for it")
             chunks.append(chunk)
         return b"".join(chunks)
     finally:
         os.close(fd)
+
+
+def size_text(n: int) -> str:
+    """``n`` bytes as ``512 MiB`` or ``64 kB`` (for messages)."""
+    return f"{n >> 20} MiB" if n >= 1 << 20 else f"{n >> 10} kB"
 
 
 def read_text(path: str | Path) -> str:
@@ -76,3 +83,15 @@ def parse_float(token: str) -> float | None:
     if math.isnan(v):
         return None
     return v
+
+
+def finite_float(token: str) -> float | None:
+    """The finite float of an ASCII decimal token, None for anything else (``float`` also
+    takes ``1_000``, other scripts' digits, ``inf`` and ``nan``: refused here)."""
+    if not token.isascii() or "_" in token:
+        return None
+    try:
+        v = float(token)
+    except ValueError:
+        return None
+    return v if math.isfinite(v) else None

@@ -19,6 +19,18 @@ from .rotations import axis_frame
 DOF_KINDS = ("rx", "ry", "rz", "tx", "ty", "tz", "l")
 DOF_CODE = {name: i for i, name in enumerate(DOF_KINDS)}
 ROTATION_DOFS = frozenset(("rx", "ry", "rz"))
+#: the frame rates a motion may have, frames per second (BVH Frame Time: their inverses)
+FRAME_RATE_RANGE = (1e-3, 1e6)
+
+
+def check_frame_rate(rate, what: str = "frame rate") -> float:
+    """``rate`` as a float when it lies in :data:`FRAME_RATE_RANGE`, else InputError."""
+    lo, hi = FRAME_RATE_RANGE
+    if isinstance(rate, bool) or not isinstance(rate, int | float | np.floating | np.integer):
+        raise InputError(f"{what} must be a number of frames per second, got {rate!r}")
+    if not lo <= rate <= hi:
+        raise InputError(f"{what} must be from {lo:g} to {hi:g} frames per second, got {rate!r}")
+    return float(rate)
 
 
 @dataclass(eq=False)
@@ -231,8 +243,7 @@ class Motion:
         if self.frame_numbers is None:
             self.frame_numbers = np.arange(1, v.shape[0] + 1, dtype=np.int64)
         self.frame_numbers = np.asarray(self.frame_numbers, dtype=np.int64).reshape(v.shape[0])
-        if not (np.isfinite(self.frame_rate) and self.frame_rate > 0):
-            raise InputError(f"frame rate must be a positive number, got {self.frame_rate}")
+        self.frame_rate = check_frame_rate(self.frame_rate)
 
     @property
     def n_frames(self) -> int:

@@ -17,6 +17,8 @@ import numpy as np
 
 from ...errors import ConstraintsError, InputError
 from ..files import write_atomic
+from ..ik import MAX_COORDINATE
+from ..lexer import read_bytes
 from ..rotations import euler_matrix
 from ..skeleton import Skeleton
 from .constraints import HOLDS, KINDS, Constraint, Key
@@ -28,6 +30,15 @@ _FIELDS = {
     "orient", "keys", "offset",
 }  # fmt: skip
 _KEY_FIELDS = {"frame", "position", "orientation"}
+#: the largest constraints file read, bytes (a 100,000-key file is ~15 MB)
+MAX_BYTES = 16 * 1024 * 1024
+#: the most constraints a file may hold, and the most keys in all
+MAX_CONSTRAINTS = 5_000
+MAX_KEYS = 200_000
+#: the largest frame index or blend length read
+MAX_FRAME = 10**9
+#: the largest orientation angle read, degrees
+MAX_ANGLE_DEG = 1e6
 
 
 def constraints_path(motion_path: str | Path) -> Path:
@@ -90,9 +101,11 @@ def load_constraints(path: str | Path, skeleton: Skeleton | None = None) -> list
     """Read a constraints file; with ``skeleton``, every bone must be one of its bones."""
     where = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConstraintsError(f"cannot read: {exc}", where) from None
+        text = read_bytes(path, MAX_BYTES).decode("utf-8")
+    except OSError as exc:
+        raise ConstraintsError(f"cannot read: {exc.strerror or exc}", where) from None
+    except UnicodeDecodeError:
+        raise ConstraintsError("not UTF-8 text", where) from None
     return parse_constraints(text, skeleton, where)
 
 
@@ -116,6 +129,17 @@ def parse_constraints(text: str, skeleton: Skeleton | None = None, path: str | N
     items = doc.get("constraints")
     if not isinstance(items, list):
         raise ConstraintsError("constraints: expected a list", path)
+    if len(items) > MAX_CONSTRAINTS:
+        raise ConstraintsError(
+            f"constraints: {len(items):,} of them, more than the limit of {MAX_CONSTRAINTS:,}", path
+        )
+    keys = sum(
+        len(c["keys"]) for c in items if isinstance(c, dict) and isinstance(c.get("keys"), list)
+    )
+    if keys > MAX_KEYS:
+        raise ConstraintsError(
+            f"constraints: {keys:,} keys, more than the limit of {MAX_KEYS:,}", path
+        )
     return [_constraint(item, f"constraints[{i}]", skeleton, path) for i, item in enumerate(items)]
 
 
@@ -145,13 +169,15 @@ def _constraint(d, where: str, skeleton, path) -> Constraint:
     if not (isinstance(frames, list) and len(frames) == 2 and all(_is_int(f) for f in frames)):
         raise err("frames", f"expected [first, last] frame indices, found {frames!r}")
     start, end = frames
-    if start < 0 or end < start:
-        raise err("frames", f"expected 0 <= first <= last, found {frames!r}")
+    if start < 0 or end < start or end > MAX_FRAME:
+        raise err("frames", f"expected 0 <= first <= last <= {MAX_FRAME:,}, found {frames!r}")
     blends = []
     for name in ("blend_in", "blend_out"):
         v = d.get(name, 0)
-        if not _is_int(v) or v < 0:
-            raise err(name, f"expected a whole number of frames >= 0, found {v!r}")
+        if not _is_int(v) or not 0 <= v <= MAX_FRAME:
+            raise err(
+                name, f"expected a whole number of frames from 0 to {MAX_FRAME:,}, found {v!r}"
+            )
         blends.append(v)
     hold = d.get("hold", "fixed")
     if hold not in HOLDS:
@@ -191,8 +217,10 @@ def _keys(items, err) -> tuple[Key, ...]:
         if extra:
             raise err(f"{name}.{sorted(extra)[0]}", "unknown field")
         f = k.get("frame")
-        if not _is_int(f) or f < 0:
-            raise err(f"{name}.frame", f"expected a frame index >= 0, found {f!r}")
+        if not _is_int(f) or not 0 <= f <= MAX_FRAME:
+            raise err(
+                f"{name}.frame", f"expected a frame index from 0 to {MAX_FRAME:,}, found {f!r}"
+            )
         if f in seen:
             raise err(f"{name}.frame", f"a second key on frame {f}")
         seen.add(f)
@@ -208,14 +236,43 @@ def _is_int(v) -> bool:
     return isinstance(v, int) and not isinstance(v, bool)
 
 
-def _vec(v, err, field: str) -> np.ndarray:
+def _vec(v, err, field: str, bound: float = MAX_COORDINATE) -> np.ndarray:
     ok = isinstance(v, list) and len(v) == 3
     ok = ok and all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
-    if not ok or not all(math.isfinite(x) for x in v):
-        raise err(field, f"expected 3 finite numbers [x, y, z], found {v!r}")
+    if not ok or not all(abs(x) <= bound for x in v):  # also refuses NaN and huge ints
+        raise err(field, f"expected 3 finite numbers [x, y, z] within +-{bound:g}, found {v!r}")
     return np.array(v, dtype=np.float64)
 
 
 def _euler(v, err, field: str) -> np.ndarray:
-    a = _vec(v, err, field)
+    a = _vec(v, err, field, MAX_ANGLE_DEG)
     return euler_matrix("xyz", np.radians(a))
+
+
+def check_frames(constraints, n_frames: int, path: str | None = None) -> None:
+    """ConstraintsError naming the field unless every range and key of ``constraints``
+    lies within a motion of ``n_frames`` frames and no two constraints on one bone have
+    overlapping ranges (which of them would hold?)."""
+    last = n_frames - 1
+    spans: dict[str, list[tuple[int, int, int]]] = {}
+    for i, c in enumerate(constraints):
+        where = f"constraints[{i}]"
+        if c.end > last:
+            which = f"first frame {c.start}" if c.start > last else f"last frame {c.end}"
+            raise ConstraintsError(
+                f"{where}.frames: {which} is past the motion's last frame {last}", path
+            )
+        for k, key in enumerate(c.keys):
+            if key.frame > last:
+                raise ConstraintsError(
+                    f"{where}.keys[{k}].frame: {key.frame} is past the motion's last frame {last}",
+                    path,
+                )
+        for j, a, b in spans.get(c.bone.lower(), []):
+            if a <= c.end and c.start <= b:
+                raise ConstraintsError(
+                    f"{where}.frames: [{c.start}, {c.end}] overlaps constraints[{j}] "
+                    f"[{a}, {b}] on the same bone {c.bone!r}",
+                    path,
+                )
+        spans.setdefault(c.bone.lower(), []).append((i, c.start, c.end))
