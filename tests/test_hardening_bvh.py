@@ -11,18 +11,23 @@ keep_empty_joints=True``, reads back bit for bit. Bounded for CI by
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
 hypothesis = pytest.importorskip("hypothesis")
 from conftest import ASSETS_DIR, _find_data_dir  # noqa: E402
-from hypothesis import given  # noqa: E402
+from hypothesis import event, given, seed  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from test_fuzz_readers import FUZZ, PIECES, _check_skeleton, _located, mutants  # noqa: E402
 
 import ikviewer as ik  # noqa: E402
 from ikviewer import BvhError  # noqa: E402
 from ikviewer.core.bvh import MAX_OFFSET  # noqa: E402
+
+#: the seed of the fuzz run (IKVIEWER_FUZZ_SEED; a long run may take others)
+SEED = int(os.environ.get("IKVIEWER_FUZZ_SEED", "19"))
 
 BVH_PIECES = PIECES + [
     "{", "}", "JOINT", "End Site", "OFFSET", "CHANNELS", "Xrotation", "yposition", "MOTION",
@@ -85,12 +90,15 @@ def _round_trip(sk, mo):
 
 
 @FUZZ
+@seed(SEED)
 @given(text=bvh_mutants())
 def test_every_bvh_mutant_reads_alike_on_both_paths_and_round_trips_bit_for_bit(text):
     fast, careful = _read(text, True), _read(text, False)
     assert _key(fast) == _key(careful)
     if isinstance(fast, str):
+        event("refused: BvhError")
         return
+    event("read, then round trip")
     sk, mo = fast
     _check_skeleton(sk)
     assert np.isfinite(sk.height())

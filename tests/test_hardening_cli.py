@@ -249,3 +249,45 @@ def test_a_skeleton_without_feet_is_named_and_the_message_says_how_to_name_them(
     )
     status, err = _run(capsys, "edit", bvh, "--cleanup-feet", "--out", tmp_path / "x.bvh")
     assert status == 2 and str(bvh) in err and "--feet" in err, err
+
+
+def _api_loaders():
+    import ikviewer as ik
+    from ikviewer.core.retarget.bonemap import load_map
+    from ikviewer.core.robot_xml import parse_xml
+    from ikviewer.core.stl import load_stl
+
+    sk = ik.load_skeleton(ASF)
+    return {
+        "bone-map": lambda p: load_map(p, sk, sk),
+        "stl": load_stl,
+        "robot-xml": lambda p: parse_xml(Path(p)),
+    }
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("loader", ["bone-map", "stl", "robot-xml"])
+def test_the_other_loaders_use_the_one_reader_too(loader, kind, tmp_path):
+    from ikviewer.errors import IkViewerError
+
+    bad = _bad_file(tmp_path, kind, {"stl": ".stl", "robot-xml": ".xml"}.get(loader, ".json"))
+    with pytest.raises(IkViewerError, match=WHY[kind]):
+        _api_loaders()[loader](bad)
+
+
+@pytest.mark.parametrize("name", ["a#b", "a,b", "l(hand)", "Root"])
+def test_bvh_joint_names_the_asf_lexer_splits_are_written_so_they_read_back(name, tmp_path, capsys):
+    import numpy as np
+
+    import ikviewer as ik
+
+    bvh = tmp_path / "odd.bvh"
+    bvh.write_text(
+        "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n"
+        f" JOINT {name}\n {{\n  OFFSET 0 -1 0\n  CHANNELS 1 Xrotation\n  End Site\n  {{\n"
+        "   OFFSET 0 -1 0\n  }\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.01\n0 0 0 5\n0 0 0 7\n"
+    )
+    status, err = _run(capsys, "convert", bvh, tmp_path / "odd.amc")
+    assert status == 0, err
+    sk, mo = ik.load_files(tmp_path / "odd.asf", tmp_path / "odd.amc")
+    assert sk.n_bones == 3 and np.allclose(np.degrees(mo.values[:, -1]), [5, 7])

@@ -51,6 +51,10 @@ def write(path):
 from ikviewer.cli_clip import _write_json
 def write(path): _write_json(path, {"contacts": list(range(2000))})
 """,
+    "bone-map": """
+from ikviewer.core.retarget.bonemap import save_map
+def write(path): save_map({f"bone{k}": f"other{k}" for k in range(80)}, path, "a", "b")
+""",
     "png": """
 from ikviewer.render.offscreen import save_png
 img = np.random.default_rng(0).integers(0, 255, (64, 64, 3), dtype=np.uint8)

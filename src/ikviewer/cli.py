@@ -181,13 +181,22 @@ def cmd_convert(args) -> int:
         )
     elif dst.suffix.lower() == ".asf" or src.suffix.lower() == ".asf":
         from .core.asf import save_skeleton
-        from .core.formats import acclaim_skeleton
 
-        save_skeleton(acclaim_skeleton(sk), dst, _angle_unit(args))
+        save_skeleton(_acclaim(sk), dst, _angle_unit(args))
     else:
         _convert_to_amc(args, sk, mo, dst)
     print(f"wrote {dst}")
     return 0
+
+
+def _acclaim(sk):
+    """``acclaim_skeleton(sk)``, its renamings printed as warnings."""
+    from .core.formats import acclaim_skeleton
+
+    out = acclaim_skeleton(sk)
+    for w in out.warnings[len(sk.warnings) :]:
+        print(f"warning: {w}", file=sys.stderr)
+    return out
 
 
 def _angle_unit(args) -> str | None:
@@ -201,12 +210,12 @@ def _convert_to_amc(args, sk, mo, dst: Path) -> None:
 
     from .core.amc import save_motion
     from .core.asf import load_skeleton, save_skeleton
-    from .core.formats import acclaim_motion, acclaim_skeleton, is_bvh
+    from .core.formats import acclaim_motion, is_bvh
 
     if mo is None:
         raise InputError(f"convert: {args.input} has no frames to write as AMC")
     if is_bvh(args.input):
-        target = acclaim_skeleton(sk)
+        target = _acclaim(sk)
         if args.skeleton:
             given = load_skeleton(args.skeleton)
             if (

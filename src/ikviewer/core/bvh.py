@@ -118,6 +118,8 @@ class _Hierarchy:
             ln, tok = self.peek()
             if ln != line or not tok or tok == "{":
                 break
+            if tok == "}":  # a name with a brace would not read back as written
+                raise self.error(line, "expected a joint name without braces, found '}'")
             parts.append(tok)
             self.pos += 1
         if not parts:

@@ -83,22 +83,37 @@ def _load_robot_files(skeleton_path, motion_path, frame_rate) -> tuple[Skeleton,
 
 
 def acclaim_skeleton(skeleton: Skeleton) -> Skeleton:
-    """``skeleton`` with its root named ``root``, as ASF and AMC files need (a BVH root is
-    usually called ``Hips``); the same object when it already is. Another bone called
-    ``root`` becomes ``root_2`` (or ``root_3``...)."""
-    if skeleton.names[0] == "root":
-        return skeleton
-    taken = {n.lower() for n in skeleton.names[1:]}
-    names = list(skeleton.names)
-    for i in range(1, len(names)):
-        if names[i].lower() == "root":
-            k = 2
-            while f"root_{k}" in taken:
-                k += 1
-            names[i] = f"root_{k}"
-            taken.add(names[i])
+    """``skeleton`` with names that ASF and AMC files can hold: the root named ``root``
+    (a BVH root is usually called ``Hips``), and ``#``, ``,``, ``(`` and ``)`` (comment and
+    separators to the Acclaim lexer) in a name replaced by ``_``, with a warning. The same
+    object when nothing changes. A name taken already gets ``_2`` (or ``_3``...): another
+    bone called ``root`` becomes ``root_2``."""
+    names = [n.translate(_ACCLAIM_SAFE) for n in skeleton.names]
     names[0] = "root"
-    return replace(skeleton, names=tuple(names), warnings=list(skeleton.warnings))
+    if tuple(names) == skeleton.names:
+        return skeleton
+    warnings = list(skeleton.warnings)
+    renamed = [
+        i
+        for i in range(1, len(names))
+        if names[i].lower() == "root" or names[i] != skeleton.names[i]
+    ]
+    taken = {n.lower() for i, n in enumerate(names) if i not in renamed}
+    for i in renamed:
+        base, k = names[i], 1
+        while names[i].lower() in taken:
+            k += 1
+            names[i] = f"{base}_{k}"
+        taken.add(names[i].lower())
+        if skeleton.names[i].lower() != "root":
+            warnings.append(
+                f"bone {skeleton.names[i]!r} written as {names[i]!r}: an ASF name cannot hold "
+                "'#', ',', '(' or ')'"
+            )
+    return replace(skeleton, names=tuple(names), warnings=warnings)
+
+
+_ACCLAIM_SAFE = str.maketrans({c: "_" for c in "#,()"})
 
 
 def acclaim_motion(motion: Motion, skeleton: Skeleton) -> Motion:

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, RobotError
+from .lexer import read_bytes
 from .robot import Robot
 from .skeleton import Motion, Skeleton
 
@@ -100,14 +101,14 @@ def load_robot_motion(robot: Robot, path: str | Path, fps: float | None = None) 
     p = Path(path)
     try:
         if p.suffix.lower() == ".csv":
-            text = p.read_text(encoding="utf-8")
+            text = read_bytes(p).decode("utf-8")
             header = text.splitlines()[0].split(",") if text else []
             if [h.strip() for h in header] != csv_header(robot):
                 raise RobotError("the header row is not this robot's qpos columns", p, 1)
             qpos = np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1, ndmin=2)
             rate = 30.0 if fps is None else fps
         else:
-            with np.load(p, allow_pickle=False) as z:
+            with np.load(io.BytesIO(read_bytes(p)), allow_pickle=False) as z:
                 qpos = np.asarray(z["qpos"], dtype=np.float64)
                 rate = float(z["fps"]) if fps is None and "fps" in z else (fps or 30.0)
     except (OSError, ValueError, KeyError) as e:

@@ -15,6 +15,7 @@ from xml.parsers import expat
 import numpy as np
 
 from ..errors import RobotError
+from .lexer import read_bytes
 
 _LINES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _PATHS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -50,7 +51,7 @@ def parse_xml(path: Path, include: bool = False) -> ET.Element:
     """The root element of ``path``; with ``include``, MJCF ``<include file>`` elements
     are replaced by the included file's children (relative to ``path``'s folder)."""
     try:
-        data = path.read_bytes()
+        data = read_bytes(path)
     except OSError as e:
         raise RobotError(f"cannot read: {e.strerror or e}", path) from None
     root = _parse_text(data, path)

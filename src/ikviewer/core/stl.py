@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import RobotError
+from .lexer import read_bytes
 
 _VERTEX = re.compile(rb"vertex\s+(\S+)\s+(\S+)\s+(\S+)")
 
@@ -54,7 +55,7 @@ def _finite(tri: np.ndarray, path) -> np.ndarray:
 def load_stl(path: str | Path) -> np.ndarray:
     """(T, 3, 3) float32 triangles of an STL file; RobotError naming the file if bad."""
     try:
-        data = Path(path).read_bytes()
+        data = read_bytes(path)
     except OSError as e:
         raise RobotError(f"cannot read the mesh: {e.strerror or e}", path) from None
     return parse_stl(data, path)

@@ -117,6 +117,8 @@ def parse_constraints(text: str, skeleton: Skeleton | None = None, path: str | N
         raise ConstraintsError(f"not valid JSON: {exc.msg}", path, exc.lineno) from None
     except RecursionError:
         raise ConstraintsError("not valid JSON: nested too deeply", path) from None
+    except ValueError:  # an integer of more than 4,300 digits
+        raise ConstraintsError("not valid JSON: a number with too many digits", path) from None
     if not isinstance(doc, dict):
         raise ConstraintsError("expected a JSON object at the top", path)
     if doc.get("format") != FORMAT:

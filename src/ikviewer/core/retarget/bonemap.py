@@ -30,8 +30,13 @@ from importlib import resources
 from pathlib import Path
 
 from ...errors import InputError
+from ..files import write_atomic
+from ..lexer import read_bytes
 from ..skeleton import Skeleton
 from .topology import Limbs, find_limbs
+
+#: the largest bone map file read (a map of 300 bones is ~10 kB)
+MAX_MAP_BYTES = 1024 * 1024
 
 FORMAT = "ikviewer-bonemap"
 VERSION = 1
@@ -216,6 +221,8 @@ def parse_map(text: str, where: str = "<bone map>") -> dict[str, str]:
         doc = json.loads(text)
     except json.JSONDecodeError as e:
         raise InputError(f"{where}:{e.lineno}: not JSON: {e.msg}") from None
+    except (ValueError, RecursionError):  # 4,300-digit integers, deep nesting
+        raise InputError(f"{where}: not JSON that can be read") from None
     if isinstance(doc, dict) and "map" in doc:
         if doc.get("format", FORMAT) != FORMAT:
             raise InputError(f"{where}: format must be {FORMAT!r}, got {doc.get('format')!r}")
@@ -230,9 +237,9 @@ def parse_map(text: str, where: str = "<bone map>") -> dict[str, str]:
 def load_map(path: str | Path, source: Skeleton, target: Skeleton) -> dict[str, str]:
     """A bone map file read and checked against both skeletons (InputError)."""
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = read_bytes(path, MAX_MAP_BYTES).decode("utf-8")
     except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"{path}: cannot read the bone map: {e}") from None
+        raise InputError(f"{path}: cannot read the bone map: {e.strerror or e}") from None
     try:
         return check_map(source, target, parse_map(text, str(path)))
     except InputError as e:
@@ -247,8 +254,5 @@ def map_document(mapping: dict[str, str], source: str = "", target: str = "") ->
 
 
 def save_map(mapping: dict[str, str], path: str | Path, source: str = "", target: str = "") -> None:
-    """Write ``mapping`` as a bone-map JSON file (atomically: a temporary file renamed)."""
-    p = Path(path)
-    tmp = p.with_name(p.name + ".tmp")
-    tmp.write_text(json.dumps(map_document(mapping, source, target), indent=2) + "\n")
-    tmp.replace(p)
+    """Write ``mapping`` as a bone-map JSON file (atomically, the package's one writer)."""
+    write_atomic(path, json.dumps(map_document(mapping, source, target), indent=2) + "\n")
