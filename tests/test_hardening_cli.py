@@ -64,6 +64,9 @@ READS = {
     "edit-asf": (["edit", "BAD", AMC, "--cleanup-feet", "--out", "OUT/x.amc"], ".asf"),
     "edit-amc": (["edit", ASF, "BAD", "--cleanup-feet", "--out", "OUT/x.amc"], ".amc"),
     "edit-bvh": (["edit", "BAD", "--cleanup-feet", "--out", "OUT/x.bvh"], ".bvh"),
+    "render-asf": (["render", "BAD", "--out", "OUT/x.png"], ".asf"),
+    "render-amc": (["render", ASF, "BAD", "--out", "OUT/x.png"], ".amc"),
+    "render-bvh": (["render", "BAD", "--out", "OUT/x.png"], ".bvh"),
     "edit-constraints": (["edit", ASF, AMC, "--constraints", "BAD", "--out", "OUT/x.amc"], ".json"),
 }  # fmt: skip
 KINDS = ["fifo", "device", "huge", "folder"]

@@ -173,7 +173,7 @@ class _Hierarchy:
     def parse_channels(self, line: int) -> list[str]:
         ln, tok = self.take("a channel count after CHANNELS")
         if not (tok.isascii() and tok.isdigit()) or len(tok) > 2 or int(tok) > 6:
-            raise self.error(ln, f"CHANNELS: expected a count from 0 to 6, found {tok!r}")
+            raise self.error(ln, f"CHANNELS: expected a count from 0 to 6, found {tok[:40]!r}")
         out: list[str] = []
         for _ in range(int(tok)):
             ln, tok = self.take(f"{_CHANNEL_LIST.replace(' ', ', ')}")

@@ -100,7 +100,7 @@ def acclaim_skeleton(skeleton: Skeleton) -> Skeleton:
     ]
     taken = {n.lower() for i, n in enumerate(names) if i not in renamed}
     for i in renamed:
-        base, k = names[i], 1
+        base, k = ("root" if names[i].lower() == "root" else names[i]), 1
         while names[i].lower() in taken:
             k += 1
             names[i] = f"{base}_{k}"

@@ -29,11 +29,11 @@ _FIELDS = {
     "orient", "keys", "offset",
 }  # fmt: skip
 _KEY_FIELDS = {"frame", "position", "orientation"}
-#: the largest constraints file read, bytes (a 100,000-key file is ~15 MB)
+#: the largest constraints file read, bytes (100,000 keys as written are ~12 MB)
 MAX_BYTES = 16 * 1024 * 1024
 #: the most constraints a file may hold, and the most keys in all
 MAX_CONSTRAINTS = 5_000
-MAX_KEYS = 200_000
+MAX_KEYS = 100_000
 #: the largest frame index or blend length read
 MAX_FRAME = 10**9
 #: the largest orientation angle read, degrees
@@ -98,6 +98,7 @@ def load_constraints(path: str | Path, skeleton: Skeleton | None = None) -> list
 
 def parse_constraints(text: str, skeleton: Skeleton | None = None, path: str | None = None):
     """Constraints from JSON text; ``path`` only names the source in messages."""
+    _check_counts(text.count('"bone"'), text.count('"frame"'), path)  # before the parse
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -118,18 +119,25 @@ def parse_constraints(text: str, skeleton: Skeleton | None = None, path: str | N
     items = doc.get("constraints")
     if not isinstance(items, list):
         raise ConstraintsError("constraints: expected a list", path)
-    if len(items) > MAX_CONSTRAINTS:
-        raise ConstraintsError(
-            f"constraints: {len(items):,} of them, more than the limit of {MAX_CONSTRAINTS:,}", path
-        )
     keys = sum(
         len(c["keys"]) for c in items if isinstance(c, dict) and isinstance(c.get("keys"), list)
     )
+    _check_counts(len(items), keys, path)
+    return [_constraint(item, f"constraints[{i}]", skeleton, path) for i, item in enumerate(items)]
+
+
+def _check_counts(constraints: int, keys: int, path) -> None:
+    """ConstraintsError past :data:`MAX_CONSTRAINTS` or :data:`MAX_KEYS` (before the JSON
+    is parsed, the counts of ``"bone"`` and ``"frame"`` in the text bound them)."""
+    if constraints > MAX_CONSTRAINTS:
+        raise ConstraintsError(
+            f"constraints: {constraints:,} of them, more than the limit of {MAX_CONSTRAINTS:,}",
+            path,
+        )
     if keys > MAX_KEYS:
         raise ConstraintsError(
             f"constraints: {keys:,} keys, more than the limit of {MAX_KEYS:,}", path
         )
-    return [_constraint(item, f"constraints[{i}]", skeleton, path) for i, item in enumerate(items)]
 
 
 def _constraint(d, where: str, skeleton, path) -> Constraint:
