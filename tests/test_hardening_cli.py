@@ -20,7 +20,9 @@ ASF, AMC = ASSETS_DIR / "default.asf", ASSETS_DIR / "wave.amc"
 def _run(capsys, *args) -> tuple[int, str]:
     status = main([str(a) for a in args])
     err = capsys.readouterr().err
-    return status, err
+    # the one-off notice of a first run that compiles the kernels is not an error line
+    lines = [x for x in err.splitlines(keepends=True) if not x.startswith("ikviewer: first use")]
+    return status, "".join(lines)
 
 
 def _bad_file(tmp_path: Path, kind: str, suffix: str) -> Path:
@@ -67,6 +69,10 @@ READS = {
     "render-asf": (["render", "BAD", "--out", "OUT/x.png"], ".asf"),
     "render-amc": (["render", ASF, "BAD", "--out", "OUT/x.png"], ".amc"),
     "render-bvh": (["render", "BAD", "--out", "OUT/x.png"], ".bvh"),
+    "retarget-source": (["retarget", "BAD", AMC, "--to", ASF, "--out", "OUT/x.amc"], ".asf"),
+    "retarget-target": (["retarget", ASF, AMC, "--to", "BAD", "--out", "OUT/x.amc"], ".asf"),
+    "retarget-map": (["retarget", ASF, AMC, "--to", ASF, "--map", "BAD", "--out", "OUT/x.amc"],
+                     ".json"),
     "edit-constraints": (["edit", ASF, AMC, "--constraints", "BAD", "--out", "OUT/x.amc"], ".json"),
 }  # fmt: skip
 KINDS = ["fifo", "device", "huge", "folder"]
@@ -138,9 +144,14 @@ OUTPUTS = {
     "edit-out": ["edit", ASF, AMC, "--cleanup-feet", "--out", "OUT"],
     "edit-report": ["edit", ASF, AMC, "--cleanup-feet", "--out", "GOOD.amc", "--report", "OUT"],
     "render": ["render", ASF, "--out", "OUT"],
+    "render-video": ["render", ASF, AMC, "--video", "OUT"],
+    "retarget-out": ["retarget", ASF, AMC, "--to", ASF, "--out", "OUT"],
+    "retarget-report": ["retarget", ASF, AMC, "--to", ASF, "--out", "GOOD.amc", "--report", "OUT"],
     "view-screenshot": ["view", ASF, "--screenshot", "OUT"],
     "view-save-pose": ["view", ASF, "--save-pose", "OUT"],
 }
+SUFFIX = {"render": ".png", "view-screenshot": ".png", "render-video": ".mp4",
+          "retarget-out": ".amc", "retarget-report": ".json"}  # fmt: skip
 WHERE = {"missing-folder": "MISSING/out", "a-folder": ".", "trailing-slash": "new/"}
 
 
@@ -149,8 +160,8 @@ WHERE = {"missing-folder": "MISSING/out", "a-folder": ".", "trailing-slash": "ne
 def test_every_output_path_is_checked_before_any_work(case, where, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     out = WHERE[where]
-    if case in ("render", "view-screenshot") and where == "missing-folder":
-        out += ".png"
+    if where == "missing-folder":
+        out += SUFFIX.get(case, "")
     args = [out if a == "OUT" else a for a in OUTPUTS[case]]
     status, err = _run(capsys, *args)
     assert status == 2 and err.count("\n") == 1, err

@@ -14,8 +14,8 @@ import sys
 import time
 from pathlib import Path
 
-#: the modules of compiled kernels (add a new kernel module here): their cache is checked
-#: before first use, so that a cold start says it is compiling rather than look hung
+#: the modules of compiled kernels (add a new kernel module here); ``cache_is_cold`` checks
+#: their numba cache (the notice of a cold start comes from numba's compile events)
 KERNEL_MODULES = (
     "_kernels",
     "_ik_kernel",
@@ -60,19 +60,39 @@ def _mtime(p: Path) -> float:
 
 
 def announce_if_cold() -> None:
-    """Say once on stderr that the kernels are being compiled, when numba's cache is
-    empty or stale (``IKVIEWER_QUIET=1`` silences it)."""
+    """From now on, say once on stderr that the kernels are being compiled, at the moment
+    numba really starts compiling one (a cache miss), and never when every kernel comes
+    from numba's cache (``IKVIEWER_QUIET=1`` silences it). Called before a kernel's first
+    use; cheap after the first call."""
     global _announced
     if _announced:
         return
     _announced = True
-    if os.environ.get("IKVIEWER_QUIET") or not cache_is_cold():
+    if os.environ.get("IKVIEWER_QUIET"):
         return
-    print(
-        "ikviewer: first use: compiling the numba kernels (about 10 s, once; cached afterwards)",
-        file=sys.stderr,
-        flush=True,
-    )
+    from numba.core import event
+
+    class CompileNotice(event.Listener):
+        """Prints the notice at the first compile it sees (numba's ``numba:compile``
+        event fires on a cache miss only)."""
+
+        said = False
+
+        def on_start(self, ev) -> None:
+            if self.said:
+                return
+            self.said = True
+            print(
+                "ikviewer: first use: compiling the numba kernels "
+                "(about 10 s, once; cached afterwards)",
+                file=sys.stderr,
+                flush=True,
+            )
+
+        def on_end(self, ev) -> None:
+            pass
+
+    event.register("numba:compile", CompileNotice())
 
 
 _ASF = """:version 1.10
@@ -110,7 +130,7 @@ _AMC = ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\na 1 2 3\nb 4\n"
 
 def compile_all() -> float:
     """Run every kernel once; returns the seconds it took."""
-    from .amc import parse_amc
+    from .amc import format_amc, parse_amc
     from .asf import parse_asf
     from .body import solve_body
     from .bvh import parse_bvh
@@ -122,6 +142,7 @@ def compile_all() -> float:
     t0 = time.perf_counter()
     sk = parse_asf(_ASF)
     mo = parse_amc(_AMC * 1, sk, fast=True)
+    format_amc(mo)  # the compiled writer (numba is loaded by now)
     forward_kinematics(sk, mo.values)
     forward_kinematics(sk, mo.values[0])
     solver = IKSolver(sk, "a", "b")
