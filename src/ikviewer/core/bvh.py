@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import BvhError
+from .defaults import DEFAULT_FRAME_RATE
 from .lexer import finite_float as _finite
 from .lexer import read_text
 from .skeleton import FRAME_RATE_RANGE, Motion, Skeleton
@@ -436,8 +437,8 @@ def _frames(lines, motion_index, path) -> tuple[int, float, int, int, list[str]]
     dt = _finite(tok)
     lo, hi = FRAME_RATE_RANGE
     if dt == 0:
-        warnings.append(f"{where}:{i + 1}: Frame Time 0: frame rate set to 120")
-        rate = 120.0
+        warnings.append(f"{where}:{i + 1}: Frame Time 0: frame rate set to {DEFAULT_FRAME_RATE:g}")
+        rate = DEFAULT_FRAME_RATE
     elif dt is None or not 1.0 / hi <= dt <= 1.0 / lo:
         raise BvhError(
             f"Frame Time: expected seconds from {1.0 / hi:g} to {1.0 / lo:g} (or 0), "

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..errors import InputError
 from .bvh import rate_of_frame_time
+from .defaults import DEFAULT_FRAME_RATE
 from .files import write_atomic
 from .floattext import number_text, texts
 from .rotations import AXIS_INDEX, axis_rotations, matrix_to_euler
@@ -191,8 +192,8 @@ def format_bvh(
     if motion is not None and motion.skeleton is not sk:
         sk.check_pose(motion.values, "motion values")
     values = sk.rest_pose()[None] if motion is None else motion.values
-    rate = frame_rate if frame_rate is not None else (motion.frame_rate if motion else 120.0)
-    rate = check_frame_rate(rate)
+    rate = frame_rate if frame_rate is not None else (motion.frame_rate if motion else None)
+    rate = check_frame_rate(DEFAULT_FRAME_RATE if rate is None else rate)
     written, parent, offset, vec = _layout(sk, keep_empty_joints, exact=order is None)
     num = _fmt(decimals) if order is not None or decimals is not None else number_text
     out = ["HIERARCHY"]
