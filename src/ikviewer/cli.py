@@ -176,13 +176,22 @@ def cmd_convert(args) -> int:
         )
     elif dst.suffix.lower() == ".asf" or src.suffix.lower() == ".asf":
         from .core.asf import save_skeleton
-        from .core.formats import acclaim_skeleton
 
-        save_skeleton(acclaim_skeleton(sk), dst, _angle_unit(args))
+        save_skeleton(_acclaim(sk), dst, _angle_unit(args))
     else:
         _convert_to_amc(args, sk, mo, dst)
     print(f"wrote {dst}")
     return 0
+
+
+def _acclaim(sk):
+    """``acclaim_skeleton(sk)``, its renamings printed as warnings."""
+    from .core.formats import acclaim_skeleton
+
+    out = acclaim_skeleton(sk)
+    for w in out.warnings[len(sk.warnings) :]:
+        print(f"warning: {w}", file=sys.stderr)
+    return out
 
 
 def _angle_unit(args) -> str | None:
@@ -196,12 +205,12 @@ def _convert_to_amc(args, sk, mo, dst: Path) -> None:
 
     from .core.amc import save_motion
     from .core.asf import load_skeleton, save_skeleton
-    from .core.formats import acclaim_motion, acclaim_skeleton, is_bvh
+    from .core.formats import acclaim_motion, is_bvh
 
     if mo is None:
         raise InputError(f"convert: {args.input} has no frames to write as AMC")
     if is_bvh(args.input):
-        target = acclaim_skeleton(sk)
+        target = _acclaim(sk)
         if args.skeleton:
             given = load_skeleton(args.skeleton)
             if (
@@ -231,19 +240,22 @@ def cmd_solve(args) -> int:
 
 
 # ----- argument checks ----------------------------------------------------------------
-#: output files per command: (argument, its option name, required suffixes or None)
+#: output files per command: (argument, its option name, required suffixes or None)...
 OUTPUTS = {
-    "render": ("out", "--out", (".png",)),
-    "view": ("screenshot", "--screenshot", (".png",)),
-    "solve": ("out", "--out", None),
-    "convert": ("output", "OUT", None),
+    "render": [("out", "--out", (".png",)), ("video", "--video", (".mp4", ".gif"))],
+    "view": [("screenshot", "--screenshot", (".png",)), ("save_pose", "--save-pose", None)],
+    "solve": [("out", "--out", None)],
+    "convert": [("output", "OUT", None)],
+    "edit": [("out", "--out", None), ("report", "--report", None)],
+    "retarget": [("out", "--out", (".amc", ".bvh")), ("report", "--report", (".json",))],
 }
 
 
 def _check_outputs(args) -> None:
-    spec = OUTPUTS.get(getattr(args, "command", None) or "")
-    if spec and getattr(args, spec[0], None):
-        check_output(getattr(args, spec[0]), spec[1], spec[2])
+    """Every output path of the command checked before any work (``check_output``)."""
+    for name, option, suffixes in OUTPUTS.get(getattr(args, "command", None) or "", []):
+        if getattr(args, name, None):
+            check_output(getattr(args, name), option, suffixes)
 
 
 class _UsageError(IkViewerError):
@@ -257,6 +269,21 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str):
         command = self.prog.partition(" ")[2]  # "" for the top level
         raise _UsageError(f"{command}: {message}" if command else message)
+
+    def _parse_optional(self, arg_string):
+        """A word that Python's ``float`` reads (``-1e-3``, ``-2E1``, ``-inf``) is a value,
+        never an option: argparse alone takes only ``-1`` and ``-1.5`` as numbers."""
+        if arg_string[:1] == "-" and _is_float(arg_string):
+            return None
+        return super()._parse_optional(arg_string)
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 # ----- parser -------------------------------------------------------------------------
