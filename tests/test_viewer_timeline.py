@@ -317,3 +317,26 @@ def test_showing_a_solved_edit_turns_live_ik_off_and_says_so(app):
     assert out["ik_before"] and not out["ik_after"]
     assert "live IK turned off" in out["notice"]
     assert out["shows_edit"]
+
+
+def test_the_timeline_tooltip_fits_in_a_small_window(data_file):
+    st = state_from_files(data_file("skeleton.asf"), data_file("walk.amc"))
+    app = ViewerApp(st, size=(800, 600), settings=Settings(), save_settings=False)
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        ctx.item_click("Playback/Add")
+        rect = ctx.item_info("Playback/##timeline").rect_full
+        ctx.mouse_move_to_pos((rect.min.x + 140, rect.max.y - 0.5 * ROW_HEIGHT))
+        ctx.yield_(20)
+        from imgui_bundle import imgui
+
+        tips = [
+            w
+            for w in imgui.get_current_context().windows
+            if w.name.startswith("##Tooltip") and w.active
+        ]
+        out["widths"] = [w.size.x for w in tips]
+
+    out = run(app, test)
+    assert out["widths"] and max(out["widths"]) < 800 - 20

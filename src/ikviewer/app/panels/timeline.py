@@ -95,7 +95,7 @@ def _canvas(app, rows) -> None:
     imgui.invisible_button("##timeline", (width, height))
     axis = FrameAxis(p.x + LABEL_WIDTH, p.x + width, clip.n_frames)
     if imgui.is_item_hovered():
-        tip(_hover_text(clip, rows, axis, p.y))
+        _wrapped_tip(_hover_text(clip, rows, axis, p.y), app.view_size[0])
     _interact(app, rows, axis, p.y)
     if app.presenter is not None and not app.presenter.playback_live:
         return  # built out of sight this frame: its last pixels stay on screen
@@ -113,9 +113,11 @@ def _canvas(app, rows) -> None:
         left, right = axis.bar(c.start, c.end)
         dl.add_rect_filled((left, y0 + 3), (right, y0 + ROW_HEIGHT - 5), green)
     colours = {k: (_col(v, 0.45), _col(v)) for k, v in (("pin", PIN), ("goal", GOAL))}
+    dl.push_clip_rect((axis.x0, p.y), (axis.x1, p.y + height), True)  # ramps off the labels
     for i, c in enumerate(clip.constraints):
         y0 = p.y + row_of["constraint", c.bone] * ROW_HEIGHT
         _constraint_bar(dl, c, i == clip.selected, axis, y0, colours[c.kind])
+    dl.pop_clip_rect()
     x = axis.x_of(app.state.clock.frame + 0.5)
     dl.add_line((x, p.y), (x, p.y + height), _col(PLAYHEAD), 2.0)
 
@@ -191,6 +193,20 @@ def _interact(app, rows, axis, top) -> None:
             clip.drag = None
             if d.index < len(clip.constraints) and clip.constraints[d.index] is not d.base:
                 app.state.checkpoint(d.before)  # the whole drag is one undo step
+
+
+#: the widest the timeline's tooltip gets, pixels (narrower in a narrow window)
+TIP_WIDTH = 520.0
+
+
+def _wrapped_tip(text: str, window_width: float) -> None:
+    """A tooltip wrapped to :data:`TIP_WIDTH` or the window's width less a margin: its
+    text never runs off the window."""
+    if imgui.begin_item_tooltip():
+        imgui.push_text_wrap_pos(min(TIP_WIDTH, max(window_width - 40.0, 120.0)))
+        imgui.text_unformatted(text)
+        imgui.pop_text_wrap_pos()
+        imgui.end_tooltip()
 
 
 def _hover_text(clip, rows, axis, top) -> str:
