@@ -28,7 +28,9 @@ CMU_TO_BVH = dict(
         "LeftArm RightArm Head LeftForeArm RightForeArm LeftHand RightHand LeftFingerBase LThumb "
         "RightFingerBase RThumb LeftHandIndex1 RightHandIndex1".split(),
         strict=True,
-    )
+    ),
+    lhipjoint="LHipJoint",
+    rhipjoint="RHipJoint",
 )
 TAKES = {"01.asf": "01_01.amc", "11.asf": "11_01.amc", "HDM_dg.asf": "HDM_dg_06-03_03_120.amc",
          "skeleton.asf": "walk.amc"}  # fmt: skip
@@ -51,7 +53,7 @@ def build_rig(data_dir, tmp_dir, pose: str):
             for b in ("humerus", "radius", "wrist", "hand", "fingers", "thumb"):
                 i = rig.bone_index(side + b)
                 directions[i] = turn @ directions[i]
-    names = tuple(CMU_TO_BVH[n] for n in rig.names)
+    names = tuple(CMU_TO_BVH.get(n, n) for n in rig.names)
     rig = dataclasses.replace(rig, names=names, lengths=lengths, directions=directions,
                               warnings=[])  # fmt: skip
     ik.save_bvh(rig, ik.Motion(rig, np.zeros((1, rig.n_dofs))), path)

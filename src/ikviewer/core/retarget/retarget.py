@@ -149,18 +149,8 @@ def retarget(
         clamps, goal_err = 0, np.zeros(1)
         clock.lap("transfer")
         if o.ik:
-            bones, goals, held, weights = _goals(src, tgt, fk_s, fk_t, ls, lt, mapping,
-                                                 contacts_t, scale, rate, o)  # fmt: skip
-            res = ik_pass(tgt, out, bones, goals, held, weights)
-            if o.in_place:  # the hips stay where the transfer holds them horizontally
-                xz = [d for d in range(*tgt.dof_slice(0).indices(tgt.n_dofs))
-                      if tgt.dof_kind[d] in (3, 5)]  # fmt: skip
-                res.values[:, xz] = out[:, xz]
-            out, clamps = res.values, res.limit_clamps
-            fk_t = forward_kinematics(tgt, out)
-            placed = held | (weights[None, :] > 0)
-            err = np.linalg.norm(fk_t.ends[:, bones] - goals, axis=-1)[placed]
-            goal_err = err if err.size else np.zeros(1)
+            goals = _goals(src, tgt, fk_s, fk_t, ls, lt, mapping, contacts_t, scale, rate, o)
+            out, clamps, goal_err, fk_t = _ik(tgt, out, goals, o)
             clock.lap("ik")
         after = contact_slide(fk_t.ends, tgt, contacts_t)
     report = _report(tgt, out, mapping, contacts_t, before, after, goal_err, clamps)
@@ -168,6 +158,20 @@ def retarget(
     res = RetargetResult(Motion(tgt, out, frame_rate=rate), report, contacts_t, float(scale))
     res.bone_map, res.timings = dict(mapping), clock.laps
     return res
+
+
+def _ik(tgt: Skeleton, out: np.ndarray, goals, o: RetargetOptions):
+    """The IK pass on the transferred values ``out``: (values, limit clamps, the placed
+    effectors' distances to their goals, FK of the result)."""
+    bones, goals, held, weights = goals
+    res = ik_pass(tgt, out, bones, goals, held, weights)
+    if o.in_place:  # the hips stay where the transfer holds them horizontally
+        xz = [d for d in range(*tgt.dof_slice(0).indices(tgt.n_dofs)) if tgt.dof_kind[d] in (3, 5)]
+        res.values[:, xz] = out[:, xz]
+    fk_t = forward_kinematics(tgt, res.values)
+    placed = held | (weights[None, :] > 0)
+    err = np.linalg.norm(fk_t.ends[:, bones] - goals, axis=-1)[placed]
+    return res.values, res.limit_clamps, err if err.size else np.zeros(1), fk_t
 
 
 class _Clock:
