@@ -8,6 +8,7 @@ Every window test runs the real runner, the real moderngl renderer and the real 
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -441,6 +442,25 @@ def test_drop_files_load_in_background_and_play(app, data_file, tmp_path):
     assert out["recent"][:2] == [str(amc.resolve()), str(asf.resolve())]
 
 
+def test_a_motion_dropped_before_its_skeleton_loads_onto_that_skeleton(app, data_file):
+    """File managers send a drop in alphabetical order (``01_01.amc`` before ``01.asf``
+    here, as ``jump.amc`` before ``nycu_skeleton.asf``): the skeleton opens first."""
+    asf, amc = data_file("01.asf"), data_file("01_01.amc")
+
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        st = app.state
+        app.on_glfw_drop(app.window, [str(amc), str(asf)])
+        wait_for(ctx, lambda: st.motion_path == str(amc) or (st.error and st.busy is None), 900)
+        out["files"] = (st.skeleton_path, st.motion_path)
+        out["frames"] = st.motion.n_frames
+        out["error"] = st.error
+
+    out = run(app, test)
+    assert out["error"] is None
+    assert out["files"] == (str(asf), str(amc)) and out["frames"] == 2751
+
+
 def test_bad_file_shows_the_error_and_the_app_keeps_running(app, tmp_path):
     bad = tmp_path / "broken.asf"
     bad.write_text(":version 1.10\n:units\n  length many\n")
@@ -845,7 +865,7 @@ def slider_controls(st):
         (r"IK/iterations\/frame", lambda: st.iterations_per_frame, 1, 200, False),
         (r"IK/iterations\/solve", lambda: o().max_iterations, 1, 1000, False),
         ("IK/cutoff", lambda: o().cutoff, 1e-8, 0.5, True),
-        ("IK/max angle", lambda: o().max_angle, 0.01, 3.14, False),
+        ("IK/max angle", lambda: o().max_angle, math.radians(0.5), math.pi, False),
         ("IK/damping", lambda: o().damping, 1e-4, 10.0, True),
         ("Playback/speed", lambda: st.clock.speed, 0.05, 4.0, True),
         ("Playback/##frame", lambda: st.clock.frame, 0, st.clock.n_frames - 1, False),
@@ -881,6 +901,19 @@ def test_every_slider_moves_a_little_with_a_small_drag_and_stays_in_range(wave_a
 
 def stretch(st):
     st.set_target(st.end_position + [3 * st.size, 0.0, 0.0])
+
+
+def test_max_angle_is_typed_in_degrees_as_on_the_command_line(app):
+    """``solve --max-angle 30`` is 30 degrees: so is 30 typed into the panel's slider."""
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        ctx.item_input_value("IK/max angle", 30.0)
+        ctx.yield_()
+        out["max_angle"] = app.state.options.max_angle
+
+    out = run(app, test)
+    assert out["max_angle"] == pytest.approx(math.radians(30.0), rel=1e-6)
 
 
 def test_reset_pose_button_gets_out_of_a_stretched_pose(app):
@@ -1178,3 +1211,123 @@ def test_at_800x600_the_panel_is_narrow_and_the_time_fits(default_asf):
     out = run(app, test)
     assert out["panel"] <= 320
     assert out["room"] >= 0
+
+
+def test_enter_in_the_bone_filter_takes_the_only_match(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.item_click("end bone")
+        ctx.key_chars("rhan")
+        ctx.key_press(imgui.Key.enter)
+        ctx.yield_(2)
+        out["end"] = app.state.skeleton.names[app.state.end_bone]
+        out["open"] = ctx.item_exists("//$FOCUSED/##filter")
+
+    out = run(app, test)
+    assert out["end"] == "rhand" and not out["open"]
+
+
+def test_one_escape_closes_the_bone_combo_while_typing_in_its_filter(app):
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        ctx.set_ref("IK")
+        ctx.item_click("start bone")
+        ctx.key_chars("thor")
+        ctx.yield_()
+        out["open"] = ctx.item_exists("//$FOCUSED/thorax")
+        ctx.key_press(imgui.Key.escape)
+        ctx.yield_(2)
+        out["closed"] = not ctx.item_exists("//$FOCUSED/thorax")
+
+    out = run(app, test)
+    assert out["open"] and out["closed"]
+
+
+def test_a_small_bone_is_picked_by_a_click_a_few_pixels_off_it(data_file):
+    """On a skeleton framed ~190 px tall, rhand is a few pixels long and thinner than a
+    pixel: a click 4 px beside it (on the side away from the other bones) takes it, and
+    the hover shows it before the click."""
+    st = state_from_files(data_file("01.asf"), data_file("01_01.amc"))
+    app = ViewerApp(st, size=SIZE, settings=Settings(), save_settings=False)
+
+    def test(app, ctx, out):
+        ctx.yield_(40)  # framed
+        app.view.show_gizmo = False  # the ball's gizmo sits on the right hand at start
+        cam = app.view.camera
+        cam.distance *= 2.6  # ~190 px tall
+        ctx.yield_(2)
+        st = app.state
+        fk, b = st.fk, st.skeleton.bone_index("rhand")
+        px = lambda p: np.array(app.screen_position(p))  # noqa: E731
+        a, e = px(fk.starts[b]), px(fk.ends[b])
+        out["height"] = float(np.ptp([px(p)[1] for p in fk.ends]))
+        n = np.array([-(e - a)[1], (e - a)[0]]) / max(np.linalg.norm(e - a), 1e-9)
+        mid = 0.5 * (a + e)
+
+        def nearest_other(q):
+            others = [i for i in range(st.skeleton.n_bones) if i != b]
+            return min(np.linalg.norm(q - (px(fk.starts[i]) + px(fk.ends[i])) / 2) for i in others)
+
+        q = max((mid + 4 * n, mid - 4 * n), key=nearest_other)
+        ctx.mouse_move_to_pos(tuple(q))
+        ctx.yield_(2)
+        out["hover"] = app.view.hover_bone
+        hw = imgui.get_current_context().hovered_window
+        out["dbg"] = (q, hw.name if hw else None)
+        ctx.key_down(imgui.Key.mod_alt)
+        ctx.mouse_click(0)
+        ctx.key_up(imgui.Key.mod_alt)
+        ctx.yield_()
+        out["end"] = st.skeleton.names[st.end_bone]
+        out["rhand"] = b
+
+    out = run(app, test)
+    assert out["height"] < 260
+    assert out["hover"] == out["rhand"] and out["end"] == "rhand", out["dbg"]
+
+
+def test_the_panel_controls_stay_put_when_status_lines_come_and_go(app, tmp_path):
+    """A notice ("saved ...") or the frame-time line appearing pushed the panel down
+    15-19 px, so a click meant for one control landed on another."""
+
+    def test(app, ctx, out):
+        ctx.yield_()
+        ys = [ctx.item_info("IK/Reset target").rect_full.min.y]
+        ctx.yield_(40)  # the frame-time line has figures now
+        ys.append(ctx.item_info("IK/Reset target").rect_full.min.y)
+        app.dialog_result("save_pose", str(tmp_path / "a_pose_with_a_long_name_to_save.amc"))
+        ctx.yield_(3)
+        out["notice"] = app.state.notice
+        ys.append(ctx.item_info("IK/Reset target").rect_full.min.y)
+        out["ys"] = ys
+
+    out = run(app, test)
+    assert out["notice"].startswith("saved the pose")
+    assert max(out["ys"]) - min(out["ys"]) < 0.5, out["ys"]
+
+
+def test_with_four_converged_effectors_the_window_idles(app):
+    """Nothing moving (four effectors converged, no playback, no drag): the window
+    idles at about one frame a second, waking on input, instead of redrawing."""
+    from ikviewer.app.effector_edits import apply_preset
+    from ikviewer.app.runner import IDLE_FPS
+
+    app.tiers.idle_sleep = True  # as 'ikviewer view' runs it
+
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        apply_preset(app.state, "feet pinned, hands reach")
+        out["n"] = len(app.state.effectors.items)
+        wait_for(ctx, lambda: app.state.status == "converged")
+        ctx.mouse_move_to_pos((300, 300))
+        seen = []
+        for _ in range(10):
+            ctx.yield_()
+            seen.append(app.runner_params.fps_idling.enable_idling)
+        out["idling"] = seen
+        out["fps_idle"] = app.runner_params.fps_idling.fps_idle
+
+    out = run(app, test)
+    assert out["n"] == 4 and all(out["idling"])
+    assert out["fps_idle"] == IDLE_FPS <= 1.0
