@@ -78,3 +78,46 @@ def test_a_constraints_file_past_its_size_limit_is_refused_unread(tmp_path):
         f.truncate(jsonio.MAX_BYTES + 1)
     with pytest.raises(ConstraintsError, match="larger than 16 MiB"):
         load_constraints(path, SK)
+
+
+# ----- in the viewer: a corrupt sidecar is a banner line, the motion opens -------------
+def _take(tmp_path):
+    import shutil
+
+    asf, amc = tmp_path / "default.asf", tmp_path / "wave.amc"
+    shutil.copy(ASSETS_DIR / "default.asf", asf)
+    shutil.copy(ASSETS_DIR / "wave.amc", amc)
+    return asf, amc
+
+
+@pytest.mark.parametrize("sidecar", ["effectors", "constraints"])
+def test_the_viewer_opens_a_motion_with_a_huge_sidecar_and_says_so_in_the_banner(tmp_path, sidecar):
+    from ikviewer.app.clip_edit import ClipEditor
+    from ikviewer.app.document import state_from_files
+
+    asf, amc = _take(tmp_path)
+    path = tmp_path / f"wave.{sidecar}.json"
+    if sidecar == "effectors":
+        path.write_text(
+            json.dumps({"format": "ikviewer-effectors", "version": 1}) + " " * 20_000_000
+        )
+    else:
+        item = {"bone": "lhand", "frames": [0, 1]}
+        doc = {"format": "ikviewer-constraints", "version": 1, "constraints": [item] * 100_000}
+        path.write_text(json.dumps(doc))
+    state = state_from_files(asf, amc)
+    ClipEditor().follow(state)  # what the window does once the motion is open
+    assert state.motion is not None and state.motion.n_frames > 1
+    assert state.error is not None and str(path) in state.error
+    assert "\n" not in state.error
+
+
+def test_the_viewer_names_the_file_field_and_bone_of_an_effector_past_the_bound(tmp_path):
+    from ikviewer.app.document import state_from_files
+
+    asf, amc = _take(tmp_path)
+    path = _effectors(tmp_path, [{"bone": "rhand", "position": [1e13, 0, 0]}])
+    path.rename(tmp_path / "wave.effectors.json")
+    state = state_from_files(asf, amc)
+    assert "wave.effectors.json: effectors[0].position (bone 'rhand')" in state.error
+    assert len(state.effectors.items) == 0
