@@ -9,11 +9,40 @@ the skeleton's units: positions in file length units, angles in radians.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numba as nb
 import numpy as np
 
 from ._kernels import bone_step, cholesky_substitute, rotate_right_cs
+from .solver_constants import (
+    CHEAP_GAIN,
+    CLAMP_ANGLE,
+    CLAMP_LENGTH,
+    DRIFT_MERIT,
+    EFFECTOR_STALL,
+    LIMIT_ROUNDS,
+    LM_DOWN,
+    LM_MIN,
+    LM_UP,
+    PIN_MERIT,
+    PIN_POLISH,
+    POSTURE_STEPS,
+    STALL,
+)
+
+#: the records the loop passes around (numba named tuples): one pose's FK and task errors
+#: (A, G (B, 3, 3): parent-side and world rotations, S, E (B, 3): bone starts and ends, C
+#: (D, 2) cosines and sines, m, t3, v3 scratch, e (M,) weighted errors, perr, rerr (E,)
+#: each effector's position and orientation error)
+WorkSet = namedtuple("WorkSet", "A G S E C m t3 v3 e perr rerr")
+#: the skeleton as the kernels take it, and the bones FK visits (fkb)
+Skel = namedtuple("Skel", "ip fp kind fkb")
+#: the moving dofs: pose index per column, column per dof (-1: fixed), limits, sqrt weights
+Dofs = namedtuple("Dofs", "cols col_of_dof lo hi sw")
+#: the tasks: effector bones, goal flags (bit 0 position, 1 orientation), first rows, row
+#: weights, goals (tp (E, 3), tr (E, 3, 3)), ancestors (E, B), pins count and rows, posture
+Tasks = namedtuple("Tasks", "eb ef er rw tp tr anc npins m1 qref")
 
 # indices into the float parameter vector
 (
@@ -31,37 +60,13 @@ from ._kernels import bone_step, cholesky_substitute, rotate_right_cs
     Q_PINATOL,
     Q_POSTURE,
     Q_STEP,
-) = range(14)
-Q_SIZE = 14
+    Q_HEIGHT,
+) = range(15)
+Q_SIZE = 15
 STATUS_CONVERGED, STATUS_UNREACHABLE, STATUS_MAX_ITERATIONS = 0, 1, 2
 #: the start pose holds NaN or infinite values (nothing was done)
 STATUS_NOT_FINITE = 3
 METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = 0, 1, 2
-#: a step that lowers the merit by less than STALL, and every effector's own error by less
-#: than EFFECTOR_STALL (fractions), counts as no progress
-STALL = 1e-4
-EFFECTOR_STALL = 1e-3
-#: weight of the pins' squared error in the merit the line search lowers
-PIN_MERIT = 1e8
-#: a trial whose pins drifted may be taken as it is (the next step's first level takes
-#: the drift back) when its goals' squared error, predicted after that, falls by at least
-#: the fraction CHEAP_GAIN (a real step, not the creep near a goal out of reach, where
-#: the first-order prediction is not to be trusted) and DRIFT_MERIT times its pins'
-#: squared error plus its goals' still falls
-CHEAP_GAIN = 0.25
-DRIFT_MERIT = 100.0
-#: pin-only Newton corrections that end every call at most (pins exact on return)
-PIN_POLISH = 6
-#: a step aims at most this far (x height) and this many radians toward each goal
-CLAMP_LENGTH = 0.2
-CLAMP_ANGLE = 2.0
-#: the goals' smallest Levenberg-Marquardt damping, x (0.1 x height)^2
-LM_MIN = 1e-8
-#: the goals' damping falls by this after a full step and grows by LM_UP per halving
-LM_DOWN = 30.0
-LM_UP = 4.0
-#: rounds of "a dof at its limit leaves the problem, re-solve" per iteration
-LIMIT_ROUNDS = 8
 #: fast-math flags of the small dense products: reordered sums (vectorized) and fused
 #: multiply-adds, nothing that changes how NaN or infinities behave
 REASSOC = {"reassoc", "contract"}
@@ -147,6 +152,28 @@ def rotation_vector(r, out):
     out[0] = a0 / n * ang
     out[1] = a1 / n * ang
     out[2] = a2 / n * ang
+
+
+@nb.njit(cache=True)
+def rotation_exp(v, r):
+    """r (3, 3) <- the rotation of the rotation vector v (3,) (axis x angle, radians)."""
+    ang = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    for i in range(3):
+        for j in range(3):
+            r[i, j] = 1.0 if i == j else 0.0
+    if ang < 1e-300:
+        return
+    x, y, z = v[0] / ang, v[1] / ang, v[2] / ang
+    s, c1 = math.sin(ang), 1.0 - math.cos(ang)
+    r[0, 0] -= c1 * (y * y + z * z)
+    r[1, 1] -= c1 * (x * x + z * z)
+    r[2, 2] -= c1 * (x * x + y * y)
+    r[0, 1] += -s * z + c1 * x * y
+    r[1, 0] += s * z + c1 * x * y
+    r[0, 2] += s * y + c1 * x * z
+    r[2, 0] += -s * y + c1 * x * z
+    r[1, 2] += -s * x + c1 * y * z
+    r[2, 1] += s * x + c1 * y * z
 
 
 @nb.njit(cache=True)
@@ -439,7 +466,39 @@ def level_inverse(g0, method, damp2, cutoff, sigma0, F, H, need_h):
         else:
             F[:, :] = H
         return
-    eigen_inverse(g0, method, damp2, cutoff, sigma0, F, H)
+    if not regularized_inverse(g0, method, damp2, cutoff, tr, F, H):
+        eigen_inverse(g0, method, damp2, cutoff, sigma0, F, H)
+
+
+@nb.njit(cache=True)
+def regularized_inverse(g0, method, damp2, cutoff, tr, F, H):
+    """:func:`level_inverse` of a rank-deficient or ill-conditioned level by Cholesky of
+    g0 + delta I instead of an eigen decomposition (a level with a redundant row, e.g. a
+    toe pinned beside its foot, is the usual case on real takes): with g0 = U S^2 U^T,
+    X^T H X = V diag(s^2 / (s^2 + delta)) V^T keeps the directions above delta and drops
+    those below, as the hard cut would. pinv: delta = cutoff^2 x trace (F = H); dls: F
+    from delta = damp2, H from delta = 1e-6 damp2. False when a factor fails (the eigen
+    decomposition is used then)."""
+    m = g0.shape[0]
+    if method == METHOD_PINV:
+        delta = cutoff * cutoff * tr
+    elif method == METHOD_DLS:
+        delta = 1e-6 * damp2
+    else:
+        return False
+    if not delta > 1e-300:
+        return False
+    g = g0.copy()
+    for i in range(m):
+        g[i, i] += delta
+    if not chol_inverse(g, H) > 0.0:
+        return False
+    if method == METHOD_PINV:
+        F[:, :] = H
+        return True
+    for i in range(m):
+        g[i, i] += damp2 - delta
+    return chol_inverse(g, F) > 0.0
 
 
 @nb.njit(cache=True, fastmath=REASSOC)
@@ -786,7 +845,7 @@ def evaluate(qt, sk, dofs, task, posture, ws):
 @nb.njit(cache=True)
 def work_set(nb_, nd, mrows, ne):
     """Arrays for one pose's FK and task errors."""
-    return (
+    return WorkSet(
         np.zeros((nb_, 3, 3)),
         np.zeros((nb_, 3, 3)),
         np.zeros((nb_, 3)),
@@ -818,19 +877,19 @@ def jacobian_of(ws, sk, dofs, task, pins_only, J, t3):
     eb, ef, er, rw, _tp, _tr, anc, npins, m1, _qref = task
     if pins_only:
         eb, ef, er, rw, anc = eb[:npins], ef[:npins], er[:npins], rw[:m1], anc[:npins]
-    body_jacobian(ws[4], ws[0], ws[2], ws[3], ip, kind, col_of_dof, eb, ef, er, rw, anc, sw, J, t3)
+    body_jacobian(ws.C, ws.A, ws.S, ws.E, ip, kind, col_of_dof, eb, ef, er, rw, anc, sw, J, t3)
 
 
 @nb.njit(cache=True)
 def pin_step(q, ws, sk, dofs, task, prm, J1, t3, dq1):
     """dq1 <- an undamped Newton step on the pins alone at q (whose FK is in ws)."""
     cols, _col_of_dof, lo, hi, sw = dofs
-    m1 = task[8]
-    qref = task[9]
+    m1 = task.m1
+    qref = task.qref
     jacobian_of(ws, sk, dofs, task, True, J1, t3)
     k = cols.shape[0]
     pins = (np.zeros((m1, m1)), np.zeros((m1, m1)), np.zeros((0, m1)), np.zeros(k))
-    e1 = ws[8][:m1]
+    e1 = ws.e[:m1]
     limited_step(q, J1, e1, m1, cols, lo, hi, sw, qref, prm, False, METHOD_PINV, 0.0, dq1, pins)
 
 
@@ -857,7 +916,7 @@ def search(q, qt, dq, alpha, mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH)
     of the pins and is judged after it. Returns (accepted, halvings, pin part, goal part);
     the trial is in qt, tri."""
     cols, _col_of_dof, lo, hi, _sw = dofs
-    ef, npins, m1 = task[1], task[7], task[8]
+    ef, npins, m1 = task.ef, task.npins, task.m1
     limits = prm[Q_LIMITS] > 0.0
     posture = prm[Q_POSTURE] > 0.0
     strict = prm[Q_STRICT] > 0.0
@@ -865,14 +924,14 @@ def search(q, qt, dq, alpha, mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH)
     pin_merit = PIN_MERIT if strict else 1.0
     phi = pin_merit * mp + mg
     band = prm[Q_PINTOL] * prm[Q_PINTOL]
-    mgc = corrected_goal_merit(cur[8], m1, CH) if soc else mg
+    mgc = corrected_goal_merit(cur.e, m1, CH) if soc else mg
     J1, t3, dq1 = scratch
     for half in range(11):
         set_trial(q, qt, dq, alpha, cols, lo, hi, limits)
         mpt, mgt, _mqt = evaluate(qt, sk, dofs, task, posture, tri)
         if soc and mpt > band:
             if DRIFT_MERIT * mpt + mgt < DRIFT_MERIT * mp + mg and corrected_goal_merit(
-                tri[8], m1, CH
+                tri.e, m1, CH
             ) < mgc * (1.0 - CHEAP_GAIN):
                 return True, half, mpt, mgt
             pin_step(qt, tri, sk, dofs, task, prm, J1, t3, dq1)
@@ -880,7 +939,7 @@ def search(q, qt, dq, alpha, mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH)
             mpt, mgt, _mqt = evaluate(qt, sk, dofs, task, posture, tri)
         phit = pin_merit * mpt + mgt
         if phit < phi and (
-            phit < phi * (1.0 - STALL) or progress(cur[9], cur[10], tri[9], tri[10], ef, prm)
+            phit < phi * (1.0 - STALL) or progress(cur.perr, cur.rerr, tri.perr, tri.rerr, ef, prm)
         ):
             return True, half, mpt, mgt
         alpha *= 0.5
@@ -893,24 +952,24 @@ def iterate(q, qt, mp, mg, lm, cur, tri, sk, dofs, task, prm, work):
     clamped errors (or, when its line search fails, the gradient step) and its line
     search; adapts the goals' LM damping lm. Returns (accepted, pin part, goal part, lm);
     the new pose is in qt and tri."""
-    kind = sk[2]
+    kind = sk.kind
     cols, _col_of_dof, lo, hi, sw = dofs
-    ef, er, m1, qref = task[1], task[2], task[8], task[9]
+    ef, er, m1, qref = task.ef, task.er, task.m1, task.qref
     J, ec, dq, scratch, pins = work
     posture = prm[Q_POSTURE] > 0.0
     lm_min = LM_MIN * prm[Q_SIGMA0] * prm[Q_SIGMA0]
-    jacobian_of(cur, sk, dofs, task, False, J, scratch[1])
-    dmax = CLAMP_LENGTH * prm[Q_SIGMA0] * 10.0
-    clamp_errors(cur[8], cur[9], cur[10], ef, er, dmax, CLAMP_ANGLE, ec)
+    jacobian_of(cur, sk, dofs, task, False, J, cur.t3)
+    dmax = CLAMP_LENGTH * prm[Q_HEIGHT]
+    clamp_errors(cur.e, cur.perr, cur.rerr, ef, er, dmax, CLAMP_ANGLE, ec)
     method = int(prm[Q_METHOD])
     limited_step(q, J, ec, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, dq, pins)
     trust_region(dq, cols, kind, prm[Q_MAXANG])
-    CH = pins[2]
+    CH = pins[2]  # (F1, H1, CH, u1): see priority_step
     ok, half, mpt, mgt = search(
         q, qt, dq, prm[Q_STEP], mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH
     )
     lm = max(lm / LM_DOWN, lm_min) if ok and half == 0 else lm * LM_UP ** (half + 1)
-    if not ok and gradient_step(J, cur[8], True, sw, dq):
+    if not ok and gradient_step(J, cur.e, True, sw, dq):
         trust_region(dq, cols, kind, prm[Q_MAXANG])
         ok, half, mpt, mgt = search(
             q, qt, dq, 1.0, mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH
@@ -923,12 +982,12 @@ def polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch):
     """Up to PIN_POLISH pin-only Newton steps until every pin is within tolerance.
     Returns (cur, tri, pin part, goal part) with the final pose's FK in cur."""
     cols, _col_of_dof, lo, hi, _sw = dofs
-    ef, npins = task[1], task[7]
+    ef, npins = task.ef, task.npins
     limits = prm[Q_LIMITS] > 0.0
     posture = prm[Q_POSTURE] > 0.0
     J1, t3, dq1 = scratch
     for _polish in range(PIN_POLISH):
-        if pins_ok(cur[9], cur[10], ef, npins, prm):
+        if pins_ok(cur.perr, cur.rerr, ef, npins, prm):
             break
         pin_step(q, cur, sk, dofs, task, prm, J1, t3, dq1)
         alpha = 1.0
@@ -950,6 +1009,33 @@ def polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch):
 
 
 @nb.njit(cache=True)
+def posture_step(q, qt, lm, cur, tri, sk, dofs, task, prm, work):
+    """With the goals met: one step that pulls the dofs they leave free toward the posture
+    reference (the goals' own step is ~0, the posture's fills their null space). Taken
+    (halved up to 3 times) only when it keeps every effector within its tolerance and
+    lowers the posture's squared error by the STALL fraction. Returns (taken, pin part,
+    goal part); the new pose is in qt and tri."""
+    kind = sk.kind
+    cols, _col_of_dof, lo, hi, sw = dofs
+    ef, m1, qref = task.ef, task.m1, task.qref
+    J, _ec, dq, scratch, pins = work
+    limits = prm[Q_LIMITS] > 0.0
+    mq = merits(cur.e, m1, q, qref, cols, sw, True)[2]
+    jacobian_of(cur, sk, dofs, task, False, J, cur.t3)
+    method = int(prm[Q_METHOD])
+    limited_step(q, J, cur.e, m1, cols, lo, hi, sw, qref, prm, True, method, lm, dq, pins)
+    trust_region(dq, cols, kind, prm[Q_MAXANG])
+    alpha = 1.0
+    for _half in range(4):
+        set_trial(q, qt, dq, alpha, cols, lo, hi, limits)
+        mpt, mgt, mqt = evaluate(qt, sk, dofs, task, True, tri)
+        if mqt < mq * (1.0 - STALL) and done(tri.perr, tri.rerr, ef, prm):
+            return True, mpt, mgt
+        alpha *= 0.5
+    return False, 0.0, 0.0
+
+
+@nb.njit(cache=True)
 def fill_targets(q, sk, eb, ef, tp, tr, ws):
     """Effectors with bit 4 (8) in ef take their position (orientation) goal from the FK
     of q (a pin holding its start-pose value); ws receives that FK."""
@@ -959,13 +1045,13 @@ def fill_targets(q, sk, eb, ef, tp, tr, ws):
     if not need:
         return
     ip, fp, kind, fkb = sk
-    fk_bones(q, ip, fp, kind, ws[0], ws[1], ws[2], ws[3], ws[5], ws[4], fkb)
+    fk_bones(q, ip, fp, kind, ws.A, ws.G, ws.S, ws.E, ws.m, ws.C, fkb)
     for k in range(ef.shape[0]):
         b = eb[k]
         if ef[k] & 4:
-            tp[k, :] = ws[3][b]
+            tp[k, :] = ws.E[b]
         if ef[k] & 8:
-            tr[k, :, :] = ws[1][b]
+            tr[k, :, :] = ws.G[b]
 
 
 @nb.njit(cache=True)
@@ -978,9 +1064,9 @@ def body_solve(
     (E,)) of the final pose. hist (max_iterations + 1,) receives the weighted error of all
     effectors before each iteration and after the last (see :func:`iterate`)."""
     # FK only along the effectors' paths: the other bones change nothing the loop reads
-    sk = (ip, fp, kind, path_bones(anc))
-    dofs = (cols, col_of_dof, lo, hi, sw)
-    task = (eb, ef, er, rw, tp, tr, anc, npins, m1, qref)
+    sk = Skel(ip, fp, kind, path_bones(anc))
+    dofs = Dofs(cols, col_of_dof, lo, hi, sw)
+    task = Tasks(eb, ef, er, rw, tp, tr, anc, npins, m1, qref)
     k, mrows = cols.shape[0], rw.shape[0]
     posture = prm[Q_POSTURE] > 0.0
     soc = prm[Q_STRICT] > 0.0 and npins > 0
@@ -992,7 +1078,7 @@ def body_solve(
     work = (np.zeros((mrows, k)), np.zeros(mrows), np.zeros(k), scratch, pins)
     for d in range(q.shape[0]):
         if not math.isfinite(q[d]):
-            return STATUS_NOT_FINITE, 0, math.nan, cur[3], cur[1], cur[9], cur[10]
+            return STATUS_NOT_FINITE, 0, math.nan, cur.E, cur.G, cur.perr, cur.rerr
     fill_targets(q, sk, eb, ef, tp, tr, cur)
     if prm[Q_LIMITS] > 0.0:
         for c in range(k):
@@ -1008,20 +1094,32 @@ def body_solve(
     # the last pose with every pin within tolerance: returned if the pins cannot be
     # polished at the end (a pin held only by dofs at their limits)
     checkpoint = q.copy()
-    have_checkpoint = soc and pins_ok(cur[9], cur[10], ef, npins, prm)
-    while it < int(prm[Q_MAXIT]) or done(cur[9], cur[10], ef, prm):
-        if done(cur[9], cur[10], ef, prm):
-            if not soc or pins_ok(cur[9], cur[10], ef, npins, prm):
+    have_checkpoint = soc and pins_ok(cur.perr, cur.rerr, ef, npins, prm)
+    extra = 0  # posture steps taken after the goals were met
+    while it < int(prm[Q_MAXIT]) or done(cur.perr, cur.rerr, ef, prm):
+        if done(cur.perr, cur.rerr, ef, prm):
+            if posture and extra < POSTURE_STEPS and it < int(prm[Q_MAXIT]):
+                extra += 1
+                ok, mp_t, mg_t = posture_step(q, qt, lm, cur, tri, sk, dofs, task, prm, work)
+                if ok:
+                    for c in range(k):
+                        q[cols[c]] = qt[cols[c]]
+                    cur, tri = tri, cur
+                    mp, mg = mp_t, mg_t
+                    it += 1
+                    hist[it] = math.sqrt(mp + mg)
+                    continue
+            if not soc or pins_ok(cur.perr, cur.rerr, ef, npins, prm):
                 status = STATUS_CONVERGED
                 break
             # pins that drifted within epsilon: made exact now, which moves the goals a
             # little; the loop goes on if that took one out of its tolerance
             qt[:] = q
             cur, tri, mp, mg = polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch)
-            if pins_ok(cur[9], cur[10], ef, npins, prm):
+            if pins_ok(cur.perr, cur.rerr, ef, npins, prm):
                 checkpoint[:] = q
                 have_checkpoint = True
-            if done(cur[9], cur[10], ef, prm):
+            if done(cur.perr, cur.rerr, ef, prm):
                 status = STATUS_CONVERGED
                 break
             if it >= int(prm[Q_MAXIT]):
@@ -1036,17 +1134,17 @@ def body_solve(
         mp, mg = mp_t, mg_t
         it += 1
         hist[it] = math.sqrt(mp + mg)
-        if soc and pins_ok(cur[9], cur[10], ef, npins, prm):
+        if soc and pins_ok(cur.perr, cur.rerr, ef, npins, prm):
             checkpoint[:] = q
             have_checkpoint = True
     qt[:] = q
     if soc:
         cur, tri, mp, mg = polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch)
-    if have_checkpoint and not pins_ok(cur[9], cur[10], ef, npins, prm):
+    if have_checkpoint and not pins_ok(cur.perr, cur.rerr, ef, npins, prm):
         q[:] = checkpoint
         mp, mg, _mq = evaluate(q, sk, dofs, task, posture, cur)
         if status == STATUS_MAX_ITERATIONS:
             status = STATUS_UNREACHABLE
-    if status == STATUS_CONVERGED and not done(cur[9], cur[10], ef, prm):
+    if status == STATUS_CONVERGED and not done(cur.perr, cur.rerr, ef, prm):
         status = STATUS_UNREACHABLE
-    return status, it, math.sqrt(mp + mg), cur[3], cur[1], cur[9], cur[10]
+    return status, it, math.sqrt(mp + mg), cur.E, cur.G, cur.perr, cur.rerr

@@ -1,4 +1,5 @@
-"""The compiled IK loop (numba). See ``ik.py`` for the method and its parameters."""
+"""The compiled chain IK loop (numba): the closed-form fast path of one position task
+(3 rows, solved in closed form). See ``ik.py`` for the method and its parameters."""
 
 from __future__ import annotations
 
@@ -8,6 +9,8 @@ import numba as nb
 import numpy as np
 
 from ._kernels import bone_step, rotate_right_cs
+from .solver_constants import CHAIN_STALL as STALL
+from .solver_constants import MAX_COORDINATE, PLAIN_DAMPING, PLAIN_ITERATIONS
 
 STATUS_CONVERGED = 0
 STATUS_UNREACHABLE = 1
@@ -26,18 +29,10 @@ STATUS_MAX_ITERATIONS = 2
     P_TOP,
     P_REACH,
     P_MAXANG,
-) = range(11)
+    P_HEIGHT,
+) = range(12)
 METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = 0, 1, 2
-P_SIZE = 11
-#: a step that lowers the error by less than this fraction counts as no progress
-STALL = 1e-6
-#: the plain clamped loop tried when the monotone one stalls within reach: iterations and
-#: its damping (x chain reach)
-PLAIN_ITERATIONS = 100
-PLAIN_DAMPING = 1e-3
-#: targets must lie within +-MAX_COORDINATE file units in each coordinate: far beyond any
-#: skeleton, and small enough that squared distances never overflow
-MAX_COORDINATE = 1e12
+P_SIZE = 12
 
 
 @nb.njit(cache=True)
@@ -337,7 +332,7 @@ def plain_loop(
     npath = path.shape[0]
     k = col_dof.shape[0]
     eps = params[P_EPS]
-    damp2 = (PLAIN_DAMPING * params[P_REACH]) ** 2
+    damp2 = (PLAIN_DAMPING * params[P_HEIGHT]) ** 2
     for c in range(k):
         qt[col_dof[c]] = qstart[c]
         active[c] = 1.0

@@ -23,15 +23,12 @@ from .fk import kernel_data
 from .ik import _entry_point, dof_weights
 from .options import SolverOptions
 from .skeleton import Skeleton
+from .solver_constants import HISTORY_CHUNK, ORIENTATION_LENGTH, PIN_TOLERANCE, SIGMA0
 
 #: the root modes: the root holds still, may rotate, or may rotate and translate
 ROOT_MODES: tuple[str, ...] = ("fixed", "rotate", "free")
 _METHOD = {"pinv": K.METHOD_PINV, "dls": K.METHOD_DLS, "dls-adaptive": K.METHOD_DLS_ADAPTIVE}
 _STATUS = ("converged", "unreachable", "max_iterations")
-#: pins are held to this fraction of the skeleton's height (and this many radians)
-PIN_TOLERANCE = 1e-12
-#: an orientation error of 1 radian counts like a position error of this x height
-ORIENTATION_LENGTH = 0.1
 _DEFAULT = SolverOptions()
 
 
@@ -138,35 +135,56 @@ class BodySolver:
         rw = self._row_weights(flags, weights, rows)
         m1 = rows[npins]
         prm = self._params(o, posture is not None)
-        hist_parts, it = [], 0
-        while True:
-            chunk = min(o.max_iterations - it, 512)
-            prm[K.Q_MAXIT] = chunk
-            hist = np.empty(chunk + 1)
-            args = (
-                q, self._ip, self._fp, self._kind, cols, col_of_dof, lo, hi, sw,
-                eb, ef, er, rw, tp, tr, anc, npins, m1, qref, prm, hist,
-            )  # fmt: skip
-            status, n, err, ends, rots, perr, rerr = _call(args)
-            if status == K.STATUS_NOT_FINITE:
-                raise InputError("pose holds NaN or infinite values")
-            it += n
-            if not hist_parts and (
-                status != K.STATUS_MAX_ITERATIONS or it >= o.max_iterations or n == 0
-            ):
-                history = hist[: n + 1]  # the usual case: one call did it all
-                break
-            hist_parts.append(hist[: n + 1] if not hist_parts else hist[1 : n + 1])
-            ef = ef1  # pins keep the goals the first call took from the start pose
-            if status != K.STATUS_MAX_ITERATIONS or it >= o.max_iterations or n == 0:
-                history = np.concatenate(hist_parts)
-                break
+        task = (cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1, qref)
+        start = q.copy()
+        status, it, err, ends, rots, perr, rerr, history = self._run(q, task, prm, ef1, o)
+        if status == K.STATUS_UNREACHABLE:
+            # once more from the reference (the posture, else the rest pose) before saying
+            # unreachable: the better of the two is kept (a result solved again stays put)
+            q2 = start
+            if posture is not None:
+                q2[cols] = qref[cols]
+            else:
+                rot = cols[self.skeleton.dof_kind[cols] < 3]
+                q2[rot] = 0.0
+            task2 = task[:6] + (ef1,) + task[7:]
+            again = self._run(q2, task2, prm, ef1, o)
+            if again[2] < err * (1.0 - 1e-9):
+                q = q2
+                status, n, err, ends, rots, perr, rerr, history = again
+                it += n
         word = _STATUS[status]
         results = partial(
             _effector_results, sk.names, order, bones, flags, npins, tp, tr, ends, rots, perr,
             rerr, o.epsilon, o.angle_epsilon, word,
         )  # fmt: skip
-        return BodyResult(q, word, it, float(err), history, results)
+        return BodyResult(q, word, it, float(err), history, results, self.root)
+
+    def _run(self, q, task, prm, ef1, o):
+        """The engine on q (in place) in chunks of HISTORY_CHUNK iterations: (status,
+        iterations, error, ends, rotations, position errors, orientation errors, history).
+        ``task`` = (cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1,
+        qref); ``ef1`` the flags after the first call (bare pins' goals taken)."""
+        hist_parts, it = [], 0
+        ip, fp, kind = self._ip, self._fp, self._kind
+        while True:
+            chunk = min(o.max_iterations - it, HISTORY_CHUNK)
+            prm[K.Q_MAXIT] = chunk
+            hist = np.empty(chunk + 1)
+            status, n, err, ends, rots, perr, rerr = _call((q, ip, fp, kind, *task, prm, hist))
+            if status == K.STATUS_NOT_FINITE:
+                raise InputError("pose holds NaN or infinite values")
+            it += n
+            last = status != K.STATUS_MAX_ITERATIONS or it >= o.max_iterations or n == 0
+            if not hist_parts and last:
+                history = hist[: n + 1]  # the usual case: one call did it all
+                break
+            hist_parts.append(hist[: n + 1] if not hist_parts else hist[1 : n + 1])
+            task = task[:6] + (ef1,) + task[7:]  # pins keep the goals the first call took
+            if last:
+                history = np.concatenate(hist_parts)
+                break
+        return status, it, err, ends, rots, perr, rerr, history
 
     def _pack(self, effectors):
         """Effectors checked and packed, pins first: (order, bones, flags, bare, npins,
@@ -202,7 +220,7 @@ class BodySolver:
             weights += (e.position_weight, e.orientation_weight)
         if len(set(bones)) != n:
             b = next(b for b in bones if bones.count(b) > 1)
-            first, second = sorted(order[k] + 1 for k, x in enumerate(bones) if x == b)
+            first, second = sorted(order[k] + 1 for k, x in enumerate(bones) if x == b)[:2]
             raise InputError(
                 f"bone {self.skeleton.names[b]!r} is given twice (effectors {first} and {second})"
             )
@@ -235,22 +253,7 @@ class BodySolver:
         return self._prm.copy()
 
     def _pack_params(self, o: SolverOptions, posture: bool) -> np.ndarray:
-        h = self.height
-        prm = np.zeros(K.Q_SIZE)
-        prm[K.Q_EPS] = o.epsilon
-        prm[K.Q_AEPS] = o.angle_epsilon
-        prm[K.Q_DAMP] = o.damping * h
-        prm[K.Q_SIGMA0] = 0.1 * h
-        prm[K.Q_CUTOFF] = o.cutoff
-        prm[K.Q_METHOD] = _METHOD[o.method]
-        prm[K.Q_LIMITS] = 1.0 if o.use_limits else 0.0
-        prm[K.Q_MAXANG] = o.max_angle
-        prm[K.Q_STRICT] = 1.0 if o.priorities == "strict" else 0.0
-        prm[K.Q_PINTOL] = PIN_TOLERANCE * h
-        prm[K.Q_PINATOL] = PIN_TOLERANCE
-        prm[K.Q_POSTURE] = 1.0 if posture else 0.0
-        prm[K.Q_STEP] = o.step
-        return prm
+        return engine_params(o, self.height, posture)
 
     def jacobian(self, pose, effectors: Sequence[Effector]) -> np.ndarray:
         """(M, K) float64: d(task)/d(dof) at ``pose`` for the effectors in the order given,
@@ -277,6 +280,28 @@ class BodySolver:
             np.ones(cols.size), jac, np.zeros((3, 3)),
         )  # fmt: skip
         return jac
+
+
+def engine_params(o: SolverOptions, height: float, posture: bool) -> np.ndarray:
+    """The engine's parameter vector for options ``o`` on a skeleton of ``height``: every
+    length option is a fraction of the height (see :class:`SolverOptions`)."""
+    prm = np.zeros(K.Q_SIZE)
+    prm[K.Q_EPS] = o.epsilon
+    prm[K.Q_AEPS] = o.angle_epsilon
+    prm[K.Q_DAMP] = o.damping * height
+    prm[K.Q_SIGMA0] = SIGMA0 * height
+    prm[K.Q_HEIGHT] = height
+    prm[K.Q_CUTOFF] = o.cutoff
+    prm[K.Q_METHOD] = _METHOD[o.method]
+    prm[K.Q_LIMITS] = 1.0 if o.use_limits else 0.0
+    prm[K.Q_MAXANG] = o.max_angle
+    prm[K.Q_STRICT] = 1.0 if o.priorities == "strict" else 0.0
+    prm[K.Q_PINTOL] = PIN_TOLERANCE * height
+    prm[K.Q_PINATOL] = PIN_TOLERANCE
+    prm[K.Q_POSTURE] = 1.0 if posture else 0.0
+    prm[K.Q_STEP] = o.step
+    prm[K.Q_MAXIT] = min(o.max_iterations, HISTORY_CHUNK)
+    return prm
 
 
 def _effector_results(

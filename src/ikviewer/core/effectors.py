@@ -5,13 +5,14 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import InputError
-from ._ik_kernel import MAX_COORDINATE
 from .rotations import euler_matrix
+from .solver_constants import MAX_COORDINATE, MAX_WEIGHT
 
 #: the two priorities an effector can have
 KINDS: tuple[str, ...] = ("pin", "goal")
@@ -29,7 +30,7 @@ class Effector:
     - ``kind``: ``"pin"`` (held exactly, first priority) or ``"goal"`` (reached as well as
       the pins allow). A pin with neither position nor orientation holds both at their
       start-pose values; a goal needs at least one
-    - ``position_weight``, ``orientation_weight``: > 0, how much this effector's position
+    - ``position_weight``, ``orientation_weight``: in [1e-6, 1e6], how much this effector's position
       error (per file unit) and orientation error (per radian x one tenth of the
       skeleton's height) count against the others of its priority
 
@@ -46,6 +47,7 @@ class Effector:
 
     def __post_init__(self) -> None:
         what = f"effector on bone {self.bone!r}"
+        object.__setattr__(self, "bone", check_bone(self.bone, what))
         if self.kind not in KINDS:
             raise InputError(f"{what}: kind must be 'pin' or 'goal', got {self.kind!r}")
         if self.kind == "goal" and self.position is None and self.orientation is None:
@@ -104,17 +106,36 @@ class BodyResult:
     - ``history``: (iterations + 1,) that error before each step and after the last
     - ``effectors``: one :class:`EffectorResult` per effector, in the order given (made
       when first read: ``effectors`` may be a function that returns them)
+    - ``root``: the root mode the solve ran with; ``notices``: sentences for the user
+      (pins that miss, and by how much; with the root fixed, that freeing it may help)
     """
 
-    __slots__ = ("pose", "status", "iterations", "error", "history", "_effectors")
+    __slots__ = ("pose", "status", "iterations", "error", "history", "_effectors", "root")
 
-    def __init__(self, pose, status, iterations, error, history, effectors) -> None:
+    def __init__(self, pose, status, iterations, error, history, effectors, root="fixed"):
         self.pose: np.ndarray = pose
         self.status: str = status
         self.iterations: int = iterations
         self.error: float = error
         self.history: np.ndarray = history
         self._effectors = effectors
+        self.root: str = root
+
+    @property
+    def notices(self) -> tuple[str, ...]:
+        missed = [e for e in self.effectors if e.kind == "pin" and e.status != "converged"]
+        out = []
+        for e in missed:
+            how = f"{e.error:.3g} units" if e.target is not None else ""
+            if e.orientation_error is not None and e.orientation_error > 0:
+                deg = math.degrees(e.orientation_error)
+                how = f"{how} and {deg:.3g} degrees" if how else f"{deg:.3g} degrees"
+            out.append(f"pin on {e.bone} misses by {how}")
+        if missed and self.root == "fixed":
+            out.append(
+                "the pins cannot all hold with the root fixed: free the root to let the hips move"
+            )
+        return tuple(out)
 
     @property
     def effectors(self) -> tuple[EffectorResult, ...]:
@@ -177,11 +198,24 @@ def check_orientation(value, what: str) -> np.ndarray:
 
 
 def check_weight(value, what: str) -> float:
-    """``value`` as a float; InputError unless finite and > 0."""
+    """``value`` as a float; InputError unless within [1 / MAX_WEIGHT, MAX_WEIGHT] (the
+    range whose squares the solve's arithmetic carries with room to spare)."""
     try:
         w = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         w = math.nan
-    if not (math.isfinite(w) and w > 0):
-        raise InputError(f"{what} must be a number > 0, got {value!r}")
+    if not (1.0 / MAX_WEIGHT <= w <= MAX_WEIGHT):
+        raise InputError(
+            f"{what} must be a number in [{1.0 / MAX_WEIGHT:g}, {MAX_WEIGHT:g}], got {value!r}"
+        )
     return w
+
+
+def check_bone(value, what: str) -> str | int:
+    """A bone given by name (str) or index (an integer, not a bool): returned as str or
+    int, so that the same bone always looks the same; InputError for anything else."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+        return int(value)
+    raise InputError(f"{what}: bone must be a name or an index, got {type(value).__name__}")

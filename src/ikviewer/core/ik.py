@@ -33,6 +33,7 @@ from ._ik_kernel import (
     P_CUTOFF,
     P_DAMP,
     P_EPS,
+    P_HEIGHT,
     P_LIMITS,
     P_MAXANG,
     P_MAXIT,
@@ -50,10 +51,9 @@ from ._ik_kernel import (
 from .fk import kernel_data
 from .options import SolverOptions
 from .skeleton import Skeleton
+from .solver_constants import HISTORY_CHUNK, NATURAL_TRUNK_WEIGHT, SIGMA0
 
 METHODS = {"pinv": METHOD_PINV, "dls": METHOD_DLS, "dls-adaptive": METHOD_DLS_ADAPTIVE}
-#: the history is filled in chunks of this many iterations (see IKSolver._go_on)
-HISTORY_CHUNK = 512
 DEFAULT_OPTIONS = SolverOptions()
 _OVERRIDABLE = frozenset(DEFAULT_OPTIONS.solve_kwargs())
 _STATUS = ("converged", "unreachable", "max_iterations")  # by status code
@@ -159,6 +159,8 @@ class IKSolver:
         self._lo = np.ascontiguousarray(sk.limits[self.columns, 0])
         self._hi = np.ascontiguousarray(sk.limits[self.columns, 1])
         self._packed = kernel_data(sk)
+        #: the skeleton's height: the unit of ``damping`` (a fraction of it)
+        self.height = max(float(sk.height()), 1e-9)
         self.reach = float(
             sum(sk.lengths[b] for b in up[: up.index(self.moving[-1]) + 1]) if self.moving else 0.0
         )
@@ -257,6 +259,16 @@ class IKSolver:
             raise InputError("pose holds NaN or infinite values")
         if status == STATUS_MAX_ITERATIONS and it < maxit:
             out, status, it, err = self._go_on(q, t, out, it, maxit)
+        if status == STATUS_UNREACHABLE:
+            # once more from the rest pose before saying unreachable (a drag out of reach
+            # and back can leave the chain contorted where a fresh start converges); the
+            # better result is kept, so a result solved again stays put
+            q2 = q.copy()
+            q2[self.columns] = 0.0
+            out2 = np.empty(3 + chunk + 1)
+            status2, it2, err2 = self._call(q2, t, out2)
+            if err2 < err * (1.0 - 1e-9):
+                return IKResult(q2, _STATUS[status2], it2, err2, out2)
         return IKResult(q, _STATUS[status], it, err, out)
 
     def _call(self, q, t, out):
@@ -305,12 +317,13 @@ class IKSolver:
         prm = self._params
         prm[P_STEP] = o.step
         prm[P_EPS] = o.epsilon
-        prm[P_DAMP] = o.damping * max(self.reach, 1e-12)
+        prm[P_DAMP] = o.damping * self.height
         prm[P_CUTOFF] = o.cutoff
         prm[P_METHOD] = METHODS[o.method]
         prm[P_MAXIT] = min(maxit, HISTORY_CHUNK)
         prm[P_LIMITS] = 1.0 if o.use_limits else 0.0
-        prm[P_SIGMA0] = 0.1 * max(self.reach, 1e-12)
+        prm[P_SIGMA0] = SIGMA0 * self.height
+        prm[P_HEIGHT] = self.height
         prm[P_TOP] = self._top
         prm[P_REACH] = self.reach
         prm[P_MAXANG] = o.max_angle
@@ -347,8 +360,6 @@ class IKSolver:
         return (STATUS_CONVERGED if err < epsilon else STATUS_UNREACHABLE), 0, err, out
 
 
-#: the weight of trunk, neck and clavicle dofs in the "natural" preset
-NATURAL_TRUNK_WEIGHT = 0.1
 _TRUNK = (
     "root",
     "lowerback",

@@ -5,8 +5,10 @@
 (``ikviewer solve --preset NAME``, the viewer's preset combo); ``"default"`` is
 ``SolverOptions()`` itself.
 
-Units: ``epsilon`` in file length units, ``max_angle`` in radians, ``damping`` as a
-fraction of the chain's reach.
+Every field means the same in every solve (chain, full body, clip), its unit stated:
+``epsilon`` in file length units, ``angle_epsilon`` and ``max_angle`` in radians,
+``damping`` as a fraction of the skeleton's height. The solvers' constants are in
+:mod:`ikviewer.core.solver_constants`.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import numbers
 from dataclasses import dataclass
 
 from ..errors import InputError
+from .solver_constants import MAX_ITERATIONS_LIMIT
 
 #: the solve methods, in the order menus list them
 METHODS: tuple[str, ...] = ("pinv", "dls", "dls-adaptive")
@@ -25,8 +28,6 @@ WEIGHTS: tuple[str, ...] = ("uniform", "natural")
 #: how a full-body solve ranks its effectors: "strict" (pins, then goals, then posture,
 #: each in what the levels above leave free) or "weighted" (one weighted sum)
 PRIORITIES: tuple[str, ...] = ("strict", "weighted")
-#: the largest iteration budget a call may ask for (buffers are sized by it)
-MAX_ITERATIONS_LIMIT = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -35,18 +36,27 @@ class SolverOptions:
 
     - ``method``: one of :data:`METHODS`: ``"pinv"`` (SVD pseudo-inverse, singular values
       below ``cutoff`` x the largest ignored), ``"dls"`` (damped least squares, lambda =
-      ``damping`` x chain reach) or ``"dls-adaptive"`` (damping only near singular poses)
+      ``damping`` x skeleton height) or ``"dls-adaptive"`` (damping only near singular
+      poses: singular values below 0.1 x height)
     - ``step``: fraction of the Gauss-Newton step taken per iteration, > 0 ((0, 1] useful)
     - ``epsilon``: converged when the error is below this, file length units, >= 0
     - ``max_iterations``: the iteration budget of one call, integer in [0, 1e6]
-    - ``damping``: DLS damping as a fraction of the chain's reach, >= 0
+    - ``damping``: DLS damping as a fraction of the skeleton's height, >= 0 (the
+      full-body and clip solves: the goals' starting Levenberg-Marquardt damping)
     - ``cutoff``: relative singular-value cut-off of ``pinv``, in [0, 1)
-    - ``use_limits``: keep the moving dofs within their ASF limits
+    - ``use_limits``: keep the moving dofs within their limits: a single pose's solve
+      within the ASF limits (a start pose outside them is clamped in); a clip's solve
+      within each dof's ASF range widened to the range the take itself goes through (no
+      dof goes further beyond a limit than the source does), or within the ASF ranges
+      alone with ``strict_limits``
     - ``max_angle``: trust region, radians per dof per iteration (> 0; ``inf`` = none)
     - ``weights``: one of :data:`WEIGHTS`
-    - ``angle_epsilon``: full-body solves: an orientation goal is converged when its
-      error is below this, radians, >= 0
-    - ``priorities``: full-body solves: one of :data:`PRIORITIES`
+    - ``angle_epsilon``: an orientation goal is converged when its error is below this,
+      radians, >= 0 (chain solves have no orientation goal)
+    - ``priorities``: one of :data:`PRIORITIES` (a chain solve has one task: the same
+      either way)
+    - ``strict_limits``: clip solves take the ASF limits as they are, not widened to the
+      take's range (single-pose solves always do)
     """
 
     method: str = "pinv"
@@ -60,6 +70,7 @@ class SolverOptions:
     weights: str = "uniform"
     angle_epsilon: float = 1e-3
     priorities: str = "strict"
+    strict_limits: bool = False
 
     def __post_init__(self) -> None:
         check_options(self)
@@ -110,6 +121,8 @@ def check_options(o: SolverOptions) -> None:
         raise InputError(f"priorities must be one of {', '.join(PRIORITIES)}, got {o.priorities!r}")
     if not isinstance(o.use_limits, bool):
         raise InputError(f"use_limits must be True or False, got {o.use_limits!r}")
+    if not isinstance(o.strict_limits, bool):
+        raise InputError(f"strict_limits must be True or False, got {o.strict_limits!r}")
 
 
 def _is_real(x) -> bool:

@@ -1,14 +1,16 @@
 """The per-frame solver the clip solve is written against: "reach these effector goals
-from this start pose".
+from this start pose", through the one IK engine (``core/_body_kernel.py``; the frame
+loop is ``_frames.py``).
 
 :class:`GoalSolver` moves only the rotation dofs of the effector bones' ancestors (not
 the root's rotation) and, with ``move_root``, the root's translation; the effector is
 each bone's end point (position goal) and the bone's world rotation (orientation goal).
-A solve is weighted, damped Gauss-Newton (``core/clip/_kernel.py``) stopped when every
-active position error is below ``options.epsilon`` (file length units) and every
-orientation error below 1e-3 radians, or after ``options.max_iterations`` steps; no dof
-turns by more than ``options.max_angle`` radians in one step. Joint limits are not
-applied: a clip's own poses often leave them, and clamping would jump.
+Every field of the :class:`~ikviewer.core.options.SolverOptions` means what it means in
+the full-body solve: ``epsilon`` and ``angle_epsilon`` end a frame's solve, ``method``,
+``damping``, ``step``, ``max_angle``, ``priorities`` and ``weights`` shape its steps
+(``max_iterations`` is a per-frame budget, at most 512), ``use_limits`` keeps each dof
+within the take's range (see :func:`take_limits`). The source frame is the posture
+reference: the dofs the goals leave free stay at the source.
 """
 
 from __future__ import annotations
@@ -18,25 +20,46 @@ from collections.abc import Sequence
 import numpy as np
 
 from ...errors import Cancelled, InputError
+from .. import _body_kernel as BK
+from ..body import engine_params
 from ..fk import kernel_data
+from ..ik import dof_weights
 from ..options import SolverOptions
 from ..skeleton import Skeleton
-from . import _kernel as K
+from ..solver_constants import (
+    CLIP_CHUNK,
+    ORIENTATION_LENGTH,
+    ROOT_WEIGHT,
+    VELOCITY_ANGLE,
+    VELOCITY_FACTOR,
+    VELOCITY_LENGTH,
+)
+from . import _frames as K
 
-#: root translation moves this readily, relative to a rotation moving an effector by a
-#: skeleton height / 2 per radian (small: hip height changes only where the legs need it)
-ROOT_WEIGHT = 0.1
-#: how strongly an orientation goal pulls: one radian of its error weighs like this many
-#: skeleton heights of position error
-ORIENTATION_SCALE = 0.01
-#: frames solved between two calls of a progress callback
-CHUNK = 256
-#: the orientation error below which a goal counts as met, radians (when the options
-#: have no ``angle_epsilon``)
-ORIENTATION_EPSILON = 1e-3
-#: ``lam`` of the pull toward the source pose, times the skeleton height: small enough that
-#: the goals' error it leaves is ~1e-5 heights, large enough to keep free dofs at the source
-DAMPING = 3e-3
+
+def take_limits(skeleton: Skeleton, source: np.ndarray, columns: np.ndarray, strict: bool):
+    """(lo, hi) (K,) limits of the dofs ``columns`` for solving frames of ``source`` (F, D):
+    the ASF limits, each widened to the range the take itself goes through (a real take
+    leaves its own limits in nearly every frame; no solve takes a dof further beyond a
+    limit than the source goes), or the ASF limits alone with ``strict``."""
+    lo = skeleton.limits[columns, 0].copy()
+    hi = skeleton.limits[columns, 1].copy()
+    if not strict and source.shape[0]:
+        lo = np.minimum(lo, source[:, columns].min(axis=0))
+        hi = np.maximum(hi, source[:, columns].max(axis=0))
+    return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
+
+
+def velocity_limits(skeleton: Skeleton, source: np.ndarray, columns: np.ndarray) -> np.ndarray:
+    """(K,) the most each dof of ``columns`` may move from one solved frame to the next:
+    VELOCITY_FACTOR x the source's largest step of that dof, plus VELOCITY_ANGLE radians
+    (rotations) or VELOCITY_LENGTH x height (translations)."""
+    steps = np.zeros(columns.size)
+    if source.shape[0] > 1:
+        steps = np.abs(np.diff(source[:, columns], axis=0)).max(axis=0)
+    rot = skeleton.rotation_mask[columns]
+    extra = np.where(rot, VELOCITY_ANGLE, VELOCITY_LENGTH * skeleton.height())
+    return VELOCITY_FACTOR * steps + extra
 
 
 class GoalSolver:
@@ -56,12 +79,11 @@ class GoalSolver:
             raise InputError("a goal solve needs at least one effector bone")
         if 0 in self.effectors:
             raise InputError("the root cannot be an effector (its end point is its start)")
-        self.options = options or SolverOptions()
+        o = options or SolverOptions()
+        if not isinstance(o, SolverOptions):
+            raise InputError(f"options must be a SolverOptions, got {type(o).__name__}")
+        self.options = o
         bones = sorted({a for b in self.effectors for a in sk.ancestors(b)})
-        pos = {b: j for j, b in enumerate(bones)}
-        self._bones = np.array(bones, dtype=np.int64)
-        self._par = np.array([pos.get(int(sk.parents[b]), -1) for b in bones], dtype=np.int64)
-        self._eff = np.array([pos[b] for b in self.effectors], dtype=np.int64)
         cols = [
             d
             for b in bones
@@ -70,32 +92,26 @@ class GoalSolver:
             if sk.dof_kind[d] < 3
         ]
         height = max(sk.height(), 1e-9)
-        sw = [1.0] * len(cols)
+        sw = list(np.sqrt(dof_weights(sk, np.array(cols, dtype=np.int64), o.weights)))
         if move_root:
             root_t = [d for d in range(int(sk.dof_count[0])) if 3 <= sk.dof_kind[d] <= 5]
             cols = root_t + cols
             sw = [ROOT_WEIGHT * height / 2] * len(root_t) + sw
         #: (K,) int64, the dofs this solver may change (pose vector indices)
         self.columns = np.array(cols, dtype=np.int64)
-        self._sw = np.array(sw, dtype=np.float64)
-        # which sub-tree bones and effectors each dof moves (its bone and those below it)
-        below = [set(b2 for b2 in bones if b in sk.ancestors(b2)) for b in range(sk.n_bones)]
-        owner = sk.dof_bone[self.columns]
-        self._moves = np.array([[b in below[int(o)] for b in bones] for o in owner], dtype=np.bool_)
-        self._reaches = np.array(
-            [[e in below[int(o)] for e in self.effectors] for o in owner], dtype=np.bool_
-        )
-        self._ip, self._fp, self._kind = kernel_data(sk)
-        o = self.options
-        prm = np.zeros(K.N_PARAMS)
-        prm[K.P_TOL] = o.epsilon
-        # SolverOptions.angle_epsilon where the options have it (the full-body IK's field)
-        prm[K.P_TOL_ORI] = getattr(o, "angle_epsilon", ORIENTATION_EPSILON)
-        prm[K.P_MAXIT] = o.max_iterations
-        prm[K.P_DAMP] = DAMPING * height
-        prm[K.P_MAXSTEP] = min(o.max_angle, 1e6)
-        prm[K.P_ORI_SCALE] = ORIENTATION_SCALE * height
-        self._prm = prm
+        col_of_dof = np.full(sk.n_dofs, -1, dtype=np.int64)
+        col_of_dof[self.columns] = np.arange(self.columns.size)
+        anc = np.zeros((len(self.effectors), sk.n_bones), dtype=np.uint8)
+        for k, b in enumerate(self.effectors):
+            anc[k, sk.ancestors(b)] = 1
+        ip, fp, kind = kernel_data(sk)
+        self._lay = (
+            ip, fp, kind, self.columns, col_of_dof, np.array(sw, dtype=np.float64), anc,
+            ORIENTATION_LENGTH * height, np.array(self.effectors, dtype=np.int64),
+        )  # fmt: skip
+        self._prm = engine_params(o, height, True)
+        # the velocity limit needs the limits applied; without use_limits they are infinite
+        self._prm[BK.Q_LIMITS] = 1.0
 
     @property
     def n_effectors(self) -> int:
@@ -118,30 +134,40 @@ class GoalSolver:
         return out, err[0]
 
     def solve_frames(
-        self, source: np.ndarray, frames: np.ndarray, gp, gr, wp, wr, bw=None, progress=None
-    ):
+        self, source: np.ndarray, frames: np.ndarray, gp, gr, wp, wr, bw=None, progress=None,
+        pins=None,
+    ):  # fmt: skip
         """Frames ``frames`` (N,) of ``source`` (F, D) in order, each starting from the
         previous frame's change when it is the frame just before. Goals: ``gp`` (N, E, 3),
         ``gr`` (N, E, 3, 3), weights ``wp``, ``wr`` (N, E); ``bw`` (N, E) blend weights
         (default 1: every goal held fully; a goal at ``b`` in (0, 1) is reached ``b`` of
-        the way from where the full goals leave it). Returns the displacement (N, K) over
-        :attr:`columns`, the errors (N, 2) and the solver steps taken. ``progress``, if
-        given, is called with the fraction done after every :data:`CHUNK` frames; when it
-        returns False the solve stops and raises :class:`~ikviewer.errors.Cancelled`."""
+        the way from where the full goals leave it); ``pins`` (N, E) bool: the goals held
+        as pins (first priority; default none). Limits: the take's (:func:`take_limits`)
+        and the velocity limit (:func:`velocity_limits`). Returns the displacement (N, K)
+        over :attr:`columns`, the errors (N, 2) and the solver steps taken. ``progress``,
+        if given, is called with the fraction done after every :data:`CLIP_CHUNK` frames;
+        when it returns False the solve stops and raises :class:`~ikviewer.errors.Cancelled`."""
         n = frames.shape[0]
         disp = np.zeros((n, self.columns.size))
         err = np.zeros((n, 2))
         bw = np.ones(np.shape(wp)) if bw is None else bw
-        dofs = (self.columns, self._sw, self._moves, self._reaches)
-        tree = (self._bones, self._par, self._ip, self._fp, self._kind, self._eff)
-        goals = [np.ascontiguousarray(x, dtype=np.float64) for x in (gp, gr, wp, wr, bw)]
+        pins = np.zeros(np.shape(wp), dtype=bool) if pins is None else pins
         src = np.ascontiguousarray(source, dtype=np.float64)
+        if self.options.use_limits:
+            lo, hi = take_limits(self.skeleton, src, self.columns, self.options.strict_limits)
+        else:
+            lo, hi = np.full(self.columns.size, -np.inf), np.full(self.columns.size, np.inf)
+        vmax = velocity_limits(self.skeleton, src, self.columns)
+        goals = tuple(np.ascontiguousarray(x, dtype=np.float64) for x in (gp, gr, wp, wr, bw))
+        goals = (*goals, np.ascontiguousarray(pins, dtype=np.bool_))
         fr = np.ascontiguousarray(frames, dtype=np.int64)
         steps = 0
-        step = n if progress is None else CHUNK
+        step = n if progress is None else CLIP_CHUNK
         for n0 in range(0, n, max(step, 1)):
             n1 = min(n, n0 + step)
-            steps += K.solve_frames(src, fr, dofs, tree, *goals, self._prm, disp, err, n0, n1)
+            steps += K.solve_frames(
+                src, fr, self._lay, lo, hi, vmax, goals, self._prm, disp, err, n0, n1
+            )
             if progress is not None and progress(n1 / n) is False:
                 raise Cancelled(f"stopped after {n1} of {n} frames")
         return disp, err, int(steps)

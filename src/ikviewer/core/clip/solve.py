@@ -28,6 +28,7 @@ import numpy as np
 from ..fk import forward_kinematics
 from ..options import SolverOptions
 from ..skeleton import Skeleton
+from ..solver_constants import GOAL_WEIGHT
 from .constraints import (
     Constraint,
     constraint_weights,
@@ -37,9 +38,6 @@ from .constraints import (
     smoothstep,
 )
 from .goals import GoalSolver
-
-#: position-goal weight of a ``goal`` constraint against a ``pin`` (1)
-GOAL_WEIGHT = 0.1
 
 
 @dataclass
@@ -89,8 +87,9 @@ def solve_clip(
     full = weights >= 1.0
     gp, gr, wp, wr, bw = _goal_tracks(sk, cons, weights, bones, fk)
     frames = np.nonzero(full.any(axis=0))[0]
+    pins = wp[frames] >= 1.0  # a pin constraint acts (a goal's weight is GOAL_WEIGHT)
     disp, err, steps = solver.solve_frames(
-        src, frames, gp[frames], gr[frames], wp[frames], wr[frames], bw[frames], progress
+        src, frames, gp[frames], gr[frames], wp[frames], wr[frames], bw[frames], progress, pins
     )
     d = np.zeros((n, solver.columns.size))
     d[frames] = disp
