@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from .rotations import euler_matrix
+from .rotations import euler_matrix, nearest_rotation
 from .solver_constants import MAX_COORDINATE, MAX_WEIGHT
 
 #: the two priorities an effector can have
@@ -191,10 +191,7 @@ def check_orientation(value, what: str) -> np.ndarray:
     dev = float(np.abs(r.T @ r - np.eye(3)).max())
     if dev > 1e-6 or det <= 0:
         raise InputError(f"{what} is not a rotation matrix (orthonormal, determinant +1)")
-    if dev > 1e-14:
-        u, _, vt = np.linalg.svd(r)
-        r = u @ vt
-    return r
+    return nearest_rotation(r) if dev > 1e-14 else r
 
 
 def check_weight(value, what: str) -> float:

@@ -17,6 +17,7 @@ import numba as nb
 import numpy as np
 
 from .. import _body_kernel as K
+from .._rotations_kernel import exp_into, log_into
 
 
 @nb.njit(cache=True)
@@ -102,9 +103,9 @@ def blend_goals(q, lay, gp, gr, bw, gp2, gr2):
             for j in range(3):
                 rel[i, j] = gr[k, i, 0] * G[b, j, 0] + gr[k, i, 1] * G[b, j, 1]
                 rel[i, j] += gr[k, i, 2] * G[b, j, 2]
-        K.rotation_vector(rel, v)
+        log_into(rel, v)
         v *= w
-        K.rotation_exp(v, rel)
+        exp_into(v, rel)
         for i in range(3):
             for j in range(3):
                 t = rel[i, 0] * G[b, 0, j] + rel[i, 1] * G[b, 1, j]

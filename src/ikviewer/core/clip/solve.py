@@ -27,14 +27,13 @@ import numpy as np
 
 from ..fk import forward_kinematics
 from ..options import SolverOptions
+from ..rotations import exp_rotation, log_rotation
 from ..skeleton import Skeleton
 from ..solver_constants import GOAL_WEIGHT
 from .constraints import (
     Constraint,
     constraint_weights,
-    exp_rotation,
     held_track,
-    log_rotation,
     smoothstep,
 )
 from .goals import GoalSolver
