@@ -78,7 +78,8 @@ ROOT_WEIGHT = 0.1
 CLIP_CHUNK = 256
 #: a rotation dof moves at most VELOCITY_FACTOR x the source's largest frame-to-frame step
 #: of that dof plus VELOCITY_ANGLE radians (translations: plus VELOCITY_LENGTH x height)
-#: from one solved frame to the next: no pops, no winding
-VELOCITY_FACTOR = 1.2
-VELOCITY_ANGLE = 0.5 * 3.141592653589793 / 180.0
-VELOCITY_LENGTH = 1e-3
+#: from one solved frame to the next: no pops (the cleanup's promise is 1.2 x plus 0.5
+#: degree; this keeps a margin below it), no winding
+VELOCITY_FACTOR = 1.1
+VELOCITY_ANGLE = 0.4 * 3.141592653589793 / 180.0
+VELOCITY_LENGTH = 0.8e-3

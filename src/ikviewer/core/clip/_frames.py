@@ -154,6 +154,7 @@ def solve_frames(src, frames, lay, lo, hi, vmax, goals, prm, disp, err, n0, n1):
     lo_f, hi_f = np.empty(nk), np.empty(nk)
     gp2, gr2 = np.empty((ne, 3)), np.empty((ne, 3, 3))
     full, some = np.empty(ne, dtype=np.bool_), np.empty(ne, dtype=np.bool_)
+    held = np.empty(ne, dtype=np.bool_)
     total = 0
     for n in range(n0, n1):
         f = frames[n]
@@ -176,9 +177,13 @@ def solve_frames(src, frames, lay, lo, hi, vmax, goals, prm, disp, err, n0, n1):
             q, src[f], lo_f, hi_f, full, pin[n], lay, gp[n], gr[n], wp[n], wr[n], prm, err[n]
         )
         if partial:
+            # the goals fading in or out are goals, not pins: blended at different weights,
+            # a foot's and its toe's goals need not keep the toe's length between them
+            for k in range(ne):
+                held[k] = pin[n, k] and full[k]
             blend_goals(q, lay, gp[n], gr[n], bw[n], gp2, gr2)
             total += solve_one(
-                q, src[f], lo_f, hi_f, some, pin[n], lay, gp2, gr2, wp[n], wr[n], prm, err[n]
+                q, src[f], lo_f, hi_f, some, held, lay, gp2, gr2, wp[n], wr[n], prm, err[n]
             )
         for k in range(nk):
             disp[n, k] = q[cols[k]] - src[f, cols[k]]

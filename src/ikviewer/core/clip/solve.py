@@ -36,7 +36,7 @@ from .constraints import (
     held_track,
     smoothstep,
 )
-from .goals import GoalSolver
+from .goals import GoalSolver, take_limits
 
 
 @dataclass
@@ -95,6 +95,11 @@ def solve_clip(
     d = _displacement_map(sk, cons, weights, full, solver.columns, d)
     out = src.copy()
     out[:, solver.columns] += d
+    if solver.options.use_limits:
+        # the blends, too, stay within the take's ranges (the solved frames already do)
+        lo, hi = take_limits(sk, src, solver.columns, solver.options.strict_limits)
+        moved = out[:, solver.columns]
+        out[:, solver.columns] = np.where(d != 0.0, np.clip(moved, lo, hi), moved)
     error = np.zeros(n)
     error[frames] = err[:, 0]
     return ClipEdit(out, weights, solver.columns.copy(), error, steps)
