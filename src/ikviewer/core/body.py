@@ -57,6 +57,7 @@ class BodySolver:
         self._prm_key: tuple | None = None
         self._rw_key: tuple | None = None
         self._no_posture = np.zeros(skeleton.n_dofs)
+        self._rest = np.asarray(skeleton.rest_pose(), dtype=np.float64)
 
     def columns_for(self, bones: Sequence[int]) -> np.ndarray:
         """(K,) int64 pose indices of the dofs that move for effectors on ``bones``."""
@@ -140,16 +141,17 @@ class BodySolver:
         status, it, err, ends, rots, perr, rerr, history = self._run(q, task, prm, ef1, o)
         if status == K.STATUS_UNREACHABLE:
             # once more from the reference (the posture, else the rest pose) before saying
-            # unreachable: the better of the two is kept (a result solved again stays put)
+            # unreachable; the retry is kept only when it holds the pins as well and lowers
+            # the error (a result solved again then stays put: its retry is the same one)
             q2 = start
-            if posture is not None:
-                q2[cols] = qref[cols]
-            else:
-                rot = cols[self.skeleton.dof_kind[cols] < 3]
-                q2[rot] = 0.0
+            q2[cols] = (qref if posture is not None else self._rest)[cols]
             task2 = task[:6] + (ef1,) + task[7:]
             again = self._run(q2, task2, prm, ef1, o)
-            if again[2] < err * (1.0 - 1e-9):
+            held = _pin_error(perr, rerr, flags, npins, self.height)
+            if (
+                again[2] < err * (1.0 - 1e-9)
+                and _pin_error(again[5], again[6], flags, npins, self.height) <= held + 1e-12
+            ):
                 q = q2
                 status, n, err, ends, rots, perr, rerr, history = again
                 it += n
@@ -302,6 +304,17 @@ def engine_params(o: SolverOptions, height: float, posture: bool) -> np.ndarray:
     prm[K.Q_STEP] = o.step
     prm[K.Q_MAXIT] = min(o.max_iterations, HISTORY_CHUNK)
     return prm
+
+
+def _pin_error(perr, rerr, flags, npins, height) -> float:
+    """The pins' largest error, orientations counted as ORIENTATION_LENGTH x height."""
+    worst = 0.0
+    for k in range(npins):
+        if flags[k] & 1:
+            worst = max(worst, float(perr[k]))
+        if flags[k] & 2:
+            worst = max(worst, float(rerr[k]) * ORIENTATION_LENGTH * height)
+    return worst
 
 
 def _effector_results(

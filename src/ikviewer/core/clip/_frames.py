@@ -23,13 +23,19 @@ from .._rotations_kernel import exp_into, log_into
 @nb.njit(cache=True)
 def frame_tasks(sel, pin, eff, anc_all, gp, gr, wp, wr, olen):
     """The engine's task arrays for the effectors k with sel[k]: (idx, eb, ef, er, rw, tp,
-    tr, anc, npins, m1), idx the effector index of each task. A pinned effector's position
-    is a pin (first priority) and its orientation a goal (positions win: a foot's mean
-    orientation cannot always hold beside its toe's position); the others are goals."""
+    tr, anc, npins, m1), idx the effector index of each task. A pinned effector is a pin
+    (first priority), except that the orientation of one with a pinned effector below it
+    is a goal (positions win: a foot's mean orientation cannot always hold beside its
+    toe's position); the others are goals."""
+    soft = np.zeros(sel.shape[0], dtype=np.bool_)  # a pin whose orientation is a goal
+    for k in range(sel.shape[0]):
+        for j in range(sel.shape[0]):
+            if j != k and sel[j] and pin[j] and anc_all[j, eff[k]] and wp[j] > 0.0:
+                soft[k] = sel[k] and pin[k] and wp[k] > 0.0 and wr[k] > 0.0
     n = 0
     for k in range(sel.shape[0]):
         if sel[k]:
-            n += 2 if pin[k] and wp[k] > 0.0 and wr[k] > 0.0 else 1
+            n += 2 if soft[k] else 1
     idx = np.empty(n, dtype=np.int64)
     ef = np.empty(n, dtype=np.int64)
     j = 0
@@ -39,9 +45,9 @@ def frame_tasks(sel, pin, eff, anc_all, gp, gr, wp, wr, olen):
             if not sel[k]:
                 continue
             flags = (1 if wp[k] > 0.0 else 0) | (2 if wr[k] > 0.0 else 0)
-            if pin[k]:
+            if soft[k]:
                 flags = (flags & 1) if first else (flags & 2)
-            elif first:
+            elif pin[k] != first:
                 flags = 0
             if flags:
                 idx[j] = k
