@@ -155,6 +155,14 @@ class BodySolver:
                 q = q2
                 status, n, err, ends, rots, perr, rerr, history = again
                 it += n
+                for _ in range(3):
+                    # on from there until a call from it takes no step: a fixed point, so
+                    # that the result solved again stays put
+                    more = self._run(q, task2, prm, ef1, o)
+                    status, n, err, ends, rots, perr, rerr, history = more
+                    it += n
+                    if n == 0:
+                        break
         word = _STATUS[status]
         results = partial(
             _effector_results, sk.names, order, bones, flags, npins, tp, tr, ends, rots, perr,
