@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import operator
 import re
 import sys
 from collections.abc import Callable
@@ -11,17 +12,19 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import AmcError, InputError
+from .defaults import DEFAULT_FRAME_RATE
 from .files import write_atomic
-from .floattext import texts
+from .floattext import fallback_text, texts
 from .lexer import parse_float, read_text
 from .skeleton import Motion, Skeleton
 
 #: once a process has read this many characters of AMC (this file included), regular
 #: files go to the compiled scanner: loading numba and the cached kernel costs ~0.3 s,
 #: the careful reader ~35 ms per MB more than the scanner, so a one-shot read of a usual
-#: file is quicker without the scanner and a batch of files soon pays for loading it
+#: file is quicker without the scanner and a batch of files soon pays for loading it.
+#: Once numba is imported (the process runs kernels: the viewer, ``edit``, ``batch``)
+#: the scanner is used at once: only its cached code is left to load (~10 ms).
 SCANNER_MIN_CHARS = 8_000_000
-_SCANNER = __name__.rsplit(".", 1)[0] + "._amc_kernel"
 _careful_chars = 0
 
 #: a frame-number line: ASCII digits only (``int()`` would also take "²" or "١")
@@ -33,7 +36,7 @@ def parse_amc(
     text: str,
     skeleton: Skeleton,
     path: str | Path | None = None,
-    frame_rate: float = 120.0,
+    frame_rate: float = DEFAULT_FRAME_RATE,
     progress: Callable[[float], None] | None = None,
     *,
     fast: bool | None = None,
@@ -42,8 +45,8 @@ def parse_amc(
     ``progress`` (optional) is called with the fraction of lines read so far.
 
     ``fast``: whether the compiled scanner may read a regular file (True), never (False),
-    or, by default, once it is loaded or the process has read ``SCANNER_MIN_CHARS`` of
-    AMC text: a one-shot read of a usual file is quicker without loading it. The result
+    or, by default, once numba is imported or the process has read ``SCANNER_MIN_CHARS``
+    of AMC text: a one-shot read of a usual file is quicker without loading it. The result
     (frames or error) is the same either way."""
     where = str(path) if path is not None else None
 
@@ -63,12 +66,16 @@ def parse_amc(
 
     global _careful_chars
     if fast is None:
-        fast = _SCANNER in sys.modules or _careful_chars + len(text) >= SCANNER_MIN_CHARS
-    regular = _parse_regular(text, lines, i, skeleton) if fast else None
+        fast = "numba" in sys.modules or _careful_chars + len(text) >= SCANNER_MIN_CHARS
+    if not fast:
+        _careful_chars += len(text)
+    layout = _regular_layout(text, lines, i, skeleton)
+    regular = None
+    if layout is not None:
+        regular = _parse_regular(layout, skeleton) if fast else _parse_split(text, layout, skeleton)
     if regular is not None:
         values, nums = regular
     else:
-        _careful_chars += len(text)
         values, nums = _parse_careful(lines, i, skeleton, error, warn, progress)
     if angle_unit == "deg":
         values[:, skeleton.rotation_mask] *= math.pi / 180.0
@@ -226,11 +233,11 @@ def _place_values(tokens, dest, ncount, entry_line, shape, error) -> np.ndarray:
     return values.reshape(shape)
 
 
-def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
-    """Fast path for the usual file: every frame lists the same bones in the same order,
-    one line each, with no comments (a compiled scanner, ``_amc_kernel``). Returns
-    (values (F, D) in file units, frame numbers) or None when the file is not that regular
-    (the careful line-by-line reader then handles it and names any error)."""
+def _regular_layout(text: str, lines: list[str], first: int, skeleton: Skeleton):
+    """The usual file's layout, when it has it: every frame lists the same bones in the
+    same order, one line each, ASCII with no control characters but tab and line ends.
+    Returns (the first frame's bone names, their bone indices, the body from the first
+    frame line on as bytes) or None."""
     body = lines[first:]
     while body and not body[-1].strip():
         body.pop()
@@ -260,14 +267,27 @@ def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
         return None
     if not _plain_lines(buf):
         return None
-    encoded = [n.encode("ascii", "replace") for n in names]
-    name_off = np.cumsum([0] + [len(n) for n in encoded]).astype(np.int64)
-    counts = np.array([skeleton.dof_count[b] for b in bones], dtype=np.int64)
-    cols = np.array(
+    return names, bones, buf
+
+
+def _pose_columns(skeleton: Skeleton, bones: list[int]) -> np.ndarray:
+    """The pose column of each value of a frame, in file order."""
+    return np.array(
         [skeleton.dof_start[b] + k for b in bones for k in range(skeleton.dof_count[b])],
         dtype=np.int64,
     )
-    max_frames = len(body) // (len(names) + 1) + 1
+
+
+def _parse_regular(layout, skeleton: Skeleton):
+    """Fast path for the usual file (:func:`_regular_layout`): a compiled scanner
+    (``_amc_kernel``). Returns (values (F, D) in file units, frame numbers) or None when
+    the file is not that regular (the careful line-by-line reader then handles it and
+    names any error)."""
+    names, bones, buf = layout
+    encoded = [n.encode("ascii", "replace") for n in names]
+    name_off = np.cumsum([0] + [len(n) for n in encoded]).astype(np.int64)
+    counts = np.array([skeleton.dof_count[b] for b in bones], dtype=np.int64)
+    max_frames = int(np.count_nonzero(buf == 10)) // (len(names) + 1) + 2
     values = np.zeros((max_frames, skeleton.n_dofs))
     nums = np.zeros(max_frames, dtype=np.int64)
     from ._amc_kernel import scan_frames
@@ -275,11 +295,82 @@ def _parse_regular(text: str, lines: list[str], first: int, skeleton: Skeleton):
 
     announce_if_cold()
     nf = scan_frames(
-        buf, np.frombuffer(b"".join(encoded), dtype=np.uint8), name_off, counts, cols, values, nums
+        buf,
+        np.frombuffer(b"".join(encoded), dtype=np.uint8),
+        name_off,
+        counts,
+        _pose_columns(skeleton, bones),
+        values,
+        nums,
     )
     if nf <= 0:
         return None
     return values[:nf], nums[:nf]
+
+
+def _parse_split(text: str, layout, skeleton: Skeleton):
+    """The usual file (:func:`_regular_layout`) without numba: every token at its place
+    (``str.split``, names checked at the start of their lines in the bytes), the numbers
+    converted in one ``np.array`` call as the careful reader does. Returns (values (F, D)
+    in file units, frame numbers) or None when anything differs from the layout, a frame
+    number is not plain digits, or a number does not convert to a finite float (the
+    careful reader then reads the file and names any error)."""
+    names, bones, buf = layout
+    if b"#"[0] in buf:
+        return None
+    toks = text[len(text) - buf.size :].split()
+    counts = [int(skeleton.dof_count[b]) for b in bones]
+    per_frame = 1 + len(names) + sum(counts)
+    nf = len(toks) // per_frame
+    if nf == 0 or len(toks) != nf * per_frame or not _lines_start_with(buf, names, nf):
+        return None
+    place = 1
+    numbers = []
+    for name, c in zip(names, counts, strict=True):
+        if toks[place::per_frame].count(name) != nf:
+            return None
+        numbers.extend(range(place + 1, place + 1 + c))
+        place += 1 + c
+    frames = toks[0::per_frame]
+    if not all(t.isdigit() and len(t) <= 15 for t in frames):
+        return None
+    idx = (np.arange(nf)[:, None] * per_frame + np.asarray(numbers)[None, :]).ravel()
+    try:
+        flat = np.array(operator.itemgetter(*idx.tolist())(toks), dtype=np.float64)
+    except ValueError:
+        return None
+    if not np.all(np.isfinite(flat)):
+        return None
+    values = np.zeros((nf, skeleton.n_dofs))
+    values[:, _pose_columns(skeleton, bones)] = flat.reshape(nf, -1)
+    return values, np.array([int(t) for t in frames], dtype=np.int64)
+
+
+def _lines_start_with(buf: np.ndarray, names: list[str], nf: int) -> bool:
+    """The body ``buf`` has exactly ``nf`` frames of lines: a frame number line (starts
+    with a digit), then one line per name, each starting with its name and a blank."""
+    stride = 1 + len(names)
+    ends = np.flatnonzero(buf == 10)
+    if ends.size and ends[-1] == buf.size - 1:
+        ends = ends[:-1]  # the last line's LF
+    starts = np.concatenate(([0], ends + 1))
+    if starts.size != nf * stride:
+        return False
+    guard = np.concatenate((buf, np.zeros(64, np.uint8)))
+    first = guard[starts[0::stride]]
+    if not np.all((first >= 48) & (first <= 57)):
+        return False
+    for j, name in enumerate(names):
+        at = starts[j + 1 :: stride]
+        if len(name) > 63:
+            return False
+        for i, ch in enumerate(name.encode("ascii")):
+            if not np.all(guard[at + i] == ch):
+                return False
+        after = guard[at + len(name)]
+        if not np.all((after == 32) | (after == 9)):
+            return False
+    return True
 
 
 def _plain_lines(buf: np.ndarray) -> bool:
@@ -312,7 +403,7 @@ def _raise_bad_number(tokens, ncount, entry_line, error) -> None:
 def load_motion(
     path: str | Path,
     skeleton: Skeleton,
-    frame_rate: float = 120.0,
+    frame_rate: float = DEFAULT_FRAME_RATE,
     progress: Callable[[float], None] | None = None,
     *,
     fast: bool | None = None,
@@ -327,28 +418,85 @@ def load_motion(
     return parse_amc(text, skeleton, path, frame_rate, progress, fast=fast)
 
 
-def format_amc(motion: Motion, angle_unit: str | None = None) -> str:
+def format_amc(motion: Motion, angle_unit: str | None = None, *, fast: bool | None = None) -> str:
     """AMC text of a motion (LF line ends), rotations in ``angle_unit`` ("deg" or "rad";
-    default: the unit the motion was read in). Bones in ASF order."""
+    default: the unit the motion was read in). Bones in ASF order. Every number is the
+    shortest decimal that reads back to the same double (``floattext``).
+
+    ``fast``: whether the text is made by the compiled writer (``_amc_kernel``, ~5x
+    faster) or in Python; by default compiled once numba is loaded (the process runs
+    kernels anyway), else in Python, which costs less than loading numba for one file.
+    Both give the same text."""
     sk = motion.skeleton
     unit = angle_unit or motion.angle_unit
     if unit not in ("deg", "rad"):
         raise InputError(f"angle unit must be 'deg' or 'rad', got {unit!r}")
-    n = sk.n_dofs
-    txt = texts(motion.values, sk.rotation_mask if unit == "deg" else False)
-    bones = [i for i in sk.file_order if sk.dof_count[i]]
-    slices = [(sk.names[i], sk.dof_slice(i)) for i in bones]
-    out = [
+    head = [
         "# AMC written by ikviewer",
         ":FULLY-SPECIFIED",
         ":DEGREES" if unit == "deg" else ":RADIANS",
     ]
+    deg = sk.rotation_mask if unit == "deg" else np.zeros(sk.n_dofs, dtype=bool)
+    bones = [i for i in sk.file_order if sk.dof_count[i]]
+    if fast is None:
+        fast = "numba" in sys.modules
+    if fast and motion.values.size:
+        return "\n".join(head) + "\n" + _frames_compiled(motion, deg, bones)
+    n = sk.n_dofs
+    txt = texts(motion.values, deg)
+    slices = [(sk.names[i], sk.dof_slice(i)) for i in bones]
+    out = head
     for f, num in enumerate(motion.frame_numbers.tolist()):
         out.append(str(num))
         row = txt[f * n : (f + 1) * n]
         for name, sl in slices:
             out.append(name + " " + " ".join(row[sl]))
     return "\n".join(out) + "\n"
+
+
+def _frames_compiled(motion: Motion, deg: np.ndarray, bones: list[int]) -> str:
+    """The frame lines of :func:`format_amc` from the compiled writer."""
+    from ._amc_kernel import decimal_parts, write_frames
+    from .warmup import announce_if_cold
+
+    announce_if_cold()
+    sk = motion.skeleton
+    values = np.ascontiguousarray(motion.values, dtype=np.float64)
+    m = np.empty(values.shape, dtype=np.int64)
+    k = np.empty(values.shape, dtype=np.int64)
+    slot = np.zeros(values.shape, dtype=np.int64)
+    extra: list[bytes] = []  # texts of the values outside the plain range, rare
+    if decimal_parts(values, deg, m, k):
+        for f, j in zip(*np.nonzero(k < 0), strict=True):
+            slot[f, j] = len(extra)
+            extra.append(fallback_text(float(values[f, j]), bool(deg[j])).encode())
+    names = [sk.names[i].encode() for i in bones]
+    widest = max([27] + [len(e) + 1 for e in extra])
+    size = values.shape[0] * (22 + sum(len(n) + 1 for n in names) + values.shape[1] * widest)
+    out = np.empty(size, dtype=np.uint8)
+    end = write_frames(
+        values,
+        m,
+        k,
+        slot,
+        _bytes(extra),
+        _offsets(extra),
+        np.concatenate([np.arange(sk.n_dofs)[sk.dof_slice(i)] for i in bones]).astype(np.int64),
+        np.array([sk.dof_count[i] for i in bones], dtype=np.int64),
+        _bytes(names),
+        _offsets(names),
+        np.ascontiguousarray(motion.frame_numbers, dtype=np.int64),
+        out,
+    )
+    return out[:end].tobytes().decode()
+
+
+def _bytes(parts: list[bytes]) -> np.ndarray:
+    return np.frombuffer(b"".join(parts) or b" ", dtype=np.uint8)
+
+
+def _offsets(parts: list[bytes]) -> np.ndarray:
+    return np.cumsum([0] + [len(p) for p in parts]).astype(np.int64)
 
 
 def save_motion(motion: Motion, path: str | Path, angle_unit: str | None = None) -> None:

@@ -5,9 +5,10 @@
    follows its source bone's, through the rest-pose alignment; the root's path is
    scaled by the ratio of hip heights (target / source), and the floor kept: the lowest
    point of the feet in their contacts lands on the source's floor height.
-3. The IK pass (:mod:`.ikpass`): the feet, hands and head reach the scaled source
-   positions, the source's foot contacts are pinned exactly, within the target's limits
-   (widened to what the transfer does), no pops.
+3. The IK pass (:mod:`.ikpass`): the feet reach the scaled source positions (the hands
+   and head, with ``reach``, where the transfer puts them), the source's foot contacts
+   are pinned exactly, within the target's limits (widened to what the transfer does),
+   with a velocity limit.
 4. The report (:class:`RetargetResult.report`, keys as ``docs/retargeting.md`` lists).
 
 A retarget onto the source's own skeleton with the identity map returns the source
@@ -23,6 +24,7 @@ import numpy as np
 
 from ...errors import InputError
 from ..clip.contacts import Contact, contact_slide, default_feet, detect_contacts
+from ..defaults import DEFAULT_FRAME_RATE
 from ..fk import forward_kinematics
 from ..skeleton import Motion, Skeleton
 from .bonemap import auto_map, check_map
@@ -38,6 +40,10 @@ REPORT_KEYS = (
 )  # fmt: skip
 
 
+#: the effectors the IK pass may place
+REACH = ("feet", "hands", "head")
+
+
 @dataclass(frozen=True)
 class RetargetOptions:
     """How a retarget runs.
@@ -47,14 +53,24 @@ class RetargetOptions:
       then follow the source around its own root; contacts are not pinned)
     - ``scale``: the root path's scale; ``None`` = the ratio of hip heights
     - ``frame_rate``: of the take, when the motion does not say (frames per second)
+    - ``reach``: what the IK pass places besides the pinned contacts: any of ``"feet"``
+      (the feet out of contact at the scaled source positions), ``"hands"``, ``"head"``
+      (held in the world where the transfer puts them while the legs and the hips move).
+      The default is the feet only: the posture (the transferred frame) already keeps
+      the arms and the head as the source has them, moving with the hips, where world
+      goals for them would compete with the feet's
     """
 
     ik: bool = True
     in_place: bool = False
     scale: float | None = None
     frame_rate: float | None = None
+    reach: tuple[str, ...] = ("feet",)
 
     def __post_init__(self) -> None:
+        bad = [r for r in self.reach if r not in REACH]
+        if bad:
+            raise InputError(f"reach must name some of {', '.join(REACH)}, got {bad[0]!r}")
         if self.scale is not None and not (np.isfinite(self.scale) and self.scale > 0):
             raise InputError(f"scale must be a number > 0, got {self.scale!r}")
 
@@ -69,6 +85,8 @@ class RetargetResult:
     contacts: list[Contact] = field(default_factory=list)
     scale: float = 1.0
     bone_map: dict[str, str] = field(default_factory=dict)
+    #: seconds per phase: "map", "contacts", "transfer", "ik"
+    timings: dict[str, float] = field(default_factory=dict)
 
 
 def same_skeleton(a: Skeleton, b: Skeleton) -> bool:
@@ -98,10 +116,10 @@ def retarget(
     ``source_skeleton`` put onto ``target_skeleton``; ``bone_map`` {source bone: target
     bone} (default :func:`~.bonemap.auto_map`). Raises InputError for a map naming
     missing bones or a skeleton without legs."""
-    t0 = time.perf_counter()
+    clock = _Clock()
     o = options or RetargetOptions()
     src, tgt = source_skeleton, target_skeleton
-    rate = o.frame_rate or getattr(source_motion, "frame_rate", None) or 120.0
+    rate = o.frame_rate or getattr(source_motion, "frame_rate", None) or DEFAULT_FRAME_RATE
     values = source_motion.values if isinstance(source_motion, Motion) else source_motion
     values = np.ascontiguousarray(src.check_pose(values), dtype=np.float64).reshape(-1, src.n_dofs)
     if not np.isfinite(values).all():
@@ -111,9 +129,11 @@ def retarget(
         raise InputError("the bone map is empty: no source bone drives a target bone")
     ls, lt = find_limbs(src), find_limbs(tgt)
     scale = o.scale or hip_height(tgt, lt) / hip_height(src, ls)
+    clock.lap("map")
     fk_s = forward_kinematics(src, values)
     contacts_s = _source_contacts(src, fk_s, ls, mapping, rate)
     contacts_t = [Contact(mapping[c.bone], c.start, c.end) for c in contacts_s]
+    clock.lap("contacts")
     identity = same_skeleton(src, tgt) and all(s.lower() == t.lower() for s, t in mapping.items())
     if identity and len(mapping) == src.n_bones and o.scale in (None, 1.0) and not o.in_place:
         out = values.copy()
@@ -127,21 +147,54 @@ def retarget(
         fk_t = forward_kinematics(tgt, out)
         before = contact_slide(fk_t.ends, tgt, contacts_t)
         clamps, goal_err = 0, np.zeros(1)
+        clock.lap("transfer")
         if o.ik:
             bones, goals, held, weights = _goals(src, tgt, fk_s, fk_t, ls, lt, mapping,
-                                                 contacts_t, scale, rate, o.in_place)  # fmt: skip
+                                                 contacts_t, scale, rate, o)  # fmt: skip
             res = ik_pass(tgt, out, bones, goals, held, weights)
+            if o.in_place:  # the hips stay where the transfer holds them horizontally
+                xz = [d for d in range(*tgt.dof_slice(0).indices(tgt.n_dofs))
+                      if tgt.dof_kind[d] in (3, 5)]  # fmt: skip
+                res.values[:, xz] = out[:, xz]
             out, clamps = res.values, res.limit_clamps
             fk_t = forward_kinematics(tgt, out)
-            goal_err = np.linalg.norm(fk_t.ends[:, bones] - goals, axis=-1).ravel()
+            placed = held | (weights[None, :] > 0)
+            err = np.linalg.norm(fk_t.ends[:, bones] - goals, axis=-1)[placed]
+            goal_err = err if err.size else np.zeros(1)
+            clock.lap("ik")
         after = contact_slide(fk_t.ends, tgt, contacts_t)
-    motion = Motion(tgt, out, frame_rate=rate)
+    report = _report(tgt, out, mapping, contacts_t, before, after, goal_err, clamps)
+    report["seconds"] = clock.total()
+    res = RetargetResult(Motion(tgt, out, frame_rate=rate), report, contacts_t, float(scale))
+    res.bone_map, res.timings = dict(mapping), clock.laps
+    return res
+
+
+class _Clock:
+    """Seconds per phase (``laps``: map, contacts, transfer, ik) and in all."""
+
+    def __init__(self) -> None:
+        self.t0 = self.last = time.perf_counter()
+        self.laps: dict[str, float] = {}
+
+    def lap(self, name: str) -> None:
+        now = time.perf_counter()
+        self.laps[name] = now - self.last
+        self.last = now
+
+    def total(self) -> float:
+        return time.perf_counter() - self.t0
+
+
+def _report(tgt, out, mapping, contacts_t, before, after, goal_err, clamps) -> dict:
+    """The report (keys :data:`REPORT_KEYS`; ``seconds`` filled in by the caller)."""
     h = max(tgt.height(), 1e-12)
     steps = np.abs(np.diff(out[:, tgt.rotation_mask], axis=0))
-    report = {
+    mapped = set(mapping.values())
+    return {
         "frames": int(out.shape[0]),
         "bone_map": dict(mapping),
-        "unmapped": [n for n in tgt.names if n not in set(mapping.values())],
+        "unmapped": [n for n in tgt.names if n not in mapped],
         "contacts": [c.as_dict() for c in contacts_t],
         "slide_before": [float(x) for x in before],
         "slide_after": [float(x) for x in after],
@@ -151,9 +204,8 @@ def retarget(
         },
         "limit_clamps": int(clamps),
         "max_dof_step_deg": float(np.degrees(steps.max())) if steps.size else 0.0,
-        "seconds": time.perf_counter() - t0,
+        "seconds": 0.0,
     }
-    return RetargetResult(motion, report, contacts_t, float(scale), dict(mapping))
 
 
 def _source_contacts(src, fk_s, ls: Limbs, mapping, rate) -> list[Contact]:
@@ -185,7 +237,7 @@ def _chain_length(sk: Skeleton, bones) -> float:
     return float(sum(sk.lengths[b] for b in bones))
 
 
-def _goals(src, tgt, fk_s, fk_t, ls, lt, mapping, contacts_t, scale, rate, in_place):
+def _goals(src, tgt, fk_s, fk_t, ls, lt, mapping, contacts_t, scale, rate, o):
     """Effector bones (E,), goals (F, E, 3), held (F, E) and weights (E,) of the IK pass:
     feet (the contact bones) at the target root plus the source's offset from its root
     times ``scale``; each hand and the head at its target limb's base plus the source's
@@ -200,32 +252,43 @@ def _goals(src, tgt, fk_s, fk_t, ls, lt, mapping, contacts_t, scale, rate, in_pl
     for t in dict.fromkeys(tgt.bone_index(c.bone) for c in contacts_t):
         bones.append(t)
         goals.append(root_t + scale * (fk_s.ends[:, deepest[t]] - root_s))
-        weights.append(1.0)
-    for chain_s, chain_t in ((ls.larm, lt.larm), (ls.rarm, lt.rarm), (ls.trunk, lt.trunk)):
+        weights.append(1.0 if "feet" in o.reach else 0.0)  # 0: placed only when pinned
+    limbs = [(lt.larm, "hands"), (lt.rarm, "hands"), (lt.trunk, "head")]
+    for chain_t in (c for c, what in limbs if what in o.reach):
         t = _effector_of(tgt, chain_t, deepest)
-        if t is None or t in bones or deepest[t] not in chain_s:
+        if t is None or t in bones:
             continue
-        s = deepest[t]
-        up_s = chain_s[: chain_s.index(s) + 1]
-        ratio = _chain_length(tgt, chain_t[: chain_t.index(t) + 1]) / max(
-            _chain_length(src, up_s), 1e-12
-        )
-        base_t, base_s = fk_t.starts[:, chain_t[0]], fk_s.starts[:, chain_s[0]]
-        goals.append(base_t + ratio * (fk_s.ends[:, s] - base_s))
+        # where the transfer puts it: the source's limb directions on the target's limb
+        # lengths (the source's offset from the limb's base, scaled bone by bone)
+        goals.append(fk_t.ends[:, t].copy())
         bones.append(t)
         weights.append(HAND_WEIGHT)
     if not bones:
         return [], np.zeros((n, 0, 3)), np.zeros((n, 0), bool), np.zeros(0)
     goals = np.stack(goals, axis=1)
     held = np.zeros((n, len(bones)), dtype=bool)
-    if not in_place:
+    _toes_on_feet(tgt, bones, goals, held)
+    if not o.in_place:
         for k, b in enumerate(bones):
             pins = goals[:, k].copy()
             for c in (c for c in contacts_t if tgt.bone_index(c.bone) == b):
                 held[c.start : c.end + 1, k] = True
                 pins[c.start : c.end + 1] = _pin_position(tgt, goals, bones, held, c, k)
-            goals[:, k] = blended_goals(goals[:, k], pins, held[:, k], rate)
+            goals[:, k] = blended_goals(goals[:, k], pins, held[:, k], rate)[0]
+        _toes_on_feet(tgt, bones, goals, held)
     return bones, goals, held, np.array(weights)
+
+
+def _toes_on_feet(tgt, bones, goals, held) -> None:
+    """Put each toe's goal one toe length from its foot's (where the toe is not held)."""
+    for k, b in enumerate(bones):
+        par = int(tgt.parents[b])
+        if par in bones[:k]:
+            j = bones.index(par)
+            d = goals[:, k] - goals[:, j]
+            norm = np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+            free = ~held[:, k]
+            goals[free, k] = (goals[:, j] + d / norm * tgt.lengths[b])[free]
 
 
 def _effector_of(tgt: Skeleton, chain, deepest) -> int | None:
