@@ -260,16 +260,22 @@ class IKSolver:
         if status == STATUS_MAX_ITERATIONS and it < maxit:
             out, status, it, err = self._go_on(q, t, out, it, maxit)
         if status == STATUS_UNREACHABLE:
-            # once more from the rest pose before saying unreachable (a drag out of reach
-            # and back can leave the chain contorted where a fresh start converges); the
-            # better result is kept, so a result solved again stays put
-            q2 = q.copy()
-            q2[self.columns] = 0.0
-            out2 = np.empty(3 + chunk + 1)
-            status2, it2, err2 = self._call(q2, t, out2)
-            if err2 < err * (1.0 - 1e-9):
-                return IKResult(q2, _STATUS[status2], it2, err2, out2)
+            better = self._retry_from_rest(q, t, chunk, err)
+            if better is not None:
+                return better
         return IKResult(q, _STATUS[status], it, err, out)
+
+    def _retry_from_rest(self, q, t, chunk: int, err: float) -> IKResult | None:
+        """Once more from the rest pose before saying unreachable (a drag out of reach and
+        back can leave the chain contorted where a fresh start converges): its result
+        when it is closer than ``err``, else None (a result solved again stays put)."""
+        q2 = q.copy()
+        q2[self.columns] = 0.0
+        out2 = np.empty(3 + chunk + 1)
+        status2, it2, err2 = self._call(q2, t, out2)
+        if err2 < err * (1.0 - 1e-9):
+            return IKResult(q2, _STATUS[status2], it2, err2, out2)
+        return None
 
     def _call(self, q, t, out):
         args = (q, t, self._iw, self._fw, out)

@@ -55,6 +55,15 @@ def frame_tasks(sel, pin, eff, anc_all, gp, gr, wp, wr, olen):
                 j += 1
         if first:
             npins = j
+    eb, er, rw, tp, tr, anc, m1 = task_rows(idx, ef, npins, eff, anc_all, gp, gr, wp, wr, olen)
+    return idx, eb, ef, er, rw, tp, tr, anc, npins, m1
+
+
+@nb.njit(cache=True)
+def task_rows(idx, ef, npins, eff, anc_all, gp, gr, wp, wr, olen):
+    """The tasks' bones, first rows, row weights, goals and ancestors, and the pins' rows
+    m1, for the tasks on effectors ``idx`` with goal flags ``ef`` (see frame_tasks)."""
+    n = idx.shape[0]
     eb = np.empty(n, dtype=np.int64)
     er = np.empty(n, dtype=np.int64)
     tp = np.empty((n, 3))
@@ -81,7 +90,7 @@ def frame_tasks(sel, pin, eff, anc_all, gp, gr, wp, wr, olen):
             r += 3
         if ef[j] & 2:
             rw[r : r + 3] = wr[k] * olen
-    return idx, eb, ef, er, rw, tp, tr, anc, npins, m1
+    return eb, er, rw, tp, tr, anc, m1
 
 
 @nb.njit(cache=True)
