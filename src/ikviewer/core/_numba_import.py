@@ -29,6 +29,7 @@ class _FirstNumbaImport:
             return None
         uninstall()
         import importlib.util
+
         spec = importlib.util.find_spec(name)
         if spec is None or spec.loader is None or not hasattr(spec.loader, "exec_module"):
             return spec
@@ -41,8 +42,10 @@ class _FirstNumbaImport:
             sys.modules[_BLAS] = None  # "not installed", for this import only
             try:
                 real(module)
-                from numba.core.registry import cpu_target
-
+                try:
+                    from numba.core.registry import cpu_target
+                except ImportError:  # another numba layout: set up at the first call
+                    return
                 cpu_target.target_context.refresh()  # what the first kernel call does
             finally:
                 if _BLAS in sys.modules and sys.modules[_BLAS] is None:
