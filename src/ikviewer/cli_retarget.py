@@ -125,18 +125,18 @@ def retarget_file(task: tuple) -> tuple[str, int, str | None]:
 def check_batch_target(target: str, map_path: str | None) -> None:
     """Fail at once (InputError) on a batch target without legs or a map that names
     bones the target does not have."""
-    from pathlib import Path
-
     from .core.formats import load_files
+    from .core.lexer import read_bytes
     from .core.retarget import find_limbs, parse_map
+    from .core.retarget.bonemap import MAX_MAP_BYTES
 
     tk, _ = load_files(target)
     find_limbs(tk)
     if map_path:
         try:
-            text = Path(map_path).read_text(encoding="utf-8")
+            text = read_bytes(map_path, MAX_MAP_BYTES).decode("utf-8")
         except (OSError, UnicodeDecodeError) as e:
-            raise InputError(f"{map_path}: cannot read the bone map: {e}") from None
+            raise InputError(f"{map_path}: cannot read the bone map: {e.strerror or e}") from None
         for t in parse_map(text, map_path).values():
             try:
                 tk.bone_index(t)

@@ -14,13 +14,14 @@ import numpy as np
 
 from ..core.fk import FKResult, forward_kinematics
 from ..core.ik import IKResult, IKSolver
+from ..core.limit_excess import limit_excess
 from ..core.options import SolverOptions
 from ..core.skeleton import Motion, Skeleton
 from ..errors import IkViewerError, InputError
 from . import effector_edits, effector_solve
 from .chains import chain_for_choice, default_chain, reach_point
 from .effectors import EffectorSet
-from .history import UndoHistory
+from .history import UndoHistory, restore_into, snapshot_of
 from .jobs import Job, JobQueue
 from .playback import PlaybackClock
 
@@ -36,6 +37,18 @@ def describe_exception(exc: BaseException, path: str | Path | None = None) -> st
         return str(exc)
     where = f"{path}: " if path is not None else ""
     return f"{where}unexpected error: {type(exc).__name__}: {exc}"
+
+
+def limits_warning(motion: Motion | None) -> str | None:
+    """``NAME: N of M frames outside the skeleton's joint limits ...`` when the motion
+    leaves them (a motion on the wrong skeleton shows at once), else None."""
+    if motion is None or motion.n_frames == 0:
+        return None
+    excess = limit_excess(motion)
+    if not excess.outside:
+        return None
+    name = Path(motion.path).name if getattr(motion, "path", None) else "the motion"
+    return f"{name}: {excess.line()}"
 
 
 def covered_space(sk: Skeleton, motion: Motion | None) -> tuple[np.ndarray, np.ndarray]:
@@ -72,9 +85,11 @@ class AppState:
         self.ik_enabled = True
         self.pick_mode = "none"  # "none" | "start" | "end": what a click on a bone sets
         self.error: str | None = None
+        self.warning: str | None = None  # the banner without an error: limits_warning
         self.notice: str | None = None
         self.jobs = JobQueue()
         self.history_of_edits = UndoHistory()
+        self.undo_parts: list[tuple] = []  # (get, put) of more undo state: history.py
         self.clock = PlaybackClock()
         self.generation = 0  # bumped whenever the skeleton or motion changes
         self.include_root = False
@@ -108,6 +123,9 @@ class AppState:
             raise InputError("the motion belongs to another skeleton")
         self.motion = motion
         self.generation += 1
+        self.notice, self.warning = None, limits_warning(motion)  # (none of the last file's)
+        # the effectors' correction carried over from the last motion knots this one
+        self.effectors.results = self.effectors.goals = self.effectors.carry = None
         self.clock = (
             PlaybackClock(motion.n_frames, motion.frame_rate) if motion else PlaybackClock()
         )
@@ -249,30 +267,20 @@ class AppState:
     def redo_stack(self) -> list:
         return self.history_of_edits.redo_stack
 
-    def checkpoint(self) -> None:
-        """Remember the pose and target before an edit (a drag start, a slider, a reset)."""
-        self.history_of_edits.checkpoint(self._snapshot())
+    def checkpoint(self, snap: tuple | None = None) -> None:
+        """Remember the pose and target before an edit (a drag start, a slider, a reset);
+        ``snap``: a :meth:`snapshot` taken earlier (a drag remembers the press)."""
+        self.history_of_edits.checkpoint(self.snapshot() if snap is None else snap)
 
-    def _snapshot(self) -> tuple:
-        return (self.pose.copy(), self.target.copy(), self.effectors.snapshot())
+    def snapshot(self) -> tuple:
+        """What an undo step brings back (``history.snapshot_of``)."""
+        return snapshot_of(self)
 
     def undo(self) -> bool:
-        return self._restore(self.history_of_edits.undo(self._snapshot()))
+        return restore_into(self, self.history_of_edits.undo(self.snapshot()))
 
     def redo(self) -> bool:
-        return self._restore(self.history_of_edits.redo(self._snapshot()))
-
-    def _restore(self, snap) -> bool:
-        if snap is None:
-            return False
-        pose, target, effectors = snap
-        if pose.shape == self.pose.shape:
-            self._set_pose(pose)
-        self.target = self.clamp_target(target)
-        self.effectors.restore(effectors)
-        self.effectors.results = self.effectors.goals = self.effectors.carry = None
-        self.touch()
-        return True
+        return restore_into(self, self.history_of_edits.redo(self.snapshot()))
 
     def reset_pose(self) -> None:
         """Back to the rest pose (or the motion's pose of this frame), with the ball at

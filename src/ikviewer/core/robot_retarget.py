@@ -32,7 +32,9 @@ from .clip.contacts import detect_contacts
 from .defaults import DEFAULT_FRAME_RATE
 from .effectors import Effector
 from .fk import forward_kinematics
+from .lexer import read_bytes
 from .options import SolverOptions
+from .retarget.bonemap import MAX_MAP_BYTES
 from .robot import Robot
 from .skeleton import Motion, Skeleton
 
@@ -95,9 +97,11 @@ def body_role(name: str) -> tuple[str | None, str]:
 def load_robot_map(path: str | Path) -> dict[str, str]:
     """{source bone: robot body} from a bone-map JSON file (``{"map": {...}}``)."""
     try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, ValueError) as e:
-        raise InputError(f"{path}: cannot read the bone map: {e}") from None
+        doc = json.loads(read_bytes(path, MAX_MAP_BYTES).decode("utf-8"))
+    except (OSError, ValueError, RecursionError) as e:
+        raise InputError(
+            f"{path}: cannot read the bone map: {getattr(e, 'strerror', None) or e}"
+        ) from None
     m = doc.get("map") if isinstance(doc, dict) else None
     if not isinstance(m, dict) or not all(
         isinstance(k, str) and isinstance(v, str) for k, v in m.items()
