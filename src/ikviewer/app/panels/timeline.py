@@ -195,15 +195,16 @@ def _interact(app, rows, axis, top) -> None:
                 app.state.checkpoint(d.before)  # the whole drag is one undo step
 
 
-#: the widest the timeline's tooltip gets, pixels (narrower in a narrow window)
-TIP_WIDTH = 520.0
+#: the widest and the narrowest the timeline's tooltip gets, pixels (the window's width
+#: less a margin in between)
+TIP_WIDTH, TIP_MIN_WIDTH = 520.0, 100.0
 
 
 def _wrapped_tip(text: str, window_width: float) -> None:
     """A tooltip wrapped to :data:`TIP_WIDTH` or the window's width less a margin: its
     text never runs off the window."""
     if imgui.begin_item_tooltip():
-        imgui.push_text_wrap_pos(min(TIP_WIDTH, max(window_width - 40.0, 120.0)))
+        imgui.push_text_wrap_pos(min(TIP_WIDTH, max(window_width - 40.0, TIP_MIN_WIDTH)))
         imgui.text_unformatted(text)
         imgui.pop_text_wrap_pos()
         imgui.end_tooltip()
