@@ -32,6 +32,8 @@ def _workdir(tmp_path: Path, text: str) -> Path:
     if data is not None:
         for f in data.iterdir():
             (tmp_path / f.name).symlink_to(f)
+        if (data.parent / "robots").is_dir():  # the robot descriptions (docs/robots.md)
+            (tmp_path / "robots").symlink_to(data.parent / "robots")
     else:
         names = {w for w in text.replace('"', " ").replace("'", " ").split() if "." in w}
         needed = [w for w in names if w.lower().endswith((".asf", ".amc"))]

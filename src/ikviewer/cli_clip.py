@@ -43,6 +43,11 @@ def add_parsers(sub) -> None:
     sp = sub.add_parser("batch", help="clean up the feet of every ASF/AMC pair under a folder")
     sp.add_argument("input", help="folder of ASF/AMC files (CMU layout)")
     sp.add_argument("--cleanup-feet", action="store_true", help="pin every foot contact")
+    sp.add_argument(
+        "--retarget-to",
+        metavar="ROBOT",
+        help="instead, retarget every take onto this robot (MJCF or URDF): OUT/.../take.npz",
+    )
     sp.add_argument("--out", required=True, help="output folder (mirrors the input's layout)")
     sp.add_argument("--jobs", type=int, help="parallel processes (default: all cores)")
     sp.add_argument(
@@ -250,8 +255,10 @@ def cmd_batch(args) -> int:
     from tqdm import tqdm
 
     root, dest = Path(args.input), Path(args.out)
-    if not args.cleanup_feet:
-        raise InputError("batch: nothing to do; give --cleanup-feet")
+    if not args.cleanup_feet and not args.retarget_to:
+        raise InputError("batch: nothing to do; give --cleanup-feet or --retarget-to ROBOT")
+    if args.cleanup_feet and args.retarget_to:
+        raise InputError("batch: give --cleanup-feet or --retarget-to, not both")
     if not root.is_dir():
         raise InputError(f"{root}: not a folder")
     jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
@@ -260,17 +267,24 @@ def cmd_batch(args) -> int:
     thresholds = contact_thresholds(args.contact)
     pairs, orphans = find_pairs(root, dest)
     tasks, skipped = [], 0
+    worker, robot = _clean_one, None
+    if args.retarget_to:
+        from .cli_robot import retarget_one, robot_file
+
+        worker, robot = retarget_one, robot_file(args.retarget_to)
     for asf, amc in pairs:
         out = dest / amc.relative_to(root)
+        if robot is not None:
+            out = out.with_suffix(".npz")
         if _up_to_date(out, (asf, amc)):
             skipped += 1
         else:
-            tasks.append((str(asf), str(amc), str(out), thresholds))
+            tasks.append((str(asf), str(amc), str(out), robot or thresholds))
     failed = [(str(p), f"{p}: {why}") for p, why in orphans]
     frames, done, t0 = 0, 0, time.perf_counter()
     bar = tqdm(total=len(tasks), unit="file", file=sys.stderr, dynamic_ncols=True)
     try:
-        for amc, n, error in _run(tasks, jobs):
+        for amc, n, error in _run(tasks, jobs, worker):
             if error is None:
                 frames += n
                 done += 1
@@ -286,7 +300,7 @@ def cmd_batch(args) -> int:
     bar.close()
     seconds = time.perf_counter() - t0
     print(
-        f"cleaned {done} clips ({frames} frames) in {seconds:.1f} s "
+        f"{'retargeted' if robot else 'cleaned'} {done} clips ({frames} frames) in {seconds:.1f} s "
         f"({frames / max(seconds, 1e-9):.0f} frames/s, {jobs} jobs); "
         f"{skipped} up to date; {len(failed)} failed"
     )
@@ -295,11 +309,11 @@ def cmd_batch(args) -> int:
     return EXIT_FAILED if failed else 0
 
 
-def _run(tasks, jobs: int):
+def _run(tasks, jobs: int, worker=_clean_one):
     """Yield each task's result as it finishes (in this process when ``jobs`` is 1)."""
     if jobs == 1 or len(tasks) <= 1:
         for t in tasks:
-            yield _clean_one(t)
+            yield worker(t)
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -311,6 +325,6 @@ def _run(tasks, jobs: int):
         warm_up()  # load the kernels once here: forked workers start with them loaded
         ctx = multiprocessing.get_context("fork")
     with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-        futures = [pool.submit(_clean_one, t) for t in tasks]
+        futures = [pool.submit(worker, t) for t in tasks]
         for fut in as_completed(futures):
             yield fut.result()

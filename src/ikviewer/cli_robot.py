@@ -89,3 +89,41 @@ def write_robot_output(robot, motion, path) -> None:
         from .core.amc import save_motion
 
         save_motion(motion, path, "rad")
+
+
+def robot_file(path: str) -> str:
+    """``path`` checked to be a readable robot description (read once here, so a bad
+    robot is one error before any take runs)."""
+    from .core.robot_io import is_robot_file, load_robot
+
+    if not is_robot_file(path):
+        raise InputError(f"--retarget-to: {path}: give an MJCF (.xml) or URDF (.urdf) file")
+    load_robot(path)
+    return str(path)
+
+
+_ROBOT_CACHE: dict = {}
+
+
+def retarget_one(task: tuple) -> tuple[str, int, str | None]:
+    """``batch --retarget-to`` worker: one (ASF, AMC, OUT.npz, ROBOT) task; returns (AMC,
+    frames, error message or None), as the batch's other worker."""
+    from .core.formats import load_files
+    from .core.robot_io import load_robot
+    from .core.robot_retarget import retarget_to_robot
+    from .errors import IkViewerError
+
+    asf, amc, out, robot_path = task
+    try:
+        robot = _ROBOT_CACHE.get(robot_path)
+        if robot is None:
+            robot = _ROBOT_CACHE[robot_path] = load_robot(robot_path)
+        sk, mo = load_files(asf, amc)
+        res = retarget_to_robot(sk, mo, robot)
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+        write_robot_output(robot, res.motion, out)
+        return amc, mo.n_frames, None
+    except IkViewerError as exc:
+        return amc, 0, str(exc)
+    except Exception as exc:  # one bad take must not end the batch: report it, go on
+        return amc, 0, f"{amc}: {type(exc).__name__}: {exc}"

@@ -324,26 +324,35 @@ WEIGHTS = {"pelvis": (1.0, 1.0), "torso": (0.0, 0.5), "foot": (1.0, 0.5), "hand"
            "elbow": (0.2, 0.0), "knee": (0.0, 0.0), "head": (0.0, 0.0)}  # fmt: skip
 
 
-def _frame_effectors(g: _Goals, f: int) -> list[Effector]:
-    robot = g.robot
-    out = []
+def _task_plan(g: _Goals) -> list[tuple]:
+    """Per task, once: (key, role, side index, bone, exit point, align, weights)."""
+    robot, plan = g.robot, []
     for key, t in g.tasks.items():
         wp, wr = WEIGHTS.get(t.role, (0.0, 0.0))
         if wp == 0 and wr == 0:
             continue
         if key in g.rot:
-            r = g.rot[key][f]
-            bone = int(robot.body_bone[t.body])
-            pos = g.pos[key][f] + r @ robot.exit_point(t.body)
-            orient = r @ robot.body_align[t.body]
-            pinned = t.role == "foot" and g.masks["lr".index(t.side)][f]
-            if pinned:
-                out.append(Effector.pin(bone, pos, orient))
-            else:
-                out.append(Effector(bone, pos if wp else None, orient, "goal",
-                                    max(wp, 1e-3), max(wr, 1e-3)))  # fmt: skip
+            bone, ex, al = int(robot.body_bone[t.body]), robot.exit_point(t.body), None
+            al = robot.body_align[t.body]
         else:
-            out.append(Effector(robot.origin_bone(t.body), g.pos[key][f], None, "goal", wp))
+            bone, ex, al = robot.origin_bone(t.body), None, None
+        plan.append((key, t.role, "lr".index(t.side) if t.side else -1, bone, ex, al, wp, wr))
+    return plan
+
+
+def _frame_effectors(g: _Goals, plan: list[tuple], f: int) -> list[Effector]:
+    out = []
+    for key, role, side, bone, ex, al, wp, wr in plan:
+        if al is None:
+            out.append(Effector(bone, g.pos[key][f], None, "goal", wp))
+            continue
+        r = g.rot[key][f]
+        pos = g.pos[key][f] + r @ ex
+        if role == "foot" and g.masks[side][f]:
+            out.append(Effector.pin(bone, pos, r @ al))
+        else:
+            out.append(Effector(bone, pos if wp else None, r @ al, "goal", max(wp, 1e-3),
+                                max(wr, 1e-3)))  # fmt: skip
     return out
 
 
@@ -380,8 +389,9 @@ def retarget_to_robot(
     q = sk.rest_pose()
     q[:3] = g.pos["pelvis"][0] - sk.root_position
     jd = robot.joint_dof
+    plan = _task_plan(g)
     for f in range(g.n):
-        effs = _frame_effectors(g, f)
+        effs = _frame_effectors(g, plan, f)
         res = solver.solve(
             q,
             effs,
