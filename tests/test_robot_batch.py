@@ -4,6 +4,7 @@ same qpos whatever the number of jobs, and a second run skips what is done."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from helpers import run_ikviewer
 
 from ikviewer.core.amc import save_motion
@@ -38,3 +39,18 @@ def test_batch_retargets_every_take_identically_with_one_or_two_jobs(data_file, 
             assert np.array_equal(a["qpos"], b["qpos"])
     again = run_ikviewer("batch", src, "--retarget-to", robot, "--out", outs[1])
     assert "retargeted 0 clips" in again.stdout and "2 up to date" in again.stdout
+
+
+def test_batch_on_a_local_ray_writes_what_the_local_run_writes(data_file, g1_dir, tmp_path):
+    pytest.importorskip("ray")
+    src = tmp_path / "takes"
+    short_takes(data_file, src)
+    robot = g1_dir / "g1_mocap_29dof.xml"
+    local, on_ray = tmp_path / "local", tmp_path / "ray"
+    run_ikviewer("batch", src, "--retarget-to", robot, "--out", local, "--jobs", 1)
+    proc = run_ikviewer("batch", src, "--retarget-to", robot, "--out", on_ray, "--jobs", 2,
+                        "--ray", timeout=600)  # fmt: skip
+    assert "retargeted 2 clips (310 frames)" in proc.stdout
+    for name in ("01_01a.npz", "01_01b.npz"):
+        with np.load(local / name) as a, np.load(on_ray / name) as b:
+            assert np.array_equal(a["qpos"], b["qpos"])

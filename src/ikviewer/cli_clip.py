@@ -51,6 +51,13 @@ def add_parsers(sub) -> None:
     sp.add_argument("--out", required=True, help="output folder (mirrors the input's layout)")
     sp.add_argument("--jobs", type=int, help="parallel processes (default: all cores)")
     sp.add_argument(
+        "--ray",
+        nargs="?",
+        const="local",
+        metavar="ADDRESS",
+        help="run the takes on a Ray cluster (a local one when no address is given)",
+    )
+    sp.add_argument(
         "--contact",
         action="append",
         metavar="NAME=VALUE",
@@ -284,7 +291,13 @@ def cmd_batch(args) -> int:
     frames, done, t0 = 0, 0, time.perf_counter()
     bar = tqdm(total=len(tasks), unit="file", file=sys.stderr, dynamic_ncols=True)
     try:
-        for amc, n, error in _run(tasks, jobs, worker):
+        if getattr(args, "ray", None):
+            from .batch_ray import run_on_ray
+
+            results = run_on_ray(tasks, worker, args.ray, jobs)
+        else:
+            results = _run(tasks, jobs, worker)
+        for amc, n, error in results:
             if error is None:
                 frames += n
                 done += 1
