@@ -38,7 +38,7 @@ def test_batch_retargets_every_take_identically_with_one_or_two_jobs(data_file, 
                                     "joint_names", "fps"}  # fmt: skip
             assert np.array_equal(a["qpos"], b["qpos"])
     again = run_ikviewer("batch", src, "--retarget-to", robot, "--out", outs[1])
-    assert "retargeted 0 clips" in again.stdout and "2 up to date" in again.stdout
+    assert "2 up to date; 0 failed" in again.stdout
 
 
 def test_batch_on_a_local_ray_writes_what_the_local_run_writes(data_file, g1_dir, tmp_path):

@@ -1,5 +1,6 @@
 """``ikviewer retarget SOURCE_SKELETON SOURCE_MOTION --to ROBOT.xml|ROBOT.urdf --out OUT``:
-a human take put onto a robot (``docs/robots.md``).
+a human take put onto a robot (``docs/robots.md``); ``cli_retarget`` hands a robot ``--to``
+over here, and ``batch --retarget-to ROBOT`` runs :func:`retarget_one` per take.
 
 ``--out`` by extension: ``.npz`` or ``.csv`` (MuJoCo qpos layout, ``core/robot_io.py``),
 ``.amc`` (for the robot's skeleton: view it with ``ikviewer ROBOT.xml OUT.amc``) or
@@ -16,32 +17,6 @@ from .errors import InputError
 ROBOT_OUTPUTS = (".npz", ".csv", ".amc", ".bvh")
 
 
-def add_robot_arguments(sp) -> None:
-    """``--to``, ``--map``, ``--out``, ``--report``, ``--fps`` of a robot retarget."""
-    sp.add_argument("--to", metavar="ROBOT", help="the robot: an MJCF (.xml) or URDF file")
-    sp.add_argument("--map", metavar="MAP.json", help="bone map {source bone: robot body}")
-    sp.add_argument("--out", required=True, help="output: .npz, .csv, .amc or .bvh")
-    sp.add_argument("--report", metavar="R.json", help="write the report as JSON")
-    sp.add_argument("--fps", type=float, help="frame rate of the take (AMC: default 120)")
-
-
-def add_robot_parser(sub) -> None:
-    """The ``retarget`` subcommand, unless another module registered it already (then
-    that one calls :func:`run_robot_retarget` for ``--to``)."""
-    if "retarget" in sub.choices:
-        return
-    sp = sub.add_parser(
-        "retarget",
-        help="retarget a take onto a robot (MJCF or URDF)",
-        description="Put a human take onto a robot: ikviewer retarget SOURCE_SKELETON "
-        "SOURCE_MOTION --to ROBOT.xml --out OUT.npz [--report R.json]",
-    )
-    sp.add_argument("skeleton", help="the take's skeleton: ASF or BVH")
-    sp.add_argument("motion", nargs="?", help="the take: AMC (or BVH)")
-    add_robot_arguments(sp)
-    sp.set_defaults(func=run_robot_retarget)
-
-
 def run_robot_retarget(args) -> int:
     """Run ``retarget ... --to ROBOT``; prints one line with the figures."""
     from .cli import check_output
@@ -49,17 +24,22 @@ def run_robot_retarget(args) -> int:
     from .core.robot_io import is_robot_file, load_robot
     from .core.robot_retarget import RobotRetargetOptions, load_robot_map, retarget_to_robot
 
-    if not args.to or not is_robot_file(args.to):
+    if not is_robot_file(args.to):
         raise InputError("--to: give the robot as an MJCF (.xml) or URDF (.urdf) file")
+    if getattr(args, "print_map", False) or getattr(args, "no_ik", False):
+        raise InputError("retarget onto a robot: --print-map and --no-ik are not supported")
+    if not args.out:
+        raise InputError("retarget: give --out OUT.npz, OUT.csv, OUT.amc or OUT.bvh")
     check_output(args.out, "--out", ROBOT_OUTPUTS)
     if args.report:
         check_output(args.report, "--report", (".json",))
-    sk, mo = load_files(args.skeleton, args.motion, args.fps)
+    fps = args.frame_rate
+    sk, mo = load_files(args.source, args.motion, fps)
     if mo is None:
-        raise InputError(f"{args.skeleton}: no motion to retarget (give SOURCE_MOTION)")
+        raise InputError(f"{args.source}: no motion to retarget (give SOURCE_MOTION)")
     robot = load_robot(args.to)
     mapping = load_robot_map(args.map) if args.map else None
-    res = retarget_to_robot(sk, mo, robot, mapping, RobotRetargetOptions(frame_rate=args.fps))
+    res = retarget_to_robot(sk, mo, robot, mapping, RobotRetargetOptions(frame_rate=fps))
     write_robot_output(robot, res.motion, args.out)
     if args.report:
         from .core.files import write_atomic
@@ -106,20 +86,23 @@ _ROBOT_CACHE: dict = {}
 
 
 def retarget_one(task: tuple) -> tuple[str, int, str | None]:
-    """``batch --retarget-to`` worker: one (ASF, AMC, OUT.npz, ROBOT) task; returns (AMC,
-    frames, error message or None), as the batch's other worker."""
+    """``batch --retarget-to`` worker: one (ASF, AMC, ROBOT, MAP or None, OUT.npz) task;
+    returns (AMC, frames, error message or None), as the batch's other workers."""
     from .core.formats import load_files
     from .core.robot_io import load_robot
     from .core.robot_retarget import retarget_to_robot
     from .errors import IkViewerError
 
-    asf, amc, out, robot_path = task
+    asf, amc, robot_path, map_path, out = task
     try:
         robot = _ROBOT_CACHE.get(robot_path)
         if robot is None:
             robot = _ROBOT_CACHE[robot_path] = load_robot(robot_path)
         sk, mo = load_files(asf, amc)
-        res = retarget_to_robot(sk, mo, robot)
+        from .core.robot_retarget import load_robot_map
+
+        mapping = load_robot_map(map_path) if map_path else None
+        res = retarget_to_robot(sk, mo, robot, mapping)
         Path(out).parent.mkdir(parents=True, exist_ok=True)
         write_robot_output(robot, res.motion, out)
         return amc, mo.n_frames, None
