@@ -15,21 +15,13 @@ import re
 import sys
 from pathlib import Path
 
+from .cli_common import WHOLE_NUMBER, check_output
+from .cli_common import load as _load
+from .cli_common import print_warnings as _print_warnings
+from .core.defaults import DEFAULT_FRAME_RATE
 from .errors import IkViewerError, InputError
 
 EXIT_BAD_INPUT = 2
-
-
-def _load(asf: str, amc: str | None, frame_rate: float = 120.0):
-    from .core.formats import load_files
-
-    return load_files(asf, amc, frame_rate)
-
-
-def _print_warnings(*objs) -> None:
-    for o in objs:
-        for w in getattr(o, "warnings", None) or []:
-            print(f"warning: {w}", file=sys.stderr)
 
 
 def _deg(v: float) -> str:
@@ -76,11 +68,14 @@ def cmd_info(args) -> int:
             f", frame rate: {mo.frame_rate:g} Hz, duration: {mo.duration:.3f} s, "
             f"angles in file: {mo.angle_unit}"
         )
+        from .core.limit_excess import limit_excess
+
+        print(f"  limits: {limit_excess(mo).line()}")
     return 0
 
 
 # ----- fk -----------------------------------------------------------------------------
-_INDEX = re.compile(r"[0-9]+")
+_INDEX = WHOLE_NUMBER
 _RANGE = re.compile(r"([0-9]+)-([0-9]+)")
 
 
@@ -181,13 +176,22 @@ def cmd_convert(args) -> int:
         )
     elif dst.suffix.lower() == ".asf" or src.suffix.lower() == ".asf":
         from .core.asf import save_skeleton
-        from .core.formats import acclaim_skeleton
 
-        save_skeleton(acclaim_skeleton(sk), dst, _angle_unit(args))
+        save_skeleton(_acclaim(sk), dst, _angle_unit(args))
     else:
         _convert_to_amc(args, sk, mo, dst)
     print(f"wrote {dst}")
     return 0
+
+
+def _acclaim(sk):
+    """``acclaim_skeleton(sk)``, its renamings printed as warnings."""
+    from .core.formats import acclaim_skeleton
+
+    out = acclaim_skeleton(sk)
+    for w in out.warnings[len(sk.warnings) :]:
+        print(f"warning: {w}", file=sys.stderr)
+    return out
 
 
 def _angle_unit(args) -> str | None:
@@ -201,12 +205,12 @@ def _convert_to_amc(args, sk, mo, dst: Path) -> None:
 
     from .core.amc import save_motion
     from .core.asf import load_skeleton, save_skeleton
-    from .core.formats import acclaim_motion, acclaim_skeleton, is_bvh
+    from .core.formats import acclaim_motion, is_bvh
 
     if mo is None:
         raise InputError(f"convert: {args.input} has no frames to write as AMC")
     if is_bvh(args.input):
-        target = acclaim_skeleton(sk)
+        target = _acclaim(sk)
         if args.skeleton:
             given = load_skeleton(args.skeleton)
             if (
@@ -236,48 +240,22 @@ def cmd_solve(args) -> int:
 
 
 # ----- argument checks ----------------------------------------------------------------
-def iteration_budget(text: str) -> int:
-    """``--max-iterations``: a whole number 0..MAX_ITERATIONS_LIMIT (not 1e3, not 2.5)."""
-    from .core.options import MAX_ITERATIONS_LIMIT as MAX_ITERATIONS
-
-    if not _INDEX.fullmatch(text.strip()) or len(text.strip()) > 12:
-        raise argparse.ArgumentTypeError(f"expected a whole number of iterations, found {text!r}")
-    n = int(text)
-    if n > MAX_ITERATIONS:
-        raise argparse.ArgumentTypeError(f"{n} is more than the limit of {MAX_ITERATIONS:,}")
-    return n
-
-
-#: output files per command: (argument, its option name, required suffixes or None)
+#: output files per command: (argument, its option name, required suffixes or None)...
 OUTPUTS = {
-    "render": ("out", "--out", (".png",)),
-    "view": ("screenshot", "--screenshot", (".png",)),
-    "solve": ("out", "--out", None),
-    "convert": ("output", "OUT", None),
+    "render": [("out", "--out", (".png",)), ("video", "--video", (".mp4", ".gif"))],
+    "view": [("screenshot", "--screenshot", (".png",)), ("save_pose", "--save-pose", None)],
+    "solve": [("out", "--out", None)],
+    "convert": [("output", "OUT", None)],
+    "edit": [("out", "--out", None), ("report", "--report", None)],
+    "retarget": [("out", "--out", (".amc", ".bvh")), ("report", "--report", (".json",))],
 }
 
 
-def check_output(path: str, option: str, suffixes: tuple[str, ...] | None = None) -> None:
-    """The one policy for files a command writes: not a folder, the right extension, and
-    a parent folder that exists (none is created). InputError otherwise."""
-    p = Path(path)
-    if not p.name or path.endswith(os.sep) or p.is_dir():
-        raise InputError(f"{option}: {path} is a folder; give a file name")
-    if suffixes and p.suffix.lower() not in suffixes:
-        raise InputError(
-            f"{option}: {path}: expected a file name ending in {' or '.join(suffixes)}"
-        )
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(
-            f"{option}: folder {parent} does not exist (it is not created: make it first)"
-        )
-
-
 def _check_outputs(args) -> None:
-    spec = OUTPUTS.get(getattr(args, "command", None) or "")
-    if spec and getattr(args, spec[0], None):
-        check_output(getattr(args, spec[0]), spec[1], spec[2])
+    """Every output path of the command checked before any work (``check_output``)."""
+    for name, option, suffixes in OUTPUTS.get(getattr(args, "command", None) or "", []):
+        if getattr(args, name, None):
+            check_output(getattr(args, name), option, suffixes)
 
 
 class _UsageError(IkViewerError):
@@ -291,6 +269,21 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str):
         command = self.prog.partition(" ")[2]  # "" for the top level
         raise _UsageError(f"{command}: {message}" if command else message)
+
+    def _parse_optional(self, arg_string):
+        """A word that Python's ``float`` reads (``-1e-3``, ``-2E1``, ``-inf``) is a value,
+        never an option: argparse alone takes only ``-1`` and ``-1.5`` as numbers."""
+        if arg_string[:1] == "-" and _is_float(arg_string):
+            return None
+        return super()._parse_optional(arg_string)
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 # ----- parser -------------------------------------------------------------------------
@@ -311,8 +304,9 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument(
             "--frame-rate",
             type=float,
-            default=120.0,
-            help="frames per second of the motion (AMC stores none; default 120)",
+            default=DEFAULT_FRAME_RATE,
+            help=f"frames per second of the motion (AMC stores none; default "
+            f"{DEFAULT_FRAME_RATE:g})",
         )
 
     sp = sub.add_parser("info", help="bones, dofs, limits, units, frames, frame rate")
@@ -325,6 +319,31 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print JSON")
     sp.set_defaults(func=cmd_fk)
 
+    _add_convert_parser(sub)
+
+    from .cli_solve import add_solve_parser
+
+    add_solve_parser(sub, cmd_solve)
+
+    from . import cli_clip
+
+    cli_clip.add_parsers(sub)
+    from .cli_batch import add_parser as add_batch_parser
+
+    add_batch_parser(sub)
+    from . import cli_retarget
+
+    cli_retarget.add_parser(sub)
+    try:
+        from .app import commands as app_commands
+    except ImportError:
+        app_commands = None
+    if app_commands is not None:
+        app_commands.add_parsers(sub)
+    return p
+
+
+def _add_convert_parser(sub) -> None:
     sp = sub.add_parser(
         "convert", help="convert between ASF/AMC and BVH, or re-write a file canonically"
     )
@@ -335,7 +354,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--angles", choices=["degrees", "radians"], help="angle unit to write (default: as read)"
     )
     sp.add_argument(
-        "--fps", type=float, help="frame rate of the motion (default: the BVH's; AMC: 120)"
+        "--fps",
+        type=float,
+        help=f"frame rate of the motion (default: the BVH's; AMC: {DEFAULT_FRAME_RATE:g})",
     )
     sp.add_argument(
         "--order",
@@ -357,24 +378,6 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sp.add_argument("--keep-empty-joints", action="store_true", help=argparse.SUPPRESS)
     sp.set_defaults(func=cmd_convert)
-
-    from .cli_solve import add_solve_parser
-
-    add_solve_parser(sub, cmd_solve)
-
-    from . import cli_clip
-
-    cli_clip.add_parsers(sub)
-    from . import cli_retarget
-
-    cli_retarget.add_parser(sub)
-    try:
-        from .app import commands as app_commands
-    except ImportError:
-        app_commands = None
-    if app_commands is not None:
-        app_commands.add_parsers(sub)
-    return p
 
 
 def with_default_command(argv: list[str]) -> list[str]:
@@ -403,6 +406,7 @@ def main(argv: list[str] | None = None) -> int:
             parser.print_help()
             return EXIT_BAD_INPUT
         _check_outputs(args)
+        order_files(args)
         return int(args.func(args) or 0)
     except IkViewerError as exc:
         _fail(str(exc))
@@ -417,6 +421,19 @@ def main(argv: list[str] | None = None) -> int:
             raise
         _fail(f"internal error ({type(exc).__name__}: {exc}); IKVIEWER_DEBUG=1 shows where")
     return EXIT_BAD_INPUT
+
+
+def order_files(args) -> None:
+    """The skeleton before its motion, whatever order they were given in (``info
+    01_01.amc 01.asf``); a motion (.amc) given without a skeleton is an InputError that
+    says so (an AMC read as an ASF only says the ``:root`` section is missing)."""
+    sk, mo = getattr(args, "skeleton", None), getattr(args, "motion", None)
+    if not isinstance(sk, str) or not sk.lower().endswith(".amc"):
+        return
+    if isinstance(mo, str) and mo.lower().endswith((".asf", ".bvh")):
+        args.skeleton, args.motion = mo, sk
+    elif mo is None:
+        raise InputError(f"{sk} is a motion; give its skeleton (.asf) first")
 
 
 def _fail(message: str) -> None:

@@ -11,6 +11,7 @@ import json
 import time
 from pathlib import Path
 
+from .cli_common import add_option_args, solver_options
 from .errors import InputError
 
 #: the help of ``--contact`` (``edit`` and ``batch``)
@@ -21,7 +22,7 @@ CONTACT_HELP = (
 
 
 def add_parsers(sub) -> None:
-    """Register ``edit`` and ``batch`` on the ``ikviewer`` subparsers."""
+    """Register ``edit`` on the ``ikviewer`` subparsers (``batch``: cli_batch.py)."""
     sp = sub.add_parser("edit", help="edit a whole clip: foot-skate cleanup, constraints")
     sp.add_argument("skeleton", help="ASF skeleton file, or a BVH (skeleton and motion)")
     sp.add_argument("motion", nargs="?", help="AMC motion file (none for a BVH)")
@@ -39,31 +40,35 @@ def add_parsers(sub) -> None:
     sp.add_argument("--constraints", help="constraints JSON file (docs/clip-editing.md)")
     sp.add_argument("--out", required=True, help="edited motion to write (.amc, or .bvh)")
     sp.add_argument("--report", help="write a JSON report of contacts, slide and steps")
+    add_option_args(sp)
     sp.set_defaults(func=cmd_edit)
-
-    from .cli_batch import add_parser as add_batch_parser
-
-    add_batch_parser(sub)
 
 
 # ----- edit ---------------------------------------------------------------------------
 def contact_thresholds(specs: list[str] | None):
-    """``--contact NAME=VALUE``... as a ContactThresholds (defaults for the rest)."""
+    """``--contact NAME=VALUE``... as a ContactThresholds (defaults for the rest); each
+    NAME at most once, each VALUE a plain finite decimal number."""
     import dataclasses
 
     from .core.clip import ContactThresholds
+    from .core.lexer import finite_float
 
     names = [f.name for f in dataclasses.fields(ContactThresholds)]
-    changes = {}
+    changes: dict[str, float] = {}
     for spec in specs or ():
-        name, sep, value = spec.partition("=")
-        if not sep or name.strip() not in names:
+        name, sep, value = (part.strip() for part in spec.partition("="))
+        if not sep or name not in names:
             raise InputError(f"--contact: expected NAME=VALUE with NAME one of {', '.join(names)}")
-        try:
-            changes[name.strip()] = float(value)
-        except ValueError:
-            raise InputError(f"--contact {name}: expected a number, found {value!r}") from None
-    return ContactThresholds(**changes)
+        if name in changes:
+            raise InputError(f"--contact {name}: given twice")
+        number = finite_float(value)
+        if number is None:
+            raise InputError(f"--contact {name}: expected a number, found {value[:40]!r}")
+        changes[name] = number
+    try:
+        return ContactThresholds(**changes)
+    except InputError as exc:
+        raise InputError(f"--contact: {exc}") from None
 
 
 def _feet(sk, spec: str | None) -> tuple[str, ...]:
@@ -82,36 +87,18 @@ def _feet(sk, spec: str | None) -> tuple[str, ...]:
     return tuple(sk.names[sk.bone_index(n)] for n in names)
 
 
-def edit_clip(sk, mo, cleanup: bool, feet, constraints=(), thresholds=None):
-    """The edit of ``edit``: returns (edited values, contacts, all constraints, slide
-    before, slide after, seconds)."""
-    from .core.clip import contact_constraints, contact_slide, detect_contacts, solve_clip
-    from .core.fk import forward_kinematics
+def edit_clip(sk, mo, cleanup: bool, feet, constraints=(), thresholds=None, options=None):
+    """The edit of ``edit`` (``core.clip.edit_clip``, the viewer's too): returns (edited
+    values, contacts, all constraints, slide before, slide after, seconds)."""
+    from .core.clip import edit_clip as edit
 
     t0 = time.perf_counter()
-    fk = forward_kinematics(sk, mo.values)
-    contacts = detect_contacts(sk, fk.ends, feet, mo.frame_rate, thresholds) if feet else []
-    cons = list(constraints)
-    if cleanup:
-        cons = contact_constraints(sk, mo.values, contacts, mo.frame_rate, fk=fk) + cons
-    edit = solve_clip(sk, mo.values, cons)
+    res = edit(
+        sk, mo.values, mo.frame_rate, constraints, cleanup=cleanup, feet=feet,
+        thresholds=thresholds, options=options,
+    )  # fmt: skip
     seconds = time.perf_counter() - t0
-    after = forward_kinematics(sk, edit.values)
-    before_s = contact_slide(fk.ends, sk, contacts)
-    after_s = contact_slide(after.ends, sk, contacts)
-    return edit.values, contacts, cons, before_s, after_s, seconds
-
-
-def _check_frames(constraints, n_frames: int, path: str) -> None:
-    from .errors import ConstraintsError
-
-    for i, c in enumerate(constraints):
-        if c.start >= n_frames:
-            raise ConstraintsError(
-                f"constraints[{i}].frames: first frame {c.start} is past the motion's last "
-                f"frame {n_frames - 1}",
-                path,
-            )
+    return res.values, res.contacts, res.constraints, res.slide_before, res.slide_after, seconds
 
 
 def max_rotation_step_deg(sk, values) -> float:
@@ -126,23 +113,28 @@ def max_rotation_step_deg(sk, values) -> float:
 
 def cmd_edit(args) -> int:
     from .core.clip import constraints_path, load_constraints, save_constraints
+    from .core.clip.jsonio import check_frames
     from .core.formats import load_files, save_motion_file
     from .core.skeleton import Motion
 
+    if not args.cleanup_feet and not args.constraints:
+        raise InputError("edit: nothing to do; give --cleanup-feet and/or --constraints")
+    thresholds = contact_thresholds(args.contact)
     sk, mo = load_files(args.skeleton, args.motion)
     if mo is None:
         raise InputError(f"edit: {args.skeleton} has no frames: give its motion (AMC or BVH)")
     feet = _feet(sk, args.feet)
     if args.cleanup_feet and not feet:
-        raise InputError("this skeleton has none of lfoot, ltoes, rfoot, rtoes: give --feet")
-    if not args.cleanup_feet and not args.constraints:
-        raise InputError("edit: nothing to do; give --cleanup-feet and/or --constraints")
+        raise InputError(
+            f"{args.skeleton}: the skeleton has none of lfoot, ltoes, rfoot, rtoes: give --feet "
+            "with its foot and toe bones, e.g. --feet LeftFoot,RightFoot"
+        )
     cons = []
     if args.constraints:
         cons = load_constraints(args.constraints, sk)
-        _check_frames(cons, mo.n_frames, args.constraints)
+        check_frames(cons, mo.n_frames, args.constraints)
     values, contacts, used, before, after, seconds = edit_clip(
-        sk, mo, args.cleanup_feet, feet, cons, contact_thresholds(args.contact)
+        sk, mo, args.cleanup_feet, feet, cons, thresholds, solver_options(args)
     )
     out = Motion(sk, values, mo.frame_numbers, mo.frame_rate, mo.angle_unit)
     save_motion_file(out, args.out)

@@ -274,7 +274,10 @@ def add_parsers(sub) -> None:
         help="window size, e.g. 1280x720 (default: the size it had last time)",
     )
     sp.set_defaults(func=cmd_view)
+    _add_render_parser(sub)
 
+
+def _add_render_parser(sub) -> None:
     sp = sub.add_parser(
         "render",
         help="render one frame to PNG, or a motion to MP4/GIF, offscreen (no window)",

@@ -13,12 +13,25 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from .rotations import axis_frame
+from .defaults import DEFAULT_FRAME_RATE
+from .rotations import axis_frame, euler_matrix
 
 #: dof tokens, in the code order used by the compiled kernels
 DOF_KINDS = ("rx", "ry", "rz", "tx", "ty", "tz", "l")
 DOF_CODE = {name: i for i, name in enumerate(DOF_KINDS)}
 ROTATION_DOFS = frozenset(("rx", "ry", "rz"))
+#: the frame rates a motion may have, frames per second (BVH Frame Time: their inverses)
+FRAME_RATE_RANGE = (1e-3, 1e6)
+
+
+def check_frame_rate(rate, what: str = "frame rate") -> float:
+    """``rate`` as a float when it lies in :data:`FRAME_RATE_RANGE`, else InputError."""
+    lo, hi = FRAME_RATE_RANGE
+    if isinstance(rate, bool) or not isinstance(rate, int | float | np.floating | np.integer):
+        raise InputError(f"{what} must be a number of frames per second, got {rate!r}")
+    if not lo <= rate <= hi:
+        raise InputError(f"{what} must be from {lo:g} to {hi:g} frames per second, got {rate!r}")
+    return float(rate)
 
 
 @dataclass(eq=False)
@@ -89,9 +102,12 @@ class Skeleton:
         self.dof_names = tuple(f"{self.names[i]}.{t}" for i in range(b) for t in self.dofs[i])
         self._index = {n.lower(): i for i, n in enumerate(self.names)}
         # rest axis frames C and the pre-set root orientation O
-        self.frames = np.stack(
-            [axis_frame(o, a) for o, a in zip(self.axis_orders, self.axis_angles, strict=True)]
-        )
+        self.frames = np.empty((b, 3, 3))
+        for order in set(self.axis_orders):  # one batched call per axis order
+            sel = [i for i, o in enumerate(self.axis_orders) if o == order]
+            seq = order.lower()  # axis_frame's rule, for all these bones at once
+            angles = self.axis_angles[sel][:, ["xyz".index(a) for a in seq]]
+            self.frames[sel] = euler_matrix(seq, angles)
         self.frames[0] = np.eye(3)
         self.root_frame = axis_frame(self.root_axis_order, self.root_orientation)
         kids: list[list[int]] = [[] for _ in range(b)]
@@ -213,7 +229,7 @@ class Motion:
     skeleton: Skeleton
     values: np.ndarray
     frame_numbers: np.ndarray | None = None
-    frame_rate: float = 120.0
+    frame_rate: float = DEFAULT_FRAME_RATE
     angle_unit: str = "deg"
     header: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
@@ -231,8 +247,7 @@ class Motion:
         if self.frame_numbers is None:
             self.frame_numbers = np.arange(1, v.shape[0] + 1, dtype=np.int64)
         self.frame_numbers = np.asarray(self.frame_numbers, dtype=np.int64).reshape(v.shape[0])
-        if not (np.isfinite(self.frame_rate) and self.frame_rate > 0):
-            raise InputError(f"frame rate must be a positive number, got {self.frame_rate}")
+        self.frame_rate = check_frame_rate(self.frame_rate)
 
     @property
     def n_frames(self) -> int:

@@ -3,13 +3,15 @@ chain, solver. One function per section, each a function of the app's state and 
 
 from __future__ import annotations
 
+import math
+
 from imgui_bundle import imgui, implot
 
 from ...core.options import METHODS, PRESETS
 from .. import solver_settings
 from ..layout import MENU_HEIGHT, initial_panel_width, panel_width_limits
 from ..view import CONSTRAINT_LABELS, CONSTRAINTS
-from ..widgets import log_slider, plot_axes, tip
+from ..widgets import log_slider, plot_axes, tick_labels, tip
 from .effectors_panel import effectors_section
 
 STATUS_COLORS = {
@@ -67,6 +69,8 @@ def status_section(app) -> None:
         imgui.text(f"  {max(len(st.history) - 1, 0)} iterations ({res.iterations} last frame)")
         imgui.text(f"error: {res.error:.3e}   epsilon: {st.options.epsilon:.1e}")
         tip("distance from the end effector to the target, file length units")
+    else:  # the same lines whatever is known, so that nothing below moves
+        imgui.text(f"error: -   epsilon: {st.options.epsilon:.1e}")
     ee = st.end_position
     imgui.text(f"end effector: {ee[0]:.2f} {ee[1]:.2f} {ee[2]:.2f}")
     tip("where the end bone's tip is, file length units")
@@ -76,10 +80,13 @@ def status_section(app) -> None:
         imgui.text_disabled(
             f"frame {ft['median_ms']:.1f} ms median, {ft['p99_ms']:.1f} ms p99, {ft['fps']:.0f} fps"
         )
+    else:
+        imgui.text_disabled("frame time: measuring")
+    # one line, always there (a notice coming or going never moves the controls below,
+    # where a click meant for one would land on another); the whole text as its tooltip
+    imgui.text_colored(NOTICE_COLOR, st.notice or " ")
     if st.notice:
-        imgui.push_text_wrap_pos(0.0)
-        imgui.text_colored(NOTICE_COLOR, st.notice)
-        imgui.pop_text_wrap_pos()
+        tip(st.notice)
 
 
 def convergence_plot(history) -> None:
@@ -90,8 +97,7 @@ def convergence_plot(history) -> None:
     implot.setup_axes("iteration", "error")
     implot.setup_axis_scale(implot.ImAxis_.y1, implot.Scale_.log10)
     implot.setup_axes_limits(x0, x1, y0, y1, implot.Cond_.always)
-    labels = [f"{t:.0e}".replace("e-0", "e-").replace("e+0", "e") for t in ticks]
-    implot.setup_axis_ticks(implot.ImAxis_.y1, ticks, labels, False)
+    implot.setup_axis_ticks(implot.ImAxis_.y1, ticks, tick_labels(ticks), False)
     if len(history):
         import numpy as np
 
@@ -148,17 +154,25 @@ def bone_combo(app, label: str, key: str, current: int) -> int | None:
     opened = imgui.begin_combo(label, names[current], imgui.ComboFlags_.height_large)
     imgui.pop_style_color()
     if opened:
+        if imgui.is_key_pressed(imgui.Key.escape, False):
+            imgui.close_current_popup()  # one Esc, also while typing in the filter
         if imgui.is_window_appearing():
             app.ui.filters[key] = ""
             imgui.set_keyboard_focus_here()
-        _, app.ui.filters[key] = imgui.input_text_with_hint(
-            "##filter", "type to filter", app.ui.filters[key]
+        entered, app.ui.filters[key] = imgui.input_text_with_hint(
+            "##filter",
+            "type to filter",
+            app.ui.filters[key],
+            imgui.InputTextFlags_.enter_returns_true,
         )
         f = app.ui.filters[key].strip().lower()
-        for i, n in enumerate(names):
-            if f and f not in n.lower():
-                continue
-            if imgui.selectable(n, i == current)[0]:
+        shown = [i for i, n in enumerate(names) if not f or f in n.lower()]
+        exact = [i for i in shown if names[i].lower() == f]
+        if entered and (len(shown) == 1 or exact):  # Enter takes the only (or exact) match
+            chosen = (exact or shown)[0]
+            imgui.close_current_popup()
+        for i in shown:
+            if imgui.selectable(names[i], i == current)[0]:
                 chosen = i
         imgui.end_combo()
     return chosen
@@ -253,7 +267,9 @@ def solver_numbers(app) -> None:
     if changed:
         st.set_options(cutoff=v)
     imgui.end_disabled()
-    changed, v = imgui.slider_float("max angle", min(o.max_angle, 3.14), 0.01, 3.14, "%.2f rad")
-    tip("trust region: the most a dof turns per iteration, radians")
+    # degrees at the UI's edge, as 'ikviewer solve --max-angle' takes them; radians inside
+    shown = math.degrees(min(o.max_angle, math.pi))
+    changed, v = imgui.slider_float("max angle", shown, 0.5, 180.0, "%.1f deg")
+    tip("trust region: the most a dof turns per iteration, degrees (solve --max-angle)")
     if changed:
-        st.set_options(max_angle=v)
+        st.set_options(max_angle=math.radians(v))

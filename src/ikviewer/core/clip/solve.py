@@ -29,16 +29,14 @@ from ..fk import forward_kinematics
 from ..options import SolverOptions
 from ..rotations import exp_rotation, log_rotation
 from ..skeleton import Skeleton
+from ..solver_constants import GOAL_WEIGHT
 from .constraints import (
     Constraint,
     constraint_weights,
     held_track,
     smoothstep,
 )
-from .goals import GoalSolver
-
-#: position-goal weight of a ``goal`` constraint against a ``pin`` (1)
-GOAL_WEIGHT = 0.1
+from .goals import GoalSolver, take_limits
 
 
 @dataclass
@@ -88,14 +86,20 @@ def solve_clip(
     full = weights >= 1.0
     gp, gr, wp, wr, bw = _goal_tracks(sk, cons, weights, bones, fk)
     frames = np.nonzero(full.any(axis=0))[0]
+    pins = wp[frames] >= 1.0  # a pin constraint acts (a goal's weight is GOAL_WEIGHT)
     disp, err, steps = solver.solve_frames(
-        src, frames, gp[frames], gr[frames], wp[frames], wr[frames], bw[frames], progress
+        src, frames, gp[frames], gr[frames], wp[frames], wr[frames], bw[frames], progress, pins
     )
     d = np.zeros((n, solver.columns.size))
     d[frames] = disp
     d = _displacement_map(sk, cons, weights, full, solver.columns, d)
     out = src.copy()
     out[:, solver.columns] += d
+    if solver.options.use_limits:
+        # the blends, too, stay within the take's ranges (the solved frames already do)
+        lo, hi = take_limits(sk, src, solver.columns, solver.options.strict_limits)
+        moved = out[:, solver.columns]
+        out[:, solver.columns] = np.where(d != 0.0, np.clip(moved, lo, hi), moved)
     error = np.zeros(n)
     error[frames] = err[:, 0]
     return ClipEdit(out, weights, solver.columns.copy(), error, steps)
