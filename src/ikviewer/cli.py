@@ -247,7 +247,8 @@ OUTPUTS = {
     "solve": [("out", "--out", None)],
     "convert": [("output", "OUT", None)],
     "edit": [("out", "--out", None), ("report", "--report", None)],
-    "retarget": [("out", "--out", (".amc", ".bvh")), ("report", "--report", (".json",))],
+    # the extension is the command's to check: .amc/.bvh onto a skeleton, more onto a robot
+    "retarget": [("out", "--out", None), ("report", "--report", (".json",))],
 }
 
 
