@@ -42,8 +42,10 @@ class _FirstNumbaImport:
             sys.modules[_BLAS] = None  # "not installed", for this import only
             try:
                 real(module)
-                from numba.core.registry import cpu_target
-
+                try:
+                    from numba.core.registry import cpu_target
+                except ImportError:  # another numba layout: set up at the first call
+                    return
                 cpu_target.target_context.refresh()  # what the first kernel call does
             finally:
                 if _BLAS in sys.modules and sys.modules[_BLAS] is None:
