@@ -48,7 +48,8 @@ def test_the_command_line_modules_import_each_other_in_no_circle():
 
     root = Path(ikviewer.__file__).parent
     files = {f"ikviewer.{p.stem}": p for p in root.glob("cli*.py")}
-    files["ikviewer.app.commands"] = root / "app" / "commands.py"
+    for name in ("commands", "video_export"):
+        files[f"ikviewer.app.{name}"] = root / "app" / f"{name}.py"
     graph = {}
     for name, path in files.items():
         graph[name] = _imports(path, name.rpartition(".")[0]) & set(files)

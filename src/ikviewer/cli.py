@@ -11,12 +11,12 @@ import argparse
 import json
 import math
 import os
-import re
 import sys
 from pathlib import Path
 
-from .cli_common import WHOLE_NUMBER, check_output
+from .cli_common import check_output
 from .cli_common import load as _load
+from .cli_common import parse_frames as _parse_frames
 from .cli_common import print_warnings as _print_warnings
 from .core.defaults import DEFAULT_FRAME_RATE
 from .errors import IkViewerError, InputError
@@ -75,35 +75,6 @@ def cmd_info(args) -> int:
 
 
 # ----- fk -----------------------------------------------------------------------------
-_INDEX = WHOLE_NUMBER
-_RANGE = re.compile(r"([0-9]+)-([0-9]+)")
-
-
-def _parse_frames(spec: str | None, n: int) -> list[int]:
-    """0-based frame indices from ``--frames`` ("0,10,99", "5-20"); every index and range
-    is checked against the ``n`` frames before any range is expanded."""
-    if spec is None:
-        return list(range(n))
-    spans: list[tuple[int, int]] = []
-    for part in spec.split(","):
-        part = part.strip()
-        if not part:
-            continue
-        single, span = _INDEX.fullmatch(part), _RANGE.fullmatch(part)
-        if not (single or span):
-            shown = part if len(part) <= 30 else part[:30] + "..."
-            raise InputError(
-                f"--frames: expected indices like 0,10,99 or ranges like 5-20, found {shown!r}"
-            )
-        a, b = (part, part) if single else span.groups()
-        if len(a) > 12 or len(b) > 12 or not int(a) < n or not int(b) < n:
-            raise InputError(f"--frames: {part} out of range 0..{n - 1}")
-        if int(b) < int(a):
-            raise InputError(f"--frames: range {part} runs backwards (write {b}-{a})")
-        spans.append((int(a), int(b)))
-    if not spans:
-        raise InputError("--frames: no frame given")
-    return [f for a, b in spans for f in range(a, b + 1)]
 
 
 def cmd_fk(args) -> int:

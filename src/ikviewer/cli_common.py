@@ -17,6 +17,8 @@ from .errors import InputError
 
 #: a whole number as the command line takes it (no sign, no exponent)
 WHOLE_NUMBER = re.compile(r"[0-9]+")
+#: a range of 0-based frames, ``5-20``
+FRAME_RANGE = re.compile(r"([0-9]+)-([0-9]+)")
 
 
 def load(asf: str, amc: str | None, frame_rate: float = DEFAULT_FRAME_RATE):
@@ -31,6 +33,33 @@ def print_warnings(*objs) -> None:
     for o in objs:
         for w in getattr(o, "warnings", None) or []:
             print(f"warning: {w}", file=sys.stderr)
+
+
+def parse_frames(spec: str | None, n: int) -> list[int]:
+    """0-based frame indices from ``--frames`` ("0,10,99", "5-20"); every index and range
+    is checked against the ``n`` frames before any range is expanded."""
+    if spec is None:
+        return list(range(n))
+    spans: list[tuple[int, int]] = []
+    for part in spec.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        single, span = WHOLE_NUMBER.fullmatch(part), FRAME_RANGE.fullmatch(part)
+        if not (single or span):
+            shown = part if len(part) <= 30 else part[:30] + "..."
+            raise InputError(
+                f"--frames: expected indices like 0,10,99 or ranges like 5-20, found {shown!r}"
+            )
+        a, b = (part, part) if single else span.groups()
+        if len(a) > 12 or len(b) > 12 or not int(a) < n or not int(b) < n:
+            raise InputError(f"--frames: {part} out of range 0..{n - 1}")
+        if int(b) < int(a):
+            raise InputError(f"--frames: range {part} runs backwards (write {b}-{a})")
+        spans.append((int(a), int(b)))
+    if not spans:
+        raise InputError("--frames: no frame given")
+    return [f for a, b in spans for f in range(a, b + 1)]
 
 
 def iteration_budget(text: str) -> int:

@@ -93,3 +93,24 @@ def reach_point(sk: Skeleton, fk, start: int, end: int) -> np.ndarray:
     rot = fk.rotations[0] if sk.n_bones else np.eye(3)
     d = rot @ np.array([0.0, 0.0, 1.0]) + 0.6 * (rot @ np.array([0.0, 1.0, 0.0]))
     return fk.ends[end] + 0.3 * reach * d / np.linalg.norm(d)
+
+
+def apply_chain(state, start: str | None, end: str | None) -> None:
+    """``--start`` / ``--end`` of ``view``, ``render``: set the state's chain (either end
+    alone keeps the other), InputError when the bones make no chain."""
+    if start is None and end is None:
+        return
+    sk = state.skeleton
+    s = sk.bone_index(start) if start is not None else None
+    e = sk.bone_index(end) if end is not None else None
+    ok = (
+        state.set_chain(s, e)
+        if s is not None and e is not None
+        else state.set_start(s)
+        if s is not None
+        else state.set_end(e)
+    )
+    if not ok:
+        raise InputError(state.error or "bad chain")
+    state.clear_error()
+    state.set_target(state.default_target())

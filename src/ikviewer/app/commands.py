@@ -33,25 +33,6 @@ def _files(args) -> tuple[str | Path, str | Path | None]:
     return default_files()
 
 
-def _apply_chain(state, start: str | None, end: str | None) -> None:
-    if start is None and end is None:
-        return
-    sk = state.skeleton
-    s = sk.bone_index(start) if start is not None else None
-    e = sk.bone_index(end) if end is not None else None
-    ok = (
-        state.set_chain(s, e)
-        if s is not None and e is not None
-        else state.set_start(s)
-        if s is not None
-        else state.set_end(e)
-    )
-    if not ok:
-        raise InputError(state.error or "bad chain")
-    state.clear_error()
-    state.set_target(state.default_target())
-
-
 # ------------------------------------------------------------------------- view
 def cmd_view(args) -> int:
     from .settings import Settings
@@ -70,7 +51,9 @@ def cmd_view(args) -> int:
         raise InputError("--quit-after-frames must be at least 1")
     state, load_error = _open_state(asf, amc, settings)
     if load_error is None:
-        _apply_chain(state, args.start, args.end)
+        from .chains import apply_chain
+
+        apply_chain(state, args.start, args.end)
         _apply_effectors(state, args)
     else:
         print(f"ikviewer: {load_error}", file=sys.stderr)
@@ -173,6 +156,7 @@ def render_image(
     from ..core.camera import OrbitCamera
     from ..render import render_offscreen
     from . import solver_settings
+    from .chains import apply_chain
     from .document import state_from_files
     from .scene_view import scene_for
     from .view import ViewState
@@ -185,7 +169,7 @@ def render_image(
         state.show_frame(frame)
     elif frame:
         raise InputError("--frame needs a motion file")
-    _apply_chain(state, start, end)
+    apply_chain(state, start, end)
     if target == "default":
         target = state.default_target()
     show_target = target is not None

@@ -84,7 +84,7 @@ def video_range(spec: str | None, n_frames: int) -> tuple[int, int]:
     """``--frames A-B`` (0-based, inclusive) of a motion of ``n_frames``; all by default."""
     if spec is None:
         return 0, n_frames - 1
-    from ..cli import _parse_frames
+    from ..cli_common import parse_frames as _parse_frames
 
     picked = _parse_frames(spec, n_frames)
     first, last = picked[0], picked[-1]
@@ -99,11 +99,11 @@ def render_video(args, size: tuple[int, int]) -> int:
 
     import numpy as np
 
-    from ..cli import check_output
+    from ..cli_common import check_output
     from ..core.camera import OrbitCamera
     from ..render import render_offscreen
     from ..render.video import VideoWriter, check_video, default_fps, sample_frames, video_kind
-    from .commands import _apply_chain
+    from .chains import apply_chain
     from .document import state_from_files
     from .effector_edits import load_set
     from .scene_view import framing_points
@@ -119,7 +119,7 @@ def render_video(args, size: tuple[int, int]) -> int:
     frames = sample_frames(first, last, rate, fps)
     if mo is not None:
         state.show_frame(first)
-    _apply_chain(state, args.start, args.end)
+    apply_chain(state, args.start, args.end)
     solve = False
     if args.effectors:
         if not load_set(state, args.effectors):
