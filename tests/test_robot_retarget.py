@@ -95,7 +95,9 @@ def test_csv_and_amc_outputs_hold_the_same_motion(take, data_file, g1_dir, tmp_p
     assert np.abs(robot.qpos_from_pose(mo.values)[:, 7:] - z["dof_pos"][:50]).max() < 1e-12
 
 
-def test_retarget_onto_a_file_that_is_not_a_robot_is_one_line_and_exit_2(data_file, tmp_path):
-    proc = run_ikviewer("retarget", data_file("01.asf"), data_file("01_01.amc"), "--to",
-                        data_file("01.asf"), "--out", tmp_path / "x.npz", check=False)  # fmt: skip
-    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "--to" in proc.stderr
+def test_a_bad_robot_file_is_one_line_naming_it_and_exit_2(data_file, tmp_path):
+    bad = tmp_path / "robot.xml"
+    bad.write_text("<mujoco><worldbody><body name='b'><joint type='ball'/></body></worldbody>")
+    proc = run_ikviewer("retarget", data_file("01.asf"), data_file("01_01.amc"), "--to", bad,
+                        "--out", tmp_path / "x.npz", check=False)  # fmt: skip
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "robot.xml" in proc.stderr

@@ -33,9 +33,18 @@ def add_parser(sub) -> None:
     )
     sp.add_argument("--contact", action="append", metavar="NAME=VALUE", help=CONTACT_HELP)
     sp.add_argument(
-        "--retarget-to", metavar="TARGET", help="retarget every take onto this ASF or BVH skeleton"
+        "--retarget-to",
+        metavar="TARGET",
+        help="retarget every take onto this ASF or BVH skeleton, or robot (MJCF/URDF)",
     )
     sp.add_argument("--map", help="with --retarget-to: bone map JSON (docs/retargeting.md)")
+    sp.add_argument(
+        "--ray",
+        nargs="?",
+        const="local",
+        metavar="ADDRESS",
+        help="run the takes on a Ray cluster (a local one when no address is given)",
+    )
     sp.set_defaults(func=cmd_batch)
 
 
@@ -168,11 +177,15 @@ def _on_terminal(stream) -> bool:
 def _tasks(root: Path, dest: Path, thresholds, retarget=None):
     """(tasks, up-to-date count, failed list) for the takes under ``root``; the tasks
     largest file first. ``retarget``: (target, map or None) for ``--retarget-to``."""
+    from .core.robot_io import is_robot_file
+
     pairs, orphans = find_pairs(root, dest)
     tasks, skipped = [], 0
     extra = tuple(Path(p) for p in retarget or () if p)
     for asf, amc in pairs:
         out = dest / amc.relative_to(root)
+        if retarget and is_robot_file(retarget[0]):
+            out = out.with_suffix(".npz")  # a robot's qpos
         if _up_to_date(out, (asf, amc, *extra)):
             skipped += 1
         elif retarget:
@@ -219,9 +232,15 @@ def cmd_batch(args) -> int:
     worker, retarget = clean_one, None
     if args.retarget_to:
         from .cli_retarget import check_batch_target, retarget_file
+        from .core.robot_io import is_robot_file
 
-        check_batch_target(args.retarget_to, args.map)
-        worker, retarget = retarget_file, (args.retarget_to, args.map)
+        if is_robot_file(args.retarget_to):  # onto a robot: OUT/.../take.npz (robots.md)
+            from .cli_robot import retarget_one, robot_file
+
+            worker, retarget = retarget_one, (robot_file(args.retarget_to), args.map)
+        else:
+            check_batch_target(args.retarget_to, args.map)
+            worker, retarget = retarget_file, (args.retarget_to, args.map)
     if not root.is_dir():
         raise InputError(f"{root}: not a folder")
     jobs = args.jobs if args.jobs is not None else usable_cores()
@@ -238,7 +257,13 @@ def cmd_batch(args) -> int:
     t0, cpu0 = time.perf_counter(), _cpu_seconds()
     progress = Progress(len(tasks))
     try:
-        for amc, n, error in run_tasks(worker, tasks, workers):
+        if getattr(args, "ray", None):
+            from .batch_ray import run_on_ray
+
+            results = run_on_ray(tasks, worker, args.ray, workers)
+        else:
+            results = run_tasks(worker, tasks, workers)
+        for amc, n, error in results:
             if error is None:
                 frames, done = frames + n, done + 1
             else:

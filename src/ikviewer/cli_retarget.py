@@ -23,7 +23,9 @@ def add_parser(sub) -> None:
     sp = sub.add_parser("retarget", help="put a take onto another skeleton (bone map, IK pass)")
     sp.add_argument("source", help="source skeleton: ASF, or a BVH (skeleton and motion)")
     sp.add_argument("motion", nargs="?", help="source motion: AMC (none for a BVH source)")
-    sp.add_argument("--to", required=True, metavar="TARGET", help="target skeleton: ASF or BVH")
+    sp.add_argument(
+        "--to", required=True, metavar="TARGET", help="target: ASF or BVH, or a robot (MJCF/URDF)"
+    )
     sp.add_argument("--map", help="bone map JSON file (default: found by names and shape)")
     sp.add_argument("--in-place", action="store_true", help="hold the root's horizontal place")
     sp.add_argument("--no-ik", action="store_true", help="transfer only, no IK pass")
@@ -55,6 +57,12 @@ def cmd_retarget(args) -> int:
     from .core.retarget import RetargetOptions, auto_map, load_map, map_document, retarget
 
     t0 = time.perf_counter()
+    from .core.robot_io import is_robot_file
+
+    if is_robot_file(args.to):  # onto a robot: docs/robots.md
+        from .cli_robot import run_robot_retarget
+
+        return run_robot_retarget(args)
     if args.print_map:
         if args.out:
             raise InputError("retarget: --print-map prints the map only; leave out --out")
