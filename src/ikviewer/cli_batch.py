@@ -223,24 +223,10 @@ def _cpu_seconds() -> float:
 
 
 def cmd_batch(args) -> int:
-    from .batch_pool import run_tasks
     from .cli_clip import contact_thresholds
 
     root, dest = Path(args.input), Path(args.out)
-    if args.cleanup_feet == bool(args.retarget_to):
-        raise InputError("batch: give --cleanup-feet or --retarget-to TARGET (one of them)")
-    worker, retarget = clean_one, None
-    if args.retarget_to:
-        from .cli_retarget import check_batch_target, retarget_file
-        from .core.robot_io import is_robot_file
-
-        if is_robot_file(args.retarget_to):  # onto a robot: OUT/.../take.npz (robots.md)
-            from .cli_robot import retarget_one, robot_file
-
-            worker, retarget = retarget_one, (robot_file(args.retarget_to), args.map)
-        else:
-            check_batch_target(args.retarget_to, args.map)
-            worker, retarget = retarget_file, (args.retarget_to, args.map)
+    worker, retarget = _job_kind(args)
     if not root.is_dir():
         raise InputError(f"{root}: not a folder")
     jobs = args.jobs if args.jobs is not None else usable_cores()
@@ -257,13 +243,7 @@ def cmd_batch(args) -> int:
     t0, cpu0 = time.perf_counter(), _cpu_seconds()
     progress = Progress(len(tasks))
     try:
-        if getattr(args, "ray", None):
-            from .batch_ray import run_on_ray
-
-            results = run_on_ray(tasks, worker, args.ray, workers)
-        else:
-            results = run_tasks(worker, tasks, workers)
-        for amc, n, error in results:
+        for amc, n, error in _results(args, worker, tasks, workers):
             if error is None:
                 frames, done = frames + n, done + 1
             else:
@@ -285,6 +265,34 @@ def cmd_batch(args) -> int:
         f"{skipped} up to date; {len(failed)} failed"
     )
     return _list_failed(failed)
+
+
+def _job_kind(args):
+    """The worker function and its retarget argument (None when cleaning feet)."""
+    if args.cleanup_feet == bool(args.retarget_to):
+        raise InputError("batch: give --cleanup-feet or --retarget-to TARGET (one of them)")
+    if not args.retarget_to:
+        return clean_one, None
+    from .cli_retarget import check_batch_target, retarget_file
+    from .core.robot_io import is_robot_file
+
+    if is_robot_file(args.retarget_to):  # onto a robot: OUT/.../take.npz (robots.md)
+        from .cli_robot import retarget_one, robot_file
+
+        return retarget_one, (robot_file(args.retarget_to), args.map)
+    check_batch_target(args.retarget_to, args.map)
+    return retarget_file, (args.retarget_to, args.map)
+
+
+def _results(args, worker, tasks, workers):
+    """(amc, frames, error) of each task as it ends, on a local Ray or the local pool."""
+    if getattr(args, "ray", None):
+        from .batch_ray import run_on_ray
+
+        return run_on_ray(tasks, worker, args.ray, workers)
+    from .batch_pool import run_tasks
+
+    return run_tasks(worker, tasks, workers)
 
 
 def _list_failed(failed: list[tuple[str, str]]) -> int:
