@@ -17,6 +17,7 @@ from ikviewer.core.clip import Constraint, cleanup_feet, max_dof_steps, solve_cl
 from ikviewer.core.effectors import Effector
 from ikviewer.core.ik import solve_ik
 from ikviewer.core.options import SolverOptions
+from ikviewer.core.solver_constants import STALL
 
 FRAMES = 700  # of 01_01: several steps of each foot, a few seconds of solving
 TIGHT = {"lfoot": "(-20.0 40.0)\n(-30.0 0.0)", "rfoot": "(-20.0 40.0)\n(0.0 30.0)"}
@@ -174,9 +175,9 @@ def test_a_full_body_result_said_unreachable_stays_put_when_solved_again(take01)
     first = solve_body(sk, pose, effs, root="fixed")
     assert first.status == "unreachable"
     again = solve_body(sk, first.pose, effs, root="fixed")
-    # it may creep a little closer, never jump away (issue 19: moves of more than 1 unit)
+    # the closest pose stays put (issue 19: moves of more than 1 unit)
     assert again.error <= first.error + 1e-9
-    assert np.abs(again.pose - first.pose).max() < 0.1
+    assert np.abs(again.pose - first.pose).max() < 1e-6
 
 
 # ----- full-body solver refusals (issue 19/24) --------------------------------------------
@@ -204,7 +205,7 @@ def test_random_hostile_full_body_problems_give_finite_honest_results(assets_dir
     """Bounded fuzz (issue 19): bones by name and index, heavy and light weights, bare
     pins, weighted mode with a large damping, goals out of reach. Only InputError may
     escape; results are finite; an effector reads converged only within its tolerance;
-    a result said unreachable, solved again, is no worse."""
+    a result said unreachable, solved again, stays put."""
     sk = ik.load_skeleton(assets_dir / "default.asf")
     rng = np.random.default_rng(19)
     h = sk.height()
@@ -232,9 +233,19 @@ def test_random_hostile_full_body_problems_give_finite_honest_results(assets_dir
             if e.status == "converged":
                 assert e.error < opts.epsilon, n
         if res.status == "unreachable":
-            # solved again it is never worse (it may still creep closer: not yet idempotent)
-            again = solve_body(sk, res.pose, effs, root=root, options=opts)
-            assert again.error <= res.error * (1 + 1e-9) + 1e-12, n
+            # the closest pose: solved again (the same problem: bare pins hold what they
+            # held) it stays put, or gains no more than the stall fraction
+            same = [
+                Effector.pin(e.bone, r.target, r.target_orientation)
+                if e.kind == "pin" and e.position is None and e.orientation is None
+                else e
+                for e, r in zip(effs, res.effectors, strict=True)
+            ]
+            again = solve_body(sk, res.pose, same, root=root, options=opts)
+            moved = np.abs(again.pose - res.pose)
+            rot = sk.rotation_mask
+            put = moved[rot].max(initial=0) < 1e-6 and moved[~rot].max(initial=0) < 1e-6 * h
+            assert put or again.error >= res.error * (1 - STALL), n
 
 
 def test_pins_that_cannot_hold_with_the_root_fixed_say_so(take01):

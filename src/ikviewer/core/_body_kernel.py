@@ -1028,7 +1028,8 @@ def body_solve(
     qt = q.copy()
     # the goals' Levenberg-Marquardt damping (lambda^2): from damping x height, down after
     # a full step, up after a shortened one
-    lm = max(prm[Q_DAMP] * prm[Q_DAMP], LM_MIN * prm[Q_SIGMA0] * prm[Q_SIGMA0])
+    lm0 = max(prm[Q_DAMP] * prm[Q_DAMP], LM_MIN * prm[Q_SIGMA0] * prm[Q_SIGMA0])
+    lm = lm0
     mp, mg, _mq = evaluate(q, sk, dofs, task, posture, cur)
     hist[0] = math.sqrt(mp + mg)
     it = 0
@@ -1066,7 +1067,12 @@ def body_solve(
                 break
             if it >= int(prm[Q_MAXIT]):
                 break
+        lm_in = lm
         ok, mp_t, mg_t, lm = iterate(q, qt, mp, mg, lm, cur, tri, sk, dofs, task, prm, work)
+        if not ok and lm_in != lm0:
+            # no step with the damping reached here: the one a call from this pose starts
+            # with judges (so that a result said unreachable, solved again, takes no step)
+            ok, mp_t, mg_t, lm = iterate(q, qt, mp, mg, lm0, cur, tri, sk, dofs, task, prm, work)
         if not ok:
             status = STATUS_UNREACHABLE
             break

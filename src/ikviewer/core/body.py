@@ -23,7 +23,14 @@ from .fk import kernel_data
 from .ik import _entry_point, dof_weights
 from .options import SolverOptions
 from .skeleton import Skeleton
-from .solver_constants import HISTORY_CHUNK, ORIENTATION_LENGTH, PIN_TOLERANCE, SIGMA0
+from .solver_constants import (
+    HISTORY_CHUNK,
+    ORIENTATION_LENGTH,
+    PIN_TOLERANCE,
+    RETRY_CALLS,
+    SIGMA0,
+    STALL,
+)
 
 #: the root modes: the root holds still, may rotate, or may rotate and translate
 ROOT_MODES: tuple[str, ...] = ("fixed", "rotate", "free")
@@ -140,29 +147,11 @@ class BodySolver:
         start = q.copy()
         status, it, err, ends, rots, perr, rerr, history = self._run(q, task, prm, ef1, o)
         if status == K.STATUS_UNREACHABLE:
-            # once more from the reference (the posture, else the rest pose) before saying
-            # unreachable; the retry is kept only when it holds the pins as well and lowers
-            # the error (a result solved again then stays put: its retry is the same one)
-            q2 = start
-            q2[cols] = (qref if posture is not None else self._rest)[cols]
-            task2 = task[:6] + (ef1,) + task[7:]
-            again = self._run(q2, task2, prm, ef1, o)
-            held = _pin_error(perr, rerr, flags, npins, self.height)
-            if (
-                again[2] < err * (1.0 - 1e-9)
-                and _pin_error(again[5], again[6], flags, npins, self.height) <= held + 1e-12
-            ):
-                q = q2
-                status, n, err, ends, rots, perr, rerr, history = again
-                it += n
-                for _ in range(3):
-                    # on from there until a call from it takes no step: a fixed point, so
-                    # that the result solved again stays put
-                    more = self._run(q, task2, prm, ef1, o)
-                    status, n, err, ends, rots, perr, rerr, history = more
-                    it += n
-                    if n == 0:
-                        break
+            ref = qref if posture is not None else self._rest
+            res = (err, ends, rots, perr, rerr, history)
+            pins = (flags, npins)
+            status, it, q, res = self._retry(start, q, it, res, task, prm, ef1, o, ref, pins)
+            err, ends, rots, perr, rerr, history = res
         word = _STATUS[status]
         results = partial(
             _effector_results, sk.names, order, bones, flags, npins, tp, tr, ends, rots, perr,
@@ -170,22 +159,60 @@ class BodySolver:
         )  # fmt: skip
         return BodyResult(q, word, it, float(err), history, results, self.root)
 
-    def _run(self, q, task, prm, ef1, o):
+    def _retry(self, start, q, it, res, task, prm, ef1, o, ref, pins):
+        """Before saying unreachable: once more from the reference ``ref`` (the posture,
+        else the rest pose), kept only when it holds the pins as well and lowers the error
+        by more than the STALL fraction; then on from the pose kept until a call from it
+        returns it or nothing better (a fixed point: the result solved again stays put).
+        The retry and the calls on from there take one budget of iterations each (so a
+        solve does at most three budgets' work). Returns (status, iterations, pose,
+        (error, ends, rotations, position errors, orientation errors, history))."""
+        cols, (flags, npins) = task[0], pins
+        task2 = task[:6] + (ef1,) + task[7:]
+        budget = o.max_iterations
+        q2 = start
+        q2[cols] = ref[cols]
+        again = self._run(q2, task2, prm, ef1, o, budget)
+        held = _pin_error(res[3], res[4], flags, npins, self.height)
+        status = K.STATUS_UNREACHABLE
+        if (
+            again[2] < res[0] * (1.0 - STALL)
+            and _pin_error(again[5], again[6], flags, npins, self.height) <= held + 1e-12
+        ):
+            q = q2
+            status, n, *rest = again
+            res, it = tuple(rest), it + n
+        for _ in range(RETRY_CALLS):
+            if status != K.STATUS_UNREACHABLE or budget <= 0:
+                break
+            # on from the pose kept until a call from it returns it (or nothing better)
+            q3 = q.copy()
+            more = self._run(q3, task2, prm, ef1, o, budget)
+            budget -= more[1]
+            if np.array_equal(q3, q) or not more[2] < res[0]:
+                break
+            q = q3
+            status, n, *rest = more
+            res, it = tuple(rest), it + n
+        return status, it, q, res
+
+    def _run(self, q, task, prm, ef1, o, budget=None):
         """The engine on q (in place) in chunks of HISTORY_CHUNK iterations: (status,
         iterations, error, ends, rotations, position errors, orientation errors, history).
         ``task`` = (cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1,
         qref); ``ef1`` the flags after the first call (bare pins' goals taken)."""
         hist_parts, it = [], 0
         ip, fp, kind = self._ip, self._fp, self._kind
+        budget = o.max_iterations if budget is None else budget
         while True:
-            chunk = min(o.max_iterations - it, HISTORY_CHUNK)
+            chunk = min(budget - it, HISTORY_CHUNK)
             prm[K.Q_MAXIT] = chunk
             hist = np.empty(chunk + 1)
             status, n, err, ends, rots, perr, rerr = _call((q, ip, fp, kind, *task, prm, hist))
             if status == K.STATUS_NOT_FINITE:
                 raise InputError("pose holds NaN or infinite values")
             it += n
-            last = status != K.STATUS_MAX_ITERATIONS or it >= o.max_iterations or n == 0
+            last = status != K.STATUS_MAX_ITERATIONS or it >= budget or n == 0
             if not hist_parts and last:
                 history = hist[: n + 1]  # the usual case: one call did it all
                 break

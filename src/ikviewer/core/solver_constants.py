@@ -64,6 +64,11 @@ LM_DOWN = 30.0
 LM_UP = 4.0
 #: rounds of "a dof at its limit leaves the problem, re-solve" per iteration
 LIMIT_ROUNDS = 8
+#: before a solve says unreachable it is run again from the reference pose, then on from
+#: the pose kept, at most this many calls, until a call returns its start or nothing better
+#: (so that a result said unreachable, solved again, stays put); the retry and these calls
+#: take at most one budget of iterations each (a solve: at most three budgets' work)
+RETRY_CALLS = 16
 #: with a posture reference, steps taken after the goals are met that only pull the free
 #: dofs toward it (each must lower the posture's error by STALL and keep the goals met)
 POSTURE_STEPS = 2
