@@ -168,8 +168,8 @@ def test_kill_9_of_the_batch_leaves_no_worker_behind(tmp_path, data_file):
     leftovers = [p.name for p in out.rglob("*") if p.suffix != ".amc"] if out.exists() else []
     assert leftovers == []  # no temporaries
     sk = ik.load_skeleton(root / "skeleton.asf")
-    for done in out.glob("*.amc") if out.exists() else []:
-        assert ik.load_motion(done, sk).n_frames == 400  # whole outputs only
+    for done in out.glob("*.amc") if out.exists() else []:  # whole outputs only
+        assert ik.load_motion(done, sk).n_frames == ik.load_motion(root / done.name, sk).n_frames
 
 
 def test_seeded_damaged_takes_each_end_cleaned_or_listed(tmp_path, data_file):
