@@ -6,8 +6,9 @@ the time per iteration.
 
 N problems (default 2000) spread over the skeletons of ``$IKVIEWER_DATA/asf_amc`` (or
 ../shared/data/asf_amc) and the bundled default skeleton. Prints one summary line per
-figure; times are per iteration of the budget a call was given (a call's time over
-max(iterations done, 1)), p50/p99/max, with the load average.
+figure; times are the thread's CPU time (on a loaded machine wall-clock times of short
+calls are mostly preemption) per iteration done (a call's time over max(iterations, 1))
+and per iteration of its budget, p50/p99/max, with the load average.
 """
 
 from __future__ import annotations
@@ -95,9 +96,9 @@ def main() -> None:
         effs, opts, root, pose = problem(sk, rng)
         h = sk.height()
         try:
-            t0 = time.perf_counter()
+            t0 = time.thread_time()
             res = solve_body(sk, pose, effs, root=root, options=opts)
-            dt = time.perf_counter() - t0
+            dt = time.thread_time() - t0
         except InputError:
             continue
         except Exception as exc:  # noqa: BLE001

@@ -5,6 +5,7 @@ solver's refusals of bad effectors. The takes are built here from ../shared data
 
 from __future__ import annotations
 
+import os
 import re
 
 import numpy as np
@@ -19,6 +20,8 @@ from ikviewer.core.ik import solve_ik
 from ikviewer.core.options import SolverOptions
 from ikviewer.core.solver_constants import STALL
 
+#: random problems of the bounded full-body fuzz (``IKVIEWER_FUZZ_EXAMPLES`` for a long run)
+BODY_PROBLEMS = int(os.environ.get("IKVIEWER_FUZZ_EXAMPLES", "60"))
 FRAMES = 700  # of 01_01: several steps of each foot, a few seconds of solving
 TIGHT = {"lfoot": "(-20.0 40.0)\n(-30.0 0.0)", "rfoot": "(-20.0 40.0)\n(0.0 30.0)"}
 TIGHT |= {"ltoes": "(-30.0 10.0)", "rtoes": "(-30.0 10.0)"}
@@ -210,7 +213,7 @@ def test_random_hostile_full_body_problems_give_finite_honest_results(assets_dir
     rng = np.random.default_rng(19)
     h = sk.height()
     leaves = ["lfoot", "rfoot", "lhand", "rhand", "head", "ltoes"]
-    for n in range(60):
+    for n in range(BODY_PROBLEMS):
         effs = []
         for name in rng.choice(leaves, size=int(rng.integers(1, 5)), replace=False).tolist():
             bone = sk.bone_index(name) if rng.random() < 0.3 else name
