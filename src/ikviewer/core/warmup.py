@@ -84,7 +84,7 @@ def announce_if_cold() -> None:
             self.said = True
             print(
                 "ikviewer: first use: compiling the numba kernels "
-                "(about 10 s, once; cached afterwards)",
+                "(2-3 minutes on 2 cores, once; cached afterwards)",
                 file=sys.stderr,
                 flush=True,
             )
