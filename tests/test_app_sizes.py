@@ -15,9 +15,6 @@ def test_no_class_or_function_in_app_and_render_is_over_its_limit(repo_root, cap
 
 #: over the limits today and being split (take an entry off when it is split)
 PENDING = {
-    "src/ikviewer/core/_body_kernel.py:priority_step",
-    "src/ikviewer/core/_body_kernel.py:limited_step",
-    "src/ikviewer/core/_body_kernel.py:body_solve",
     "src/ikviewer/core/_ik_kernel.py:solve_dq",
     "src/ikviewer/core/_ik_kernel.py:ik_solve",
     "src/ikviewer/core/amc.py:parse_amc",

@@ -507,19 +507,7 @@ def priority_step(
     F1, H1, CH, u1 = pins
     t1 = np.zeros(m1)
     if m1 > 0 and not reuse:
-        y1 = np.zeros(m1)
-        u1[:] = 0.0
-        level_inverse(G[:m1, :m1], method, damp2, cutoff, sigma0, F1, H1, True)
-        sym_vec(F1, e[:m1], y1)
-        add_mat_t_vec(X, 0, m1, y1, 1.0, u1)
-        if m2 > 0:
-            # CH = C H1
-            CH[:, :] = 0.0
-            for i in range(m2):
-                for l in range(m1):
-                    g = G[m1 + i, l]
-                    for j in range(m1):
-                        CH[i, j] += g * H1[l, j]
+        pins_level(X, G, e, m1, method, damp2, cutoff, sigma0, F1, H1, CH, u1)
     if m1 > 0:
         u[:] = u1
     else:
@@ -528,52 +516,90 @@ def priority_step(
     H2 = np.zeros((m2, m2))
     y2 = np.zeros(m2)
     if m2 > 0:
-        G2 = G[m1:, m1:].copy()
-        if m1 > 0:
-            # G2 -= CH C^T
-            for i in range(m2):
-                for j in range(i, m2):
-                    t = 0.0
-                    for l in range(m1):
-                        t += CH[i, l] * G[m1 + j, l]
-                    G2[i, j] -= t
-                    if j != i:
-                        G2[j, i] -= t
-        r2 = np.zeros(m2)
-        mat_vec(X, m1, mrows, u, r2)
-        for i in range(m2):
-            r2[i] = e[m1 + i] - r2[i]
-        if posture or not (lm > 0.0 and chol_solve(G2, lm, r2, y2)):
-            level_inverse(G2, METHOD_DLS, lm, cutoff, sigma0, F2, H2, posture)
-            sym_vec(F2, r2, y2)
-        project_t(X, m1, CH, y2, t1, u)
+        goals_level(X, G, e, m1, CH, posture, lm, cutoff, sigma0, F2, H2, y2, t1, u)
     if posture:
-        v = upost - u
-        for c in range(k):
-            if not free[c]:
-                v[c] = 0.0
-        w1 = np.zeros(m1)
+        posture_level(X, m1, CH, H1, H2, free, upost, t1, u)
+
+
+@nb.njit(cache=True)
+def pins_level(X, G, e, m1, method, damp2, cutoff, sigma0, F1, H1, CH, u1):
+    """The pins' level of :func:`priority_step`: F1, H1, u1 (the pins' part of u) and
+    CH = C H1 (C = X2 X1^T)."""
+    m2 = X.shape[0] - m1
+    y1 = np.zeros(m1)
+    u1[:] = 0.0
+    level_inverse(G[:m1, :m1], method, damp2, cutoff, sigma0, F1, H1, True)
+    sym_vec(F1, e[:m1], y1)
+    add_mat_t_vec(X, 0, m1, y1, 1.0, u1)
+    if m2 > 0:
+        # CH = C H1
+        CH[:, :] = 0.0
+        for i in range(m2):
+            for l in range(m1):
+                g = G[m1 + i, l]
+                for j in range(m1):
+                    CH[i, j] += g * H1[l, j]
+
+
+@nb.njit(cache=True)
+def goals_level(X, G, e, m1, CH, posture, lm, cutoff, sigma0, F2, H2, y2, t1, u):
+    """The goals' level of :func:`priority_step` (m2 > 0 goal rows): u += their step in
+    what the pins leave free; F2, H2 of their projected Gram matrix G2 = G22 - CH C^T."""
+    mrows = X.shape[0]
+    m2 = mrows - m1
+    G2 = G[m1:, m1:].copy()
+    if m1 > 0:
+        # G2 -= CH C^T
+        for i in range(m2):
+            for j in range(i, m2):
+                t = 0.0
+                for l in range(m1):
+                    t += CH[i, l] * G[m1 + j, l]
+                G2[i, j] -= t
+                if j != i:
+                    G2[j, i] -= t
+    r2 = np.zeros(m2)
+    mat_vec(X, m1, mrows, u, r2)
+    for i in range(m2):
+        r2[i] = e[m1 + i] - r2[i]
+    if posture or not (lm > 0.0 and chol_solve(G2, lm, r2, y2)):
+        level_inverse(G2, METHOD_DLS, lm, cutoff, sigma0, F2, H2, posture)
+        sym_vec(F2, r2, y2)
+    project_t(X, m1, CH, y2, t1, u)
+
+
+@nb.njit(cache=True)
+def posture_level(X, m1, CH, H1, H2, free, upost, t1, u):
+    """The posture's level of :func:`priority_step`: u += the pull upost in what the pins
+    and the goals leave free."""
+    mrows, k = X.shape
+    m2 = mrows - m1
+    v = upost - u
+    for c in range(k):
+        if not free[c]:
+            v[c] = 0.0
+    w1 = np.zeros(m1)
+    if m1 > 0:
+        mat_vec(X, 0, m1, v, w1)
+        sym_vec(H1, w1, t1)
+        add_mat_t_vec(X, 0, m1, t1, -1.0, v)
+    if m2 > 0:
+        # w2 = X2 N1 v = X2 v - CH X1 v (v is in N1's range now: X1 v ~ 0, kept exact)
+        w2 = np.zeros(m2)
+        mat_vec(X, m1, mrows, v, w2)
         if m1 > 0:
             mat_vec(X, 0, m1, v, w1)
-            sym_vec(H1, w1, t1)
-            add_mat_t_vec(X, 0, m1, t1, -1.0, v)
-        if m2 > 0:
-            # w2 = X2 N1 v = X2 v - CH X1 v (v is in N1's range now: X1 v ~ 0, kept exact)
-            w2 = np.zeros(m2)
-            mat_vec(X, m1, mrows, v, w2)
-            if m1 > 0:
-                mat_vec(X, 0, m1, v, w1)
-                for i in range(m2):
-                    t = 0.0
-                    for l in range(m1):
-                        t += CH[i, l] * w1[l]
-                    w2[i] -= t
-            z = np.zeros(m2)
-            sym_vec(H2, w2, z)
             for i in range(m2):
-                z[i] = -z[i]
-            project_t(X, m1, CH, z, t1, v)
-        u += v
+                t = 0.0
+                for l in range(m1):
+                    t += CH[i, l] * w1[l]
+                w2[i] -= t
+        z = np.zeros(m2)
+        sym_vec(H2, w2, z)
+        for i in range(m2):
+            z[i] = -z[i]
+        project_t(X, m1, CH, z, t1, v)
+    u += v
 
 
 @nb.njit(cache=True)
@@ -633,24 +659,7 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
         )
         if not limits:
             break
-        changed = False
-        reuse = True
-        for c in range(k):
-            if not free[c]:
-                continue
-            d = cols[c]
-            v = q[d] + sw[c] * u[c]
-            if v < lo[c] or v > hi[c]:
-                lim = lo[c] if v < lo[c] else hi[c]
-                free[c] = 0
-                fixed[c] = lim - q[d]
-                changed = True
-                uf = fixed[c] / sw[c]
-                for r in range(eres.shape[0]):
-                    eres[r] -= J[r, c] * uf
-                    if r < m1e and J[r, c] != 0.0:
-                        reuse = False
-                X[:, c] = 0.0
+        changed, reuse = fix_limits(q, J, u, m1e, cols, lo, hi, sw, free, fixed, eres, X)
         if not changed:
             break
         if reuse:
@@ -660,6 +669,32 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
             gram(X, 0, G)
     for c in range(k):
         dq[c] = sw[c] * u[c] if free[c] else fixed[c]
+
+
+@nb.njit(cache=True)
+def fix_limits(q, J, u, m1e, cols, lo, hi, sw, free, fixed, eres, X):
+    """One round of :func:`limited_step`'s limits: each free dof that u (K,) pushes past a
+    limit is set onto it (fixed), leaves the problem (free, its column of X zeroed) and its
+    move is taken out of the errors eres. Returns (changed, reuse: no pin row changed)."""
+    changed = False
+    reuse = True
+    for c in range(cols.shape[0]):
+        if not free[c]:
+            continue
+        d = cols[c]
+        v = q[d] + sw[c] * u[c]
+        if v < lo[c] or v > hi[c]:
+            lim = lo[c] if v < lo[c] else hi[c]
+            free[c] = 0
+            fixed[c] = lim - q[d]
+            changed = True
+            uf = fixed[c] / sw[c]
+            for r in range(eres.shape[0]):
+                eres[r] -= J[r, c] * uf
+                if r < m1e and J[r, c] != 0.0:
+                    reuse = False
+            X[:, c] = 0.0
+    return changed, reuse
 
 
 @nb.njit(cache=True)
@@ -997,6 +1032,116 @@ def fill_targets(q, sk, eb, ef, tp, tr, ws):
 
 
 @nb.njit(cache=True)
+def work_arrays(m1, k, mrows, strict):
+    """The loop's work space (J, ec, dq, scratch (J1, t3, dq1), pins (F1, H1, CH, u1)): see
+    :func:`iterate`, :func:`pin_step` and :func:`priority_step`."""
+    scratch = (np.zeros((m1, k)), np.zeros((3, 3)), np.zeros(k))
+    m1e = m1 if strict else 0
+    pins = (np.zeros((m1e, m1e)), np.zeros((m1e, m1e)), np.zeros((mrows - m1e, m1e)), np.zeros(k))
+    return (np.zeros((mrows, k)), np.zeros(mrows), np.zeros(k), scratch, pins)
+
+
+@nb.njit(cache=True)
+def prepare(q, sk, dofs, task, prm, ws):
+    """Before the loop: False if q holds NaN or infinite values (nothing done); else the
+    pins' start-pose goals filled in (see :func:`fill_targets`, ws receives that FK) and q
+    clamped into the limits, True."""
+    cols, _col_of_dof, lo, hi, _sw = dofs
+    for d in range(q.shape[0]):
+        if not math.isfinite(q[d]):
+            return False
+    fill_targets(q, sk, task.eb, task.ef, task.tp, task.tr, ws)
+    if prm[Q_LIMITS] > 0.0:
+        for c in range(cols.shape[0]):
+            q[cols[c]] = min(max(q[cols[c]], lo[c]), hi[c])
+    return True
+
+
+#: what :func:`settle` tells the loop: go on (a posture step was taken), converged, stop
+#: (out of iterations), take an iteration
+ACT_CONTINUE, ACT_CONVERGED, ACT_STOP, ACT_ITERATE = 0, 1, 2, 3
+
+
+@nb.njit(cache=True)
+def settle(q, qt, lm, extra, it, mp, mg, cur, tri, sk, dofs, task, prm, work, hist, checkpoint):
+    """The goals are met (in :func:`body_solve`): a posture step, or the pins made exact.
+    Returns (action (ACT_*), extra, it, pin part, goal part, cur, tri, whether checkpoint
+    received q)."""
+    cols = dofs.cols
+    ef, npins = task.ef, task.npins
+    posture = prm[Q_POSTURE] > 0.0
+    soc = prm[Q_STRICT] > 0.0 and npins > 0
+    if posture and extra < POSTURE_STEPS and it < int(prm[Q_MAXIT]):
+        extra += 1
+        ok, mp_t, mg_t = posture_step(q, qt, lm, cur, tri, sk, dofs, task, prm, work)
+        if ok:
+            for c in range(cols.shape[0]):
+                q[cols[c]] = qt[cols[c]]
+            cur, tri = tri, cur
+            mp, mg = mp_t, mg_t
+            it += 1
+            hist[it] = math.sqrt(mp + mg)
+            return ACT_CONTINUE, extra, it, mp, mg, cur, tri, False
+    if not soc or pins_ok(cur.perr, cur.rerr, ef, npins, prm):
+        return ACT_CONVERGED, extra, it, mp, mg, cur, tri, False
+    # pins that drifted within epsilon: made exact now, which moves the goals a
+    # little; the loop goes on if that took one out of its tolerance
+    qt[:] = q
+    cur, tri, mp, mg = polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, work[3])
+    pinned = False
+    if pins_ok(cur.perr, cur.rerr, ef, npins, prm):
+        checkpoint[:] = q
+        pinned = True
+    if done(cur.perr, cur.rerr, ef, prm):
+        return ACT_CONVERGED, extra, it, mp, mg, cur, tri, pinned
+    if it >= int(prm[Q_MAXIT]):
+        return ACT_STOP, extra, it, mp, mg, cur, tri, pinned
+    return ACT_ITERATE, extra, it, mp, mg, cur, tri, pinned
+
+
+@nb.njit(cache=True)
+def advance(q, qt, it, mp, mg, lm, lm0, cur, tri, sk, dofs, task, prm, work, hist):
+    """One iteration of :func:`body_solve`, taken into q when it succeeds. Returns (ok, it,
+    pin part, goal part, lm, cur, tri)."""
+    cols = dofs.cols
+    lm_in = lm
+    ok, mp_t, mg_t, lm = iterate(q, qt, mp, mg, lm, cur, tri, sk, dofs, task, prm, work)
+    if not ok and lm_in != lm0:
+        # no step with the damping reached here: the one a call from this pose starts
+        # with judges (so that a result said unreachable, solved again, takes no step)
+        ok, mp_t, mg_t, lm = iterate(q, qt, mp, mg, lm0, cur, tri, sk, dofs, task, prm, work)
+    if not ok:
+        return False, it, mp, mg, lm, cur, tri
+    for c in range(cols.shape[0]):
+        q[cols[c]] = qt[cols[c]]
+    cur, tri = tri, cur
+    mp, mg = mp_t, mg_t
+    it += 1
+    hist[it] = math.sqrt(mp + mg)
+    return True, it, mp, mg, lm, cur, tri
+
+
+@nb.njit(cache=True)
+def finish(q, qt, status, mp, mg, cur, tri, sk, dofs, task, prm, scratch, checkpoint, have_cp):
+    """After the loop of :func:`body_solve`: the pins polished, or the checkpoint (have_cp)
+    taken back if they cannot be. Returns (status, pin part, goal part, cur)."""
+    ef, npins = task.ef, task.npins
+    posture = prm[Q_POSTURE] > 0.0
+    soc = prm[Q_STRICT] > 0.0 and npins > 0
+    qt[:] = q
+    if soc:
+        cur, tri, mp, mg = polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch)
+    if have_cp and not pins_ok(cur.perr, cur.rerr, ef, npins, prm):
+        q[:] = checkpoint
+        mp, mg, _mq = evaluate(q, sk, dofs, task, posture, cur)
+        if status == STATUS_MAX_ITERATIONS:
+            status = STATUS_UNREACHABLE
+    if status == STATUS_CONVERGED and not done(cur.perr, cur.rerr, ef, prm):
+        status = STATUS_UNREACHABLE
+    return status, mp, mg, cur
+
+
+@nb.njit(cache=True)
 def body_solve(
     q, ip, fp, kind, cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1,
     qref, prm, hist,
@@ -1014,17 +1159,9 @@ def body_solve(
     soc = prm[Q_STRICT] > 0.0 and npins > 0
     cur = work_set(ip.shape[0], q.shape[0], mrows, eb.shape[0])
     tri = work_set(ip.shape[0], q.shape[0], mrows, eb.shape[0])
-    scratch = (np.zeros((m1, k)), np.zeros((3, 3)), np.zeros(k))
-    m1e = m1 if prm[Q_STRICT] > 0.0 else 0
-    pins = (np.zeros((m1e, m1e)), np.zeros((m1e, m1e)), np.zeros((mrows - m1e, m1e)), np.zeros(k))
-    work = (np.zeros((mrows, k)), np.zeros(mrows), np.zeros(k), scratch, pins)
-    for d in range(q.shape[0]):
-        if not math.isfinite(q[d]):
-            return STATUS_NOT_FINITE, 0, math.nan, cur.E, cur.G, cur.perr, cur.rerr
-    fill_targets(q, sk, eb, ef, tp, tr, cur)
-    if prm[Q_LIMITS] > 0.0:
-        for c in range(k):
-            q[cols[c]] = min(max(q[cols[c]], lo[c]), hi[c])
+    work = work_arrays(m1, k, mrows, prm[Q_STRICT] > 0.0)
+    if not prepare(q, sk, dofs, task, prm, cur):
+        return STATUS_NOT_FINITE, 0, math.nan, cur.E, cur.G, cur.perr, cur.rerr
     qt = q.copy()
     # the goals' Levenberg-Marquardt damping (lambda^2): from damping x height, down after
     # a full step, up after a shortened one
@@ -1041,58 +1178,27 @@ def body_solve(
     extra = 0  # posture steps taken after the goals were met
     while it < int(prm[Q_MAXIT]) or done(cur.perr, cur.rerr, ef, prm):
         if done(cur.perr, cur.rerr, ef, prm):
-            if posture and extra < POSTURE_STEPS and it < int(prm[Q_MAXIT]):
-                extra += 1
-                ok, mp_t, mg_t = posture_step(q, qt, lm, cur, tri, sk, dofs, task, prm, work)
-                if ok:
-                    for c in range(k):
-                        q[cols[c]] = qt[cols[c]]
-                    cur, tri = tri, cur
-                    mp, mg = mp_t, mg_t
-                    it += 1
-                    hist[it] = math.sqrt(mp + mg)
-                    continue
-            if not soc or pins_ok(cur.perr, cur.rerr, ef, npins, prm):
+            act, extra, it, mp, mg, cur, tri, pinned = settle(
+                q, qt, lm, extra, it, mp, mg, cur, tri, sk, dofs, task, prm, work, hist, checkpoint
+            )
+            have_checkpoint = have_checkpoint or pinned
+            if act == ACT_CONTINUE:
+                continue
+            if act == ACT_CONVERGED:
                 status = STATUS_CONVERGED
                 break
-            # pins that drifted within epsilon: made exact now, which moves the goals a
-            # little; the loop goes on if that took one out of its tolerance
-            qt[:] = q
-            cur, tri, mp, mg = polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch)
-            if pins_ok(cur.perr, cur.rerr, ef, npins, prm):
-                checkpoint[:] = q
-                have_checkpoint = True
-            if done(cur.perr, cur.rerr, ef, prm):
-                status = STATUS_CONVERGED
+            if act == ACT_STOP:
                 break
-            if it >= int(prm[Q_MAXIT]):
-                break
-        lm_in = lm
-        ok, mp_t, mg_t, lm = iterate(q, qt, mp, mg, lm, cur, tri, sk, dofs, task, prm, work)
-        if not ok and lm_in != lm0:
-            # no step with the damping reached here: the one a call from this pose starts
-            # with judges (so that a result said unreachable, solved again, takes no step)
-            ok, mp_t, mg_t, lm = iterate(q, qt, mp, mg, lm0, cur, tri, sk, dofs, task, prm, work)
+        ok, it, mp, mg, lm, cur, tri = advance(
+            q, qt, it, mp, mg, lm, lm0, cur, tri, sk, dofs, task, prm, work, hist
+        )
         if not ok:
             status = STATUS_UNREACHABLE
             break
-        for c in range(k):
-            q[cols[c]] = qt[cols[c]]
-        cur, tri = tri, cur
-        mp, mg = mp_t, mg_t
-        it += 1
-        hist[it] = math.sqrt(mp + mg)
         if soc and pins_ok(cur.perr, cur.rerr, ef, npins, prm):
             checkpoint[:] = q
             have_checkpoint = True
-    qt[:] = q
-    if soc:
-        cur, tri, mp, mg = polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch)
-    if have_checkpoint and not pins_ok(cur.perr, cur.rerr, ef, npins, prm):
-        q[:] = checkpoint
-        mp, mg, _mq = evaluate(q, sk, dofs, task, posture, cur)
-        if status == STATUS_MAX_ITERATIONS:
-            status = STATUS_UNREACHABLE
-    if status == STATUS_CONVERGED and not done(cur.perr, cur.rerr, ef, prm):
-        status = STATUS_UNREACHABLE
+    status, mp, mg, cur = finish(
+        q, qt, status, mp, mg, cur, tri, sk, dofs, task, prm, work[3], checkpoint, have_checkpoint
+    )
     return status, it, math.sqrt(mp + mg), cur.E, cur.G, cur.perr, cur.rerr
