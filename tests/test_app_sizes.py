@@ -18,8 +18,6 @@ PENDING = {
     "src/ikviewer/core/_body_kernel.py:priority_step",
     "src/ikviewer/core/_body_kernel.py:limited_step",
     "src/ikviewer/core/_body_kernel.py:body_solve",
-    "src/ikviewer/core/_ik_kernel.py:solve_dq",
-    "src/ikviewer/core/_ik_kernel.py:ik_solve",
     "src/ikviewer/core/amc.py:parse_amc",
     "src/ikviewer/core/amc.py:_parse_careful",
     "src/ikviewer/core/body.py:BodySolver.solve",

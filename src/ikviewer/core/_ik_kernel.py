@@ -133,10 +133,8 @@ def jacobian(cs, path, ip, kind, col_of_dof, A, S, p, J, t):
 
 
 @nb.njit(cache=True)
-def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
-    """Least-squares, minimum-norm dq with J dq = e (pinv: singular values below
-    cutoff * sigma_max ignored; dls: (J J^T + damp2 I)^-1). Returns True when the
-    system was well conditioned (solved directly, no eigen decomposition)."""
+def normal_matrix(J, active, a):
+    """a (3, 3) = J J^T over the active columns of J (3, K)."""
     k = J.shape[1]
     for r in range(3):
         for c in range(3):
@@ -145,46 +143,26 @@ def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
                 if active[col]:
                     s += J[r, col] * J[c, col]
             a[r, c] = s
-    # fast path: a well-conditioned (damped) 3x3 system is solved directly; the eigen
-    # decomposition is needed only near singular poses, where the cut-off matters
-    tr = a[0, 0] + a[1, 1] + a[2, 2]
-    d2 = damp2 if method == METHOD_DLS else 0.0
-    b00 = a[0, 0] + d2
-    b11 = a[1, 1] + d2
-    b22 = a[2, 2] + d2
-    c00 = b11 * b22 - a[1, 2] * a[2, 1]
-    c01 = a[0, 2] * a[2, 1] - a[0, 1] * b22
-    c02 = a[0, 1] * a[1, 2] - a[0, 2] * b11
-    det = b00 * c00 + a[1, 0] * c01 + a[2, 0] * c02
-    trb = tr + 3.0 * d2
-    # lambda_min >= det / (trace / 2)^2 and lambda_max <= trace for an SPD matrix
-    lmin_bound = det / (0.25 * trb * trb) if trb > 0.0 else 0.0
-    if method == METHOD_PINV:
-        direct = lmin_bound > 4.0 * cutoff * cutoff * trb
-    elif method == METHOD_DLS:
-        direct = lmin_bound > 1e-12 * trb
-    else:
-        direct = lmin_bound > sigma0 * sigma0
-    if direct:
-        c11 = b00 * b22 - a[0, 2] * a[2, 0]
-        c12 = a[0, 2] * a[1, 0] - b00 * a[1, 2]
-        c22 = b00 * b11 - a[0, 1] * a[1, 0]
-        inv = 1.0 / det
-        z0 = (c00 * e[0] + c01 * e[1] + c02 * e[2]) * inv
-        z1 = (c01 * e[0] + c11 * e[1] + c12 * e[2]) * inv
-        z2 = (c02 * e[0] + c12 * e[1] + c22 * e[2]) * inv
-        for col in range(k):
-            if active[col]:
-                dq[col] = J[0, col] * z0 + J[1, col] * z1 + J[2, col] * z2
-            else:
-                dq[col] = 0.0
-        return True
+
+
+@nb.njit(cache=True)
+def fill_dq(J, active, z0, z1, z2, dq):
+    """dq (K,) = J^T z on the active columns, 0 elsewhere."""
+    for col in range(J.shape[1]):
+        if active[col]:
+            dq[col] = J[0, col] * z0 + J[1, col] * z1 + J[2, col] * z2
+        else:
+            dq[col] = 0.0
+
+
+@nb.njit(cache=True)
+def eig_z(a, w, v, e, method, damp2, cutoff, sigma0):
+    """The eigen-decomposition path of :func:`solve_dq`: (ok, z0, z1, z2) with
+    z = (a + damping)^+ e; ok False when a has no positive eigenvalue."""
     sym3_eig(a, w, v)
     lmax = max(w[0], max(w[1], w[2]))
     if lmax <= 0.0:
-        for col in range(k):
-            dq[col] = 0.0
-        return False
+        return False, 0.0, 0.0, 0.0
     d2 = damp2
     if method == METHOD_DLS_ADAPTIVE:
         smin = math.sqrt(max(min(w[0], min(w[1], w[2])), 0.0))
@@ -216,11 +194,52 @@ def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
         z0 += v[0, i] * yi
         z1 += v[1, i] * yi
         z2 += v[2, i] * yi
-    for col in range(k):
-        if active[col]:
-            dq[col] = J[0, col] * z0 + J[1, col] * z1 + J[2, col] * z2
-        else:
+    return True, z0, z1, z2
+
+
+@nb.njit(cache=True)
+def solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a, w, v):
+    """Least-squares, minimum-norm dq with J dq = e (pinv: singular values below
+    cutoff * sigma_max ignored; dls: (J J^T + damp2 I)^-1). Returns True when the
+    system was well conditioned (solved directly, no eigen decomposition)."""
+    k = J.shape[1]
+    normal_matrix(J, active, a)
+    # fast path: a well-conditioned (damped) 3x3 system is solved directly; the eigen
+    # decomposition is needed only near singular poses, where the cut-off matters
+    tr = a[0, 0] + a[1, 1] + a[2, 2]
+    d2 = damp2 if method == METHOD_DLS else 0.0
+    b00 = a[0, 0] + d2
+    b11 = a[1, 1] + d2
+    b22 = a[2, 2] + d2
+    c00 = b11 * b22 - a[1, 2] * a[2, 1]
+    c01 = a[0, 2] * a[2, 1] - a[0, 1] * b22
+    c02 = a[0, 1] * a[1, 2] - a[0, 2] * b11
+    det = b00 * c00 + a[1, 0] * c01 + a[2, 0] * c02
+    trb = tr + 3.0 * d2
+    # lambda_min >= det / (trace / 2)^2 and lambda_max <= trace for an SPD matrix
+    lmin_bound = det / (0.25 * trb * trb) if trb > 0.0 else 0.0
+    if method == METHOD_PINV:
+        direct = lmin_bound > 4.0 * cutoff * cutoff * trb
+    elif method == METHOD_DLS:
+        direct = lmin_bound > 1e-12 * trb
+    else:
+        direct = lmin_bound > sigma0 * sigma0
+    if direct:
+        c11 = b00 * b22 - a[0, 2] * a[2, 0]
+        c12 = a[0, 2] * a[1, 0] - b00 * a[1, 2]
+        c22 = b00 * b11 - a[0, 1] * a[1, 0]
+        inv = 1.0 / det
+        z0 = (c00 * e[0] + c01 * e[1] + c02 * e[2]) * inv
+        z1 = (c01 * e[0] + c11 * e[1] + c12 * e[2]) * inv
+        z2 = (c02 * e[0] + c12 * e[1] + c22 * e[2]) * inv
+        fill_dq(J, active, z0, z1, z2, dq)
+        return True
+    ok, z0, z1, z2 = eig_z(a, w, v, e, method, damp2, cutoff, sigma0)
+    if not ok:
+        for col in range(k):
             dq[col] = 0.0
+        return False
+    fill_dq(J, active, z0, z1, z2, dq)
     return False
 
 
@@ -359,31 +378,9 @@ def plain_loop(
 
 
 @nb.njit(cache=True)
-def ik_solve(
-    q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params, hist, pout, fw_work
-):
-    """Run the IK loop in place on ``q`` (D,). Returns (status, iterations, error).
-
-    ``col_dof`` (K,) the pose index of each Jacobian column; ``lo``/``hi`` (K,) limits;
-    ``hist`` (max_iterations + 1,) receives the error before each iteration and after
-    the last; ``pout`` (>= 3,) the final end position in its first three entries.
-    """
-    npath = path.shape[0]
-    k = col_dof.shape[0]
-    step = params[P_STEP]
-    eps = params[P_EPS]
-    damp2 = params[P_DAMP] * params[P_DAMP]
-    cutoff = params[P_CUTOFF]
-    method = int(params[P_METHOD])
-    maxit = int(params[P_MAXIT])
-    limits = params[P_LIMITS] > 0.0
-    sigma0 = params[P_SIGMA0]
-    maxang = params[P_MAXANG]
-    # the top moving bone's joint and everything above it stay put during the solve
-    jt = int(params[P_TOP])
-    nd = q.shape[0]
-    need = work_size(npath, k, nd)
-    wk = fw_work if fw_work.shape[0] >= need else np.empty(need)
+def carve_work(wk, npath, k, nd, need):
+    """The blocks of :func:`ik_solve`'s scratch space ``wk``, in the order
+    :func:`work_size` counts them."""
     m9 = npath * 9
     m3 = npath * 3
     A = wk[0:m9].reshape((npath, 3, 3))
@@ -432,6 +429,18 @@ def ik_solve(
     o += 3
     if o != need:
         raise RuntimeError("IK workspace: work_size() and the blocks carved disagree")
+    return (
+        A, A2, A3, G, G2, G3, S, S2, S3, E, E2, E3, C, C2, C3,
+        J, dq, dq2, qkeep, active, qstart, qt, m, a3, v3, t3, w3, e,
+    )  # fmt: skip
+
+
+@nb.njit(cache=True)
+def start_pose(q, qt, J, active, qstart, col_dof, lo, hi, limits):
+    """Scratch set up for a solve; q clamped into its limits (with limits on) and the
+    start pose of the moving dofs kept in qstart."""
+    nd = q.shape[0]
+    k = col_dof.shape[0]
     for d in range(nd):
         qt[d] = q[d]
     for c in range(k):
@@ -448,7 +457,13 @@ def ik_solve(
                 q[d] = hi[c]
     for c in range(k):
         qstart[c] = q[col_dof[c]]
-    chain_fk(q, path, ip, fp, kind, A, G, S, E, m, C)
+
+
+@nb.njit(cache=True)
+def share_top(jt, A, A2, A3, G, G2, G3, S, S2, S3, E, E2, E3, C, C2, C3):
+    """The bones above path position ``jt`` and the cosines and sines go into the two
+    trial sets (they do not move during the solve)."""
+    nd = C.shape[0]
     for j in range(jt):
         for r in range(3):
             S2[j, r] = S3[j, r] = S[j, r]
@@ -459,15 +474,183 @@ def ik_solve(
     for d in range(nd):
         C2[d, 0] = C3[d, 0] = C[d, 0]
         C2[d, 1] = C3[d, 1] = C[d, 1]
-    for r in range(3):
-        e[r] = target[r] - E[npath - 1, r]
-    err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
-    hist[0] = err
-    d0 = target[0] - S[jt, 0]
-    d1 = target[1] - S[jt, 1]
-    d2 = target[2] - S[jt, 2]
-    # the end point stays within `reach` of the top moving joint, which is fixed
-    within = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) <= params[P_REACH]
+
+
+@nb.njit(cache=True)
+def gn_direction(
+    q, e, C, path, ip, kind, col_of_dof, col_dof, lo, hi, sw, params, A, S, p, J, t3, active,
+    dq, a3, w3, v3,
+):  # fmt: skip
+    """One iteration's Gauss-Newton direction dq (K,), with the active set of the limits."""
+    k = col_dof.shape[0]
+    damp2 = params[P_DAMP] * params[P_DAMP]
+    cutoff = params[P_CUTOFF]
+    method = int(params[P_METHOD])
+    limits = params[P_LIMITS] > 0.0
+    sigma0 = params[P_SIGMA0]
+    jacobian(C, path, ip, kind, col_of_dof, A, S, p, J, t3)
+    # weighted minimum norm: solve in the scaled variables dq' = dq / sqrt(w)
+    for c in range(k):
+        J[0, c] *= sw[c]
+        J[1, c] *= sw[c]
+        J[2, c] *= sw[c]
+    # active set: a dof at a limit takes part only while it would move inward
+    for c in range(k):
+        active[c] = 1.0
+        if limits:
+            d = col_dof[c]
+            if q[d] <= lo[c] or q[d] >= hi[c]:
+                g = J[0, c] * e[0] + J[1, c] * e[1] + J[2, c] * e[2]
+                if (q[d] <= lo[c] and g < 0.0) or (q[d] >= hi[c] and g > 0.0):
+                    active[c] = 0.0
+    for _round in range(4):
+        solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a3, w3, v3)
+        if not limits:
+            break
+        changed = False
+        for c in range(k):
+            if active[c]:
+                d = col_dof[c]
+                if (q[d] <= lo[c] and dq[c] < 0.0) or (q[d] >= hi[c] and dq[c] > 0.0):
+                    active[c] = 0.0
+                    changed = True
+        if not changed:
+            break
+    for c in range(k):
+        dq[c] *= sw[c]
+
+
+@nb.njit(cache=True)
+def gradient_try(
+    q, qt, e, err, errt, accepted, target, path, ip, fp, kind, col_dof, lo, hi, sw, params,
+    within, J, active, dq2, qkeep, A3, G3, S3, E3, m, C3, jt,
+):  # fmt: skip
+    """The steepest-descent (Cauchy) step, tried when the Gauss-Newton step failed or
+    barely helps. Returns (accepted, errt, swapped): swapped when the gradient trial (in
+    the third FK set) is kept; else qt holds the Gauss-Newton trial (if it was accepted)."""
+    k = col_dof.shape[0]
+    limits = params[P_LIMITS] > 0.0
+    maxang = params[P_MAXANG]
+    swapped = False
+    gg = 0.0
+    for c in range(k):
+        if active[c]:
+            dq2[c] = J[0, c] * e[0] + J[1, c] * e[1] + J[2, c] * e[2]
+        else:
+            dq2[c] = 0.0
+        gg += dq2[c] * dq2[c]
+    jg0 = 0.0
+    jg1 = 0.0
+    jg2 = 0.0
+    for c in range(k):
+        jg0 += J[0, c] * dq2[c]
+        jg1 += J[1, c] * dq2[c]
+        jg2 += J[2, c] * dq2[c]
+    jj = jg0 * jg0 + jg1 * jg1 + jg2 * jg2
+    if gg > 0.0 and jj > 0.0:
+        alpha = gg / jj
+        for c in range(k):
+            dq2[c] *= alpha * sw[c]
+        if within:
+            clamp_step(dq2, 1.0, maxang)
+        if accepted:
+            # keep the Gauss-Newton trial in case the gradient does worse
+            for c in range(k):
+                qkeep[c] = qt[col_dof[c]]
+        ok2, _sc, err2 = line_search(
+            q, qt, dq2, 1.0, 1.0, err, target, path, ip, fp, kind, col_dof, lo, hi, limits,
+            A3, G3, S3, E3, m, C3, jt,
+        )  # fmt: skip
+        if ok2 and (not accepted or err2 < errt):
+            accepted = True
+            errt = err2
+            swapped = True
+        elif accepted:
+            for c in range(k):
+                qt[col_dof[c]] = qkeep[c]
+    return accepted, errt, swapped
+
+
+@nb.njit(cache=True)
+def one_step(
+    q, qt, e, err, scale, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params,
+    within, A, S, E, A2, G2, S2, E2, C2, A3, G3, S3, E3, C3, C, m, J, t3, dq, dq2, qkeep,
+    active, a3, w3, v3, jt,
+):  # fmt: skip
+    """One iteration's trial: the Gauss-Newton step and its line search, then the gradient
+    step when that fails or barely helps. Returns (accepted, scale, errt, swapped)."""
+    npath = path.shape[0]
+    step = params[P_STEP]
+    maxang = params[P_MAXANG]
+    limits = params[P_LIMITS] > 0.0
+    p = E[npath - 1]
+    gn_direction(
+        q, e, C, path, ip, kind, col_of_dof, col_dof, lo, hi, sw, params, A, S, p, J, t3, active,
+        dq, a3, w3, v3,
+    )  # fmt: skip
+    if within:
+        # a linear model asking for big turns is far from the target: a trust region.
+        # A target beyond reach is left to the line search (the chain stretches out
+        # toward it along a path of its own, which a bound would only slow down)
+        clamp_step(dq, step, maxang)
+    accepted, scale, errt = line_search(
+        q, qt, dq, step, scale, err, target, path, ip, fp, kind, col_dof, lo, hi, limits,
+        A2, G2, S2, E2, m, C2, jt,
+    )  # fmt: skip
+    swapped = False
+    if not accepted or errt > err * (1.0 - STALL):
+        # the Gauss-Newton direction failed or barely helps (near a singular pose or
+        # a limit): try the steepest-descent (Cauchy) step as well, keep the better
+        accepted, errt, swapped = gradient_try(
+            q, qt, e, err, errt, accepted, target, path, ip, fp, kind, col_dof, lo, hi, sw,
+            params, within, J, active, dq2, qkeep, A3, G3, S3, E3, m, C3, jt,
+        )  # fmt: skip
+    return accepted, scale, errt, swapped
+
+
+@nb.njit(cache=True)
+def retry_plain(
+    q, qt, qstart, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params, hist,
+    A, G, S, E, C, A2, G2, S2, E2, C2, m, J, t3, dq, active, a3, w3, v3, e, status, it, err,
+    within, limits,
+):  # fmt: skip
+    """The final status: the plain clamped loop retried after a stall or a crawl.
+    Returns (status, iterations, error)."""
+    eps = params[P_EPS]
+    maxit = int(params[P_MAXIT])
+    crawling = status == STATUS_MAX_ITERATIONS and it >= 20 and err > 0.99 * hist[it - 10]
+    if (status == STATUS_UNREACHABLE or crawling) and within and limits:
+        # the monotone loop can stall (or crawl: < 1 % in its last 10 iterations) against
+        # the limits where the plain clamped loop,
+        # free to make things worse on the way, gets through: try it from the start pose
+        # and keep its best pose when that is closer
+        best = plain_loop(
+            q, qt, qstart, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
+            A2, G2, S2, E2, m, C2, J, t3, dq, active, a3, w3, v3, e, err,
+        )  # fmt: skip
+        if best < err:
+            chain_fk(q, path, ip, fp, kind, A, G, S, E, m, C)
+            err = best
+            if it < maxit:
+                it += 1
+            hist[it] = err
+            if err < eps:
+                status = STATUS_CONVERGED
+    return status, it, err
+
+
+@nb.njit(cache=True)
+def iterate(
+    q, qt, e, err, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params, hist,
+    within, A, G, S, E, C, A2, G2, S2, E2, C2, A3, G3, S3, E3, C3, m, J, t3, dq, dq2, qkeep,
+    active, a3, w3, v3, jt,
+):  # fmt: skip
+    """The monotone loop: one step per iteration, its error into ``hist``. Returns (status,
+    iterations, error, then the current and the spare FK sets A..C and A2..C2)."""
+    npath = path.shape[0]
+    k = col_dof.shape[0]
+    eps = params[P_EPS]
+    maxit = int(params[P_MAXIT])
     it = 0
     status = STATUS_MAX_ITERATIONS
     scale = 1.0
@@ -478,129 +661,17 @@ def ik_solve(
         if it >= maxit:
             status = STATUS_MAX_ITERATIONS
             break
-        p = E[npath - 1]
-        jacobian(C, path, ip, kind, col_of_dof, A, S, p, J, t3)
-        # weighted minimum norm: solve in the scaled variables dq' = dq / sqrt(w)
-        for c in range(k):
-            J[0, c] *= sw[c]
-            J[1, c] *= sw[c]
-            J[2, c] *= sw[c]
-        # active set: a dof at a limit takes part only while it would move inward
-        for c in range(k):
-            active[c] = 1.0
-            if limits:
-                d = col_dof[c]
-                if q[d] <= lo[c] or q[d] >= hi[c]:
-                    g = J[0, c] * e[0] + J[1, c] * e[1] + J[2, c] * e[2]
-                    if (q[d] <= lo[c] and g < 0.0) or (q[d] >= hi[c] and g > 0.0):
-                        active[c] = 0.0
-        for _round in range(4):
-            solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a3, w3, v3)
-            if not limits:
-                break
-            changed = False
-            for c in range(k):
-                if active[c]:
-                    d = col_dof[c]
-                    if (q[d] <= lo[c] and dq[c] < 0.0) or (q[d] >= hi[c] and dq[c] > 0.0):
-                        active[c] = 0.0
-                        changed = True
-            if not changed:
-                break
-        for c in range(k):
-            dq[c] *= sw[c]
-        if within:
-            # a linear model asking for big turns is far from the target: a trust region.
-            # A target beyond reach is left to the line search (the chain stretches out
-            # toward it along a path of its own, which a bound would only slow down)
-            clamp_step(dq, step, maxang)
-        accepted, scale, errt = line_search(
-            q,
-            qt,
-            dq,
-            step,
-            scale,
-            err,
-            target,
-            path,
-            ip,
-            fp,
-            kind,
-            col_dof,
-            lo,
-            hi,
-            limits,
-            A2,
-            G2,
-            S2,
-            E2,
-            m,
-            C2,
-            jt,
-        )
-        if not accepted or errt > err * (1.0 - STALL):
-            # the Gauss-Newton direction failed or barely helps (near a singular pose or
-            # a limit): try the steepest-descent (Cauchy) step as well, keep the better
-            gg = 0.0
-            for c in range(k):
-                if active[c]:
-                    dq2[c] = J[0, c] * e[0] + J[1, c] * e[1] + J[2, c] * e[2]
-                else:
-                    dq2[c] = 0.0
-                gg += dq2[c] * dq2[c]
-            jg0 = 0.0
-            jg1 = 0.0
-            jg2 = 0.0
-            for c in range(k):
-                jg0 += J[0, c] * dq2[c]
-                jg1 += J[1, c] * dq2[c]
-                jg2 += J[2, c] * dq2[c]
-            jj = jg0 * jg0 + jg1 * jg1 + jg2 * jg2
-            if gg > 0.0 and jj > 0.0:
-                alpha = gg / jj
-                for c in range(k):
-                    dq2[c] *= alpha * sw[c]
-                if within:
-                    clamp_step(dq2, 1.0, maxang)
-                if accepted:
-                    # keep the Gauss-Newton trial in case the gradient does worse
-                    for c in range(k):
-                        qkeep[c] = qt[col_dof[c]]
-                ok2, _sc, err2 = line_search(
-                    q,
-                    qt,
-                    dq2,
-                    1.0,
-                    1.0,
-                    err,
-                    target,
-                    path,
-                    ip,
-                    fp,
-                    kind,
-                    col_dof,
-                    lo,
-                    hi,
-                    limits,
-                    A3,
-                    G3,
-                    S3,
-                    E3,
-                    m,
-                    C3,
-                    jt,
-                )
-                if ok2 and (not accepted or err2 < errt):
-                    accepted = True
-                    errt = err2
-                    A2, A3 = A3, A2
-                    G2, G3 = G3, G2
-                    S2, S3 = S3, S2
-                    E2, E3 = E3, E2
-                    C2, C3 = C3, C2
-                elif accepted:
-                    for c in range(k):
-                        qt[col_dof[c]] = qkeep[c]
+        accepted, scale, errt, swapped = one_step(
+            q, qt, e, err, scale, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw,
+            params, within, A, S, E, A2, G2, S2, E2, C2, A3, G3, S3, E3, C3, C, m, J, t3, dq,
+            dq2, qkeep, active, a3, w3, v3, jt,
+        )  # fmt: skip
+        if swapped:
+            A2, A3 = A3, A2
+            G2, G3 = G3, G2
+            S2, S3 = S3, S2
+            E2, E3 = E3, E2
+            C2, C3 = C3, C2
         e0 = target[0] - E2[npath - 1, 0]
         e1 = target[1] - E2[npath - 1, 1]
         e2 = target[2] - E2[npath - 1, 2]
@@ -626,24 +697,53 @@ def ik_solve(
         hist[it] = err
         if scale < 1.0:
             scale = min(1.0, scale * 2.0)
-    crawling = status == STATUS_MAX_ITERATIONS and it >= 20 and err > 0.99 * hist[it - 10]
-    if (status == STATUS_UNREACHABLE or crawling) and within and limits:
-        # the monotone loop can stall (or crawl: < 1 % in its last 10 iterations) against
-        # the limits where the plain clamped loop,
-        # free to make things worse on the way, gets through: try it from the start pose
-        # and keep its best pose when that is closer
-        best = plain_loop(
-            q, qt, qstart, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
-            A2, G2, S2, E2, m, C2, J, t3, dq, active, a3, w3, v3, e, err,
-        )  # fmt: skip
-        if best < err:
-            chain_fk(q, path, ip, fp, kind, A, G, S, E, m, C)
-            err = best
-            if it < maxit:
-                it += 1
-            hist[it] = err
-            if err < eps:
-                status = STATUS_CONVERGED
+    return status, it, err, A, G, S, E, C, A2, G2, S2, E2, C2
+
+
+@nb.njit(cache=True)
+def ik_solve(
+    q, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params, hist, pout, fw_work
+):
+    """Run the IK loop in place on ``q`` (D,). Returns (status, iterations, error).
+
+    ``col_dof`` (K,) the pose index of each Jacobian column; ``lo``/``hi`` (K,) limits;
+    ``hist`` (max_iterations + 1,) receives the error before each iteration and after
+    the last; ``pout`` (>= 3,) the final end position in its first three entries.
+    """
+    npath = path.shape[0]
+    k = col_dof.shape[0]
+    limits = params[P_LIMITS] > 0.0
+    # the top moving bone's joint and everything above it stay put during the solve
+    jt = int(params[P_TOP])
+    nd = q.shape[0]
+    need = work_size(npath, k, nd)
+    wk = fw_work if fw_work.shape[0] >= need else np.empty(need)
+    (
+        A, A2, A3, G, G2, G3, S, S2, S3, E, E2, E3, C, C2, C3,
+        J, dq, dq2, qkeep, active, qstart, qt, m, a3, v3, t3, w3, e,
+    ) = carve_work(wk, npath, k, nd, need)  # fmt: skip
+    start_pose(q, qt, J, active, qstart, col_dof, lo, hi, limits)
+    chain_fk(q, path, ip, fp, kind, A, G, S, E, m, C)
+    share_top(jt, A, A2, A3, G, G2, G3, S, S2, S3, E, E2, E3, C, C2, C3)
+    for r in range(3):
+        e[r] = target[r] - E[npath - 1, r]
+    err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+    hist[0] = err
+    d0 = target[0] - S[jt, 0]
+    d1 = target[1] - S[jt, 1]
+    d2 = target[2] - S[jt, 2]
+    # the end point stays within `reach` of the top moving joint, which is fixed
+    within = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) <= params[P_REACH]
+    status, it, err, A, G, S, E, C, A2, G2, S2, E2, C2 = iterate(
+        q, qt, e, err, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params, hist,
+        within, A, G, S, E, C, A2, G2, S2, E2, C2, A3, G3, S3, E3, C3, m, J, t3, dq, dq2, qkeep,
+        active, a3, w3, v3, jt,
+    )  # fmt: skip
+    status, it, err = retry_plain(
+        q, qt, qstart, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params, hist,
+        A, G, S, E, C, A2, G2, S2, E2, C2, m, J, t3, dq, active, a3, w3, v3, e, status, it, err,
+        within, limits,
+    )  # fmt: skip
     for r in range(3):
         pout[r] = E[npath - 1, r]
     return status, it, err
