@@ -5,8 +5,8 @@
 For each target (11.asf, HDM_dg.asf, the course's skeleton.asf) it times ``retarget``
 with the IK pass and without it (transfer only), interleaved target by target so the
 machine's load falls on both, and prints the median wall time, the thread CPU time, the
-frames per second and the time split (map, contacts, transfer, IK) of the run with the
-IK pass. Reading and writing are timed too (``seconds`` in the report includes them in
+frames per second and the time split (map, contacts, transfer, IK; CPU and wall) of the
+run with the IK pass. Reading and writing are timed too (``seconds`` in the report includes them in
 ``ikviewer retarget``). Pin it to one core with ``taskset -c 0`` for the one-core figure.
 """
 
@@ -53,7 +53,7 @@ def main() -> None:
         for name, tk in targets.items():
             res, w, c = _timed(lambda tk=tk: retarget(src, values, tk))
             runs[(name, "ik")].append((w, c))
-            splits[name].append(res.timings)
+            splits[name].append((res.timings, res.cpu_timings))
             _, w, c = _timed(
                 lambda tk=tk: retarget(src, values, tk, None, RetargetOptions(ik=False))
             )
@@ -79,12 +79,13 @@ def main() -> None:
     print(table(["target", "run", "wall ms", "CPU ms", "frames/s (wall)", "frames/s (CPU)"], rows))
     print()
     rows = []
+    phases = ("map", "contacts", "transfer", "ik")
     for name in targets:
-        parts = {k: statistics.median(s[k] for s in splits[name]) for k in splits[name][0]}
-        rows.append(
-            [name] + [fmt(parts.get(k, 0.0) * 1e3) for k in ("map", "contacts", "transfer", "ik")]
-        )
-    print(table(["target", "map ms", "contacts ms", "transfer ms", "IK ms"], rows))
+        for i, clock in ((1, "CPU"), (0, "wall")):
+            parts = [statistics.median(s[i].get(k, 0.0) for s in splits[name]) for k in phases]
+            rows.append([name, clock] + [fmt(p * 1e3) for p in parts])
+    print("where the time goes (the run with IK, median):\n")
+    print(table(["target", "clock", "map ms", "contacts ms", "transfer ms", "IK ms"], rows))
     print()
     print(machine())
 

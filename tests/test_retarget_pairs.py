@@ -89,11 +89,6 @@ PAIRS = [
 ]
 
 
-#: pairs where the IK pass, stopping a sliding source foot at a contact's first frames,
-#: steps a leg dof up to ~3 degrees past 1.2 x the transfer's step + 0.5 (open: issue 21)
-POPS_AT_CONTACT_START = {("11.asf", "01.asf"), ("01.asf", "HDM_dg.asf")}
-
-
 @pytest.fixture(params=PAIRS, ids=lambda p: f"{p[0][:-4]}->{p[1].removesuffix('.asf')}")
 def case(request, data_dir):
     src_asf, target = request.param
@@ -109,15 +104,7 @@ def test_source_contacts_do_not_slide_on_the_target(case):
     assert max(res.report["slide_after"]) <= 1e-3 * tgt.height()
 
 
-def _known_pops(request, case):
-    src, _values, tgt, _res, _plain = case
-    key = (src.path.rsplit("/", 1)[-1], (tgt.path or "").rsplit("/", 1)[-1])
-    if key in POPS_AT_CONTACT_START:
-        request.applymarker(pytest.mark.xfail(strict=True, reason="pop at a contact start"))
-
-
-def test_the_ik_pass_adds_no_pops(request, case):
-    _known_pops(request, case)
+def test_the_ik_pass_adds_no_pops(case):
     _src, _values, tgt, res, plain = case
     rot = tgt.rotation_mask
     step = np.degrees(np.abs(np.diff(res.motion.values, axis=0)).max(axis=0))[rot]
@@ -125,11 +112,10 @@ def test_the_ik_pass_adds_no_pops(request, case):
     assert (step <= 1.2 * ref + 0.5 + 1e-9).all()
 
 
-def test_same_named_dofs_step_no_more_than_the_source(request, case):
+def test_same_named_dofs_step_no_more_than_the_source(case):
     src, values, tgt, res, plain = case
     if not set(src.dof_names) & set(tgt.dof_names) or src.dof_names != tgt.dof_names:
         pytest.skip("the target's dofs are not the source's")
-    _known_pops(request, case)
     s_step = np.degrees(np.abs(np.diff(values, axis=0)).max(axis=0))
     t_step = np.degrees(np.abs(np.diff(res.motion.values, axis=0)).max(axis=0))
     p_step = np.degrees(np.abs(np.diff(plain.motion.values, axis=0)).max(axis=0))

@@ -14,8 +14,9 @@ import sys
 import time
 from pathlib import Path
 
-#: the modules of compiled kernels (add a new kernel module here); ``cache_is_cold`` checks
-#: their numba cache (the notice of a cold start comes from numba's compile events)
+#: the modules of compiled kernels, as paths under ``core/`` without ``.py`` (add a new
+#: kernel module here); ``cache_is_cold`` checks their numba cache (the notice of a cold
+#: start comes from numba's compile events)
 KERNEL_MODULES = (
     "_kernels",
     "_ik_kernel",
@@ -23,6 +24,8 @@ KERNEL_MODULES = (
     "_body_kernel",
     "_bvh_kernel",
     "_rotations_kernel",
+    "clip/_frames",
+    "retarget/_kernel",
 )
 _announced = False
 
@@ -31,18 +34,18 @@ def cache_is_cold() -> bool:
     """True when some kernel module has no numba cache index newer than its source
     (then its first call compiles, ~10 s in all)."""
     here = Path(__file__).parent
-    places = [here / "__pycache__"]
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        places.append(Path(os.environ["NUMBA_CACHE_DIR"]))
     for name in KERNEL_MODULES:
         src = here / f"{name}.py"
+        places = [src.parent / "__pycache__"]
+        if os.environ.get("NUMBA_CACHE_DIR"):
+            places.append(Path(os.environ["NUMBA_CACHE_DIR"]))
         try:
             newest_src = src.stat().st_mtime
         except OSError:
             continue
         found = False
         for place in places:
-            pattern = f"{name}.*.nbi"
+            pattern = f"{src.stem}.*.nbi"
             hits = place.glob(pattern) if place.name == "__pycache__" else place.rglob(pattern)
             if any(_mtime(p) >= newest_src for p in hits):
                 found = True
@@ -159,8 +162,12 @@ def compile_all() -> float:
     log_many(rot, vec)
     exp_many(vec, rot)
     from .clip import warm_up as warm_up_clip
+    from .retarget.rest import pairs
+    from .retarget.transfer import transfer_rotations
 
     warm_up_clip()
+    transfer_rotations(sk, mo.values, forward_kinematics(sk, mo.values), sk,
+                       pairs(sk, sk, {"a": "a", "b": "b"}))  # fmt: skip
     return time.perf_counter() - t0
 
 

@@ -1,5 +1,6 @@
-"""The IK pass of a retarget: the transferred take corrected frame by frame with the
-full-body solver (:class:`~ikviewer.core.body.BodySolver`, root free, strict priorities).
+"""The IK pass of a retarget: the transferred take corrected frame by frame with the clip
+solve's compiled frame loop (:class:`~ikviewer.core.clip.goals.GoalSolver`, the one IK
+engine; the root translates, its rotation follows the transfer).
 
 - Goals: the feet, hands and head at the scaled source positions (``goals``, file units
   of the target). Frames in a source foot contact hold that foot as a *pin*, exactly, at
@@ -8,28 +9,22 @@ full-body solver (:class:`~ikviewer.core.body.BodySolver`, root free, strict pri
 - The posture pulled toward is the transferred frame (limbs keep the source's
   directions where the goals leave them free); the start is the previous frame's
   solution moved by the transfer's change since then.
-- Limits (one policy with the rest of the package's editing): each target dof may go as
-  far as its ASF limits or as far as the transferred take itself goes, whichever is
-  wider; the solver never takes it beyond that.
-- Velocity limit: a dof other than the root's moves between two frames at most ``1.2 x``
-  the transfer's own largest step of that dof ``+ 0.5 degree`` (or ``1e-3 x`` height for
-  translations); a solution that would jump further is clamped there, on frames
-  without pins (the pins come first). The root's angles are free:
-  near a gimbal pose its Euler angles jump as the source's own do, while the body barely
-  turns.
+- Limits and the velocity limit are the clip solve's (one policy with the rest of the
+  package's editing: :func:`~ikviewer.core.clip.goals.take_limits`, each dof as far as
+  its ASF limits or as far as the transferred take itself goes, whichever is wider; and
+  :func:`~ikviewer.core.clip.goals.velocity_limits`, a dof moves between two frames at
+  most a little more than the transfer's own largest step of that dof). Both are hard
+  bounds inside every frame's solve, pins included: a contact's first frame cannot pop.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 
-from ..body import BodySolver
-from ..clip.cleanup import max_dof_steps
 from ..clip.constraints import smoothstep
-from ..effectors import Effector
+from ..clip.goals import GoalSolver, take_limits
 from ..options import SolverOptions
 from ..skeleton import Skeleton
 
@@ -37,22 +32,6 @@ from ..skeleton import Skeleton
 BLEND_SECONDS = 0.2
 #: a hand's or the head's goal counts this much against a free foot's
 HAND_WEIGHT = 0.3
-#: how readily the root moves against the other dofs (small: the pelvis keeps the
-#: source's turn, the legs and the hips' height do the reaching)
-ROOT_WEIGHT = 0.05
-#: the velocity limit: this times the transfer's largest step of a dof, plus the margin
-STEP_FACTOR = 1.2
-STEP_MARGIN = math.radians(0.5)
-#: the margin for translation dofs, in target heights
-STEP_MARGIN_LENGTH = 1e-3
-
-
-def policy_limits(sk: Skeleton, values: np.ndarray) -> np.ndarray:
-    """(D, 2) the ASF limits widened to what ``values`` (F, D) itself does."""
-    lim = sk.limits.copy()
-    lim[:, 0] = np.minimum(lim[:, 0], values.min(axis=0))
-    lim[:, 1] = np.maximum(lim[:, 1], values.max(axis=0))
-    return lim
 
 
 def blended_goals(goals: np.ndarray, pins: np.ndarray, held: np.ndarray, rate: float):
@@ -83,20 +62,20 @@ def blended_goals(goals: np.ndarray, pins: np.ndarray, held: np.ndarray, rate: f
     return out, free
 
 
-def _misses(res) -> tuple[float, float]:
-    """(largest pin error, weighted goal error) of a solve, to compare two."""
-    pins = [e.error for e in res.effectors if e.kind == "pin"]
-    return (max(pins, default=0.0), res.error)
-
-
 @dataclasses.dataclass
 class PassResult:
     """What :func:`ik_pass` returns: the values (F, D) and the counts the report needs."""
 
     values: np.ndarray
     limit_clamps: int
-    velocity_clamps: int
     iterations: int
+
+
+def pass_options(target: Skeleton) -> SolverOptions:
+    """The per-frame solve of the IK pass: converged to 1e-5 x the target's height."""
+    return SolverOptions(
+        epsilon=1e-5 * max(target.height(), 1e-9), max_iterations=30, angle_epsilon=1e-4
+    )
 
 
 def ik_pass(
@@ -111,49 +90,22 @@ def ik_pass(
     """Solve every frame (see the module docstring). ``bones`` (E,) effector bones,
     ``goals`` (F, E, 3) their goals (pins where ``held`` (F, E) is True), ``weights`` (E,)
     position weights of the goals (0: the effector is placed only where it is held)."""
-    lim = policy_limits(target, transferred)
-    sk = dataclasses.replace(target, limits=lim, warnings=[])
-    h = max(target.height(), 1e-9)
-    o = options or SolverOptions(epsilon=1e-5 * h, max_iterations=30, angle_epsilon=1e-4)
-    solver = BodySolver(sk, root="free", weights={sk.names[0]: ROOT_WEIGHT})
-    vmax = STEP_FACTOR * max_dof_steps(transferred)
-    vmax += np.where(target.rotation_mask, STEP_MARGIN, STEP_MARGIN_LENGTH * h)
-    vmax[target.dof_slice(0)] = np.inf  # the root's angles turn as the source's do
-    out = np.empty_like(transferred)
-    names = [sk.names[b] for b in bones]
-    prev = None
-    clamps = iters = 0
-    pins: list = [None] * len(names)
-    for f in range(transferred.shape[0]):
-        start = transferred[f] if prev is None else prev + (transferred[f] - transferred[f - 1])
-        start = np.clip(start, lim[:, 0], lim[:, 1])
-        effs = []
-        for k, n in enumerate(names):
-            if held[f, k]:  # one pin object for the whole contact (its goal holds still)
-                if f == 0 or not held[f - 1, k] or pins[k] is None:
-                    pins[k] = Effector.pin(n, goals[f, k])
-                effs.append(pins[k])
-            elif weights[k] > 0:
-                effs.append(Effector(n, goals[f, k], position_weight=weights[k]))
-        res = solver.solve(start, effs, o, posture=transferred[f])
-        iters += res.iterations
-        if prev is not None and held[f].any() and _misses(res)[0] > 1e-9 * h:
-            # a warm start across a fast turn can stall: try from the transfer itself
-            again = solver.solve(np.clip(transferred[f], lim[:, 0], lim[:, 1]), effs, o,
-                                 posture=transferred[f])  # fmt: skip
-            iters += again.iterations
-            if _misses(again) < _misses(res):
-                res = again
-        q = res.pose
-        if prev is not None:
-            step = q - prev
-            over = np.abs(step) > vmax
-            if over.any() and not held[f].any():  # the pins come first
-                clamps += int(over.sum())
-                q = prev + np.clip(step, -vmax, vmax)
-        out[f] = q
-        prev = q
-    lo, hi = np.isfinite(target.limits[:, 0]), np.isfinite(target.limits[:, 1])
-    at = (lo & (np.abs(out - lim[:, 0]) < 1e-9)) | (hi & (np.abs(out - lim[:, 1]) < 1e-9))
-    moved = np.abs(out - transferred) > 1e-9
-    return PassResult(out, int((at & moved).sum()), clamps, iters)
+    out = np.array(transferred, dtype=np.float64, copy=True)
+    n = out.shape[0]
+    if not len(bones) or n == 0:
+        return PassResult(out, 0, 0)
+    solver = GoalSolver(target, bones, move_root=True, options=options or pass_options(target))
+    wp = np.where(held, 1.0, np.broadcast_to(np.asarray(weights, float), held.shape))
+    e = len(bones)
+    gr = np.broadcast_to(np.eye(3), (n, e, 3, 3))
+    disp, _err, iters = solver.solve_frames(
+        out, np.arange(n), goals, gr, wp, np.zeros((n, e)), pins=held
+    )
+    cols = solver.columns
+    out[:, cols] += disp
+    lo, hi = take_limits(target, transferred, cols, False)
+    at = (np.isfinite(target.limits[cols, 0]) & (np.abs(out[:, cols] - lo) < 1e-9)) | (
+        np.isfinite(target.limits[cols, 1]) & (np.abs(out[:, cols] - hi) < 1e-9)
+    )
+    moved = np.abs(disp) > 1e-9
+    return PassResult(out, int((at & moved).sum()), iters)

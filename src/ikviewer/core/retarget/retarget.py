@@ -85,8 +85,10 @@ class RetargetResult:
     contacts: list[Contact] = field(default_factory=list)
     scale: float = 1.0
     bone_map: dict[str, str] = field(default_factory=dict)
-    #: seconds per phase: "map", "contacts", "transfer", "ik"
+    #: seconds per phase: "map", "contacts", "transfer", "ik" (wall clock)
     timings: dict[str, float] = field(default_factory=dict)
+    #: the same phases in the calling thread's CPU seconds
+    cpu_timings: dict[str, float] = field(default_factory=dict)
 
 
 def same_skeleton(a: Skeleton, b: Skeleton) -> bool:
@@ -156,7 +158,7 @@ def retarget(
     report = _report(tgt, out, mapping, contacts_t, before, after, goal_err, clamps)
     report["seconds"] = clock.total()
     res = RetargetResult(Motion(tgt, out, frame_rate=rate), report, contacts_t, float(scale))
-    res.bone_map, res.timings = dict(mapping), clock.laps
+    res.bone_map, res.timings, res.cpu_timings = dict(mapping), clock.laps, clock.cpu_laps
     return res
 
 
@@ -175,16 +177,20 @@ def _ik(tgt: Skeleton, out: np.ndarray, goals, o: RetargetOptions):
 
 
 class _Clock:
-    """Seconds per phase (``laps``: map, contacts, transfer, ik) and in all."""
+    """Seconds per phase (``laps``: map, contacts, transfer, ik; ``cpu_laps``: the same in
+    thread CPU time) and in all."""
 
     def __init__(self) -> None:
         self.t0 = self.last = time.perf_counter()
+        self.cpu_last = time.thread_time()
         self.laps: dict[str, float] = {}
+        self.cpu_laps: dict[str, float] = {}
 
     def lap(self, name: str) -> None:
-        now = time.perf_counter()
+        now, cpu = time.perf_counter(), time.thread_time()
         self.laps[name] = now - self.last
-        self.last = now
+        self.cpu_laps[name] = cpu - self.cpu_last
+        self.last, self.cpu_last = now, cpu
 
     def total(self) -> float:
         return time.perf_counter() - self.t0
