@@ -36,7 +36,6 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import replace
 from pathlib import Path
 
 for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -55,19 +54,122 @@ GMR_NAMES = {
     "rhumerus": "RightArm", "rradius": "RightForeArm", "rwrist": "RightHand",
 }  # fmt: skip
 FOOT = ("left_ankle_roll_link", "right_ankle_roll_link")
+BVH_KINDS = {"lafan": "LAFAN1 joint frames", "plain": "world-aligned rest frames"}
 
 
-def gmr_bvh(sk, mo, path: Path) -> None:
-    """The take as GMR reads a BVH: LAFAN1 names, centimetres (CMU: inches / 0.45)."""
-    from ikviewer.core.bvh_write import save_bvh
+def gmr_bvh(sk, mo, path: Path, frames: dict | None = None) -> None:
+    """The take as GMR reads a BVH: LAFAN1 names, centimetres (CMU: inches / 0.45), three
+    rotation channels on every joint (GMR's reader takes no other layout). ``frames``:
+    {bone: (3, 3) its joint's world frame at the rest pose, y up}, each joint's frame then
+    turning with its bone; without, every joint's rest frame is the world's (the plain
+    rename)."""
+    _write_framed_bvh(sk, mo, path, frames or {}, 2.54 / sk.length_unit)
 
-    cm = 2.54 / sk.length_unit
-    names = tuple(GMR_NAMES.get(n.lower(), n) for n in sk.names)
-    sk2 = replace(sk, names=names, lengths=sk.lengths * cm, root_position=sk.root_position * cm,
-                  length_unit=1.0, warnings=[])  # fmt: skip
-    values = mo.values.copy()  # frames x dofs
-    values[:, ~sk.rotation_mask] *= cm
-    save_bvh(sk2, replace(mo, skeleton=sk2, values=values), path, order="ZYX")
+
+def lafan_frames(sk, robot, gmr_src: Path) -> dict:
+    """{bone index: (3, 3)} the joint frames at the skeleton's rest pose (y up) that make
+    GMR's ``bvh_to_g1.json`` rotation offsets hold: each robot link's frame at the robot's
+    zero pose equals (the human joint's frame turned z up) @ offset when the human stands
+    as the robot does (facing the same way, legs down, upper arms down, forearms forward,
+    as the robot's zero pose), then each limb turned from that stance to the skeleton's
+    rest (forearms: the elbow straightened, then the arm raised)."""
+    from ikviewer.core.fk import forward_kinematics
+    from ikviewer.core.rotations import quaternion_to_matrix, vector_turn
+
+    cfg = json.loads((Path(gmr_src) / "general_motion_retargeting" / "ik_configs" /
+                      "bvh_to_g1.json").read_text())  # fmt: skip
+    rsk = robot.skeleton
+    fk_r = forward_kinematics(rsk, rsk.rest_pose())
+    link, _ = robot.body_frames(fk_r.rotations, fk_r.starts)
+    rest = forward_kinematics(sk, sk.rest_pose())
+    s0, e0 = rest.starts, rest.ends
+    left = s0[sk.bone_index("lfemur")] - s0[sk.bone_index("rfemur")]
+    left[1] = 0.0
+    fwd = np.cross(left, [0.0, 1.0, 0.0])
+    a = np.arctan2(-fwd[2], fwd[0])  # the robot faces +x (y up)
+    yaw = np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
+    by_name = {v.lower(): k for k, v in GMR_NAMES.items()}
+    down = np.array([0.0, -1.0, 0.0])
+    out = {}
+    for body, entry in cfg["ik_match_table1"].items():
+        human = entry[0].replace("FootMod", "Toe")  # GMR takes the foot's turn from the toe
+        b = sk.bone_index(by_name[human.lower()])
+        off = quaternion_to_matrix(np.array(entry[4], dtype=np.float64))
+        c = yaw @ link[robot.body_index(body)] @ off.T  # link: body axes -> y-up world
+        if b != 0 and not human.startswith("Spine"):
+            d1 = (e0[b] - s0[b]) / np.linalg.norm(e0[b] - s0[b])
+            d0 = c[:, 0]
+            if human.endswith("Toe"):
+                c = vector_turn(d0, d1) @ c
+            else:
+                c = vector_turn(down, d1) @ vector_turn(d0, down) @ c
+        out[b] = c
+    return out
+
+
+def _write_framed_bvh(sk, mo, path: Path, frames: dict, cm: float) -> None:
+    """A BVH of the take with the given joint frames (see :func:`gmr_bvh`): ZYX channels,
+    offsets in the parent joint's frame, one space between numbers (GMR's reader splits
+    on single spaces)."""
+    from ikviewer.core.fk import forward_kinematics
+    from ikviewer.core.rotations import matrix_to_euler
+
+    fk = forward_kinematics(sk, mo.values)
+    rest = forward_kinematics(sk, sk.rest_pose())
+    nb_ = sk.n_bones
+    c = np.stack([frames.get(b, np.eye(3)) for b in range(nb_)])
+    w = fk.rotations @ np.swapaxes(rest.rotations, -1, -2) @ c  # (F, B, 3, 3)
+    par = sk.parents
+    local = w.copy()
+    local[:, 1:] = np.swapaxes(w[:, par[1:]], -1, -2) @ w[:, 1:]
+    ang = np.degrees(matrix_to_euler(local, "xyz"))[..., ::-1]  # z, y, x
+    lines = ["HIERARCHY"]
+
+    def joint(b: int, depth: int) -> None:
+        pad = "  " * depth
+        name = GMR_NAMES.get(sk.names[b].lower(), sk.names[b])
+        if b == 0:
+            lines.append(f"ROOT {name}")
+            off = np.zeros(3)
+        else:
+            lines.append(f"{pad}JOINT {name}")
+            off = c[par[b]].T @ (rest.starts[b] - rest.starts[par[b]]) * cm
+        lines.append(pad + "{")
+        lines.append(f"{pad}  OFFSET {off[0]:.6f} {off[1]:.6f} {off[2]:.6f}")
+        ch = "Xposition Yposition Zposition " if b == 0 else ""
+        lines.append(f"{pad}  CHANNELS {6 if b == 0 else 3} {ch}Zrotation Yrotation Xrotation")
+        kids = [k for k in range(nb_) if par[k] == b and k != b]
+        for k in kids:
+            joint(k, depth + 1)
+        if not kids:
+            end = c[b].T @ (rest.ends[b] - rest.starts[b]) * cm
+            lines.extend(
+                [
+                    f"{pad}  End Site",
+                    pad + "  {",
+                    f"{pad}    OFFSET {end[0]:.6f} {end[1]:.6f} {end[2]:.6f}",
+                    pad + "  }",
+                ]
+            )
+        lines.append(pad + "}")
+
+    joint(0, 0)
+    order = []
+
+    def walk(b: int) -> None:
+        order.append(b)
+        for k in range(nb_):
+            if par[k] == b and k != b:
+                walk(k)
+
+    walk(0)
+    rate = getattr(mo, "frame_rate", None) or 120.0
+    lines += ["MOTION", f"Frames: {len(w)}", f"Frame Time: {1.0 / rate:.8f}"]
+    root = fk.starts[:, 0] * cm
+    for f in range(len(w)):
+        vals = [*root[f], *ang[f, order].ravel()]
+        lines.append(" ".join(f"{v:.6f}" for v in vals))
+    path.write_text("\n".join(lines) + "\n")
 
 
 def run_ikviewer(sk, mo, robot):
@@ -127,6 +229,12 @@ def main() -> None:
     ap.add_argument("--gmr-src", help="a GMR checkout (see the module's docstring)")
     ap.add_argument("--gmr-venv", help="GMR's venv")
     ap.add_argument("--json", help="write the figures as JSON")
+    ap.add_argument(
+        "--gmr-bvh",
+        default="lafan,plain",
+        help="which BVHs GMR gets, comma-separated: lafan (LAFAN1's joint frames, "
+        "what GMR's tables are tuned for), plain (world-aligned rest frames)",
+    )
     args = ap.parse_args()
     import mujoco
 
@@ -142,12 +250,14 @@ def main() -> None:
     print(machine())
     print(f"load before: {os.getloadavg()}")
     runs = [run_ikviewer(sk, mo, robot)]
-    gmr = None
+    gmr = {}
     with tempfile.TemporaryDirectory() as tmp:
         if args.gmr_src and args.gmr_venv:
-            bvh = Path(tmp) / f"{args.take}_lafan_names.bvh"
-            gmr_bvh(sk, mo, bvh)
-            gmr = run_gmr(args, bvh, xml, Path(tmp))
+            for kind in args.gmr_bvh.split(","):
+                bvh = Path(tmp) / f"{args.take}_{kind}.bvh"
+                frames = lafan_frames(sk, robot, Path(args.gmr_src)) if kind == "lafan" else None
+                gmr_bvh(sk, mo, bvh, frames)
+                gmr[kind] = run_gmr(args, bvh, xml, Path(tmp))
         runs.append(run_ikviewer(sk, mo, robot))
     print(f"load after: {os.getloadavg()}")
     res = runs[0][0]
@@ -159,12 +269,20 @@ def main() -> None:
     ours = quality(model, res.qpos, res.report, sole)
     doc["ikviewer"] = {"wall_fps": n / wall, "cpu_fps": n / cpu, **ours}
     rows.append(["ikviewer", f"{n / wall:.0f}", f"{n / cpu:.0f}", *_cells(ours)])
-    if gmr is not None:
-        theirs = quality(model, gmr[0], res.report, sole)
-        doc["gmr"] = {"wall_fps": n / gmr[1], "cpu_fps": n / gmr[2], **theirs}
-        rows.append(["GMR", f"{n / gmr[1]:.1f}", f"{n / gmr[2]:.1f}", *_cells(theirs)])
-        doc["speedup_wall"] = gmr[1] / wall
-        doc["speedup_cpu"] = gmr[2] / cpu
+    for kind, out in gmr.items():
+        if out is None:
+            continue
+        theirs = quality(model, out[0], res.report, sole)
+        doc[f"gmr_{kind}"] = {
+            "wall_fps": n / out[1],
+            "cpu_fps": n / out[2],
+            **theirs,
+            "speedup_wall": out[1] / wall,
+            "speedup_cpu": out[2] / cpu,
+        }
+        rows.append(
+            [f"GMR ({BVH_KINDS[kind]})", f"{n / out[1]:.1f}", f"{n / out[2]:.1f}", *_cells(theirs)]
+        )
     doc["source_max_step_deg"] = res.report["source_max_step_deg"]
     print(f"{args.take} onto the G1: {n} frames; source's largest step "
           f"{res.report['source_max_step_deg']:.1f} deg")  # fmt: skip
@@ -180,8 +298,11 @@ def main() -> None:
         "frame 0 height (mm)",
     ]
     print(table(heads, rows))
-    if gmr is not None:
-        print(f"ikviewer / GMR: {doc['speedup_wall']:.1f}x wall, {doc['speedup_cpu']:.1f}x CPU")
+    for kind in gmr:
+        if f"gmr_{kind}" in doc:
+            g = doc[f"gmr_{kind}"]
+            print(f"ikviewer / GMR ({BVH_KINDS[kind]}): {g['speedup_wall']:.1f}x wall, "
+                  f"{g['speedup_cpu']:.1f}x CPU")  # fmt: skip
     if args.json:
         Path(args.json).write_text(json.dumps(doc, indent=1) + "\n")
 

@@ -29,9 +29,9 @@ import numpy as np
 
 from ..errors import InputError, RobotError
 from .rotations import (
-    axis_frame,
     axis_frame_angles,
     best_axis_order,
+    euler_matrix,
     matrix_quat,
     quat_matrix,
     vector_turn,
@@ -179,15 +179,10 @@ class Robot:
         parts = []
         if self.free:
             pos = (p2[:, 0:3] + self.skeleton.root_position) @ Z_TO_Y
-            rot = np.stack(
-                [
-                    Z_TO_Y.T
-                    @ axis_frame(_ROOT_ORDER, (v[4], v[5], v[3]))
-                    @ Z_TO_Y
-                    @ self._root_rest
-                    for v in p2
-                ]
-            )
+            by_axis = {"x": p2[:, 4], "y": p2[:, 5], "z": p2[:, 3]}
+            seq = _ROOT_ORDER.lower()
+            turn = euler_matrix(seq, np.stack([by_axis[a] for a in seq], axis=-1))
+            rot = Z_TO_Y.T @ turn @ Z_TO_Y @ self._root_rest
             parts += [pos, matrix_quat(rot)]
         parts.append(p2[:, self.joint_dof])
         out = np.concatenate(parts, axis=1)

@@ -12,9 +12,12 @@
 3. The source's foot contacts (``core/clip/contacts.py``) pin the feet flat on the floor
    (yaw only, soles at height 0), held where the contact's goals are on average; the goals
    blend into and out of the pins over ``blend`` seconds.
-4. One solve a frame with the package's full-body IK (:func:`~ikviewer.core.body.solve_body`,
-   root free): pins exact, joint limits hard, the previous frame as start; a per-frame
-   velocity limit clamps each joint's step.
+4. The first frame solved from the rest pose with the full-body solver
+   (:class:`~ikviewer.core.body.BodySolver`, root free, up to 800 iterations); then the
+   clip solve's compiled frame loop (``core/clip/_frames.py``, the same IK engine): one
+   solve a frame of ``iterations`` iterations from the previous frame's solution, pins
+   exact, joint limits hard, and the per-frame velocity limit a hard bound inside the
+   solve (a pin is never traded for a clamp after it).
 """
 
 from __future__ import annotations
@@ -315,15 +318,24 @@ class _Goals:
                 p = pos[a : b + 1].mean(axis=0)
                 p[1] = self.sole[s]
                 new_p[a : b + 1], new_r[a : b + 1] = p, held
-                for i in range(1, k + 1):
-                    w = 1.0 - i / (k + 1)
-                    for f in (a - i, b + i):
-                        if 0 <= f < self.n and not mask[f]:
-                            new_p[f] = (1 - w) * pos[f] + w * p
-                            new_r[f] = rot[f] @ exp_rotation(w * log_rotation(rot[f].T @ held))
+                i = np.arange(1, k + 1)
+                fs, w = np.concatenate([a - i, b + i]), np.tile(1.0 - i / (k + 1), 2)
+                ok = (fs >= 0) & (fs < self.n)
+                fs, w = fs[ok], w[ok]
+                ok = ~mask[fs]
+                fs, w = fs[ok], w[ok]
+                if fs.size:
+                    new_p[fs] = (1 - w)[:, None] * pos[fs] + w[:, None] * p
+                    turn = log_rotation(np.swapaxes(rot[fs], -1, -2) @ held)
+                    new_r[fs] = rot[fs] @ exp_rotation(w[:, None] * turn)
             self.pos[key], self.rot[key] = new_p, new_r
 
 
+#: each IK iteration turns a joint at most this share of the frame's velocity limit (a
+#: quarter: with 3 or 4 iterations the feet hold in every contact of the CMU, HDM05 and
+#: course takes in the data; a larger share, fewer steps, can leave a foot behind its goal
+#: as a contact begins, and both pins of a double support then miss)
+STEP_SHARE = 0.25
 #: goal weights (position per metre, orientation per radian x 0.1 x height)
 WEIGHTS = {"pelvis": (1.0, 1.0), "torso": (0.0, 0.5), "foot": (1.0, 0.5), "hand": (0.5, 0.0),
            "elbow": (0.2, 0.0), "knee": (0.0, 0.0), "head": (0.0, 0.0)}  # fmt: skip
@@ -361,6 +373,122 @@ def _frame_effectors(g: _Goals, plan: list[tuple], f: int) -> list[Effector]:
     return out
 
 
+def _goal_arrays(g: _Goals, plan: list[tuple]):
+    """The frames' goals as the clip frame loop takes them: positions (F, E, 3),
+    orientations (F, E, 3, 3), their weights (F, E) (0: no such goal) and the pins (F, E)
+    bool, one effector per task of ``plan`` (the feet pinned in their contacts)."""
+    n, e = g.n, len(plan)
+    gp, gr = np.zeros((n, e, 3)), np.broadcast_to(np.eye(3), (n, e, 3, 3)).copy()
+    wp, wr = np.zeros((n, e)), np.zeros((n, e))
+    pins = np.zeros((n, e), dtype=bool)
+    for k, (key, role, side, _bone, ex, al, w_p, w_r) in enumerate(plan):
+        if al is None:
+            gp[:, k], wp[:, k] = g.pos[key], w_p
+            continue
+        r = g.rot[key]
+        gp[:, k] = g.pos[key] + r @ ex
+        gr[:, k] = r @ al
+        wp[:, k] = max(w_p, 1e-3) if w_p else 0.0
+        wr[:, k] = max(w_r, 1e-3)
+        if role == "foot":
+            held = g.masks[side]
+            pins[:, k] = held
+            wp[held, k] = wr[held, k] = 1.0
+    return gp, gr, wp, wr, pins
+
+
+def _solve_frames(robot: Robot, g: _Goals, o: RobotRetargetOptions, rate: float) -> np.ndarray:
+    """(F, D) the robot's poses: the first frame solved from the rest pose (up to 800
+    iterations), then the clip solve's compiled frame loop (``core/clip/_frames.py``: the
+    IK engine once a frame from the previous frame's solution, ``o.iterations``
+    iterations, each joint within its limits and within ``o.max_speed / rate`` of the
+    previous frame inside the solve, no posture pull); then the first half second again,
+    backward from where the forward pass has it, kept when that puts the first frame
+    nearer its goals (the first frame then has a past, as every other has)."""
+    from .body import engine_params
+
+    sk = robot.skeleton
+    plan = _task_plan(g)
+    solver = BodySolver(sk, root="free")
+    step = o.max_speed / rate  # radians a frame
+    opts = SolverOptions(epsilon=o.epsilon, max_iterations=o.iterations, method="dls",
+                         damping=0.01, angle_epsilon=1e-3,
+                         max_angle=step * STEP_SHARE)  # fmt: skip
+    first = opts.replace(max_iterations=200, max_angle=1.0)
+    q = sk.rest_pose()
+    q[:3] = g.pos["pelvis"][0] - sk.root_position
+    effs = _frame_effectors(g, plan, 0)
+    res = solver.solve(q, effs, first)
+    for _ in range(3):  # the first frame from the rest pose: settle it as if it had a past
+        res = solver.solve(res.pose, effs, first)
+    loop = _FrameLoop(robot, solver, [p[3] for p in plan], step)
+    prm = engine_params(opts, loop.height, False)
+    goals = _goal_arrays(g, plan)
+    out = loop.run(res.pose, goals, prm)
+    back = min(g.n - 1, int(round(0.5 * rate)))
+    if back >= 1:
+        idx = np.arange(back, -1, -1)
+        again = loop.run(out[back], tuple(x[idx] for x in goals), prm)[1:][::-1]
+        if loop.miss(again[0], goals, 0) < loop.miss(out[0], goals, 0):
+            out[:back] = again
+    return out
+
+
+class _FrameLoop:
+    """The clip solve's compiled frame loop set up for the robot's effector ``bones``:
+    the engine's layout, the joints' limits and the velocity limit ``step`` (radians a
+    frame; the root's free)."""
+
+    def __init__(self, robot: Robot, solver: BodySolver, bones: list[int], step: float):
+        from .fk import kernel_data
+        from .ik import dof_weights
+        from .solver_constants import ORIENTATION_LENGTH
+
+        sk = self.skeleton = robot.skeleton
+        cols = solver.columns_for(bones)
+        col_of_dof = np.full(sk.n_dofs, -1, dtype=np.int64)
+        col_of_dof[cols] = np.arange(cols.size)
+        anc = np.zeros((len(bones), sk.n_bones), dtype=np.uint8)
+        for k, b in enumerate(bones):
+            anc[k, sk.ancestors(b)] = 1
+        ip, fp, kind = kernel_data(sk)
+        self.height = max(float(sk.height()), 1e-9)
+        self.cols = cols
+        self.lay = (ip, fp, kind, cols, col_of_dof, np.sqrt(dof_weights(sk, cols, None)), anc,
+                    ORIENTATION_LENGTH * self.height, np.array(bones, dtype=np.int64))  # fmt: skip
+        self.vmax = np.full(cols.size, np.inf)
+        joints = col_of_dof[robot.joint_dof]
+        self.vmax[joints[joints >= 0]] = step
+        self.lo = np.ascontiguousarray(sk.limits[cols, 0])
+        self.hi = np.ascontiguousarray(sk.limits[cols, 1])
+
+    def miss(self, pose: np.ndarray, goals, f: int) -> float:
+        """The largest distance of an effector from its position goal of frame ``f``
+        (pins and goals alike)."""
+        fk = forward_kinematics(self.skeleton, pose)
+        gp, wp = goals[0][f], goals[2][f]
+        d = np.linalg.norm(fk.ends[self.lay[8]] - gp, axis=1)
+        return float(d[wp > 0].max()) if (wp > 0).any() else 0.0
+
+    def run(self, start: np.ndarray, goals, prm: np.ndarray) -> np.ndarray:
+        """(N, D) poses for the N frames of ``goals`` (positions, orientations, their
+        weights, pins; see :func:`_goal_arrays`): the first is ``start``, each next one
+        solved from the one before."""
+        from .clip import _frames
+
+        gp, gr, wp, wr, pins = goals
+        n = gp.shape[0]
+        src = np.broadcast_to(start, (n, start.shape[0])).copy()
+        disp, err = np.zeros((n, self.cols.size)), np.zeros((n, 2))
+        frames = np.arange(n, dtype=np.int64)
+        arrays = (gp, gr, wp, wr, np.ones_like(wp), pins)
+        arrays = tuple(np.ascontiguousarray(x) for x in arrays)
+        _frames.solve_frames(src, frames, self.lay, self.lo, self.hi, self.vmax, arrays, prm,
+                             disp, err, 1, n)  # fmt: skip
+        src[:, self.cols] += disp
+        return src
+
+
 def retarget_to_robot(
     source_skeleton: Skeleton,
     source_motion: Motion | np.ndarray,
@@ -383,36 +511,8 @@ def retarget_to_robot(
         src.bone_index(s)
     tasks = _tasks(src, robot, mapping)
     g = _Goals(src, values, robot, tasks, rate, o)
+    out = _solve_frames(robot, g, o, rate)
     sk = robot.skeleton
-    solver = BodySolver(sk, root="free")
-    step = o.max_speed / rate  # radians a frame
-    opts = SolverOptions(epsilon=o.epsilon, max_iterations=o.iterations, method="dls",
-                         damping=0.01, angle_epsilon=1e-3,
-                         max_angle=step / o.iterations)  # fmt: skip
-    first = opts.replace(max_iterations=200, max_angle=1.0)
-    out = np.empty((g.n, sk.n_dofs))
-    q = sk.rest_pose()
-    q[:3] = g.pos["pelvis"][0] - sk.root_position
-    jd = robot.joint_dof
-    plan = _task_plan(g)
-    for f in range(g.n):
-        effs = _frame_effectors(g, plan, f)
-        res = solver.solve(
-            q,
-            effs,
-            first if f == 0 else opts,
-        )
-        if f == 0:  # the first frame from the rest pose: settle it as if it had a past
-            for _ in range(3):
-                res = solver.solve(
-                    res.pose,
-                    effs,
-                    first,
-                )
-        new = res.pose
-        if f:
-            new[jd] = q[jd] + np.clip(new[jd] - q[jd], -step, step)
-        out[f] = q = new
     motion = Motion(sk, out, frame_rate=rate)
     report = robot_report(robot, g, out, values, src, mapping)
     report["seconds"] = time.perf_counter() - t0

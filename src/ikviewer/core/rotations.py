@@ -281,6 +281,8 @@ def vector_turn(src, dst) -> np.ndarray:
         return np.eye(3)
     c = np.cross(a, b)
     s = float(np.linalg.norm(c))
+    if s < 1e-14 and float(np.dot(a, b)) > 0.0:  # the same to rounding
+        return np.eye(3)
     if s < 1e-14:  # opposite: turn half way about the axis least along src
         k = int(np.argmin(np.abs(a)))
         u = np.zeros(3)
