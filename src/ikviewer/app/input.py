@@ -34,15 +34,30 @@ def _imgui_key(name: str):
 KEYS = {k: _imgui_key(k) for b in KEYMAP for c in b.chords for k in [parse_chord(c)[1]]}
 
 
+_MOD_KEYS = (
+    ("Ctrl", imgui.Key.mod_ctrl),
+    ("Shift", imgui.Key.mod_shift),
+    ("Alt", imgui.Key.mod_alt),
+)
+
+
+def chord_mods() -> frozenset[str]:
+    """The modifiers of this frame's key presses: those held, and those let go in this
+    frame. ImGui's input queue trickles only repeats of one key into later frames, so a
+    quick tap (Ctrl+Z let go within ~12 ms: Z down and Ctrl up in one frame's events)
+    would otherwise read as a bare Z."""
+    return frozenset(
+        m for m, key in _MOD_KEYS if imgui.is_key_down(key) or imgui.is_key_released(key)
+    )
+
+
 def handle_keys(app) -> None:
     """Run the key map's actions for the keys pressed this frame."""
     io = imgui.get_io()
     if io.want_text_input:
         return
     typing = io.want_capture_keyboard and imgui.is_any_item_active()
-    mods = frozenset(
-        m for m, on in (("Ctrl", io.key_ctrl), ("Shift", io.key_shift), ("Alt", io.key_alt)) if on
-    )
+    mods = chord_mods()
     repeat = {b.action: b.repeat for b in KEYMAP}
     for name, key in KEYS.items():
         if not imgui.is_key_pressed(key, True):  # (with repeats: a superset) most frames
