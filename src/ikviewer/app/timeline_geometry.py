@@ -85,6 +85,13 @@ def row_at(y: float, top: float, row_height: float, n_rows: int) -> int | None:
     return r if r < n_rows else None
 
 
+def shown_rows(n_rows: int, first: int, visible: int) -> range:
+    """The rows a timeline ``visible`` rows tall shows when scrolled to ``first``: always
+    a full window of rows when there are that many (``first`` is clamped)."""
+    first = max(0, min(first, n_rows - visible))
+    return range(first, min(n_rows, first + visible))
+
+
 def dragged_range(start: int, end: int, part: str, frames: int, n_frames: int) -> tuple[int, int]:
     """The range ``start..end`` after dragging ``part`` by ``frames`` (whole frames): the
     body moves the range (its length kept, inside ``0..n_frames - 1``); an end moves only

@@ -66,3 +66,10 @@ class UiState:
     show_about: bool = False
     controls_placed: tuple | None = None
     tooltip: str | None = None
+    #: the IK panel's width as last set (its first width, or the user's drag), pixels,
+    #: and the window width it was last laid out for: the width a smaller window clamps
+    #: comes back when the window grows again
+    panel_width: float | None = None
+    panel_for_window: float | None = None
+    #: the clip timeline's top row shown (it scrolls when there are more rows)
+    timeline_first_row: int = 0

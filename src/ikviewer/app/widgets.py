@@ -17,6 +17,24 @@ def tip(text: str) -> None:
     imgui.set_item_tooltip(text)
 
 
+def fit_line(text: str, width: float, measure=None) -> str:
+    """``text``'s first line, cut to fit ``width`` pixels with "..." at its end when it
+    is wider (``measure(text)``: its width, ImGui's text size by default)."""
+    measure = measure or (lambda t: imgui.calc_text_size(t).x)
+    line = text.split("\n", 1)[0]
+    cut = line != text
+    if not cut and measure(line) <= width:
+        return line
+    lo, hi = 0, len(line)  # the longest prefix that fits with the dots
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if measure(line[:mid].rstrip() + "...") <= width:
+            lo = mid
+        else:
+            hi = mid - 1
+    return line[:lo].rstrip() + "..."
+
+
 def log_slider(label: str, value: float, lo: float, hi: float, shown: str) -> tuple[bool, float]:
     """A slider over ``[lo, hi]`` (> 0) on a log scale that moves smoothly with the mouse:
     it slides ``log10(value)`` linearly and shows ``shown`` (already formatted) as its

@@ -11,7 +11,7 @@ from ...core.options import METHODS, PRESETS
 from .. import solver_settings
 from ..layout import MENU_HEIGHT, initial_panel_width, panel_width_limits
 from ..view import CONSTRAINT_LABELS, CONSTRAINTS
-from ..widgets import log_slider, plot_axes, tick_labels, tip
+from ..widgets import fit_line, log_slider, plot_axes, tick_labels, tip
 from .effectors_panel import effectors_section
 
 STATUS_COLORS = {
@@ -37,10 +37,18 @@ def ik_panel(app, x: float) -> float:
         (initial_panel_width(w), h - MENU_HEIGHT), imgui.Cond_.first_use_ever
     )
     imgui.set_next_window_size_constraints((lo, h - MENU_HEIGHT), (hi, h - MENU_HEIGHT))
+    ui = app.ui
+    resized = ui.panel_for_window is not None and ui.panel_for_window != w
+    if resized and ui.panel_width is not None:  # the width chosen, as far as it fits now
+        want = min(max(ui.panel_width, lo), hi)
+        imgui.set_next_window_size((want, h - MENU_HEIGHT), imgui.Cond_.always)
     # it draws no background where the presenter clears its area to the panel colour
     imgui.set_next_window_bg_alpha(0.0 if app.presenter.clears_panel else 1.0)
     expanded, _ = imgui.begin("IK", None, imgui.WindowFlags_.no_move)
     width = imgui.get_window_width() if expanded else 0.0
+    if expanded and not resized and (ui.panel_width is None or width != app.panel_width):
+        ui.panel_width = width  # at first, and as the user drags the panel's edge
+    ui.panel_for_window = w
     if expanded:
         imgui.push_item_width(-110)
         status_section(app)
@@ -84,7 +92,8 @@ def status_section(app) -> None:
         imgui.text_disabled("frame time: measuring")
     # one line, always there (a notice coming or going never moves the controls below,
     # where a click meant for one would land on another); the whole text as its tooltip
-    imgui.text_colored(NOTICE_COLOR, st.notice or " ")
+    room = imgui.get_content_region_avail().x
+    imgui.text_colored(NOTICE_COLOR, fit_line(st.notice, room) if st.notice else " ")
     if st.notice:
         tip(st.notice)
 

@@ -17,12 +17,16 @@ from ..timeline_geometry import (
     hit_key,
     ramp_polygon,
     row_at,
+    shown_rows,
 )
 from ..widgets import tip
 
 #: height of one timeline row and width of the row labels, pixels
 ROW_HEIGHT = 18.0
 LABEL_WIDTH = 96.0
+#: rows the timeline shows at once (the wheel scrolls through more): the playback window
+#: keeps its height as constraints come and go, so its buttons stay where they were
+VISIBLE_ROWS = 6
 #: colours (r, g, b, a) in [0, 1]
 CONTACT = (0.35, 0.78, 0.45, 0.85)
 PIN = (0.30, 0.56, 0.98, 0.85)
@@ -51,9 +55,14 @@ def timeline(app) -> None:
     _buttons(app)
     rows = rows_of(clip)
     if not rows:
+        p = imgui.get_cursor_pos()
         imgui.text_disabled("no feet found and no constraints: Add makes one")
+        imgui.set_cursor_pos(p)
+        imgui.dummy((1, ROW_HEIGHT * VISIBLE_ROWS))  # the height rows will take
         return
-    _canvas(app, rows)
+    shown = shown_rows(len(rows), app.ui.timeline_first_row, VISIBLE_ROWS)
+    app.ui.timeline_first_row = shown.start
+    _canvas(app, [rows[r] for r in shown], len(rows))
 
 
 def _buttons(app) -> None:
@@ -87,13 +96,16 @@ def _buttons(app) -> None:
     tip("how many constraints the clip has; which motion the window plays")
 
 
-def _canvas(app, rows) -> None:
+def _canvas(app, rows, n_rows: int) -> None:
+    """The rows shown (``rows``, of ``n_rows`` in all) and the playhead."""
     clip = app.clip
     p = imgui.get_cursor_screen_pos()
     width = max(imgui.get_content_region_avail().x, LABEL_WIDTH + 50)
     height = ROW_HEIGHT * len(rows)
-    imgui.invisible_button("##timeline", (width, height))
+    imgui.invisible_button("##timeline", (width, ROW_HEIGHT * VISIBLE_ROWS))
     axis = FrameAxis(p.x + LABEL_WIDTH, p.x + width, clip.n_frames)
+    if imgui.is_item_hovered() and n_rows > len(rows):  # the wheel scrolls the rows
+        app.ui.timeline_first_row -= int(imgui.get_io().mouse_wheel)
     if imgui.is_item_hovered():
         _wrapped_tip(_hover_text(clip, rows, axis, p.y), app.view_size[0])
     _interact(app, rows, axis, p.y)
@@ -109,12 +121,16 @@ def _canvas(app, rows) -> None:
         dl.add_text((p.x, y0 + 1), imgui.get_color_u32(label_col), bone)
     green = _col(CONTACT)
     for c in clip.contacts:
+        if ("contact", c.bone) not in row_of:
+            continue  # scrolled out of the rows shown
         y0 = p.y + row_of["contact", c.bone] * ROW_HEIGHT
         left, right = axis.bar(c.start, c.end)
         dl.add_rect_filled((left, y0 + 3), (right, y0 + ROW_HEIGHT - 5), green)
     colours = {k: (_col(v, 0.45), _col(v)) for k, v in (("pin", PIN), ("goal", GOAL))}
     dl.push_clip_rect((axis.x0, p.y), (axis.x1, p.y + height), True)  # ramps off the labels
     for i, c in enumerate(clip.constraints):
+        if ("constraint", c.bone) not in row_of:
+            continue
         y0 = p.y + row_of["constraint", c.bone] * ROW_HEIGHT
         _constraint_bar(dl, c, i == clip.selected, axis, y0, colours[c.kind])
     dl.pop_clip_rect()
@@ -217,7 +233,8 @@ def _hover_text(clip, rows, axis, top) -> str:
         "rows: detected foot contacts (grey labels, green bars), then constraints per bone "
         "(blue pin, orange goal; ramps: blend-in/out, diamonds: keyframes), over the clip's "
         "frames. Drag a bar's middle to move it, an end to resize it, a diamond to move "
-        "that key; click elsewhere to show that frame"
+        "that key; click elsewhere to show that frame; the wheel scrolls the rows when "
+        f"there are more than {VISIBLE_ROWS}"
     )
     r = row_at(m.y, top, ROW_HEIGHT, len(rows))
     if r is None:
