@@ -16,6 +16,7 @@ STATE_COLORS = {
     "reached": (0.25, 0.90, 0.45),
     "unreachable": (1.00, 0.30, 0.25),
     "iterating": (1.00, 0.80, 0.25),
+    "misses": (1.00, 0.30, 0.25),
 }
 #: a hovered or selected ball
 ACTIVE_COLOR = (1.0, 0.72, 0.35)
@@ -31,15 +32,17 @@ DASH, GAP, DASH_RADIUS, MAX_DASHES = 1.6, 1.2, 0.22, 60
 
 
 def ball_state(state, i: int) -> str:
-    """ "pinned", "reached", "unreachable" or "iterating" for effector ``i``."""
+    """ "pinned", "misses", "reached", "unreachable" or "iterating" for effector ``i``,
+    from the last solve's errors (by FK): a pin is "pinned" only while within the
+    solver's tolerance of its goal, else it "misses"."""
     es = state.effectors
     e = es.items[i]
-    if e.kind == "pin":
-        return "pinned"
     res = es.results
     if res is None or len(res) != len(es.items):
         return "iterating"
     s = res[i].status
+    if e.kind == "pin":
+        return "pinned" if s == "converged" else "misses"
     if s == "converged":
         return "reached"
     return "unreachable" if state.status == "unreachable" else "iterating"

@@ -76,6 +76,7 @@ def solve(state, options: SolverOptions) -> BodyResult:
     if state.motion is not None:
         es.carry = (state.shown_frame, res.pose - state.motion.pose(state.shown_frame))
     es.results = res.effectors
+    es.notices = res.notices
     es.goals = goals
     if not state.history:
         es.trace = []

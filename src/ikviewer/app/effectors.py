@@ -133,6 +133,9 @@ class EffectorSet:
         #: the goals [(position (3,), rotation (3, 3))] it used
         self.results = None
         self.goals = None
+        #: the last solve's sentences for the user (``BodyResult.notices``: pins that
+        #: miss and by how much, and with the root fixed that freeing it may help)
+        self.notices: tuple[str, ...] = ()
         #: (frame, (D,) solved pose - that frame's pose): where playback's next frame
         #: starts from (None after an edit)
         self.carry = None

@@ -15,13 +15,14 @@ from ...core.body import ROOT_MODES
 from .. import effector_edits as E
 from ..effector_scene import ball_state
 from ..effectors import POSTURE_LABELS, POSTURES
-from ..widgets import plot_axes, tip
+from ..widgets import fit_line, plot_axes, tip
 
 STATE_TEXT = {
     "pinned": (0.45, 0.65, 1.0, 1.0),
     "reached": (0.35, 0.9, 0.45, 1.0),
     "unreachable": (1.0, 0.45, 0.35, 1.0),
     "iterating": (1.0, 0.85, 0.3, 1.0),
+    "misses": (1.0, 0.45, 0.35, 1.0),
 }
 ROOT_HELP = "the root holds still, may rotate, or may rotate and translate (as solve --root)"
 
@@ -116,12 +117,26 @@ def effector_table(app) -> None:
         imgui.table_next_column()
         look = ball_state(st, i)
         imgui.text_colored(STATE_TEXT[look], look)
+        tip(
+            "pinned / reached: within the solver's epsilon of its goal (by FK); misses: a\n"
+            "pin that does not hold, by the error beside it; iterating: still on the way"
+        )
         imgui.table_next_column()
         if imgui.small_button("x"):
             E.remove(st, i)
         tip("remove this effector (Delete removes the selected one)")
         imgui.pop_id()
     imgui.end_table()
+    _notice_line(es.notices if res else ())
+
+
+def _notice_line(notices) -> None:
+    """The solve's notices (pins that miss; with the root fixed, to free it): the last
+    one on a line that is always there (nothing below moves), all of them as its tooltip."""
+    room = imgui.get_content_region_avail().x
+    imgui.text_colored(STATE_TEXT["misses"], fit_line(notices[-1], room) if notices else " ")
+    if notices:
+        tip("\n".join(notices))
 
 
 def _goal_boxes(st, i: int, e) -> None:
