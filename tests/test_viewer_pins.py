@@ -69,3 +69,56 @@ def test_pins_that_cannot_hold_with_the_root_fixed_say_they_miss(tight_app):
         assert look == ("pinned" if err <= eps else "misses"), out["rows"]
     assert any(look == "misses" for look, _ in out["rows"]), out["rows"]
     assert any("free the root" in n for n in out["notices"]), out["notices"]
+
+
+def test_freeing_the_root_mid_clip_leaves_no_knot_and_no_wound_angles(tight_app):
+    """Pins held with the root fixed while the take walks away, then the root freed at
+    a later frame: the pose the window settles on is what a free-root solve from that
+    frame's own pose gives, whatever the fixed root did before (its legs stretched toward
+    the unreachable pins stayed in the pose: 59 degrees away from that solve at frame
+    236), and no rotation is wound."""
+    from ikviewer.app import effector_edits as E
+    from ikviewer.core.body import solve_body
+    from ikviewer.core.rotations import free_turning
+
+    def test(app, ctx, out):
+        st = app.state
+        ctx.yield_(3)
+        apply_preset(st, "pin both feet")
+        E.set_root(st, "fixed")
+        for f in range(0, 240, 4):  # the walker walks away from the planted feet
+            st.show_frame(f)
+            ctx.yield_()
+        E.set_root(st, "free")
+        for _ in range(300):
+            ctx.yield_()
+            if st.status == "converged":
+                break
+        out["status"], out["frame"], out["pose"] = st.status, st.shown_frame, st.pose.copy()
+        es = st.effectors
+        out["effectors"] = [e.core(p, r) for e, (p, r) in zip(es.items, es.goals, strict=True)]
+        out["options"] = st.options
+
+    out = run(tight_app, test)
+    st = tight_app.state
+    sk, frame_pose = st.skeleton, st.motion.pose(out["frame"])
+    fresh = solve_body(sk, frame_pose, out["effectors"], root="free", options=out["options"])
+
+    assert out["status"] == "converged"
+    assert np.degrees(np.abs(out["pose"] - fresh.pose)[sk.rotation_mask]).max() < 1.0
+    turning = free_turning(sk)
+    assert np.all(np.abs(out["pose"] - frame_pose)[turning] <= np.pi)
+
+
+def test_unwound_angles_are_the_same_rotations_within_half_a_turn_of_the_reference(data_file):
+    from ikviewer import load_skeleton
+    from ikviewer.core.rotations import free_turning, unwound
+
+    sk = load_skeleton(data_file("01.asf"))
+    ref = sk.rest_pose()
+    q = ref.copy()
+    q[3:6] = np.radians([-2586.0, 2466.0, 30.0])  # as a pose saved after a knot was
+    u = unwound(q, ref, free_turning(sk))
+    assert np.all(np.abs(u - ref)[free_turning(sk)] <= np.pi)
+    a, b = forward_kinematics(sk, q), forward_kinematics(sk, u)
+    assert np.allclose(a.ends, b.ends, atol=1e-9)

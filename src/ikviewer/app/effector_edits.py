@@ -30,6 +30,18 @@ def _done(state) -> None:
     state.touch()
 
 
+def set_root(state, root: str) -> None:
+    """The root's mode (``core.body.ROOT_MODES``), one undo step. With a motion, the
+    solve starts again from the frame's own pose, without the correction carried from
+    the frames before: one made with the other mode (legs stretched toward pins the
+    fixed hips kept out of reach) stayed in the pose as a knot."""
+    _edit(state)
+    state.effectors.set_root(root)
+    if state.motion is not None:
+        state.show_frame(state.shown_frame)
+    _done(state)
+
+
 def add_bone(state, bone: int, kind: str = "goal") -> int:
     """An effector on ``bone`` with its goals where the bone is now (a pin holds it
     there); an effector already on the bone is selected (and made ``kind``). Undoable."""

@@ -16,6 +16,7 @@ from ..core.clip.bake import BakeEffector, bake_effectors, posture_pull
 from ..core.effectors import BodyResult
 from ..core.fk import FKResult, forward_kinematics
 from ..core.options import SolverOptions
+from ..core.rotations import free_turning, unwound
 from ..core.skeleton import Motion, Skeleton
 from .effector_scene import ball_centres
 from .effectors import EffectorSet, EffectorSpec, rot_matrix
@@ -73,6 +74,7 @@ def solve(state, options: SolverOptions) -> BodyResult:
     pose, options = _start(state, options)
     posture = posture_of(es, state.skeleton, pose, _reference(state))
     res = solve_body(state.skeleton, pose, effs, root=es.root, options=options, posture=posture)
+    res.pose = unwound(res.pose, pose, free_turning(state.skeleton))  # never winds
     if state.motion is not None:
         es.carry = (state.shown_frame, res.pose - state.motion.pose(state.shown_frame))
     es.results = res.effectors

@@ -289,3 +289,20 @@ def vector_turn(src, dst) -> np.ndarray:
         u /= np.linalg.norm(u)
         return 2.0 * np.outer(u, u) - np.eye(3)
     return from_axis_angle(c / s, np.arctan2(s, float(np.dot(a, b))))
+
+
+def unwound(angles, reference, mask) -> np.ndarray:
+    """``angles`` (..., D) radians with each dof where ``mask`` (D,) bool is set moved by
+    whole turns to within pi of ``reference``'s (..., D): the same rotations (an Euler
+    angle is periodic in 2 pi), so a pose solved from ``reference`` never winds."""
+    a = np.array(angles, dtype=np.float64)
+    turns = np.round((a - np.asarray(reference, dtype=np.float64)) / (2.0 * np.pi))
+    a[..., mask] -= 2.0 * np.pi * turns[..., mask]
+    return a
+
+
+def free_turning(skeleton) -> np.ndarray:
+    """(D,) bool: the rotation dofs whose limits span a whole turn or more (the root's,
+    and any without limits): the only ones a solve can wind (:func:`unwound`)."""
+    lo, hi = skeleton.limits[:, 0], skeleton.limits[:, 1]
+    return np.asarray(skeleton.rotation_mask) & ~(hi - lo < 2.0 * np.pi)

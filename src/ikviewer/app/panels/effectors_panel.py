@@ -204,9 +204,7 @@ def solve_row(app) -> None:
     changed, k = imgui.combo("root", ROOT_MODES.index(es.root), list(ROOT_MODES))
     tip(ROOT_HELP)
     if changed:
-        st.checkpoint()
-        es.set_root(ROOT_MODES[k])
-        st.touch()
+        E.set_root(st, ROOT_MODES[k])
     changed, k = imgui.combo(
         "posture", POSTURES.index(es.posture), [POSTURE_LABELS[p] for p in POSTURES]
     )

@@ -19,6 +19,7 @@ from ..effectors import Effector
 from ..fk import FKResult, forward_kinematics
 from ..ik import IKSolver
 from ..options import SolverOptions
+from ..rotations import free_turning, unwound
 from ..skeleton import Skeleton
 
 #: ``progress(fraction)`` is called every this many frames
@@ -95,8 +96,8 @@ def bake_effectors(
         ref = None if posture == "off" else rest if posture == "rest" else q
         pull = posture_pull(start, ref, posture_weight)
         res = solve_body(skeleton, start, effs, root=root, options=options, posture=pull)
-        out[f] = res.pose
-        carry = res.pose - q
+        out[f] = unwound(res.pose, start, free_turning(skeleton))  # never winds
+        carry = out[f] - q
     return out
 
 
