@@ -25,10 +25,12 @@ def action_table(app) -> dict[str, Action]:
             dismiss_banner(st())
 
     from .effector_input import effector_actions
+    from .retarget_menu import retarget_actions
 
     return {
         **clip_actions(app),
         **effector_actions(app),
+        **retarget_actions(app),
         "frame": (app.frame_camera, always),
         "reset_view": (app.reset_view, always),
         "play": (lambda: st().clock.toggle(), has_motion),

@@ -147,10 +147,12 @@ def render_image(
     end=None,
     target=None,
     size: tuple[int, int] = (1280, 720),
+    beside=None,
 ):
     """Render one frame offscreen (EGL, no window) after solving IK toward ``target``
     when given (``"default"``: where the viewer puts the ball at start); returns
-    ((H, W, 3) uint8 image, AppState)."""
+    ((H, W, 3) uint8 image, AppState). ``beside``: (target skeleton, its motion) drawn
+    beside, as File > Retarget onto... shows a retarget's target."""
     import numpy as np
 
     from ..core.camera import OrbitCamera
@@ -183,6 +185,10 @@ def render_image(
         if state.result is None:
             raise IkViewerError(state.error or "IK failed")
     view = ViewState(show_target=show_target, show_chain=bool(show_target or start or end))
+    if beside is not None:
+        from .retarget_state import beside_scene
+
+        view.partner = beside_scene(state, *beside, frame)
     scene = scene_for(state, view)  # the look the viewer gives the same state
     cam = OrbitCamera()
     cam.frame(scene.points(), aspect=size[0] / size[1])
@@ -209,6 +215,7 @@ def cmd_render(args) -> int:
         end=args.end,
         target="default" if args.ball and args.target is None else args.target,
         size=size,
+        beside=args.beside,
     )
     save_png(img, args.out)
     msg = f"wrote {args.out} ({size[0]}x{size[1]})"
@@ -286,6 +293,13 @@ def _add_render_parser(sub) -> None:
         help="show the target ball where the viewer puts it at start, solved (as --target)",
     )
     sp.add_argument("--out", metavar="FILE.png", help="PNG file to write (one frame)")
+    sp.add_argument(
+        "--beside",
+        nargs=2,
+        metavar=("TARGET", "MOTION"),
+        help="draw a second character beside (a retarget's target skeleton or robot and its "
+        "motion), as the viewer's File > Retarget onto... does",
+    )
     sp.add_argument(
         "--video",
         metavar="OUT.mp4",

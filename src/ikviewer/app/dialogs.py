@@ -34,6 +34,18 @@ DIALOGS: dict[str, DialogSpec] = {
     "export_video": DialogSpec(
         "Export video", True, (("MP4 video", (".mp4",)), ("GIF animation", (".gif",)))
     ),
+    # the retarget's (retarget_menu.py)
+    "retarget_to": DialogSpec(
+        "Retarget onto a skeleton or robot",
+        False,
+        (("Skeletons and robots", (".asf", ".bvh", ".xml", ".mjcf", ".urdf")),),
+    ),
+    "save_retarget": DialogSpec(
+        "Save the retargeted motion",
+        True,
+        (*_MOTION_KINDS, ("Robot qpos NPZ", (".npz",)), ("Robot qpos CSV", (".csv",))),
+    ),
+    "save_map": DialogSpec("Save the bone map", True, (("Bone map JSON", (".json",)),)),
 }
 
 

@@ -8,8 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import document
+from . import document, retarget_menu
 from .dialogs import DIALOGS, FileDialogs, with_suffix
+from .retarget_menu import RETARGET_DIALOGS
 from .state import describe_exception
 
 
@@ -84,6 +85,8 @@ class FileActions:
             self.app.clip.save(st, path)
         elif action == "screenshot":
             self.save_view_png(path)
+        elif action in RETARGET_DIALOGS:
+            retarget_menu.chosen(self.app, action, path)
         elif action == "export_video":
             from .video_export import start_window_export
 

@@ -178,7 +178,9 @@ class ViewInput:
     def _press(self, mx: float, my: float, on_ball: bool, bone: int | None) -> None:
         io = imgui.get_io()
         st, view = self.app.state, self.app.view
-        if imgui.is_mouse_clicked(0):
+        if imgui.is_mouse_clicked(0) and self.app.retarget.click(self.app, mx, my, bone):
+            pass  # a pick of the retarget's bone map (retarget_session.py)
+        elif imgui.is_mouse_clicked(0):
             role = "start" if io.key_ctrl else "end" if io.key_alt else st.pick_mode
             role = "effector" if io.key_shift and not on_ball else role
             if on_ball and not (io.key_ctrl or io.key_alt):

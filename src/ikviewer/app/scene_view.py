@@ -44,12 +44,15 @@ def scene_style(state: AppState) -> dict:
     }
 
 
-def framing_points(state: AppState) -> np.ndarray:
-    """(N, 3) points to frame the camera on: the pose's joints, the ball and the corners
-    of the space the motion covers."""
+def framing_points(state: AppState, view: ViewState | None = None) -> np.ndarray:
+    """(N, 3) points to frame the camera on: the pose's joints, the ball, the corners
+    of the space the motion covers (and the view's second character)."""
     fk = state.fk
     lo, hi = state.extent
-    return np.concatenate([fk.starts, fk.ends, state.target[None], lo[None], hi[None]])
+    pts = [fk.starts, fk.ends, state.target[None], lo[None], hi[None]]
+    if view is not None and view.partner is not None:
+        pts.append(view.partner.points())
+    return np.concatenate(pts)
 
 
 def scene_for(state: AppState, view: ViewState | None = None) -> Scene:
@@ -71,6 +74,7 @@ def scene_for(state: AppState, view: ViewState | None = None) -> Scene:
         markers=effector_scene.markers(state, bone_radius(state)) if state.effectors else None,
         ghost=view.ghost,
         meshes=robot_meshes(state.skeleton, fk),
+        partner=view.partner,
         **scene_style(state),
     )
 
@@ -104,4 +108,11 @@ def scene_key(state: AppState, view: ViewState, size: tuple[int, int]) -> tuple:
         view.drag is not None and view.drag.kind,
         effector_scene.scene_key(state),
         None if view.ghost is None else view.ghost[1].tobytes(),
+        None if view.partner is None else partner_key(view.partner),
     )
+
+
+def partner_key(partner: Scene) -> tuple:
+    """What the picture of a second character depends on (its bones and highlight)."""
+    return (partner.starts.tobytes(), partner.ends.tobytes(), partner.hovered,
+            partner.chain_mask.tobytes())  # fmt: skip

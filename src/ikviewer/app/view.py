@@ -50,6 +50,9 @@ class ViewState:
     show_chain: bool = True
     #: (starts, ends) (B, 3) of a second, ghost skeleton (the clip edit's source), or None
     ghost: tuple | None = None
+    #: the second character (a ``render.scene.Scene``: a retarget's target beside the
+    #: source, app/retarget_state.py), or None
+    partner: object | None = None
 
     @property
     def ball_dragged(self) -> bool:

@@ -26,6 +26,7 @@ from .clip_edit import ClipEditor
 from .files import FileActions, save_window_png
 from .layout import frame_in_rect, free_rect, home_in_rect, initial_panel_width
 from .presenter import OUT_OF_SIGHT, Tiers, nothing_moves
+from .retarget_session import RetargetSession
 from .runner import release_current_egl_context, runner_params
 from .scene_view import framing_points
 from .settings import Settings
@@ -97,6 +98,7 @@ class ViewerApp:
         self.files = FileActions(self)
         self.clip = ClipEditor()  # the clip edit of the open motion (clip_edit.py)
         self.clip.register_undo(state)  # timeline edits are undo steps too
+        self.retarget = RetargetSession(state)  # File > Retarget onto... (its map: undo too)
         self.dialogs = self.files.dialogs
         self.actions = action_table(self)
 
@@ -263,7 +265,7 @@ class ViewerApp:
     def _frame_work(self, dt: float) -> None:
         """The order of work in one frame."""
         from .input import handle_keys
-        from .panels import about, ik_panel, menus, overlays, playback
+        from .panels import about, ik_panel, menus, overlays, playback, retarget_panel
 
         self._follow_generation()
         self.files.run_pending()
@@ -274,6 +276,7 @@ class ViewerApp:
         self.clip.update(self.state, self.view)
         self._follow_generation()
         menus.menu_bar(self)
+        retarget_panel.retarget_window(self)  # (sets the view's second character)
         live = self.presenter.panels_live
         w, _ = self.view_size
 
@@ -312,10 +315,10 @@ class ViewerApp:
         return free_rect(self.view_size, self.panel_width, self.playback_height)
 
     def frame_camera(self) -> None:
-        """Frame the skeleton, the ball and the motion's space in the free part."""
-        self._home_centre = frame_in_rect(
-            self.view.camera, framing_points(self.state), self.view_size, self.free_rect()
-        )
+        """Frame the skeleton, the ball, the motion's space (a retarget's target) in the
+        free part."""
+        pts = framing_points(self.state, self.view)
+        self._home_centre = frame_in_rect(self.view.camera, pts, self.view_size, self.free_rect())
 
     def reset_view(self) -> None:
         """The default 3/4 view of the last framing, centred in the free part."""

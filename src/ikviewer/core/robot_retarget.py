@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -35,6 +36,7 @@ from .fk import forward_kinematics
 from .lexer import read_bytes
 from .options import SolverOptions
 from .retarget.bonemap import MAX_MAP_BYTES
+from .retarget.ikpass import frames_with_progress
 from .robot import Robot
 from .skeleton import Motion, Skeleton
 
@@ -162,6 +164,15 @@ def _facing(tasks, s_start, r_origin) -> np.ndarray:
     ang = np.arctan2(ls[0], ls[2]) - np.arctan2(lr[0], lr[2])
     c, s = np.cos(ang), np.sin(ang)
     return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
+
+
+def facing_turn(source: Skeleton, robot: Robot, bone_map: dict[str, str]) -> np.ndarray:
+    """(3, 3) the turn about the vertical that :func:`retarget_to_robot` gives the source
+    to face the robot's way (its goals are the source's positions turned by it)."""
+    tasks = _tasks(source, robot, bone_map)
+    rest_s = forward_kinematics(source, source.rest_pose())
+    fk_r = forward_kinematics(robot.skeleton, robot.skeleton.rest_pose())
+    return _facing(tasks, rest_s.starts, robot.body_frames(fk_r.rotations, fk_r.starts)[1])
 
 
 def _chain(tasks, names, points_s, points_r) -> float:
@@ -367,9 +378,11 @@ def retarget_to_robot(
     robot: Robot,
     bone_map: dict[str, str] | None = None,
     options: RobotRetargetOptions | None = None,
+    progress: Callable[[float], object] | None = None,
 ) -> RobotRetargetResult:
     """The take put onto ``robot`` (see the module's docstring); ``bone_map`` {source
-    bone: robot body} (default: the preset that fits)."""
+    bone: robot body} (default: the preset that fits); ``progress(fraction)`` as the frames
+    are solved (it may raise to stop: the viewer's Cancel)."""
     t0 = time.perf_counter()
     o = options or RobotRetargetOptions()
     src = source_skeleton
@@ -395,7 +408,7 @@ def retarget_to_robot(
     q[:3] = g.pos["pelvis"][0] - sk.root_position
     jd = robot.joint_dof
     plan = _task_plan(g)
-    for f in range(g.n):
+    for f in frames_with_progress(g.n, progress):
         effs = _frame_effectors(g, plan, f)
         res = solver.solve(
             q,

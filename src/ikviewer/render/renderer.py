@@ -27,6 +27,13 @@ _GROUND = (0.09, 0.085, 0.08)
 _KEY = (0.95, 0.93, 0.88)
 
 
+def _thin_in_meshes(scene: Scene) -> Scene:
+    """A robot's scene with its bones thin inside its meshes (else the scene itself)."""
+    if scene.meshes is None:
+        return scene
+    return replace(scene, bone_radius=0.3 * scene.radius(), partner=None)
+
+
 def _mat(m: np.ndarray) -> bytes:
     """(4, 4) numpy matrix to the column-major float32 bytes GLSL expects."""
     return np.ascontiguousarray(m.T, dtype=np.float32).tobytes()
@@ -68,7 +75,8 @@ class SceneRenderer:
         self._line_vao = ctx.vertex_array(
             prog["line"], [(self._line_vbo, "3f 1f", "in_pos", "in_along")]
         )
-        self._meshes = None  # a robot's meshes (robot_meshes.RobotMeshes), made when drawn
+        #: robots' meshes (robot_meshes.RobotMeshes) by id of the robot, made when drawn
+        self._meshes: dict = {}
 
     def _grow(self, rows: int) -> None:
         if self._inst is not None:
@@ -94,10 +102,9 @@ class SceneRenderer:
         last = self._last_rows
         if last is not None and last[0] is scene:
             return last[1]  # the same scene object again (drawn and measured in a frame)
-        shown = scene
-        if scene.meshes is not None:  # a robot's meshes: its bones thin inside them
-            shown = replace(scene, bone_radius=0.3 * scene.radius())
-        rows = instance_rows(shown)
+        rows = instance_rows(_thin_in_meshes(scene))
+        if scene.partner is not None:  # the second character's rows after the first's
+            rows = np.concatenate([rows, instance_rows(_thin_in_meshes(scene.partner))])
         self._last_rows = (scene, rows)
         return rows
 
@@ -152,8 +159,9 @@ class SceneRenderer:
             self.backdrop.draw(pal, grid, camera, h, vp_bytes)
 
         self._draw_shapes(scene, camera, vp_bytes)
-        if scene.meshes is not None:
-            self._draw_meshes(scene.meshes, camera, vp_bytes)
+        for part in (scene, scene.partner):
+            if part is not None and part.meshes is not None:
+                self._draw_meshes(part.meshes, camera, vp_bytes)
         self._draw_overlays(scene, camera, vp_bytes)
 
     def _draw_shapes(self, scene: Scene, camera: OrbitCamera, vp_bytes: bytes) -> None:
@@ -184,15 +192,16 @@ class SceneRenderer:
         """A robot's meshes (one draw call; the GL buffers made once per robot)."""
         from .robot_meshes import RobotMeshes
 
-        if self._meshes is None or self._meshes.robot is not pose.robot:
-            if self._meshes is not None:
-                self._meshes.release()
-            self._meshes = RobotMeshes(self.ctx, pose.robot)
+        meshes = self._meshes.get(id(pose.robot))
+        if meshes is None or meshes.robot is not pose.robot:
+            if len(self._meshes) >= 2:  # two robots in a scene at most: the oldest goes
+                self._meshes.pop(next(iter(self._meshes))).release()
+            meshes = self._meshes[id(pose.robot)] = RobotMeshes(self.ctx, pose.robot)
         right, up, fwd = camera.basis()
         light = _KEY_CAM[0] * right + _KEY_CAM[1] * up - _KEY_CAM[2] * fwd
         lights = {"u_light_dir": tuple(float(v) for v in light), "u_sky": _SKY}
         lights.update(u_ground=_GROUND, u_key=_KEY)
-        self._meshes.draw(pose, vp_bytes, camera.eye, lights)
+        meshes.draw(pose, vp_bytes, camera.eye, lights)
 
     def _draw_overlays(self, scene: Scene, camera: OrbitCamera, vp_bytes: bytes) -> None:
         """The blended link line and effector ring (no depth writes)."""
@@ -240,8 +249,9 @@ class SceneRenderer:
     def release(self) -> None:
         """Free the GL objects (the context itself is not touched)."""
         self.backdrop.release()
-        if self._meshes is not None:
-            self._meshes.release()
+        for meshes in self._meshes.values():
+            meshes.release()
+        self._meshes.clear()
         for vao in (self._shape_vao, self._ring_vao, self._line_vao):
             vao.release()
         for obj in (self._inst, self._cube_vbo, self._cube_ibo, self._quad_vbo, self._line_vbo):

@@ -150,7 +150,7 @@ class RobotMeshes:
             return
         n = pose.rotations.shape[0]
         frames = np.zeros((n, 3, 4), dtype=np.float32)
-        frames[:, :, :3] = pose.rotations
+        frames[:, :, :3] = pose.rotations * pose.scale
         frames[:, :, 3] = pose.origins
         self._frames.write(frames.tobytes())
         p = self.program

@@ -12,11 +12,13 @@ from ..core.robot import Robot
 @dataclass
 class RobotPose:
     """What :class:`RobotMeshes` draws: the robot and its bodies' world frames
-    ``rotations`` (N, 3, 3) and ``origins`` (N, 3), in the scene's (y-up) world."""
+    ``rotations`` (N, 3, 3) and ``origins`` (N, 3), in the scene's (y-up) world; the
+    meshes drawn ``scale`` times their size (a robot shown at another's size)."""
 
     robot: Robot
     rotations: np.ndarray
     origins: np.ndarray
+    scale: float = 1.0
 
 
 def robot_pose(robot: Robot, fk) -> RobotPose:

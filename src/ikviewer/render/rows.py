@@ -127,7 +127,9 @@ def content_items(scene: Scene, rows: np.ndarray) -> np.ndarray:
     the spheres of radius ``r`` (file units) around ``a`` and ``b``; ``look`` holds
     what else decides its pixels (colour). Items are the bones, joints and target
     (the instance rows), the effector ring, the link line and the contact shadow
-    (two rows, opposite corners of its ground quad, ``r`` 0). Two scenes with the
+    (two rows, opposite corners of its ground quad, ``r`` 0), and a robot's bodies (a
+    sphere of :data:`MESH_REACH` x its size around each body's origin; ``look``: part of
+    its rotation). The partner's rows come with the instance rows. Two scenes with the
     same ``SceneRenderer.layout_key`` differ in their pictures only where rows differ."""
     rows = rows.astype(np.float64)
     out = [
@@ -143,6 +145,9 @@ def content_items(scene: Scene, rows: np.ndarray) -> np.ndarray:
         out.append(np.array([[*e, *e, r * EFFECTOR_SCALE, *pal["effector"], 1.0]]))
         if scene.target is not None:
             out.append(np.array([[*e, *scene.target, 0.0, *pal["link"], 2.0]]))
+    for part in (scene, scene.partner):
+        if part is not None and part.meshes is not None:
+            out.append(_mesh_items(part))
     if scene.show_grid:
         # the shadow fades to nothing at the circle inscribed in its quad (1.6 x its
         # radius): eight points on a slightly larger circle bound it
@@ -154,6 +159,19 @@ def content_items(scene: Scene, rows: np.ndarray) -> np.ndarray:
         look[:, 3] = 3.0
         out.append(np.concatenate([ring[:4], ring[4:], np.zeros((4, 1)), look], axis=1))
     return np.concatenate(out)
+
+
+#: how far a robot's meshes reach from a body's origin, in the robot's sizes
+MESH_REACH = 0.2
+
+
+def _mesh_items(scene: Scene) -> np.ndarray:
+    """Content items of a robot's meshes (see :func:`content_items`)."""
+    pose = scene.meshes
+    o = np.asarray(pose.origins, dtype=np.float64).reshape(-1, 3)
+    rot = np.asarray(pose.rotations, dtype=np.float64).reshape(-1, 9)
+    r = np.full((o.shape[0], 1), MESH_REACH * scene.size())
+    return np.concatenate([o, o, r, rot[:, [0, 4, 8, 1]]], axis=1)
 
 
 def _colours(pal: dict, prio: np.ndarray, jp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

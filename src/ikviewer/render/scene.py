@@ -62,6 +62,9 @@ class Scene:
     - ``meshes``: a robot's bodies to draw with their meshes (a
       :class:`~ikviewer.render.robot_pose.RobotPose`), or None; the bones are then drawn
       thin inside them
+    - ``partner``: a second character drawn in the same pass (a :class:`Scene` of its
+      own: its bones, joints, meshes and colours; its grid, shadow and ground fields are
+      not used), e.g. the target of a retarget beside the source; None: none
     """
 
     starts: np.ndarray
@@ -80,6 +83,7 @@ class Scene:
     markers: np.ndarray | None = None
     ghost: tuple | None = None
     meshes: object | None = None
+    partner: Scene | None = None
     _palette: dict = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -116,6 +120,8 @@ class Scene:
             if gs.shape != ge.shape:
                 raise InputError(f"ghost ends shape {ge.shape} != starts shape {gs.shape}")
             self.ghost = (gs, ge)
+        if self.partner is not None and not isinstance(self.partner, Scene):
+            raise InputError(f"partner must be a Scene, got {type(self.partner).__name__}")
         pal = dict(DEFAULT_COLORS)
         for k, v in (self.colors or {}).items():
             if k not in DEFAULT_COLORS:
@@ -156,10 +162,13 @@ class Scene:
         return self._palette
 
     def points(self) -> np.ndarray:
-        """(2B (+1), 3) all bone end points (and the target), e.g. for framing."""
+        """(2B (+1) (+ the partner's), 3) all bone end points (and the target, and the
+        partner's points), e.g. for framing."""
         pts = [self.starts, self.ends]
         if self.target is not None:
             pts.append(self.target[None])
+        if self.partner is not None:
+            pts.append(self.partner.points())
         return np.concatenate(pts, axis=0)
 
     def size(self) -> float:

@@ -53,6 +53,8 @@ def menu_bar(app) -> None:
 
 def file_menu(app) -> None:
     _item(app, "Open skeleton or motion...", "open")
+    _item(app, "Retarget onto...", "retarget")
+    tip("put the take onto another skeleton (ASF, BVH) or a robot (MJCF, URDF) beside it")
     if imgui.begin_menu("Recent files", bool(app.settings.recent_files)):
         for p in list(app.settings.recent_files):
             if imgui.menu_item_simple(p):

@@ -16,6 +16,7 @@ VERBS = {
     "cleanup": "Cleaning up the feet",
     "solve": "Solving the clip's constraints",
     "bake": "Baking and saving",
+    "retarget": "Retargeting onto",
 }
 _FIXED = (
     imgui.WindowFlags_.no_title_bar

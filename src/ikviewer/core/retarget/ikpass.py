@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -45,6 +46,17 @@ STEP_FACTOR = 1.2
 STEP_MARGIN = math.radians(0.5)
 #: the margin for translation dofs, in target heights
 STEP_MARGIN_LENGTH = 1e-3
+#: ``progress(fraction)`` is called every this many frames
+PROGRESS_EVERY = 32
+
+
+def frames_with_progress(n: int, progress: Callable[[float], object] | None = None):
+    """``range(n)``, calling ``progress(f / n)`` every :data:`PROGRESS_EVERY` frames (it
+    may raise to stop the loop: the viewer's Cancel)."""
+    for f in range(n):
+        if progress is not None and f % PROGRESS_EVERY == 0:
+            progress(f / n)
+        yield f
 
 
 def policy_limits(sk: Skeleton, values: np.ndarray) -> np.ndarray:
@@ -107,10 +119,12 @@ def ik_pass(
     held: np.ndarray,
     weights: np.ndarray,
     options: SolverOptions | None = None,
+    progress: Callable[[float], object] | None = None,
 ) -> PassResult:
     """Solve every frame (see the module docstring). ``bones`` (E,) effector bones,
     ``goals`` (F, E, 3) their goals (pins where ``held`` (F, E) is True), ``weights`` (E,)
-    position weights of the goals (0: the effector is placed only where it is held)."""
+    position weights of the goals (0: the effector is placed only where it is held);
+    ``progress`` as in :func:`frames_with_progress`."""
     lim = policy_limits(target, transferred)
     sk = dataclasses.replace(target, limits=lim, warnings=[])
     h = max(target.height(), 1e-9)
@@ -124,7 +138,7 @@ def ik_pass(
     prev = None
     clamps = iters = 0
     pins: list = [None] * len(names)
-    for f in range(transferred.shape[0]):
+    for f in frames_with_progress(transferred.shape[0], progress):
         start = transferred[f] if prev is None else prev + (transferred[f] - transferred[f - 1])
         start = np.clip(start, lim[:, 0], lim[:, 1])
         effs = []

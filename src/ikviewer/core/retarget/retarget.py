@@ -18,6 +18,7 @@ values unchanged (nothing to adapt; ``ikviewer edit --cleanup-feet`` cleans its 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -111,11 +112,13 @@ def retarget(
     target_skeleton: Skeleton,
     bone_map: dict[str, str] | None = None,
     options: RetargetOptions | None = None,
+    progress: Callable[[float], object] | None = None,
 ) -> RetargetResult:
     """The take ``source_motion`` (a :class:`Motion` or (F, Ds) values) of
     ``source_skeleton`` put onto ``target_skeleton``; ``bone_map`` {source bone: target
-    bone} (default :func:`~.bonemap.auto_map`). Raises InputError for a map naming
-    missing bones or a skeleton without legs."""
+    bone} (default :func:`~.bonemap.auto_map`); ``progress(fraction)`` during the IK
+    pass (it may raise to stop the retarget: the viewer's Cancel). Raises InputError for a
+    map naming missing bones or a skeleton without legs."""
     clock = _Clock()
     o = options or RetargetOptions()
     src, tgt = source_skeleton, target_skeleton
@@ -150,7 +153,7 @@ def retarget(
         clock.lap("transfer")
         if o.ik:
             goals = _goals(src, tgt, fk_s, fk_t, ls, lt, mapping, contacts_t, scale, rate, o)
-            out, clamps, goal_err, fk_t = _ik(tgt, out, goals, o)
+            out, clamps, goal_err, fk_t = _ik(tgt, out, goals, o, progress)
             clock.lap("ik")
         after = contact_slide(fk_t.ends, tgt, contacts_t)
     report = _report(tgt, out, mapping, contacts_t, before, after, goal_err, clamps)
@@ -160,11 +163,11 @@ def retarget(
     return res
 
 
-def _ik(tgt: Skeleton, out: np.ndarray, goals, o: RetargetOptions):
+def _ik(tgt: Skeleton, out: np.ndarray, goals, o: RetargetOptions, progress=None):
     """The IK pass on the transferred values ``out``: (values, limit clamps, the placed
     effectors' distances to their goals, FK of the result)."""
     bones, goals, held, weights = goals
-    res = ik_pass(tgt, out, bones, goals, held, weights)
+    res = ik_pass(tgt, out, bones, goals, held, weights, progress=progress)
     if o.in_place:  # the hips stay where the transfer holds them horizontally
         xz = [d for d in range(*tgt.dof_slice(0).indices(tgt.n_dofs)) if tgt.dof_kind[d] in (3, 5)]
         res.values[:, xz] = out[:, xz]
