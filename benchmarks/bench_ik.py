@@ -25,6 +25,7 @@ import tempfile
 import time
 from dataclasses import dataclass, field
 
+import numba  # noqa: F401 (loaded first: a kept solver runs compiled from its first call)
 import numpy as np
 from _common import REPO, data_dir, fmt, machine, optional, pct, table
 
@@ -448,6 +449,7 @@ def overhead_rows(case: Case, n: int) -> list:
 _COLD = r"""
 import json, sys, time
 t0 = time.perf_counter()
+import numba  # a session's solves run compiled (a one-shot's first ones are interpreted)
 import numpy as np
 import ikviewer
 t1 = time.perf_counter()

@@ -8,6 +8,7 @@ Formulas (``docs/conventions.md``): the root has ``G = M_root @ O`` and start = 
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,11 +34,14 @@ class FKResult:
 def kernel_data(skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The skeleton packed for the compiled kernels, cached on the skeleton."""
     if skeleton._kernel_data is None:
-        from ._kernels import pack_skeleton
-        from .warmup import announce_if_cold
+        from ._interpreted import kernels
 
-        announce_if_cold()
-        skeleton._kernel_data = pack_skeleton(skeleton)
+        if "numba" in sys.modules:
+            from .warmup import announce_if_cold
+
+            announce_if_cold()
+        # plain Python: a process without numba yet packs without importing it
+        skeleton._kernel_data = kernels("_kernels").pack_skeleton(skeleton)
     return skeleton._kernel_data
 
 
@@ -84,6 +88,9 @@ _entries: dict[tuple[bool, bool], object] = {}
 def _fk_frames():
     """The compiled FK of frames (numba is loaded at the first FK, not at import)."""
     from ._kernels import fk_frames
+    from .warmup import announce_if_cold
+
+    announce_if_cold()
 
     return fk_frames
 

@@ -25,33 +25,22 @@ import weakref
 import numpy as np
 
 from ..errors import InputError
-from ._ik_kernel import (
-    MAX_COORDINATE,
-    METHOD_DLS,
-    METHOD_DLS_ADAPTIVE,
-    METHOD_PINV,
-    P_CUTOFF,
-    P_DAMP,
-    P_EPS,
-    P_HEIGHT,
-    P_LIMITS,
-    P_MAXANG,
-    P_MAXIT,
-    P_METHOD,
-    P_REACH,
-    P_SIGMA0,
-    P_STEP,
-    P_TOP,
-    STATUS_CONVERGED,
-    STATUS_MAX_ITERATIONS,
-    STATUS_UNREACHABLE,
-    ik_solve_packed,
-    pack_chain,
-)
+from ._interpreted import interpreted, interpreted_call, kernels
 from .fk import kernel_data
 from .options import SolverOptions
 from .skeleton import Skeleton
 from .solver_constants import HISTORY_CHUNK, NATURAL_TRUNK_WEIGHT, SIGMA0
+
+# the constants and the packing are plain Python: taken from the interpreted copy while
+# numba is not loaded (the compiled module is the same source)
+_K = kernels("_ik_kernel")
+MAX_COORDINATE, pack_chain = _K.MAX_COORDINATE, _K.pack_chain
+METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = _K.METHOD_PINV, _K.METHOD_DLS, _K.METHOD_DLS_ADAPTIVE
+STATUS_CONVERGED, STATUS_UNREACHABLE = _K.STATUS_CONVERGED, _K.STATUS_UNREACHABLE
+STATUS_MAX_ITERATIONS = _K.STATUS_MAX_ITERATIONS
+P_STEP, P_EPS, P_DAMP, P_CUTOFF = _K.P_STEP, _K.P_EPS, _K.P_DAMP, _K.P_CUTOFF
+P_METHOD, P_MAXIT, P_LIMITS, P_SIGMA0 = _K.P_METHOD, _K.P_MAXIT, _K.P_LIMITS, _K.P_SIGMA0
+P_HEIGHT, P_TOP, P_REACH, P_MAXANG = _K.P_HEIGHT, _K.P_TOP, _K.P_REACH, _K.P_MAXANG
 
 METHODS = {"pinv": METHOD_PINV, "dls": METHOD_DLS, "dls-adaptive": METHOD_DLS_ADAPTIVE}
 DEFAULT_OPTIONS = SolverOptions()
@@ -281,6 +270,13 @@ class IKSolver:
         args = (q, t, self._iw, self._fw, out)
         if self._entry is not None:
             return self._entry(*args)
+        if interpreted_call():
+            # a process's first solves, before numba is loaded: the same kernel interpreted
+            return interpreted("_ik_kernel").ik_solve_packed(*args)
+        from ._ik_kernel import ik_solve_packed
+        from .warmup import announce_if_cold
+
+        announce_if_cold()
         res = ik_solve_packed(*args)  # compiles or loads on first use
         self._entry = _entry_point(args)
         return res
@@ -435,6 +431,8 @@ def _entry_point(args: tuple, kernel=None):
     types. Calling it skips numba's per-call type dispatch (about 1 us of a 20 us solve);
     the solver's own arrays keep their types, so it is found once per solver."""
     import numba
+
+    from ._ik_kernel import ik_solve_packed
 
     kernel = ik_solve_packed if kernel is None else kernel
     compiled = kernel.overloads.get(tuple(numba.typeof(a) for a in args))
