@@ -229,16 +229,19 @@ def bench_fk(d, quick):
                 )
         assert worst < 1e-9, f"Pinocchio FK differs from ikviewer's: {worst:.3g}"
         qlist = [np.ascontiguousarray(q) for q in qs[:nsingle]]
+        kept = ikviewer.forward_kinematics(sk, poses[0])  # out=: as Pinocchio's kept data
         # one pose per call, ikviewer and Pinocchio taking turns (thread CPU time)
         tt = interleaved(
             {
                 "ik": lambda: [ikviewer.forward_kinematics(sk, p) for p in poses],
+                "ik_out": lambda: [ikviewer.forward_kinematics(sk, p, out=kept) for p in poses],
                 "pin": lambda: [pin.forwardKinematics(model, data, q) for q in qlist],
                 "batch": lambda: ikviewer.forward_kinematics(sk, values),
             },
             repeats,
         )
         t_single, t_pin = tt["ik"][1] / len(poses), tt["pin"][1] / len(qlist)
+        t_out = tt["ik_out"][1] / len(poses)
         t_batch = tt["batch"][1] / len(values)
         rows[1] = [
             "ikviewer, whole clip in one call (per frame; CPU, interleaved)",
@@ -250,6 +253,9 @@ def bench_fk(d, quick):
         ]
         t_pinf = per_frame_loop(
             lambda q: pin.framesForwardKinematics(model, data, q), qlist, repeats
+        )
+        rows.append(
+            ["ikviewer, one pose per call into a kept result (out=; CPU)", f"{t_out * 1e6:.2f}"]
         )
         rows.append(
             [
@@ -273,6 +279,12 @@ def bench_fk(d, quick):
                 f"{t_single / t_pin:.2f}",
                 "<= 1 (issue 20; was <= 3)",
                 "met" if t_single / t_pin <= 1 else "MISSED",
+            ],
+            [
+                "single-pose FK into a kept result (out=) / Pinocchio into its kept data",
+                f"{t_out / t_pin:.2f}",
+                "<= 1",
+                "met" if t_out / t_pin <= 1 else "MISSED",
             ],
             ["bare kernel, one frame / Pinocchio", f"{t_kernel / t_pin:.2f}", "-", "-"],
             ["numpy loop / ikviewer single-pose", f"{t_np / t_single:.0f}", "-", "-"],

@@ -9,7 +9,6 @@ Formulas (``docs/conventions.md``): the root has ``G = M_root @ O`` and start = 
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -17,7 +16,6 @@ from ..errors import InputError
 from .skeleton import Skeleton
 
 
-@dataclass
 class FKResult:
     """Result of :func:`forward_kinematics`, for one pose or a batch.
 
@@ -26,9 +24,17 @@ class FKResult:
     - ``ends``: (B, 3) or (F, B, 3) float64, file length units
     """
 
-    rotations: np.ndarray
-    starts: np.ndarray
-    ends: np.ndarray
+    __slots__ = ("rotations", "starts", "ends", "_buffers")
+
+    def __init__(self, rotations: np.ndarray, starts: np.ndarray, ends: np.ndarray):
+        self.rotations = rotations
+        self.starts = starts
+        self.ends = ends
+        #: (rot (1, B, 3, 3), pos (1, B, 2, 3)) the kernel wrote, for ``out=``; else None
+        self._buffers = None
+
+    def __repr__(self) -> str:
+        return f"FKResult(rotations={self.rotations.shape}, ends={self.ends.shape})"
 
 
 def kernel_data(skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -45,12 +51,17 @@ def kernel_data(skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     return skeleton._kernel_data
 
 
-def forward_kinematics(skeleton: Skeleton, pose) -> FKResult:
+def forward_kinematics(skeleton: Skeleton, pose, out: FKResult | None = None) -> FKResult:
     """FK of one pose (D,) or of many frames (F, D) in one call (the whole clip at once).
 
     Rotations in radians, translations in file length units; returns an :class:`FKResult`
-    whose arrays have a leading frame axis exactly when ``pose`` has one.
+    whose arrays have a leading frame axis exactly when ``pose`` has one. ``out``: an
+    earlier one-pose result of this function for the same skeleton, whose arrays then
+    receive this pose's FK (no new arrays; as Pinocchio's kept ``data``) and which is
+    returned; the pose must then be one contiguous (D,) float64 array.
     """
+    if out is not None:
+        return _fk_into(skeleton, pose, out)
     ip, fp, kind = kernel_data(skeleton)
     n, b = skeleton.n_dofs, ip.shape[0]
     if (
@@ -61,13 +72,14 @@ def forward_kinematics(skeleton: Skeleton, pose) -> FKResult:
     ):
         # one contiguous float64 pose, as the viewer and the solvers pass it: no conversion;
         # the kernel entered without numba's per-call type dispatch
-        rot = np.empty((1, b, 3, 3))
-        pos = np.empty((1, b, 2, 3))
+        rot, pos = np.empty((1, b, 3, 3)), np.empty((1, b, 2, 3))
         flags = pose.flags
         entry = _entries.get((flags.writeable, flags.aligned)) or _fk_pose
         if not entry(pose.reshape(1, n), ip, fp, kind, rot, pos):
             raise InputError("pose holds NaN or infinite values")
-        return FKResult(rot[0], pos[0, :, 0], pos[0, :, 1])
+        res = FKResult(rot[0], pos[0, :, 0], pos[0, :, 1])
+        res._buffers = (skeleton, (1, n), rot, pos)
+        return res
     values = np.ascontiguousarray(skeleton.check_pose(pose))
     single = values.ndim == 1
     v2 = values.reshape(1 if single else values.shape[0], n)  # -1 is ambiguous for n = 0
@@ -82,7 +94,29 @@ def forward_kinematics(skeleton: Skeleton, pose) -> FKResult:
 
 
 _F64 = np.dtype(np.float64)
+_S8 = (8,)
 _entries: dict[tuple[bool, bool], object] = {}
+
+
+def _fk_into(skeleton: Skeleton, pose, out: FKResult) -> FKResult:
+    """``forward_kinematics(skeleton, pose, out=out)``: the kernel writes into the buffers
+    behind ``out``'s arrays (a one-pose result of ``skeleton``)."""
+    bufs = out._buffers if type(out) is FKResult else None
+    if bufs is None or bufs[0] is not skeleton:
+        raise InputError("out must be a one-pose FKResult of forward_kinematics for this skeleton")
+    _sk, shape, rot, pos = bufs
+    if not (type(pose) is np.ndarray and pose.dtype is _F64 and pose.strides == _S8):
+        raise InputError(f"out= takes one contiguous float64 pose of shape ({shape[1]},)")
+    try:
+        q = pose.reshape(shape)
+    except ValueError:
+        raise InputError(f"out= takes one pose of shape ({shape[1]},), got {pose.shape}") from None
+    ip, fp, kind = skeleton._kernel_data
+    flags = pose.flags
+    entry = _entries.get((flags.writeable, flags.aligned)) or _fk_pose
+    if not entry(q, ip, fp, kind, rot, pos):
+        raise InputError("pose holds NaN or infinite values")
+    return out
 
 
 def _fk_frames():
