@@ -39,13 +39,14 @@ def optional(module: str, what: str):
         return None
 
 
-def median_time(fn, repeats: int) -> float:
-    """Median wall time of ``fn()`` over ``repeats`` calls, seconds."""
+def median_time(fn, repeats: int, clock=time.perf_counter) -> float:
+    """Median time of ``fn()`` over ``repeats`` calls, seconds: wall time, or the time of
+    ``clock`` (e.g. ``time.process_time`` for CPU time)."""
     ts = []
     for _ in range(repeats):
-        t = time.perf_counter()
+        t = clock()
         fn()
-        ts.append(time.perf_counter() - t)
+        ts.append(clock() - t)
     return statistics.median(ts)
 
 

@@ -22,7 +22,7 @@ from ikviewer.core.solver_constants import STALL
 
 #: random problems of the bounded full-body fuzz (``IKVIEWER_FUZZ_EXAMPLES`` for a long run)
 BODY_PROBLEMS = int(os.environ.get("IKVIEWER_FUZZ_EXAMPLES", "60"))
-FRAMES = 700  # of 01_01: several steps of each foot, a few seconds of solving
+FRAMES = 2751  # all of 01_01 (its standing turn at 890-1222 is where straight legs missed)
 TIGHT = {"lfoot": "(-20.0 40.0)\n(-30.0 0.0)", "rfoot": "(-20.0 40.0)\n(0.0 30.0)"}
 TIGHT |= {"ltoes": "(-30.0 10.0)", "rtoes": "(-30.0 10.0)"}
 TIGHT |= {"ltibia": "(0.0 90.0)", "rtibia": "(0.0 90.0)"}

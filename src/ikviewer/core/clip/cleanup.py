@@ -1,9 +1,11 @@
 """Foot-skate cleanup (after Kovar, Schreiner & Gleicher 2002).
 
 Every detected contact becomes a ``pin`` constraint on its bone's end point at one
-position, the mean of the source's positions over the contact; a bone with children
-(the foot, whose toes follow it) also holds one orientation, the mean of its source
-orientations. The edges blend over ``blend`` seconds (at least one frame) on each side,
+position, the mean of the source's positions over the contact. Positions only, as Kovar
+et al. pin footplants: the foot's end point and, while the toes are down, the toes' end
+point fix the foot on the floor, and the foot's roll stays with the source (the posture);
+a held mean orientation on top could not always be met beside them by a straight leg,
+and a missed pin slides. The edges blend over ``blend`` seconds (at least one frame) on each side,
 so the change fades in before the foot lands and out after it lifts; between two
 contacts of one bone closer than that, the blends share the gap (one fades out as the
 other fades in). The clip solve
@@ -19,7 +21,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..fk import forward_kinematics
-from ..rotations import exp_rotation, log_rotation
 from ..skeleton import Skeleton
 from .constraints import Constraint
 from .contacts import Contact
@@ -76,12 +77,6 @@ def contact_constraints(
                     np.linalg.norm(fk.ends[c.start, b] - fk.starts[c.start, b])
                 )
         held[n] = (b, pos)
-        orient = len(skeleton.children[b]) > 0
-        rot = None
-        if orient:
-            mid = fk.rotations[(c.start + c.end) // 2, b]
-            rel = log_rotation(fk.rotations[sl, b] @ mid.T).mean(axis=0)
-            rot = exp_rotation(rel) @ mid
         before = [o.end for o in contacts if o.bone == c.bone and o.end < c.start]
         after = [o.start for o in contacts if o.bone == c.bone and o.start > c.end]
         # a blend reaches no further than the bone's neighbouring contact: in the gap
@@ -90,7 +85,7 @@ def contact_constraints(
         bout = min([frames] + [s - c.end - 1 for s in after])
         out.append(
             Constraint(
-                c.bone, c.start, c.end, "pin", max(bin_, 0), max(bout, 0), "fixed", orient, pos, rot
+                c.bone, c.start, c.end, "pin", max(bin_, 0), max(bout, 0), "fixed", False, pos
             )
         )
     return out

@@ -84,9 +84,11 @@ def solve_clip(
     solver = GoalSolver(sk, bones, move_root=move_root and any_pin, options=options)
     fk = forward_kinematics(sk, src)
     full = weights >= 1.0
-    gp, gr, wp, wr, bw = _goal_tracks(sk, cons, weights, bones, fk)
+    gp, gr, wp, wr, bw, held = _goal_tracks(sk, cons, weights, bones, fk)
     frames = np.nonzero(full.any(axis=0))[0]
-    pins = wp[frames] >= 1.0  # a pin constraint acts (a goal's weight is GOAL_WEIGHT)
+    # a pin holds where one of the bone's pin constraints is in range (a goal's weight is
+    # GOAL_WEIGHT); between two ranges the blend of what they hold is a goal, not a pin
+    pins = held[frames] & (wp[frames] >= 1.0)
     disp, err, steps = solver.solve_frames(
         src, frames, gp[frames], gr[frames], wp[frames], wr[frames], bw[frames], progress, pins
     )
@@ -108,11 +110,13 @@ def solve_clip(
 def _goal_tracks(sk: Skeleton, cons, weights, bones, fk):
     """Per frame and effector bone: goal position (F, E, 3) and orientation (F, E, 3, 3)
     (the weighted mean of what its constraints hold), their weights (F, E) (pin 1, goal
-    :data:`GOAL_WEIGHT`, 0 where none acts) and the blend weight ``min(1, sum w_c)``."""
+    :data:`GOAL_WEIGHT`, 0 where none acts), the blend weight ``min(1, sum w_c)`` and
+    whether one of its constraints is in range (F, E) bool."""
     n, e = weights.shape[1], len(bones)
     gp = fk.ends[:, bones].copy()
     gr = fk.rotations[:, bones].copy()
     wp, wr, bw = np.zeros((n, e)), np.zeros((n, e)), np.zeros((n, e))
+    held = np.zeros((n, e), dtype=bool)
     for k, b in enumerate(bones):
         sp, sr = fk.ends[:, b], fk.rotations[:, b]
         sum_p, acc_p = np.zeros(n), np.zeros((n, 3))
@@ -120,6 +124,7 @@ def _goal_tracks(sk: Skeleton, cons, weights, bones, fk):
         mine = [i for i, c in enumerate(cons) if sk.bone_index(c.bone) == b]
         # where one of the bone's constraints is in range, its blending ones do not pull
         held_here = (weights[mine] >= 1.0).any(axis=0)
+        held[:, k] = held_here
         for i in mine:
             c = cons[i]
             w = np.where(held_here & (weights[i] < 1.0), 0.0, weights[i])
@@ -138,7 +143,7 @@ def _goal_tracks(sk: Skeleton, cons, weights, bones, fk):
         bw[:, k] = np.minimum(1.0, sum_p)
         on = sum_r > 0
         gr[on, k] = exp_rotation(acc_r[on] / sum_r[on, None]) @ sr[on]
-    return gp, gr, wp, wr, bw
+    return gp, gr, wp, wr, bw, held
 
 
 def _serves(sk: Skeleton, cons, columns) -> np.ndarray:
