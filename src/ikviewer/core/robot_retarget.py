@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -165,6 +166,15 @@ def _facing(tasks, s_start, r_origin) -> np.ndarray:
     ang = np.arctan2(ls[0], ls[2]) - np.arctan2(lr[0], lr[2])
     c, s = np.cos(ang), np.sin(ang)
     return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
+
+
+def facing_turn(source: Skeleton, robot: Robot, bone_map: dict[str, str]) -> np.ndarray:
+    """(3, 3) the turn about the vertical that :func:`retarget_to_robot` gives the source
+    to face the robot's way (its goals are the source's positions turned by it)."""
+    tasks = _tasks(source, robot, bone_map)
+    rest_s = forward_kinematics(source, source.rest_pose())
+    fk_r = forward_kinematics(robot.skeleton, robot.skeleton.rest_pose())
+    return _facing(tasks, rest_s.starts, robot.body_frames(fk_r.rotations, fk_r.starts)[1])
 
 
 def _chain(tasks, names, points_s, points_r) -> float:
@@ -397,14 +407,17 @@ def _goal_arrays(g: _Goals, plan: list[tuple]):
     return gp, gr, wp, wr, pins
 
 
-def _solve_frames(robot: Robot, g: _Goals, o: RobotRetargetOptions, rate: float) -> np.ndarray:
+def _solve_frames(robot: Robot, g: _Goals, o: RobotRetargetOptions, rate: float,
+                  progress=None) -> np.ndarray:  # fmt: skip
     """(F, D) the robot's poses: the first frame solved from the rest pose (up to 800
     iterations), then the clip solve's compiled frame loop (``core/clip/_frames.py``: the
     IK engine once a frame from the previous frame's solution, ``o.iterations``
     iterations, each joint within its limits and within ``o.max_speed / rate`` of the
     previous frame inside the solve, no posture pull); then the first half second again,
     backward from where the forward pass has it, kept when that puts the first frame
-    nearer its goals (the first frame then has a past, as every other has)."""
+    nearer its goals (the first frame then has a past, as every other has).
+    ``progress(fraction)`` every ``CLIP_CHUNK`` frames of the forward pass (it may raise
+    to stop)."""
     from .body import engine_params
 
     sk = robot.skeleton
@@ -424,7 +437,7 @@ def _solve_frames(robot: Robot, g: _Goals, o: RobotRetargetOptions, rate: float)
     loop = _FrameLoop(robot, solver, [p[3] for p in plan], step)
     prm = engine_params(opts, loop.height, False)
     goals = _goal_arrays(g, plan)
-    out = loop.run(res.pose, goals, prm)
+    out = loop.run(res.pose, goals, prm, progress)
     back = min(g.n - 1, int(round(0.5 * rate)))
     if back >= 1:
         idx = np.arange(back, -1, -1)
@@ -470,11 +483,12 @@ class _FrameLoop:
         d = np.linalg.norm(fk.ends[self.lay[8]] - gp, axis=1)
         return float(d[wp > 0].max()) if (wp > 0).any() else 0.0
 
-    def run(self, start: np.ndarray, goals, prm: np.ndarray) -> np.ndarray:
+    def run(self, start: np.ndarray, goals, prm: np.ndarray, progress=None) -> np.ndarray:
         """(N, D) poses for the N frames of ``goals`` (positions, orientations, their
         weights, pins; see :func:`_goal_arrays`): the first is ``start``, each next one
-        solved from the one before."""
+        solved from the one before; ``progress(fraction)`` between chunks of frames."""
         from .clip import _frames
+        from .solver_constants import CLIP_CHUNK
 
         gp, gr, wp, wr, pins = goals
         n = gp.shape[0]
@@ -483,8 +497,11 @@ class _FrameLoop:
         frames = np.arange(n, dtype=np.int64)
         arrays = (gp, gr, wp, wr, np.ones_like(wp), pins)
         arrays = tuple(np.ascontiguousarray(x) for x in arrays)
-        _frames.solve_frames(src, frames, self.lay, self.lo, self.hi, self.vmax, arrays, prm,
-                             disp, err, 1, n)  # fmt: skip
+        for n0 in range(1, n, CLIP_CHUNK):
+            if progress is not None:
+                progress(n0 / n)
+            _frames.solve_frames(src, frames, self.lay, self.lo, self.hi, self.vmax, arrays,
+                                 prm, disp, err, n0, min(n, n0 + CLIP_CHUNK))  # fmt: skip
         src[:, self.cols] += disp
         return src
 
@@ -495,9 +512,11 @@ def retarget_to_robot(
     robot: Robot,
     bone_map: dict[str, str] | None = None,
     options: RobotRetargetOptions | None = None,
+    progress: Callable[[float], object] | None = None,
 ) -> RobotRetargetResult:
     """The take put onto ``robot`` (see the module's docstring); ``bone_map`` {source
-    bone: robot body} (default: the preset that fits)."""
+    bone: robot body} (default: the preset that fits); ``progress(fraction)`` as the frames
+    are solved (it may raise to stop: the viewer's Cancel)."""
     t0 = time.perf_counter()
     o = options or RobotRetargetOptions()
     src = source_skeleton
@@ -511,7 +530,7 @@ def retarget_to_robot(
         src.bone_index(s)
     tasks = _tasks(src, robot, mapping)
     g = _Goals(src, values, robot, tasks, rate, o)
-    out = _solve_frames(robot, g, o, rate)
+    out = _solve_frames(robot, g, o, rate, progress)
     sk = robot.skeleton
     motion = Motion(sk, out, frame_rate=rate)
     report = robot_report(robot, g, out, values, src, mapping)

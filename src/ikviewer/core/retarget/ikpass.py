@@ -20,6 +20,7 @@ engine; the root translates, its rotation follows the transfer).
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 
 import numpy as np
 
@@ -86,10 +87,13 @@ def ik_pass(
     held: np.ndarray,
     weights: np.ndarray,
     options: SolverOptions | None = None,
+    progress: Callable[[float], object] | None = None,
 ) -> PassResult:
     """Solve every frame (see the module docstring). ``bones`` (E,) effector bones,
     ``goals`` (F, E, 3) their goals (pins where ``held`` (F, E) is True), ``weights`` (E,)
-    position weights of the goals (0: the effector is placed only where it is held)."""
+    position weights of the goals (0: the effector is placed only where it is held);
+    ``progress(fraction)`` is called every ``CLIP_CHUNK`` frames (it may raise to stop:
+    the viewer's Cancel; returning False stops with :class:`~ikviewer.errors.Cancelled`)."""
     out = np.array(transferred, dtype=np.float64, copy=True)
     n = out.shape[0]
     if not len(bones) or n == 0:
@@ -99,7 +103,7 @@ def ik_pass(
     e = len(bones)
     gr = np.broadcast_to(np.eye(3), (n, e, 3, 3))
     disp, _err, iters = solver.solve_frames(
-        out, np.arange(n), goals, gr, wp, np.zeros((n, e)), pins=held
+        out, np.arange(n), goals, gr, wp, np.zeros((n, e)), pins=held, progress=progress
     )
     cols = solver.columns
     out[:, cols] += disp
