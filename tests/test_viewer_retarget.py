@@ -164,13 +164,15 @@ def test_a_bad_target_is_a_banner_and_the_window_keeps_running(app, tmp_path):
     assert not out["active"] and out["frames"] >= 5
 
 
-def test_a_long_retarget_runs_as_a_job_that_cancel_stops(data_file, tmp_path):
+def test_a_long_retarget_runs_as_a_job_that_cancel_stops(data_file, g1_dir, tmp_path):
     st = state_from_files(*short_take(data_file, tmp_path, frames=2700))
     long_app = ViewerApp(st, size=(1280, 720), settings=Settings(), save_settings=False)
 
     def test(app, ctx, out):
         ctx.yield_(3)
-        app.dialog_result("retarget_to", str(data_file("11.asf")))
+        # onto the robot: the longest retarget (about a second of CPU for 2,700 frames;
+        # onto a rig it is over in a few tenths, before the click lands)
+        app.dialog_result("retarget_to", str(g1_dir / G1))
         ctx.yield_(2)
         job = app.state.busy
         out["label"] = job.label if job else None
