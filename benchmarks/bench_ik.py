@@ -415,7 +415,7 @@ def overhead_rows(case: Case, n: int) -> list:
     t_wrap0 = per_call(
         lambda: s.solve(case.start_pose, case.targets[0], epsilon=eps, max_iterations=0), 2000
     )
-    s._key = None  # bare() edits the packed options: make solve() re-pack them
+    s._opts = object()  # bare() edits the packed options: make solve() re-pack them
     t_bare0 = per_call(lambda: bare(case.targets[0], 0), 2000)
     m = min(n, 50)
     t_full = np.array(
@@ -424,7 +424,7 @@ def overhead_rows(case: Case, n: int) -> list:
             for t in case.targets[:m]
         ]
     )
-    s._key = None
+    s._opts = object()
     t_bare = np.array([per_call(lambda t=t: bare(t, MAXIT), 20) for t in case.targets[:m]])
     its = np.array([bare(t, MAXIT)[1] for t in case.targets[:m]])
     marg = np.median((t_bare - t_bare0) / np.maximum(its, 1))

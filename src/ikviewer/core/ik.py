@@ -165,9 +165,12 @@ class IKSolver:
         if weights is not None:
             self.set_weights(weights)
         self._pose_shape = (sk.n_dofs,)
-        self._key: object = ()  # never equal to a real key: the first solve packs options
+        # the options and overrides packed last (a fresh object: the first solve packs)
+        self._opts: object = object()
+        self._kw: dict = {}
         self.options = DEFAULT_OPTIONS
         self._maxit = 0
+        self._out_size = 0
 
     def set_weights(self, weights: str | dict[str, float] | None) -> None:
         """How readily each bone of the chain moves: the step is the minimum of
@@ -229,38 +232,39 @@ class IKSolver:
                 raise InputError(f"target must be 3 numbers (x, y, z), got {target!r}") from None
             if t.shape != (3,):
                 raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
-        key = (options, *overrides.items()) if overrides else options
-        if key != self._key:
-            self._set_options(options, overrides, key)
+        if options is not self._opts or overrides != self._kw:
+            self._set_options(options, overrides)
         if self.columns.size == 0:
             _check_target(t)
             if not np.isfinite(q).all():
                 raise InputError("pose holds NaN or infinite values")
             status, it, err, out = self._no_dofs(q, t, self._params[P_EPS])
             return IKResult(q, _STATUS[status], it, err, out)
-        maxit = self._maxit
-        chunk = min(maxit, HISTORY_CHUNK)
         # a fresh output array: the result owns it, no copies afterwards
-        out = np.empty(3 + chunk + 1)
-        status, it, err = self._call(q, t, out)
+        out = np.empty(self._out_size)
+        entry = self._entry
+        if entry is not None:
+            status, it, err = entry(q, t, self._iw, self._fw, out)
+        else:
+            status, it, err = self._call(q, t, out)
         if status < 0:
             _check_target(t)
             raise InputError("pose holds NaN or infinite values")
-        if status == STATUS_MAX_ITERATIONS and it < maxit:
-            out, status, it, err = self._go_on(q, t, out, it, maxit)
+        if status == STATUS_MAX_ITERATIONS and it < self._maxit:
+            out, status, it, err = self._go_on(q, t, out, it, self._maxit)
         if status == STATUS_UNREACHABLE:
-            better = self._retry_from_rest(q, t, chunk, err)
+            better = self._retry_from_rest(q, t, err)
             if better is not None:
                 return better
         return IKResult(q, _STATUS[status], it, err, out)
 
-    def _retry_from_rest(self, q, t, chunk: int, err: float) -> IKResult | None:
+    def _retry_from_rest(self, q, t, err: float) -> IKResult | None:
         """Once more from the rest pose before saying unreachable (a drag out of reach and
         back can leave the chain contorted where a fresh start converges): its result
         when it is closer than ``err``, else None (a result solved again stays put)."""
         q2 = q.copy()
         q2[self.columns] = 0.0
-        out2 = np.empty(3 + chunk + 1)
+        out2 = np.empty(self._out_size)
         status2, it2, err2 = self._call(q2, t, out2)
         if err2 < err * (1.0 - 1e-9):
             return IKResult(q2, _STATUS[status2], it2, err2, out2)
@@ -301,8 +305,11 @@ class IKSolver:
         full[3:] = np.concatenate(hist)
         return full, status, it, err
 
-    def _set_options(self, options, overrides, key):
+    def _set_options(self, options, overrides):
         """Check the options and pack them for the kernel (cached between calls)."""
+        if options == self._opts and overrides == self._kw:
+            self._opts = options  # an equal object: nothing to pack
+            return
         base = DEFAULT_OPTIONS if options is None else options
         if not isinstance(base, SolverOptions):
             raise InputError(f"options must be a SolverOptions, got {type(base).__name__}")
@@ -330,8 +337,9 @@ class IKSolver:
         prm[P_REACH] = self.reach
         prm[P_MAXANG] = o.max_angle
         self._maxit = maxit
+        self._out_size = 3 + min(maxit, HISTORY_CHUNK) + 1
         self.options = o
-        self._key = key
+        self._opts, self._kw = options, dict(overrides)
 
     def jacobian(self, pose) -> np.ndarray:
         """(3, K) float64: d(end point)/d(dof) for the solver's dofs (``columns``) at
