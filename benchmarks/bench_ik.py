@@ -125,6 +125,7 @@ def final_error(case: Case, pose) -> float:
 class Run:
     solver: str
     times: list = field(default_factory=list)  # seconds
+    cpu: list = field(default_factory=list)  # seconds of the thread's CPU time, per solve
     iters: list = field(default_factory=list)  # may stay empty (unknown)
     errors: list = field(default_factory=list)  # re-measured with ikviewer FK
     note: str = ""
@@ -168,9 +169,10 @@ def run_ikviewer(case: Case, n: int, **kw) -> Run:
     run = Run("ikviewer")
     for k in range(n):
         tgt = case.targets[k]
-        t0 = time.perf_counter()
+        c0, t0 = time.thread_time(), time.perf_counter()
         res = solver.solve(case.start_pose, tgt, **opts)
         run.times.append(time.perf_counter() - t0)
+        run.cpu.append(time.thread_time() - c0)
         run.iters.append(res.iterations)
         case.target_now = tgt
         run.errors.append(final_error(case, res.pose))
@@ -313,9 +315,10 @@ def run_pybullet(case: Case, n: int, pb, use_limits: bool = True) -> Run:
         for k in range(n):
             tgt = case.targets[k]
             set_pose(case.start_pose)  # untimed: the start state
-            t0 = time.perf_counter()
+            c0, t0 = time.thread_time(), time.perf_counter()
             sol = pb.calculateInverseKinematics(body, tip, tgt.tolist(), **kw)
             run.times.append(time.perf_counter() - t0)
+            run.cpu.append(time.thread_time() - c0)
             pose = case.start_pose.copy()
             pose[dof_of] = sol
             case.target_now = tgt
@@ -406,11 +409,15 @@ def overhead_rows(case: Case, n: int) -> list:
         return kern(q0.copy(), t, s._iw, s._fw, out)
 
     def per_call(fn, reps=200):
+        # the thread's CPU time, best of 3 (wall time on a shared machine is mostly waiting)
         fn()
-        t0 = time.perf_counter()
-        for _ in range(reps):
-            fn()
-        return (time.perf_counter() - t0) / reps * 1e6
+        best = np.inf
+        for _ in range(3):
+            t0 = time.thread_time()
+            for _ in range(reps):
+                fn()
+            best = min(best, (time.thread_time() - t0) / reps * 1e6)
+        return best
 
     t_wrap0 = per_call(
         lambda: s.solve(case.start_pose, case.targets[0], epsilon=eps, max_iterations=0), 2000
@@ -442,6 +449,38 @@ def overhead_rows(case: Case, n: int) -> list:
             fmt(np.median(t_bare)),
         ],
         ["compiled cost per iteration (marginal)", fmt(marg)],
+    ]
+
+
+# ----- a kept solver against pybullet, taking turns ----------------------------------------
+def kept_vs_pybullet(n: int, pb, repeats: int = 3) -> list:
+    """CMU 01.asf lowerback->rhand: a kept IKSolver and pybullet (limits ignored: its
+    limited variant is another algorithm) over the same targets, taking turns ``repeats``
+    times; the median per-solve thread CPU time of each run, then the median over runs."""
+    d = data_dir()
+    sk = ikviewer.load_skeleton(d / "01.asf")
+    start = ikviewer.load_motion(d / "01_01.amc", sk).pose(0)
+    c = ikviewer.IKSolver(sk, "lowerback", "rhand").columns
+    start[c] = np.clip(start[c], sk.limits[c, 0], sk.limits[c, 1])
+    case = make_case("01.asf lowerback->rhand", sk, "lowerback", "rhand", start, n)
+    ik_cpu, pb_cpu, ik_wall, pb_wall = [], [], [], []
+    for _ in range(repeats):
+        r = run_ikviewer(case, n)
+        ik_cpu.append(np.median(r.cpu))
+        ik_wall.append(np.median(r.times))
+        with contextlib.redirect_stdout(io.StringIO()):
+            r = run_pybullet(case, n, pb, use_limits=False)
+        pb_cpu.append(np.median(r.cpu))
+        pb_wall.append(np.median(r.times))
+    ik, pbm = float(np.median(ik_cpu)), float(np.median(pb_cpu))
+    return [
+        ["ikviewer IKSolver, kept", fmt(ik * 1e6), fmt(np.median(ik_wall) * 1e6), "-"],
+        [
+            "pybullet calculateInverseKinematics (limits ignored)",
+            fmt(pbm * 1e6),
+            fmt(np.median(pb_wall) * 1e6),
+            f"{pbm / ik:.2f}x (goal >= 5x)",
+        ],
     ]
 
 
@@ -565,10 +604,18 @@ def main(argv=None):
 
     try:
         rows = overhead_rows(arm, n)
-        print("\n### Where an ikviewer solve's time goes (arm15, us per call)\n")
+        print("\n### Where an ikviewer solve's time goes (arm15, us of thread CPU per call)\n")
         print(table(["part", "us"], rows))
     except Exception as exc:  # internals changed: not worth failing the run
         print(f"\nSKIP time breakdown: solver internals changed ({type(exc).__name__}: {exc})")
+
+    if pb is not None:
+        print(
+            "\n### A kept solver vs pybullet, 01.asf lowerback->rhand, taking turns "
+            f"(3 runs of {n} targets; us per solve, medians)\n"
+        )
+        head = ["solver", "thread CPU us", "wall us", "pybullet / ikviewer (CPU)"]
+        print(table(head, kept_vs_pybullet(n, pb)))
 
     print("\n### ikviewer numba compile (subprocess; skeleton.asf lowerback->rfingers)\n")
     print(
