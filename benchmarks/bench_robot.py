@@ -1,7 +1,8 @@
 """Benchmark: a CMU take retargeted onto the Unitree G1, ikviewer beside GMR, both checked
 with MuJoCo's FK of their output.
 
-    python benchmarks/bench_robot.py [--take 01_01] [--gmr-src DIR --gmr-venv DIR] [--json F]
+    python benchmarks/bench_robot.py [--take 01_01] [--gmr-src DIR --gmr-venv DIR]
+        [--gmr-bvh lafan,plain] [--json F]
 
 GMR (General Motion Retargeting, MIT; mink + MuJoCo, one QP-based IK a frame) is set up once,
 outside the repository, in a venv of its own (nothing of it enters ikviewer's):
@@ -14,12 +15,15 @@ outside the repository, in a venv of its own (nothing of it enters ikviewer's):
 
 (GMR's ``setup.py`` also lists smplx, opencv, redis and torch-using modules that its BVH
 path does not import; ``benchmarks/gmr_driver.py`` runs it without them.) GMR reads the take
-as a BVH with LAFAN1's joint names in centimetres: this script writes one from the AMC
-(ikviewer's BVH writer, bones renamed, lengths scaled to cm) and GMR retargets every frame
-with its own defaults (``GeneralMotionRetargeting(src_human="bvh", tgt_robot="unitree_g1")``,
-one ``retarget`` call a frame, as its ``scripts/bvh_to_robot.py``).
+as a BVH with LAFAN1's joint names in centimetres, three rotation channels on every joint;
+this script writes two from the AMC (``--gmr-bvh lafan,plain``): one whose joint frames are
+LAFAN1's, the ones GMR's ``bvh_to_g1.json`` rotation offsets are tuned for (built from the
+offsets and the robot's zero pose: see :func:`lafan_frames`), and the plain rename with
+world-aligned rest frames. GMR retargets every frame with its own defaults
+(``GeneralMotionRetargeting(src_human="bvh", tgt_robot="unitree_g1")``, one ``retarget``
+call a frame, as its ``scripts/bvh_to_robot.py``).
 
-The run, all on one core (BLAS threads 1): ikviewer, GMR, ikviewer again (each figure of
+The run, all on one core (BLAS threads 1): ikviewer, GMR on each BVH, ikviewer again (each figure of
 ikviewer the better of its two, so load spikes hurt both alike); wall time and CPU time.
 Quality from MuJoCo's FK of each qpos: joint-limit violations, the largest joint step per
 frame (and the source's), and in the source's foot contacts (the same frames for both) the
