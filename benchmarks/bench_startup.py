@@ -1,7 +1,8 @@
 """Start-up time as whole processes: what a user waits for from a shell or a script.
 
 Each case is a fresh ``python`` process, timed from spawn to exit, warm caches (one
-untimed run first, numba's cache filled by ``python -m ikviewer.core.warmup``), median
+untimed run first, numba's cache filled by ``python -m ikviewer.core.warmup``, Python's
+bytecode cache written: see ``ENV``), median
 and minimum of several runs, the cases taking turns (run 1 of every case, then run 2...)
 so that a change in the machine's load spreads over all of them; the CPU time of each
 child (user + system, ``getrusage``) beside the wall time. Compared in the same run: the
@@ -27,6 +28,10 @@ from pathlib import Path
 from _common import data_dir, machine, optional, table
 
 PY = sys.executable
+#: the children's environment: Python's default bytecode caching (a shell that sets
+#: PYTHONDONTWRITEBYTECODE makes an editable install recompile every module it imports on
+#: every start, which no installed package pays: the untimed first run writes the caches)
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 
 
 def _cli() -> list[str]:
@@ -39,7 +44,7 @@ def _run(argv: list[str]) -> tuple[float, float]:
     """(wall s, CPU s of the child) of ``argv`` as a process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
-    subprocess.run(argv, capture_output=True, check=True)
+    subprocess.run(argv, capture_output=True, check=True, env=ENV)
     wall = time.perf_counter() - t
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -49,7 +54,7 @@ def _times(argvs: list[list[str]], runs: int) -> list[tuple[list[float], list[fl
     """Per argv: (walls, CPU times) of ``runs`` runs, after one untimed run each; the
     argvs take turns."""
     for argv in argvs:
-        subprocess.run(argv, capture_output=True, check=True)
+        subprocess.run(argv, capture_output=True, check=True, env=ENV)
     out = [([], []) for _ in argvs]
     for _ in range(runs):
         for argv, (walls, cpus) in zip(argvs, out, strict=True):
@@ -122,7 +127,7 @@ def main() -> None:
     args = ap.parse_args()
     runs = 3 if args.quick else args.runs
     d = data_dir()
-    subprocess.run([PY, "-m", "ikviewer.core.warmup"], capture_output=True, check=True)
+    subprocess.run([PY, "-m", "ikviewer.core.warmup"], capture_output=True, check=True, env=ENV)
     load0 = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:
         todo = cases(d, str(Path(tmp) / "out.amc"))
