@@ -39,7 +39,8 @@ def _stderr(root: Path, code: str) -> str:
 
 
 def test_no_notice_when_the_kernels_used_come_from_the_cache(tmp_path):
-    root = _fresh_copy(tmp_path, cached=("_kernels",))  # the IK kernels were never used
+    # FK of one pose (_fk_kernel, which calls _kernels); the IK kernels were never used
+    root = _fresh_copy(tmp_path, cached=("_kernels", "_fk_kernel"))
     code = (
         "import ikviewer as ik\n"
         f"sk = ik.load_skeleton({str(ASSETS_DIR / 'default.asf')!r})\n"

@@ -30,7 +30,7 @@ class FKResult:
         self.rotations = rotations
         self.starts = starts
         self.ends = ends
-        #: (rot (1, B, 3, 3), pos (1, B, 2, 3)) the kernel wrote, for ``out=``; else None
+        #: (skeleton, the (15 B,) buffer the kernel wrote) for ``out=``; else None
         self._buffers = None
 
     def __repr__(self) -> str:
@@ -56,30 +56,36 @@ def forward_kinematics(skeleton: Skeleton, pose, out: FKResult | None = None) ->
 
     Rotations in radians, translations in file length units; returns an :class:`FKResult`
     whose arrays have a leading frame axis exactly when ``pose`` has one. ``out``: an
-    earlier one-pose result of this function for the same skeleton, whose arrays then
-    receive this pose's FK (no new arrays; as Pinocchio's kept ``data``) and which is
-    returned; the pose must then be one contiguous (D,) float64 array.
+    earlier result of this function for one contiguous (D,) float64 pose of the same
+    skeleton, whose arrays then receive this pose's FK (no new arrays; as Pinocchio's
+    kept ``data``) and which is returned; the pose must then be such an array too.
     """
+    if type(pose) is np.ndarray and pose.dtype is _F64 and pose.strides == _S8:
+        # one contiguous float64 pose, as the viewer and the solvers pass it: no
+        # conversion; the kernel entered without numba's per-call type dispatch
+        iw, fp, b, shape = skeleton._fk_pack or _one_pose_pack(skeleton)
+        if pose.shape == shape:
+            if out is None:
+                buf = np.empty(15 * b)
+            else:
+                bufs = out._buffers if type(out) is FKResult else None
+                if bufs is None or bufs[0] is not skeleton:
+                    raise InputError(_OUT_ONLY)
+                buf = bufs[1]
+            flags = pose.flags
+            entry = _entries.get((flags.writeable, flags.aligned)) or _fk_one
+            if not entry(pose, iw, fp, buf):
+                raise InputError("pose holds NaN or infinite values")
+            if out is not None:
+                return out
+            se = buf[9 * b :].reshape(b, 2, 3)
+            res = FKResult(buf[: 9 * b].reshape(b, 3, 3), se[:, 0], se[:, 1])
+            res._buffers = (skeleton, buf)
+            return res
     if out is not None:
-        return _fk_into(skeleton, pose, out)
+        raise InputError(f"out= takes one contiguous float64 pose of shape ({skeleton.n_dofs},)")
     ip, fp, kind = kernel_data(skeleton)
     n, b = skeleton.n_dofs, ip.shape[0]
-    if (
-        type(pose) is np.ndarray
-        and pose.dtype is _F64
-        and pose.strides == (8,)
-        and pose.shape == (n,)
-    ):
-        # one contiguous float64 pose, as the viewer and the solvers pass it: no conversion;
-        # the kernel entered without numba's per-call type dispatch
-        rot, pos = np.empty((1, b, 3, 3)), np.empty((1, b, 2, 3))
-        flags = pose.flags
-        entry = _entries.get((flags.writeable, flags.aligned)) or _fk_pose
-        if not entry(pose.reshape(1, n), ip, fp, kind, rot, pos):
-            raise InputError("pose holds NaN or infinite values")
-        res = FKResult(rot[0], pos[0, :, 0], pos[0, :, 1])
-        res._buffers = (skeleton, (1, n), rot, pos)
-        return res
     values = np.ascontiguousarray(skeleton.check_pose(pose))
     single = values.ndim == 1
     v2 = values.reshape(1 if single else values.shape[0], n)  # -1 is ambiguous for n = 0
@@ -94,29 +100,17 @@ def forward_kinematics(skeleton: Skeleton, pose, out: FKResult | None = None) ->
 
 
 _F64 = np.dtype(np.float64)
+_OUT_ONLY = "out must be a one-pose FKResult of forward_kinematics for this skeleton"
 _S8 = (8,)
 _entries: dict[tuple[bool, bool], object] = {}
 
 
-def _fk_into(skeleton: Skeleton, pose, out: FKResult) -> FKResult:
-    """``forward_kinematics(skeleton, pose, out=out)``: the kernel writes into the buffers
-    behind ``out``'s arrays (a one-pose result of ``skeleton``)."""
-    bufs = out._buffers if type(out) is FKResult else None
-    if bufs is None or bufs[0] is not skeleton:
-        raise InputError("out must be a one-pose FKResult of forward_kinematics for this skeleton")
-    _sk, shape, rot, pos = bufs
-    if not (type(pose) is np.ndarray and pose.dtype is _F64 and pose.strides == _S8):
-        raise InputError(f"out= takes one contiguous float64 pose of shape ({shape[1]},)")
-    try:
-        q = pose.reshape(shape)
-    except ValueError:
-        raise InputError(f"out= takes one pose of shape ({shape[1]},), got {pose.shape}") from None
-    ip, fp, kind = skeleton._kernel_data
-    flags = pose.flags
-    entry = _entries.get((flags.writeable, flags.aligned)) or _fk_pose
-    if not entry(q, ip, fp, kind, rot, pos):
-        raise InputError("pose holds NaN or infinite values")
-    return out
+def _one_pose_pack(skeleton: Skeleton) -> tuple:
+    """(iw, fp, B, (D,)) of ``_fk_kernel.fk_one`` for ``skeleton``, made once."""
+    ip, fp, kind = kernel_data(skeleton)
+    iw = np.concatenate([[ip.shape[0], kind.size], ip.ravel(), kind]).astype(np.int64)
+    pack = skeleton._fk_pack = (iw, fp, ip.shape[0], (skeleton.n_dofs,))
+    return pack
 
 
 def _fk_frames():
@@ -129,15 +123,19 @@ def _fk_frames():
     return fk_frames
 
 
-def _fk_pose(*args) -> bool:
-    """The compiled FK of one (1, D) pose through numba's dispatcher, keeping the entry
-    point it compiled for these argument types in ``_entries`` (the pose's flags are the
-    only part of them that can vary): later calls skip the per-call type dispatch."""
+def _fk_one(*args) -> bool:
+    """The compiled FK of one pose (``_fk_kernel.fk_one``) through numba's dispatcher,
+    keeping the entry point it compiled for these argument types in ``_entries`` (the
+    pose's flags are the only part of them that can vary): later calls skip the per-call
+    type dispatch."""
     import numba
 
-    kernel = _fk_frames()
-    ok = kernel(*args)
-    compiled = kernel.overloads.get(tuple(numba.typeof(a) for a in args))
+    from ._fk_kernel import fk_one
+    from .warmup import announce_if_cold
+
+    announce_if_cold()
+    ok = fk_one(*args)
+    compiled = fk_one.overloads.get(tuple(numba.typeof(a) for a in args))
     if compiled is not None:
         _entries[(args[0].flags.writeable, args[0].flags.aligned)] = compiled.entry_point
     return ok

@@ -115,6 +115,7 @@ class Skeleton:
             kids[p].append(i)  # one pass: a skeleton of many bones builds in linear time
         self.children: tuple[tuple[int, ...], ...] = tuple(tuple(k) for k in kids)
         self._kernel_data: tuple | None = None
+        self._fk_pack: tuple | None = None  # fk.py's one-pose kernel data
 
     # ----- lookup -------------------------------------------------------------------
     @property

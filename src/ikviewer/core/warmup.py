@@ -18,6 +18,7 @@ from pathlib import Path
 #: their numba cache (the notice of a cold start comes from numba's compile events)
 KERNEL_MODULES = (
     "_kernels",
+    "_fk_kernel",
     "_ik_kernel",
     "_amc_kernel",
     "_body_kernel",
