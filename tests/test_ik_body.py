@@ -232,16 +232,32 @@ def test_orientation_as_three_angles_is_rz_ry_rx(body):
     assert np.allclose(Effector("rhand", orientation=angles).orientation, rz @ ry @ rx)
 
 
-def test_start_pose_outside_the_limits_is_handled(body):
-    sk, mo = body
+def _beyond_start(sk, mo):
+    """Frame 10 of the take with every limited dof of the right arm and left leg 0.5 rad
+    beyond its upper limit, the solver's columns, and the effectors."""
     pose = mo.pose(10)
     cols = BodySolver(sk, "free").columns_for([sk.bone_index("rhand"), sk.bone_index("lfoot")])
     lim = sk.limits[cols]
     finite = np.isfinite(lim[:, 1])
-    pose[cols[finite]] = lim[finite, 1] + 0.5  # every limited dof beyond its upper limit
+    pose[cols[finite]] = lim[finite, 1] + 0.5
     goal = ik.forward_kinematics(sk, mo.pose(10)).ends[sk.bone_index("rhand")]
-    effs = [Effector.pin("lfoot", position=None), Effector("rhand", goal)]
+    return pose, cols, [Effector.pin("lfoot", position=None), Effector("rhand", goal)]
+
+
+def test_a_start_pose_beyond_its_limits_goes_no_further_beyond_them(body):
+    sk, mo = body
+    pose, cols, effs = _beyond_start(sk, mo)
     res = solve_body(sk, pose, effs, root="free")
+    assert np.isfinite(res.pose).all()
+    lo = np.minimum(sk.limits[cols, 0], pose[cols])
+    hi = np.maximum(sk.limits[cols, 1], pose[cols])
+    assert np.all(res.pose[cols] >= lo) and np.all(res.pose[cols] <= hi)
+
+
+def test_strict_limits_bring_a_start_pose_beyond_them_within(body):
+    sk, mo = body
+    pose, cols, effs = _beyond_start(sk, mo)
+    res = solve_body(sk, pose, effs, root="free", options=SolverOptions(strict_limits=True))
     assert np.isfinite(res.pose).all()
     assert _within_limits(sk, res.pose, cols)
 

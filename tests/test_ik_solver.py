@@ -169,14 +169,33 @@ def test_limits_hold_after_every_iteration(skeleton_file, asf):
         assert np.all(q >= lim[:, 0]) and np.all(q <= lim[:, 1]), n
 
 
-def test_start_pose_outside_limits_is_clamped_into_them(data_file):
+def _ik_amc_lthumb(data_file):
     sk = ik.load_skeleton(data_file("skeleton.asf"))
     pose = ik.load_motion(data_file("IK.amc"), sk).pose(0)
     solver = ik.IKSolver(sk, "lclavicle", "lthumb")
     d = sk.dof_slice("lthumb").start + 1
     assert pose[d] < sk.limits[d, 0]  # -286.656 deg
-    fk = ik.forward_kinematics(sk, pose)
-    res = solver.solve(pose, fk.ends[solver.end] + [0.5, 0.5, 0.0])
+    target = ik.forward_kinematics(sk, pose).ends[solver.end] + [0.5, 0.5, 0.0]
+    return sk, pose, solver, target
+
+
+def test_a_start_pose_beyond_a_limit_goes_no_further_beyond_it(data_file):
+    sk, pose, solver, target = _ik_amc_lthumb(data_file)
+    res = solver.solve(pose, target)
+    cols = solver.columns
+    q = res.pose[cols]
+    lo = np.minimum(sk.limits[cols, 0], pose[cols])
+    hi = np.maximum(sk.limits[cols, 1], pose[cols])
+    assert np.all(q >= lo) and np.all(q <= hi)
+    # the dof beyond its limit is not snapped onto it
+    assert (q < sk.limits[cols, 0] - 1.0).any()
+    others = np.setdiff1d(np.arange(sk.n_dofs), cols)
+    assert np.array_equal(res.pose[others], pose[others])
+
+
+def test_strict_limits_clamp_a_start_pose_outside_them(data_file):
+    sk, pose, solver, target = _ik_amc_lthumb(data_file)
+    res = solver.solve(pose, target, ik.SolverOptions(strict_limits=True))
     q = res.pose[solver.columns]
     lim = sk.limits[solver.columns]
     assert np.all(q >= lim[:, 0]) and np.all(q <= lim[:, 1])

@@ -71,9 +71,7 @@ def test_random_full_body_solves_hold_their_guarantees(sk):
         res = solver.solve(start, effs, opts)
         cols = solver.columns_for([sk.bone_index(e.bone) for e in effs])
         assert np.isfinite(res.pose).all(), n
-        lim = sk.limits[cols]
-        q = res.pose[cols]
-        assert np.all(q >= lim[:, 0]) and np.all(q <= lim[:, 1]), n
+        assert _no_further_beyond(sk, start, res.pose, cols), n
         others = np.setdiff1d(np.arange(sk.n_dofs), cols)
         assert np.array_equal(res.pose[others], start[others]), n
         if inside:
@@ -81,6 +79,15 @@ def test_random_full_body_solves_hold_their_guarantees(sk):
                 if e.kind == "pin":
                     assert e.error <= 1e-9 * height, (n, e)
                     assert e.orientation_error <= 1e-9, (n, e)
+
+
+def _no_further_beyond(sk, start, pose, cols) -> bool:
+    """Every dof of ``cols`` within its limits, or no further beyond one than the start
+    (the one limits policy, docs/ik.md)."""
+    lo = np.minimum(sk.limits[cols, 0], start[cols])
+    hi = np.maximum(sk.limits[cols, 1], start[cols])
+    q = pose[cols]
+    return bool(np.all(q >= lo) and np.all(q <= hi))
 
 
 def test_random_chain_solves_hold_their_guarantees(sk):
@@ -98,7 +105,5 @@ def test_random_chain_solves_hold_their_guarantees(sk):
         )
         res = solver.solve(start, target, opts)
         assert np.isfinite(res.pose).all() and np.isfinite(res.error)
-        lim = sk.limits[solver.columns]
-        q = res.pose[solver.columns]
-        assert np.all(q >= lim[:, 0]) and np.all(q <= lim[:, 1]), n
+        assert _no_further_beyond(sk, start, res.pose, solver.columns), n
         assert np.all(np.diff(res.history) <= 0), n

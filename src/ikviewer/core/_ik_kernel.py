@@ -263,7 +263,7 @@ def work_size(npath, k, nd):
     the order it carves them (``ik_solve`` checks that its offsets end exactly here)."""
     fk_sets = 3 * (9 + 9 + 3 + 3) * npath  # A, G, S, E for the pose and two trial poses
     cs_sets = 3 * 2 * nd  # cosines and sines, same three sets
-    per_col = 3 * k + 5 * k  # J, then dq, dq2, qkeep, active, qstart
+    per_col = 3 * k + 7 * k  # J, then dq, dq2, qkeep, active, qstart, lo_w, hi_w
     return fk_sets + cs_sets + per_col + nd + 4 * 9 + 3 + 3  # qt, 3x3 m a v t, w, e
 
 
@@ -413,6 +413,10 @@ def carve_work(wk, npath, k, nd, need):
     o += k
     qstart = wk[o : o + k]
     o += k
+    lo_w = wk[o : o + k]
+    o += k
+    hi_w = wk[o : o + k]
+    o += k
     qt = wk[o : o + nd]
     o += nd
     m = wk[o : o + 9].reshape((3, 3))
@@ -431,14 +435,17 @@ def carve_work(wk, npath, k, nd, need):
         raise RuntimeError("IK workspace: work_size() and the blocks carved disagree")
     return (
         A, A2, A3, G, G2, G3, S, S2, S3, E, E2, E3, C, C2, C3,
-        J, dq, dq2, qkeep, active, qstart, qt, m, a3, v3, t3, w3, e,
+        J, dq, dq2, qkeep, active, qstart, lo_w, hi_w, qt, m, a3, v3, t3, w3, e,
     )  # fmt: skip
 
 
 @nb.njit(cache=True)
-def start_pose(q, qt, J, active, qstart, col_dof, lo, hi, limits):
-    """Scratch set up for a solve; q clamped into its limits (with limits on) and the
-    start pose of the moving dofs kept in qstart."""
+def start_pose(q, qt, J, active, qstart, col_dof, lo, hi, limits, strict, lo_w, hi_w):
+    """Scratch set up for a solve and the start pose of the moving dofs kept in qstart.
+    The limits of the solve, lo_w/hi_w (K,): the ASF limits ``lo``/``hi`` widened to take
+    in the start (a real take's pose is often beyond its own limits; the solve takes no
+    dof further beyond one than the start is), or, with ``strict``, the ASF limits with q
+    clamped into them."""
     nd = q.shape[0]
     k = col_dof.shape[0]
     for d in range(nd):
@@ -448,15 +455,19 @@ def start_pose(q, qt, J, active, qstart, col_dof, lo, hi, limits):
         J[1, c] = 0.0
         J[2, c] = 0.0
         active[c] = 1.0
-    if limits:
-        for c in range(k):
-            d = col_dof[c]
+    for c in range(k):
+        d = col_dof[c]
+        lo_w[c] = lo[c]
+        hi_w[c] = hi[c]
+        if limits and strict:
             if q[d] < lo[c]:
                 q[d] = lo[c]
             elif q[d] > hi[c]:
                 q[d] = hi[c]
-    for c in range(k):
-        qstart[c] = q[col_dof[c]]
+        elif limits:
+            lo_w[c] = min(lo[c], q[d])
+            hi_w[c] = max(hi[c], q[d])
+        qstart[c] = q[d]
 
 
 @nb.njit(cache=True)
@@ -720,9 +731,11 @@ def ik_solve(
     wk = fw_work if fw_work.shape[0] >= need else np.empty(need)
     (
         A, A2, A3, G, G2, G3, S, S2, S3, E, E2, E3, C, C2, C3,
-        J, dq, dq2, qkeep, active, qstart, qt, m, a3, v3, t3, w3, e,
+        J, dq, dq2, qkeep, active, qstart, lo_w, hi_w, qt, m, a3, v3, t3, w3, e,
     ) = carve_work(wk, npath, k, nd, need)  # fmt: skip
-    start_pose(q, qt, J, active, qstart, col_dof, lo, hi, limits)
+    strict = params[P_LIMITS] > 1.5
+    start_pose(q, qt, J, active, qstart, col_dof, lo, hi, limits, strict, lo_w, hi_w)
+    lo, hi = lo_w, hi_w
     chain_fk(q, path, ip, fp, kind, A, G, S, E, m, C)
     share_top(jt, A, A2, A3, G, G2, G3, S, S2, S3, E, E2, E3, C, C2, C3)
     for r in range(3):

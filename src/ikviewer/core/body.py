@@ -140,6 +140,10 @@ class BodySolver:
                 raise InputError(f"posture must be a finite pose of shape ({sk.n_dofs},)")
         order, bones, flags, bare, npins, tp, tr, weights = self._pack(effectors)
         cols, col_of_dof, anc, rows, er, sw, lo, hi, eb, ef, ef1 = self._layout(bones, flags, bare)
+        if o.use_limits and not o.strict_limits:
+            # one limits policy (docs/ik.md): no dof goes further beyond a limit than the
+            # start pose does (a real take's pose often is beyond its own ASF limits)
+            lo, hi = np.minimum(lo, q[cols]), np.maximum(hi, q[cols])
         rw = self._row_weights(flags, weights, rows)
         m1 = rows[npins]
         prm = self._params(o, posture is not None)

@@ -207,8 +207,11 @@ class IKSolver:
           ``max_iterations``, ``method``, ``damping``, ``cutoff``, ``use_limits``,
           ``max_angle``), checked like the options themselves
 
-        With ``use_limits``, a value that starts outside its limits is first clamped into
-        them (only the moving dofs; the rest of the pose is returned as given). A call
+        With ``use_limits``, each moving dof stays within its limits, or, where the start
+        pose is already beyond one (a real take's pose often is), goes no further beyond
+        it than the start; with ``strict_limits`` a value that starts outside its limits
+        is first clamped into them (only the moving dofs; the rest of the pose is returned
+        as given). A call
         ends ``converged``, ``unreachable`` (no step improves any more) or
         ``max_iterations`` (the budget ran out while still improving: call again from the
         result to go on).
@@ -323,7 +326,8 @@ class IKSolver:
         prm[P_CUTOFF] = o.cutoff
         prm[P_METHOD] = METHODS[o.method]
         prm[P_MAXIT] = min(maxit, HISTORY_CHUNK)
-        prm[P_LIMITS] = 1.0 if o.use_limits else 0.0
+        # 1: the ASF limits widened to take in the start pose; 2: strictly the ASF limits
+        prm[P_LIMITS] = (2.0 if o.strict_limits else 1.0) if o.use_limits else 0.0
         prm[P_SIGMA0] = SIGMA0 * self.height
         prm[P_HEIGHT] = self.height
         prm[P_TOP] = self._top

@@ -44,19 +44,19 @@ class SolverOptions:
     - ``damping``: DLS damping as a fraction of the skeleton's height, >= 0 (the
       full-body and clip solves: the goals' starting Levenberg-Marquardt damping)
     - ``cutoff``: relative singular-value cut-off of ``pinv``, in [0, 1)
-    - ``use_limits``: keep the moving dofs within their limits: a single pose's solve
-      within the ASF limits (a start pose outside them is clamped in); a clip's solve
-      within each dof's ASF range widened to the range the take itself goes through (no
-      dof goes further beyond a limit than the source does), or within the ASF ranges
-      alone with ``strict_limits``
+    - ``use_limits``: keep the moving dofs within their limits: each dof's ASF range
+      widened to the range the take itself goes through (a clip's solve) or to take in the
+      start pose (a single pose's solve), so that no dof goes further beyond a limit than
+      the source does; or within the ASF ranges alone with ``strict_limits``
     - ``max_angle``: trust region, radians per dof per iteration (> 0; ``inf`` = none)
     - ``weights``: one of :data:`WEIGHTS`
     - ``angle_epsilon``: an orientation goal is converged when its error is below this,
       radians, >= 0 (chain solves have no orientation goal)
     - ``priorities``: one of :data:`PRIORITIES` (a chain solve has one task: the same
       either way)
-    - ``strict_limits``: clip solves take the ASF limits as they are, not widened to the
-      take's range (single-pose solves always do)
+    - ``strict_limits``: solves take the ASF limits as they are, not widened to the
+      take's range (clip solves) or to the start pose (single-pose solves): a dof that
+      starts beyond a limit is put onto it
     """
 
     method: str = "pinv"
