@@ -27,7 +27,7 @@ from ..core.clip import (
 )
 from ..core.fk import forward_kinematics
 from ..core.skeleton import Motion
-from .jobs import Job
+from .jobs import Job, frames_progress, writing
 from .saving import saved_line, write_motion
 from .solver_settings import set_ik_enabled
 from .state import AppState, describe_exception
@@ -281,12 +281,12 @@ class ClipEditor:
 
         def run(progress):
             rate = source.frame_rate
+            frames = frames_progress(progress, len(src))
             edit = (
-                self.solve_fn(sk, src, rate, cons, options=opts, progress=progress)
-                if cons
-                else None
+                self.solve_fn(sk, src, rate, cons, options=opts, progress=frames) if cons else None
             )
             values = edit.values if edit is not None else src
+            writing(progress, path)
             asf = write_motion(_with_values(source, values), path, skeleton_path)
             save_constraints(cons, constraints_path(path), motion=Path(path).name)
             return values, asf

@@ -18,7 +18,7 @@ from ..core.options import SolverOptions
 from ..core.skeleton import Motion, Skeleton
 from ..errors import InputError
 from . import effector_edits, effector_solve, saving
-from .jobs import Job
+from .jobs import Job, frames_progress, writing
 from .state import AppState, describe_exception
 
 #: what an opened file holds, by suffix (lower case): the Open dialog's filter is built
@@ -210,7 +210,11 @@ def save_baked_motion(state: AppState, path: str | Path, background: bool = Fals
     skeleton_path = state.skeleton_path
 
     def run(progress):
-        return saving.write_motion(bake_motion(inputs, progress), path, skeleton_path)
+        if progress is None:
+            return saving.write_motion(bake_motion(inputs), path, skeleton_path)
+        baked = bake_motion(inputs, frames_progress(progress, inputs.motion.n_frames))
+        writing(progress, path)
+        return saving.write_motion(baked, path, skeleton_path)
 
     def done(asf):
         state.notice = saving.saved_line("the motion with IK", path, asf)

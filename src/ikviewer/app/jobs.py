@@ -26,6 +26,9 @@ class Job:
         self.label = label
         self.path = path
         self.progress = 0.0
+        #: what the work is doing now, for the progress window ("solving frame 120 of
+        #: 4917", "writing walk.bvh"), or None
+        self.step: str | None = None
         self.result: object = None
         self.exception: BaseException | None = None
         self.done = False
@@ -42,11 +45,13 @@ class Job:
         """Ask the work to stop at its next progress report; its result is dropped."""
         self.cancelled = True
 
-    def report(self, f: float) -> None:
-        """The progress callback handed to the function."""
+    def report(self, f: float, step: str | None = None) -> None:
+        """The progress callback handed to the function (``step``: what it does now)."""
         if self.cancelled:
             raise JobCancelled(self.label)
         self.progress = float(min(1.0, max(0.0, f)))
+        if step is not None:
+            self.step = step
 
     def _run(self) -> None:
         try:
@@ -60,6 +65,23 @@ class Job:
     def wait(self, timeout: float | None = None) -> bool:
         self._thread.join(timeout)
         return self.done
+
+
+def frames_progress(progress, n_frames: int, what: str = "solving"):
+    """A ``progress(f)`` for a bake of ``n_frames`` that also says which frame it is at
+    (``progress(f, "solving frame 120 of 4917")``, :meth:`Job.report`)."""
+
+    def report(f: float) -> None:
+        progress(f, f"{what} frame {min(n_frames, int(f * n_frames) + 1)} of {n_frames}")
+
+    return report
+
+
+def writing(progress, path) -> None:
+    """Say that the work writes ``path`` now (the bar full: the bake is done)."""
+    from pathlib import Path
+
+    progress(1.0, f"writing {Path(path).name}")
 
 
 class JobQueue(list):

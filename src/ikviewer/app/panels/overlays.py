@@ -81,6 +81,7 @@ def progress(app) -> None:
         job.cancel()
     imgui.end_disabled()
     imgui.set_item_tooltip("stop this job; nothing is loaded or written")
+    imgui.text_disabled(job.step or " ")  # always a line: the window keeps its height
     imgui.end()
 
 
