@@ -145,3 +145,25 @@ def test_a_notice_wider_than_the_panel_is_cut_with_dots_on_one_line():
     assert long.startswith(cut[:-3])
     assert fit_line("saved", 200.0, measure) == "saved"
     assert fit_line("two\nlines", 200.0, measure) == "two..."
+
+
+def test_the_imgui_file_dialog_opens_in_its_icon_view_without_folder_sizes(app, tmp_path):
+    """ImFileDialog's details view gives every folder the size 18014398509481984.000
+    KiB (from its C++: no way to hide that column); its icon view shows no sizes."""
+    from imgui_bundle import im_file_dialog as ifd
+
+    from ikviewer.app.dialogs import FileDialogs
+
+    def test(app, ctx, out):
+        ctx.yield_(2)
+        dialogs = FileDialogs(native=False)
+        dialogs.show("open", str(tmp_path))
+        ctx.yield_(5)
+        out["zoom"] = ifd.FileDialog.instance().get_zoom()
+        out["showing"] = dialogs.showing_at("open")
+        dialogs.close_all()
+        ifd.FileDialog.instance().close()
+
+    out = run(app, test)
+    assert out["showing"] == str(tmp_path)
+    assert out["zoom"] > 1.0

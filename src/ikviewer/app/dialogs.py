@@ -101,6 +101,10 @@ def native_dialogs_available() -> bool:
     return any(shutil.which(p) for p in ("zenity", "kdialog", "matedialog", "qarma"))
 
 
+#: ImFileDialog's zoom for its icon view (1 is its details view)
+ICON_ZOOM = 2.0
+
+
 class FileDialogs:
     """The open dialogs of a window; ``native`` chooses the system's when there is one."""
 
@@ -130,6 +134,8 @@ class FileDialogs:
         dlg = ifd.FileDialog.instance()
         if action in self._imgui:
             dlg.close()
+        if not self._imgui:  # its icon view: the details view says every folder's size
+            dlg.set_zoom(ICON_ZOOM)  # is 18014398509481984.000 KiB (ImFileDialog's C++)
         if spec.save:
             dlg.save(action, spec.title, imgui_filter(action), folder)
         else:
@@ -148,6 +154,7 @@ class FileDialogs:
     def poll(self) -> list[tuple[str, str]]:
         """(action, path) of the dialogs that closed with a choice this frame."""
         from imgui_bundle import im_file_dialog as ifd
+        from imgui_bundle import imgui
 
         got = []
         for action, native in list(self._native.items()):
@@ -158,11 +165,18 @@ class FileDialogs:
                 if isinstance(path, str) and path:
                     got.append((action, path))
         dlg = ifd.FileDialog.instance()
-        for action in DIALOGS:
-            if dlg.is_done(action):
-                path = dlg.get_result().path() if dlg.has_result() else None
-                dlg.close()
-                self._imgui.pop(action, None)
-                if path:
-                    got.append((action, str(path)))
+        cols = (imgui.Col_.window_bg, imgui.Col_.popup_bg)  # opaque over the 3D view
+        for col in cols:
+            bg = imgui.get_style().color_(col)
+            imgui.push_style_color(col, (bg.x, bg.y, bg.z, 1.0))
+        try:
+            done = [a for a in DIALOGS if dlg.is_done(a)]
+        finally:
+            imgui.pop_style_color(len(cols))
+        for action in done:
+            path = dlg.get_result().path() if dlg.has_result() else None
+            dlg.close()
+            self._imgui.pop(action, None)
+            if path:
+                got.append((action, str(path)))
         return got
