@@ -101,3 +101,18 @@ def test_a_bad_robot_file_is_one_line_naming_it_and_exit_2(data_file, tmp_path):
     proc = run_ikviewer("retarget", data_file("01.asf"), data_file("01_01.amc"), "--to", bad,
                         "--out", tmp_path / "x.npz", check=False)  # fmt: skip
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "robot.xml" in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "asf,amc", [("11.asf", "11_01.amc"), ("HDM_dg.asf", "HDM_dg_06-03_03_120.amc")]
+)
+def test_other_subjects_takes_keep_their_feet_planted_on_the_g1(data_file, g1_dir, asf, amc):
+    from ikviewer.core.robot_retarget import retarget_to_robot
+
+    sk, mo = load_files(data_file(asf), data_file(amc))
+    res = retarget_to_robot(sk, mo, load_robot(g1_dir / G1))
+    r = res.report
+    assert sum(b - a + 1 for runs in r["foot_contacts"].values() for a, b in runs) > 50
+    assert r["limit_violations"] == 0
+    assert r["foot_slide_mm"] <= 5.0 and r["foot_height_mm"] <= 5.0
+    assert r["max_joint_step_deg"] <= 1.5 * r["source_max_step_deg"]
