@@ -29,7 +29,8 @@ def test_edit_cleanup_writes_the_motion_and_the_documented_report(tmp_path, data
     assert proc.stdout.startswith(f"wrote {out}: 597 frames, ")
     doc = json.loads(report.read_text())
     assert set(doc) == {
-        "frames", "contacts", "slide_before", "slide_after", "max_dof_step_deg", "seconds"
+        "frames", "contacts", "slide_before", "slide_after", "max_dof_step_deg", "limits",
+        "seconds",
     }  # fmt: skip
     assert doc["frames"] == 597
     assert doc["contacts"] and set(doc["contacts"][0]) == {"bone", "start", "end"}
@@ -40,6 +41,24 @@ def test_edit_cleanup_writes_the_motion_and_the_documented_report(tmp_path, data
     edited = ik.load_motion(out, sk)
     assert edited.n_frames == 597
     assert (tmp_path / "clean.constraints.json").is_file()  # the constraints, beside it
+
+
+def test_the_edit_report_says_how_far_the_take_leaves_its_limits(tmp_path, data_file):
+    asf, amc, _sk = _clip(tmp_path, data_file)
+    out, report = tmp_path / "clean.amc", tmp_path / "report.json"
+    run("edit", asf, amc, "--cleanup-feet", "--out", out, "--report", report)
+    lim = json.loads(report.read_text())["limits"]
+    assert lim["policy"] == "take range"
+    # a real take leaves its own limits; the edit takes no dof further beyond them
+    assert lim["source"]["frames_outside"] > 0 and lim["source"]["largest_excess_deg"] > 1
+    assert lim["further_beyond_deg"] == 0.0
+
+
+def test_strict_limits_on_the_command_line_keep_the_edit_within_the_asf_limits(tmp_path, data_file):
+    asf, amc, _sk = _clip(tmp_path, data_file, 300)
+    out, report = tmp_path / "clean.amc", tmp_path / "report.json"
+    run("edit", asf, amc, "--cleanup-feet", "--strict-limits", "--out", out, "--report", report)
+    assert json.loads(report.read_text())["limits"]["policy"] == "asf"
 
 
 def test_edit_applies_a_constraints_file(tmp_path, data_file):

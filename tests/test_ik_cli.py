@@ -69,7 +69,7 @@ def test_effectors_pins_and_orientation_json(default_asf, assets_dir, tmp_path):
     args += ["--pin", "rfoot", "--effector", "rhand", *goal, "--orient", "rhand", 10, 20, 30]
     args += ["--root", "free", "--epsilon", "1e-6", "--json", "--out", out]
     doc = json.loads(run(*args).stdout)
-    assert set(doc) == {"status", "iterations", "effectors", "pose"}
+    assert set(doc) == {"status", "iterations", "effectors", "notices", "pose"}
     assert doc["status"] == "converged"
     assert [e["bone"] for e in doc["effectors"]] == ["lfoot", "rfoot", "rhand"]
     keys = {"bone", "kind", "target", "orientation", "position", "error"}
@@ -128,3 +128,29 @@ def test_solve_has_no_frame_rate_option(default_asf):
     # a one-pose solve has no use for a frame rate: the option is refused, not ignored
     proc = run("solve", default_asf, "--pin", "lfoot", "--frame-rate", 60, check=False)
     assert proc.returncode == 2 and "--frame-rate" in proc.stderr
+
+
+def test_strict_limits_clamp_a_start_beyond_its_limits_and_the_default_does_not(data_file):
+    asf, amc = data_file("skeleton.asf"), data_file("IK.amc")
+    sk = ik.load_skeleton(asf)
+    pose = ik.load_motion(amc, sk).pose(0)
+    lo = float(np.degrees(sk.limits[sk.dof_slice("lthumb").start + 1, 0]))
+    target = ik.forward_kinematics(sk, pose).ends[sk.bone_index("lthumb")] + [0.5, 0.5, 0.0]
+    args = ["solve", asf, "--motion", amc, "--frame", "0", "--start", "lclavicle"]
+    args += ["--end", "lthumb", "--target", *target.tolist(), "--json"]
+    thumb = [
+        json.loads(run(*args, *extra).stdout)["pose"]["lthumb"][1]
+        for extra in ([], ["--strict-limits"])
+    ]
+    assert thumb[0] < lo - 100  # -286.656 deg in IK.amc: left where the take has it
+    assert thumb[1] >= lo - 1e-9  # clamped onto the ASF limit
+
+
+def test_pins_that_miss_are_said_to_miss_in_the_json(data_file):
+    # weighted priorities let a far goal drag the pinned feet: the JSON says so
+    args = ["solve", data_file("01.asf"), "--pin", "lfoot", "--pin", "rfoot"]
+    args += ["--effector", "lhand", 0, 60, 0, "--priorities", "weighted", "--damping", 5]
+    doc = json.loads(run(*args, "--root", "free", "--json").stdout)
+    feet = [e for e in doc["effectors"] if e["kind"] == "pin"]
+    assert all(e["status"] != "converged" and e["error"] > 1e-3 for e in feet)
+    assert any("pin on lfoot misses by" in n for n in doc["notices"])

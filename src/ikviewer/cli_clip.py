@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import json
+import math
 import time
 from pathlib import Path
 
@@ -149,6 +150,7 @@ def cmd_edit(args) -> int:
                 "source": max_rotation_step_deg(sk, mo.values),
                 "edited": max_rotation_step_deg(sk, values),
             },
+            "limits": _limits_doc(sk, mo, out, solver_options(args).strict_limits),
             "seconds": seconds,
         }
         _write_json(args.report, report)
@@ -159,6 +161,20 @@ def cmd_edit(args) -> int:
         f"largest slide {worst_b:.3g} -> {worst_a:.3g} file units, {len(used)} constraints"
     )
     return 0
+
+
+def _limits_doc(sk, source, edited, strict: bool) -> dict:
+    """The report's ``limits``: the policy, how far the source and the edit leave the
+    ASF limits, and the most the edit goes further beyond one than the source does."""
+    from .core.limit_excess import excess_doc, further_beyond, limit_excess
+
+    extra = further_beyond(sk, source.values, edited.values)
+    return {
+        "policy": "asf" if strict else "take range",
+        "source": excess_doc(limit_excess(source)),
+        "edited": excess_doc(limit_excess(edited)),
+        "further_beyond_deg": round(math.degrees(extra), 9),
+    }
 
 
 def _write_json(path: str, doc) -> None:

@@ -115,6 +115,8 @@ def solver_options(args):
     }
     if args.no_limits:
         changes["use_limits"] = False
+    if getattr(args, "strict_limits", False):
+        changes["strict_limits"] = True
     return PRESETS[args.preset].replace(**{k: v for k, v in changes.items() if v is not None})
 
 
@@ -158,6 +160,12 @@ def add_option_args(sp) -> None:
         "natural, trunk, neck and clavicles stiff",
     )
     sp.add_argument("--no-limits", action="store_true", help="ignore the ASF joint limits")
+    sp.add_argument(
+        "--strict-limits",
+        action="store_true",
+        help="keep every dof within its ASF limits, also where the take (or start pose) is "
+        "beyond them (by default no dof goes further beyond a limit than the source does)",
+    )
     sp.add_argument(
         "--max-angle",
         type=float,

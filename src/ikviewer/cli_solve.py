@@ -106,6 +106,7 @@ def _solve_body(args, sk, pose, unit, options):
             "status": res.status,
             "iterations": res.iterations,
             "effectors": [_effector_doc(e) for e in res.effectors],
+            "notices": list(res.notices),
             "pose": _all_bones(sk, res.pose, unit),
         }
         json.dump(doc, sys.stdout)
@@ -120,6 +121,8 @@ def _solve_body(args, sk, pose, unit, options):
         if e.orientation_error is not None:
             line += f"  orientation error {math.degrees(e.orientation_error):.3g} deg"
         print(f"{line}  {e.status}")
+    for n in res.notices:
+        print(f"note: {n}")
     _print_pose(sk, res.pose, unit)
     return res.pose
 

@@ -77,3 +77,32 @@ def limit_excess(motion: Motion) -> LimitExcess:
     limited = int((np.isfinite(lo) | np.isfinite(hi)).sum())
     n_out, n_dofs = int(out.any(axis=1).sum()), int(out.any(axis=0).sum())
     return LimitExcess(n_out, int(v.shape[0]), n_dofs, largest, dof, frame, limited)
+
+
+def further_beyond(skeleton, source: np.ndarray, edited: np.ndarray) -> float:
+    """The most any rotation dof of ``edited`` (F, D) goes further beyond one of its
+    limits than it does anywhere in ``source`` (F, D): radians, 0 when no dof does. The
+    limits policy (docs/ik.md) keeps this 0 in every solve."""
+    rot = skeleton.rotation_mask
+    lo, hi = skeleton.limits[rot, 0], skeleton.limits[rot, 1]
+    source = np.asarray(source, float)[:, rot]
+    edited = np.asarray(edited, float)[:, rot]
+
+    def worst(v):
+        with np.errstate(invalid="ignore"):
+            e = np.maximum(lo - v, v - hi).max(axis=0, initial=-np.inf)
+        return np.where(np.isfinite(e), e, -np.inf)
+
+    extra = worst(edited) - np.maximum(worst(source), 0.0)
+    extra = extra[np.isfinite(extra)]
+    return float(max(extra.max(initial=0.0), 0.0))
+
+
+def excess_doc(ex: LimitExcess) -> dict:
+    """The JSON form of a :class:`LimitExcess` for reports (degrees)."""
+    return {
+        "frames_outside": ex.frames,
+        "dofs_outside": ex.dofs,
+        "largest_excess_deg": round(math.degrees(ex.largest), 6),
+        "largest_at": {"dof": ex.dof, "frame": ex.frame} if ex.largest > 0 else None,
+    }
