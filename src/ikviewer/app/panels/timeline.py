@@ -92,7 +92,8 @@ def _buttons(app) -> None:
         state = "source"
     else:
         state = "edited (out of date: Solve)" if clip.stale else "edited"
-    imgui.text_disabled(f"{len(clip.constraints)} constraints, showing {state}")
+    n = len(clip.constraints)
+    imgui.text_disabled(f"{n} constraint{'' if n == 1 else 's'}, showing {state}")
     tip("how many constraints the clip has; which motion the window plays")
 
 
