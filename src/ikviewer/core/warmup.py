@@ -19,6 +19,7 @@ from pathlib import Path
 #: start comes from numba's compile events)
 KERNEL_MODULES = (
     "_kernels",
+    "_fk_kernel",
     "_ik_kernel",
     "_amc_kernel",
     "_body_kernel",
