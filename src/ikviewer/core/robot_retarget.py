@@ -346,6 +346,10 @@ class _Goals:
 #: course takes in the data; a larger share, fewer steps, can leave a foot behind its goal
 #: as a contact begins, and both pins of a double support then miss)
 STEP_SHARE = 0.25
+#: a run whose pins miss by more than this (metres) anywhere is solved again with up to
+#: RETRY_ITERATIONS more iterations a frame, and the run whose pins miss least is kept
+PIN_MISS = 1e-5
+RETRY_ITERATIONS = 2
 #: goal weights (position per metre, orientation per radian x 0.1 x height)
 WEIGHTS = {"pelvis": (1.0, 1.0), "torso": (0.0, 0.5), "foot": (1.0, 0.5), "hand": (0.5, 0.0),
            "elbow": (0.2, 0.0), "knee": (0.0, 0.0), "head": (0.0, 0.0)}  # fmt: skip
@@ -413,7 +417,8 @@ def _solve_frames(robot: Robot, g: _Goals, o: RobotRetargetOptions, rate: float,
     iterations), then the clip solve's compiled frame loop (``core/clip/_frames.py``: the
     IK engine once a frame from the previous frame's solution, ``o.iterations``
     iterations, each joint within its limits and within ``o.max_speed / rate`` of the
-    previous frame inside the solve, no posture pull); then the first half second again,
+    previous frame inside the solve, no posture pull; again with more iterations where a
+    pin misses, see :data:`PIN_MISS`); then the first half second again,
     backward from where the forward pass has it, kept when that puts the first frame
     nearer its goals (the first frame then has a past, as every other has).
     ``progress(fraction)`` every ``CLIP_CHUNK`` frames of the forward pass (it may raise
@@ -438,6 +443,13 @@ def _solve_frames(robot: Robot, g: _Goals, o: RobotRetargetOptions, rate: float,
     prm = engine_params(opts, loop.height, False)
     goals = _goal_arrays(g, plan)
     out = loop.run(res.pose, goals, prm, progress)
+    for extra in range(1, RETRY_ITERATIONS + 1):  # a pin missed: more iterations a frame
+        if loop.pin_miss(out, goals) <= PIN_MISS:
+            break
+        more = engine_params(opts.replace(max_iterations=o.iterations + extra), loop.height, False)
+        again = loop.run(res.pose, goals, more)
+        if loop.pin_miss(again, goals) < loop.pin_miss(out, goals):
+            out = again
     back = min(g.n - 1, int(round(0.5 * rate)))
     if back >= 1:
         idx = np.arange(back, -1, -1)
@@ -474,6 +486,15 @@ class _FrameLoop:
         self.vmax[joints[joints >= 0]] = step
         self.lo = np.ascontiguousarray(sk.limits[cols, 0])
         self.hi = np.ascontiguousarray(sk.limits[cols, 1])
+
+    def pin_miss(self, poses: np.ndarray, goals) -> float:
+        """The largest distance of a pinned effector from its pin over the frames of
+        ``poses`` (N, D) and ``goals``, file units (metres)."""
+        pins = goals[4]
+        if not pins.any():
+            return 0.0
+        ends = forward_kinematics(self.skeleton, poses).ends[:, self.lay[8]]
+        return float(np.linalg.norm(ends - goals[0], axis=-1)[pins].max())
 
     def miss(self, pose: np.ndarray, goals, f: int) -> float:
         """The largest distance of an effector from its position goal of frame ``f``
