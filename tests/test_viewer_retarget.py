@@ -164,20 +164,36 @@ def test_a_bad_target_is_a_banner_and_the_window_keeps_running(app, tmp_path):
     assert not out["active"] and out["frames"] >= 5
 
 
-def test_a_long_retarget_runs_as_a_job_that_cancel_stops(data_file, g1_dir, tmp_path):
+def test_a_long_retarget_runs_as_a_job_that_cancel_stops(data_file, tmp_path, monkeypatch):
+    import threading
+
+    from ikviewer.app import retarget_state
+
     st = state_from_files(*short_take(data_file, tmp_path, frames=2700))
     long_app = ViewerApp(st, size=(1280, 720), settings=Settings(), save_settings=False)
+    clicked = threading.Event()
+    real = retarget_state.run_retarget
+
+    def held_until_clicked(source, take, target, mapping, progress=None):
+        # the retarget (a few tenths of a second) waits at its first progress report
+        # until Cancel is clicked, so the click always lands on a running job
+        def report(f):
+            clicked.wait(30)
+            progress(f)
+
+        return real(source, take, target, mapping, report)
+
+    monkeypatch.setattr(retarget_state, "run_retarget", held_until_clicked)
 
     def test(app, ctx, out):
         ctx.yield_(3)
-        # onto the robot: the longest retarget (about a second of CPU for 2,700 frames;
-        # onto a rig it is over in a few tenths, before the click lands)
-        app.dialog_result("retarget_to", str(g1_dir / G1))
+        app.dialog_result("retarget_to", str(data_file("11.asf")))
         ctx.yield_(2)
         job = app.state.busy
         out["label"] = job.label if job else None
         out["shown"] = ctx.item_exists("##progress/Cancel")
         ctx.item_click("##progress/Cancel")
+        clicked.set()
         wait_for(ctx, lambda: app.state.busy is None)
         out["outcome"] = app.retarget.outcome
         out["error"] = app.state.error
