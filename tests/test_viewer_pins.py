@@ -23,12 +23,25 @@ from ikviewer.app.viewer import ViewerApp  # noqa: E402
 pytestmark = pytest.mark.usefixtures("config_dir")
 
 
+class StepClock:
+    """The window's clock, moved on by the test (frames counted, never timed)."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
 @pytest.fixture()
 def tight_app(data_file, tmp_path):
     asf = tmp_path / "01_tight.asf"
     asf.write_text(tight_asf(data_file("01.asf").read_text()))
     st = state_from_files(asf, data_file("01_01.amc"))
-    return ViewerApp(st, size=(1280, 720), settings=Settings(), save_settings=False)
+    clock = StepClock()
+    app = ViewerApp(st, size=(1280, 720), settings=Settings(), save_settings=False, clock=clock)
+    app.step_clock = clock
+    return app
 
 
 def rows(st):
@@ -49,7 +62,8 @@ def test_pins_that_cannot_hold_with_the_root_fixed_say_they_miss(tight_app):
         st.effectors.set_root("fixed")
         st.touch()
         app.do("play")
-        for _ in range(150):  # the walker walks away from the planted feet
+        for _ in range(60):  # 4 frames of the take a window frame: it walks away
+            app.step_clock.now += 4.0 / st.clock.frame_rate
             ctx.yield_()
         app.do("play")  # pause; the solve goes on until it converges or gives up
         for _ in range(200):
@@ -63,7 +77,7 @@ def test_pins_that_cannot_hold_with_the_root_fixed_say_they_miss(tight_app):
         out["eps"] = st.options.epsilon
 
     out = run(tight_app, test)
-    assert out["frame"] > 60
+    assert 200 <= out["frame"] <= 260
     eps = out["eps"]
     for look, err in out["rows"]:
         assert look == ("pinned" if err <= eps else "misses"), out["rows"]
