@@ -78,7 +78,7 @@ def test_the_playback_buttons_stay_put_when_clean_up_adds_rows(walk_app):
         out["after"] = ctx.item_info("Playback/Play").rect_full.min.y, app.playback_height
 
     out = run(walk_app, test)
-    assert out["rows"] > 6  # more rows than the timeline shows at once
+    assert out["rows"] > 4  # more rows than the timeline shows at once
     assert out["after"] == pytest.approx(out["before"])
 
 

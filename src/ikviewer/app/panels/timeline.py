@@ -1,5 +1,5 @@
 """The clip timeline under the playback controls: the clip-edit buttons, then one row per
-foot with its detected contacts and one row per constrained bone with its constraints
+constrained bone with its constraints and one row per foot with its detected contacts
 (bar over the range, ramps over the blends, keyframes as diamonds) and the playhead.
 Press on a bar to select it, drag its middle to move it, an end to resize it, a keyframe
 to move the key; a press elsewhere shows that frame. The decisions are ``timeline_geometry``'s."""
@@ -26,7 +26,7 @@ ROW_HEIGHT = 18.0
 LABEL_WIDTH = 96.0
 #: rows the timeline shows at once (the wheel scrolls through more): the playback window
 #: keeps its height as constraints come and go, so its buttons stay where they were
-VISIBLE_ROWS = 6
+VISIBLE_ROWS = 4
 #: colours (r, g, b, a) in [0, 1]
 CONTACT = (0.35, 0.78, 0.45, 0.85)
 PIN = (0.30, 0.56, 0.98, 0.85)
@@ -42,9 +42,10 @@ def _col(rgba, alpha: float = 1.0) -> int:
 
 
 def rows_of(clip) -> list[tuple[str, str]]:
-    """(kind, bone) of every row: ``("contact", foot)`` then ``("constraint", bone)``."""
+    """(kind, bone) of every row: ``("constraint", bone)`` then ``("contact", foot)``
+    (the rows edited come first: they show without scrolling)."""
     bones = list(dict.fromkeys(c.bone for c in clip.constraints))
-    return [("contact", f) for f in clip.feet] + [("constraint", b) for b in bones]
+    return [("constraint", b) for b in bones] + [("contact", f) for f in clip.feet]
 
 
 def timeline(app) -> None:
@@ -231,8 +232,8 @@ def _hover_text(clip, rows, axis, top) -> str:
     """The timeline's tooltip: what is under the mouse (frames 0-based), then how to use it."""
     m = imgui.get_mouse_pos()
     how = (
-        "rows: detected foot contacts (grey labels, green bars), then constraints per bone "
-        "(blue pin, orange goal; ramps: blend-in/out, diamonds: keyframes), over the clip's "
+        "rows: constraints per bone (blue pin, orange goal; ramps: blend-in/out, diamonds: "
+        "keyframes), then detected foot contacts (grey labels, green bars), over the clip's "
         "frames. Drag a bar's middle to move it, an end to resize it, a diamond to move "
         "that key; click elsewhere to show that frame; the wheel scrolls the rows when "
         f"there are more than {VISIBLE_ROWS}"
