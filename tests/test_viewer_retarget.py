@@ -126,6 +126,16 @@ def test_a_take_retargeted_onto_the_g1_draws_the_robot_and_saves_npz(app, g1_dir
         out["meshes"] = app.view.partner.meshes is not None
         out["row"] = ctx.item_exists("**/lfemur##map")
         out["map"] = dict(app.retarget.bone_map)
+        # a click on the source's left shin, then on the robot's right knee part
+        rs, fk = app.retarget, app.state.fk
+        ctx.item_click("**/pick in the view")
+        b = app.state.skeleton.bone_index("ltibia")
+        click_at(ctx, app.screen_position(0.5 * (fk.starts[b] + fk.ends[b])))
+        p, robot = app.view.partner, rs.target.robot
+        b = robot.origin_bone(robot.body_index("right_knee_link"))
+        click_at(ctx, app.screen_position(0.5 * (p.starts[b] + p.ends[b])))
+        out["picked"] = (rs.selected, rs.bone_map.get("ltibia"), rs.target.name_of_bone(b))
+        wait_for(ctx, lambda: app.state.busy is None and rs.outcome is not None)
         ctx.item_click("**/overlaid")
         ctx.yield_(2)
         out["layout"] = app.retarget.layout
@@ -138,6 +148,8 @@ def test_a_take_retargeted_onto_the_g1_draws_the_robot_and_saves_npz(app, g1_dir
     changed = np.abs(out["with"] - out["without"]).max(axis=2) > 30
     assert changed.sum() > 3000  # the robot's meshes beside the source
     assert out["map"]["lfemur"].startswith("left_hip")
+    selected, now, picked = out["picked"]
+    assert selected == "ltibia" and now == picked and picked.startswith("right_")
     assert out["layout"] == "overlay"
     with np.load(tmp_path / "g1.npz") as z:
         assert sorted(z.files) == ["dof_pos", "fps", "joint_names", "qpos", "root_pos", "root_quat"]
@@ -219,3 +231,23 @@ def test_the_report_lines_show_the_figures_of_a_rig_and_of_a_robot():
     text = "\n".join(report_lines(robot))
     for shown in ("3.46 mm", "violations 0", "9.5 deg (source 44.4)", "3.0 mm", "5 frames/s"):
         assert shown in text
+
+
+def test_a_row_picked_then_a_target_chosen_in_the_combo_edits_the_map(app, data_file):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        out["done"] = retarget_onto(app, ctx, data_file("11.asf"))
+        ctx.item_click("**/lfemur##map")
+        ctx.yield_(2)
+        out["selected"] = app.retarget.selected
+        ctx.item_click("Retarget/lfemur ->##target")
+        ctx.yield_(2)
+        ctx.item_click("//##Combo_00/(not mapped)")
+        ctx.yield_(2)
+        out["unmapped"] = "lfemur" not in app.retarget.bone_map
+        wait_for(ctx, lambda: app.state.busy is None and app.retarget.outcome is not None)
+        out["report"] = app.retarget.outcome.report
+
+    out = run(app, test)
+    assert out["done"] and out["selected"] == "lfemur" and out["unmapped"]
+    assert "lfemur" in out["report"]["unmapped"]  # the core retargeted with the new map

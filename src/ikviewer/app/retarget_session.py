@@ -23,6 +23,9 @@ from .saving import saved_line
 from .screen_pick import pick_on_screen
 from .state import AppState
 
+#: how far from a robot's bone a click on its meshes still takes it, in the robot's sizes
+MESH_PICK = 0.05
+
 
 class RetargetSession:
     """One window's retarget: ``target`` (None: none open), ``bone_map`` {source bone:
@@ -181,13 +184,14 @@ class RetargetSession:
 
     # -------------------------------------------------------------- picking
     def hit_partner(self, app, mx: float, my: float) -> int | None:
-        """The target's bone under pixel (mx, my), or None."""
+        """The target's bone under pixel (mx, my), or None (a robot's bones are thin
+        inside its meshes: a click on a part within :data:`MESH_PICK` of its sizes of a
+        bone takes it)."""
         p = app.view.partner
         if p is None:
             return None
-        return pick_on_screen(
-            app.view.camera, app.view_size, (mx, my), p.starts, p.ends, p.radius()
-        )
+        r = p.radius() if p.meshes is None else max(p.radius(), MESH_PICK * p.size())
+        return pick_on_screen(app.view.camera, app.view_size, (mx, my), p.starts, p.ends, r)
 
     def click(self, app, mx: float, my: float, source_bone: int | None) -> bool:
         """A left click in the view while picking: a source bone selects it, then a
