@@ -249,7 +249,13 @@ def test_a_row_picked_then_a_target_chosen_in_the_combo_edits_the_map(app, data_
         out["unmapped"] = "lfemur" not in app.retarget.bone_map
         wait_for(ctx, lambda: app.state.busy is None and app.retarget.outcome is not None)
         out["report"] = app.retarget.outcome.report
+        out["fresh"] = app.retarget.stale
+        app.open_path(str(data_file("01_01.amc")))  # another take of the same skeleton
+        wait_for(ctx, lambda: app.state.busy is None and app.state.motion.n_frames > 48)
+        ctx.yield_(2)
+        out["stale"] = app.retarget.stale  # the panel says "the take changed: Retarget again"
 
     out = run(app, test)
     assert out["done"] and out["selected"] == "lfemur" and out["unmapped"]
     assert "lfemur" in out["report"]["unmapped"]  # the core retargeted with the new map
+    assert out["fresh"] is False and out["stale"]
