@@ -259,3 +259,22 @@ def test_a_row_picked_then_a_target_chosen_in_the_combo_edits_the_map(app, data_
     assert out["done"] and out["selected"] == "lfemur" and out["unmapped"]
     assert "lfemur" in out["report"]["unmapped"]  # the core retargeted with the new map
     assert out["fresh"] is False and out["stale"]
+
+
+def test_the_target_motion_saves_as_the_command_line_writes_it(data_file, g1_dir, tmp_path):
+    from ikviewer.app.retarget_state import load_target, run_retarget, write_target_motion
+    from ikviewer.errors import InputError
+
+    st = state_from_files(*short_take(data_file, tmp_path, frames=24))
+    robot = load_target(g1_dir / G1)
+    outcome = run_retarget(st.skeleton, st.motion, robot, None)
+    for suffix in (".csv", ".amc", ".bvh"):
+        write_target_motion(robot, outcome.motion, tmp_path / f"g1{suffix}")
+    header = (tmp_path / "g1.csv").read_text().splitlines()
+    assert header[0].startswith("root_pos_x") and len(header) == 25
+    _, amc = load_files(g1_dir / G1, tmp_path / "g1.amc")
+    _, bvh = load_files(tmp_path / "g1.bvh")
+    assert amc.n_frames == bvh.n_frames == 24
+    rig = load_target(data_file("11.asf"))
+    with pytest.raises(InputError, match="NPZ and CSV hold a robot's qpos"):
+        write_target_motion(rig, outcome.motion, tmp_path / "rig.npz")
