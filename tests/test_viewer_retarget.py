@@ -7,6 +7,7 @@ Frames are counted, never timed."""
 from __future__ import annotations
 
 import json
+import threading
 
 import numpy as np
 import pytest
@@ -19,6 +20,7 @@ from imgui_bundle import imgui  # noqa: E402
 from test_viewer_saving import short_take  # noqa: E402 - 01_01 cut short, in tmp_path
 
 from ikviewer.app.document import state_from_files  # noqa: E402
+from ikviewer.app.jobs import Job  # noqa: E402
 from ikviewer.app.retarget_state import report_lines  # noqa: E402
 from ikviewer.app.settings import Settings  # noqa: E402
 from ikviewer.app.viewer import ViewerApp  # noqa: E402
@@ -176,20 +178,30 @@ def test_a_bad_target_is_a_banner_and_the_window_keeps_running(app, tmp_path):
     assert not out["active"] and out["frames"] >= 5
 
 
-def test_a_long_retarget_runs_as_a_job_that_cancel_stops(data_file, g1_dir, tmp_path):
+def test_a_long_retarget_runs_as_a_job_that_cancel_stops(data_file, g1_dir, tmp_path, monkeypatch):
     st = state_from_files(*short_take(data_file, tmp_path, frames=2700))
     long_app = ViewerApp(st, size=(1280, 720), settings=Settings(), save_settings=False)
+    # the retarget's progress reports wait until the Cancel click has landed, so the work
+    # cannot end before it on a fast machine (and the test needs no clock)
+    clicked = threading.Event()
+    report = Job.report
+
+    def held_report(job, f, step=None):
+        if job.label == "retarget":
+            clicked.wait(timeout=60)
+        return report(job, f, step)
+
+    monkeypatch.setattr(Job, "report", held_report)
 
     def test(app, ctx, out):
         ctx.yield_(3)
-        # onto the robot: the longest retarget (about a second of CPU for 2,700 frames;
-        # onto a rig it is over in a few tenths, before the click lands)
         app.dialog_result("retarget_to", str(g1_dir / G1))
         ctx.yield_(2)
         job = app.state.busy
         out["label"] = job.label if job else None
         out["shown"] = ctx.item_exists("##progress/Cancel")
         ctx.item_click("##progress/Cancel")
+        clicked.set()
         wait_for(ctx, lambda: app.state.busy is None)
         out["outcome"] = app.retarget.outcome
         out["error"] = app.state.error
