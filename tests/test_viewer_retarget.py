@@ -290,3 +290,25 @@ def test_the_target_motion_saves_as_the_command_line_writes_it(data_file, g1_dir
     rig = load_target(data_file("11.asf"))
     with pytest.raises(InputError, match="NPZ and CSV hold a robot's qpos"):
         write_target_motion(rig, outcome.motion, tmp_path / "rig.npz")
+
+
+def test_the_banner_and_the_map_rows_stay_clear_when_the_retarget_window_opens(app, data_file):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        out["warning"] = app.state.warning
+        out["done"] = retarget_onto(app, ctx, data_file("11.asf"))
+        ctx.yield_(3)
+        banner, window = ctx.get_window_by_ref("##warning"), ctx.get_window_by_ref("Retarget")
+        out["banner_left"] = banner.pos.x
+        out["window_right"] = window.pos.x + window.size.x
+        out["row_before"] = ctx.item_info("**/lfemur##map").rect_full.min.y
+        ctx.item_click("**/lfemur##map")
+        ctx.yield_(2)
+        out["picked"] = app.retarget.selected
+        out["row_after"] = ctx.item_info("**/lfemur##map").rect_full.min.y
+
+    out = run(app, test)
+    assert out["warning"] and out["done"]  # the take leaves its limits: the banner shows
+    assert out["banner_left"] >= out["window_right"]
+    assert out["picked"] == "lfemur"
+    assert out["row_after"] == out["row_before"]  # picking a row moves no row

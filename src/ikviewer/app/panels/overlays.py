@@ -39,6 +39,8 @@ def banner(app) -> None:
     if not text:
         return
     x0, y0, x1, _ = app.free_rect()
+    # right of the Retarget window (0 when closed), which would hide it
+    x0 = max(x0, min(app.retarget.window_right, x1 - 320.0))
     width = min(x1 - x0 - 24, 900)
     imgui.set_next_window_pos((x0 + (x1 - x0 - width) / 2, y0 + 14))
     imgui.set_next_window_size((width, 0))

@@ -84,8 +84,13 @@ def _figures(app) -> None:
 def _map_table(app) -> None:
     rs, st = app.retarget, app.state
     imgui.separator_text("Bone map (source -> target)")
+    # the combo's line is kept when no row is picked, so that picking one does not move
+    # the rows under the mouse
     if rs.selected is not None:
         _target_combo(app)
+    else:
+        imgui.align_text_to_frame_padding()
+        imgui.text_disabled("pick a row, then its target bone here or in the view")
     flags = imgui.TableFlags_.row_bg | imgui.TableFlags_.borders_inner_v
     flags |= imgui.TableFlags_.scroll_y
     if not imgui.begin_table("##bonemap", 2, flags, (0.0, -1.0)):
