@@ -7,6 +7,7 @@ Frames are counted, never timed."""
 from __future__ import annotations
 
 import json
+import threading
 
 import numpy as np
 import pytest
@@ -19,6 +20,7 @@ from imgui_bundle import imgui  # noqa: E402
 from test_viewer_saving import short_take  # noqa: E402 - 01_01 cut short, in tmp_path
 
 from ikviewer.app.document import state_from_files  # noqa: E402
+from ikviewer.app.jobs import Job  # noqa: E402
 from ikviewer.app.retarget_state import report_lines  # noqa: E402
 from ikviewer.app.settings import Settings  # noqa: E402
 from ikviewer.app.viewer import ViewerApp  # noqa: E402
@@ -126,6 +128,16 @@ def test_a_take_retargeted_onto_the_g1_draws_the_robot_and_saves_npz(app, g1_dir
         out["meshes"] = app.view.partner.meshes is not None
         out["row"] = ctx.item_exists("**/lfemur##map")
         out["map"] = dict(app.retarget.bone_map)
+        # a click on the source's left shin, then on the robot's right knee part
+        rs, fk = app.retarget, app.state.fk
+        ctx.item_click("**/pick in the view")
+        b = app.state.skeleton.bone_index("ltibia")
+        click_at(ctx, app.screen_position(0.5 * (fk.starts[b] + fk.ends[b])))
+        p, robot = app.view.partner, rs.target.robot
+        b = robot.origin_bone(robot.body_index("right_knee_link"))
+        click_at(ctx, app.screen_position(0.5 * (p.starts[b] + p.ends[b])))
+        out["picked"] = (rs.selected, rs.bone_map.get("ltibia"), rs.target.name_of_bone(b))
+        wait_for(ctx, lambda: app.state.busy is None and rs.outcome is not None)
         ctx.item_click("**/overlaid")
         ctx.yield_(2)
         out["layout"] = app.retarget.layout
@@ -138,6 +150,8 @@ def test_a_take_retargeted_onto_the_g1_draws_the_robot_and_saves_npz(app, g1_dir
     changed = np.abs(out["with"] - out["without"]).max(axis=2) > 30
     assert changed.sum() > 3000  # the robot's meshes beside the source
     assert out["map"]["lfemur"].startswith("left_hip")
+    selected, now, picked = out["picked"]
+    assert selected == "ltibia" and now == picked and picked.startswith("right_")
     assert out["layout"] == "overlay"
     with np.load(tmp_path / "g1.npz") as z:
         assert sorted(z.files) == ["dof_pos", "fps", "joint_names", "qpos", "root_pos", "root_quat"]
@@ -164,20 +178,30 @@ def test_a_bad_target_is_a_banner_and_the_window_keeps_running(app, tmp_path):
     assert not out["active"] and out["frames"] >= 5
 
 
-def test_a_long_retarget_runs_as_a_job_that_cancel_stops(data_file, g1_dir, tmp_path):
+def test_a_long_retarget_runs_as_a_job_that_cancel_stops(data_file, g1_dir, tmp_path, monkeypatch):
     st = state_from_files(*short_take(data_file, tmp_path, frames=2700))
     long_app = ViewerApp(st, size=(1280, 720), settings=Settings(), save_settings=False)
+    # the retarget's progress reports wait until the Cancel click has landed, so the work
+    # cannot end before it on a fast machine (and the test needs no clock)
+    clicked = threading.Event()
+    report = Job.report
+
+    def held_report(job, f, step=None):
+        if job.label == "retarget":
+            clicked.wait(timeout=60)
+        return report(job, f, step)
+
+    monkeypatch.setattr(Job, "report", held_report)
 
     def test(app, ctx, out):
         ctx.yield_(3)
-        # onto the robot: the longest retarget (about a second of CPU for 2,700 frames;
-        # onto a rig it is over in a few tenths, before the click lands)
         app.dialog_result("retarget_to", str(g1_dir / G1))
         ctx.yield_(2)
         job = app.state.busy
         out["label"] = job.label if job else None
         out["shown"] = ctx.item_exists("##progress/Cancel")
         ctx.item_click("##progress/Cancel")
+        clicked.set()
         wait_for(ctx, lambda: app.state.busy is None)
         out["outcome"] = app.retarget.outcome
         out["error"] = app.state.error
@@ -221,3 +245,70 @@ def test_the_report_lines_show_the_figures_of_a_rig_and_of_a_robot():
     text = "\n".join(report_lines(robot))
     for shown in ("3.46 mm", "violations 0", "9.5 deg (source 44.4)", "3.0 mm", "5 frames/s"):
         assert shown in text
+
+
+def test_a_row_picked_then_a_target_chosen_in_the_combo_edits_the_map(app, data_file):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        out["done"] = retarget_onto(app, ctx, data_file("11.asf"))
+        ctx.item_click("**/lfemur##map")
+        ctx.yield_(2)
+        out["selected"] = app.retarget.selected
+        ctx.item_click("Retarget/lfemur ->##target")
+        ctx.yield_(2)
+        ctx.item_click("//##Combo_00/(not mapped)")
+        ctx.yield_(2)
+        out["unmapped"] = "lfemur" not in app.retarget.bone_map
+        wait_for(ctx, lambda: app.state.busy is None and app.retarget.outcome is not None)
+        out["report"] = app.retarget.outcome.report
+        out["fresh"] = app.retarget.stale
+        app.open_path(str(data_file("01_01.amc")))  # another take of the same skeleton
+        wait_for(ctx, lambda: app.state.busy is None and app.state.motion.n_frames > 48)
+        ctx.yield_(2)
+        out["stale"] = app.retarget.stale  # the panel says "the take changed: Retarget again"
+
+    out = run(app, test)
+    assert out["done"] and out["selected"] == "lfemur" and out["unmapped"]
+    assert "lfemur" in out["report"]["unmapped"]  # the core retargeted with the new map
+    assert out["fresh"] is False and out["stale"]
+
+
+def test_the_target_motion_saves_as_the_command_line_writes_it(data_file, g1_dir, tmp_path):
+    from ikviewer.app.retarget_state import load_target, run_retarget, write_target_motion
+    from ikviewer.errors import InputError
+
+    st = state_from_files(*short_take(data_file, tmp_path, frames=24))
+    robot = load_target(g1_dir / G1)
+    outcome = run_retarget(st.skeleton, st.motion, robot, None)
+    for suffix in (".csv", ".amc", ".bvh"):
+        write_target_motion(robot, outcome.motion, tmp_path / f"g1{suffix}")
+    header = (tmp_path / "g1.csv").read_text().splitlines()
+    assert header[0].startswith("root_pos_x") and len(header) == 25
+    _, amc = load_files(g1_dir / G1, tmp_path / "g1.amc")
+    _, bvh = load_files(tmp_path / "g1.bvh")
+    assert amc.n_frames == bvh.n_frames == 24
+    rig = load_target(data_file("11.asf"))
+    with pytest.raises(InputError, match="NPZ and CSV hold a robot's qpos"):
+        write_target_motion(rig, outcome.motion, tmp_path / "rig.npz")
+
+
+def test_the_banner_and_the_map_rows_stay_clear_when_the_retarget_window_opens(app, data_file):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        out["warning"] = app.state.warning
+        out["done"] = retarget_onto(app, ctx, data_file("11.asf"))
+        ctx.yield_(3)
+        banner, window = ctx.get_window_by_ref("##warning"), ctx.get_window_by_ref("Retarget")
+        out["banner_left"] = banner.pos.x
+        out["window_right"] = window.pos.x + window.size.x
+        out["row_before"] = ctx.item_info("**/lfemur##map").rect_full.min.y
+        ctx.item_click("**/lfemur##map")
+        ctx.yield_(2)
+        out["picked"] = app.retarget.selected
+        out["row_after"] = ctx.item_info("**/lfemur##map").rect_full.min.y
+
+    out = run(app, test)
+    assert out["warning"] and out["done"]  # the take leaves its limits: the banner shows
+    assert out["banner_left"] >= out["window_right"]
+    assert out["picked"] == "lfemur"
+    assert out["row_after"] == out["row_before"]  # picking a row moves no row
