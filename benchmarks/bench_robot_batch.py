@@ -1,10 +1,11 @@
 """Benchmark: ``ikviewer batch DIR --retarget-to g1_mocap_29dof.xml`` of 6 takes with
 ``--jobs 1``, ``--jobs 2`` and a local Ray with 2 workers (``--ray --jobs 2``).
 
-    python benchmarks/bench_robot_batch.py [--repeats N] [--no-ray]
+    python benchmarks/bench_robot_batch.py [--repeats N] [--copies N] [--no-ray]
 
 The takes of ``bench_batch.py`` (01_01 twice, 11_01, HDM_dg_06-03_03_120, walk, running:
-6,622 frames) in a CMU-layout folder, retargeted onto the Unitree G1 by the command as a
+6,622 frames; ``--copies N``: N copies of them, so the workers' start-up weighs less) in a
+CMU-layout folder, retargeted onto the Unitree G1 by the command as a
 user runs it (process start, reading and writing included), the three ways interleaved in
 one run so the machine's load weighs on each. Per run: wall seconds, CPU seconds of the
 command and the processes it waited for (``RUSAGE_CHILDREN``: the local workers' CPU; Ray's
@@ -58,11 +59,12 @@ def run_batch(root: Path, out: Path, robot: Path, jobs: int, ray: bool) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--copies", type=int, default=1, help="copies of the six takes")
     ap.add_argument("--no-ray", action="store_true", help="leave the Ray runs out")
     args = ap.parse_args()
     d = data_dir()
     robot = d.parent / "robots" / "unitree_g1" / "g1_mocap_29dof.xml"
-    n = frames_of(d)
+    n = frames_of(d) * args.copies
     print(machine())
     ways = {"--jobs 1": (1, False), "--jobs 2": (2, False)}
     if not args.no_ray:
@@ -70,7 +72,8 @@ def main() -> None:
     runs: dict[str, list[dict]] = {k: [] for k in ways}
     with tempfile.TemporaryDirectory() as tmp:
         root, out = Path(tmp) / "in", Path(tmp) / "out"
-        make_tree(d, root)
+        for k in range(args.copies):
+            make_tree(d, root / f"copy{k}")
         for _ in range(args.repeats):
             for name, (jobs, ray) in ways.items():
                 r = run_batch(root, out, robot, jobs, ray)
@@ -83,8 +86,8 @@ def main() -> None:
         c = statistics.median(r["cpu"] for r in rs)
         rows.append([name, f"{w:.1f}", f"{c:.1f}", f"{n / w:.0f}", f"{n / c:.0f}",
                      f"{statistics.median(r['load'] for r in rs):.1f}"])  # fmt: skip
-    print(f"\n### `ikviewer batch --retarget-to` the G1, 6 takes, {n} frames, median of "
-          f"{args.repeats}\n")  # fmt: skip
+    print(f"\n### `ikviewer batch --retarget-to` the G1, {6 * args.copies} takes, {n} frames, "
+          f"median of {args.repeats}\n")  # fmt: skip
     print(table(["run", "wall s", "CPU s", "frames/s (wall)", "frames/s (CPU)", "load"], rows))
     c1 = statistics.median(r["cpu"] for r in runs["--jobs 1"])
     print(f"\nCMU database (~{CMU_FRAMES / 1e6:.0f} M frames) at --jobs 1's frames per CPU "
