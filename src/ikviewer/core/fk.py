@@ -63,7 +63,7 @@ def forward_kinematics(skeleton: Skeleton, pose, out: FKResult | None = None) ->
     if type(pose) is np.ndarray and pose.dtype is _F64 and pose.strides == _S8:
         # one contiguous float64 pose, as the viewer and the solvers pass it: no
         # conversion; the kernel entered without numba's per-call type dispatch
-        iw, fp, b, shape = skeleton._fk_pack or _one_pose_pack(skeleton)
+        iw, fp, b, shape = skeleton._fk_pack or _pack(skeleton)
         if pose.shape == shape:
             if out is None:
                 buf = np.empty(15 * b)
@@ -73,8 +73,8 @@ def forward_kinematics(skeleton: Skeleton, pose, out: FKResult | None = None) ->
                     raise InputError(_OUT_ONLY)
                 buf = bufs[1]
             flags = pose.flags
-            entry = _entries.get((flags.writeable, flags.aligned)) or _fk_one
-            if not entry(pose, iw, fp, buf):
+            entry = _entries.get((flags.writeable, flags.aligned)) or _fk_into
+            if not entry(pose[None], iw, fp, buf):
                 raise InputError("pose holds NaN or infinite values")
             if out is not None:
                 return out
@@ -84,16 +84,18 @@ def forward_kinematics(skeleton: Skeleton, pose, out: FKResult | None = None) ->
             return res
     if out is not None:
         raise InputError(f"out= takes one contiguous float64 pose of shape ({skeleton.n_dofs},)")
-    ip, fp, kind = kernel_data(skeleton)
-    n, b = skeleton.n_dofs, ip.shape[0]
+    iw, fp, b, (n,) = skeleton._fk_pack or _pack(skeleton)
     values = np.ascontiguousarray(skeleton.check_pose(pose))
     single = values.ndim == 1
     v2 = values.reshape(1 if single else values.shape[0], n)  # -1 is ambiguous for n = 0
     nf = v2.shape[0]
-    rot = np.empty((nf, b, 3, 3))
-    pos = np.empty((nf, b, 2, 3))
-    if not _fk_frames()(v2, ip, fp, kind, rot, pos):
+    buf = np.empty(15 * b * nf)
+    flags = v2.flags
+    entry = _entries.get((flags.writeable, flags.aligned)) or _fk_into
+    if not entry(v2, iw, fp, buf):
         raise InputError("pose holds NaN or infinite values")
+    rot = buf[: 9 * b * nf].reshape(nf, b, 3, 3)
+    pos = buf[9 * b * nf :].reshape(nf, b, 2, 3)
     if single:
         return FKResult(rot[0], pos[0, :, 0], pos[0, :, 1])
     return FKResult(rot, pos[:, :, 0], pos[:, :, 1])
@@ -105,37 +107,27 @@ _S8 = (8,)
 _entries: dict[tuple[bool, bool], object] = {}
 
 
-def _one_pose_pack(skeleton: Skeleton) -> tuple:
-    """(iw, fp, B, (D,)) of ``_fk_kernel.fk_one`` for ``skeleton``, made once."""
+def _pack(skeleton: Skeleton) -> tuple:
+    """(iw, fp, B, (D,)) of ``_fk_kernel.fk_into`` for ``skeleton``, made once."""
     ip, fp, kind = kernel_data(skeleton)
     iw = np.concatenate([[ip.shape[0], kind.size], ip.ravel(), kind]).astype(np.int64)
     pack = skeleton._fk_pack = (iw, fp, ip.shape[0], (skeleton.n_dofs,))
     return pack
 
 
-def _fk_frames():
-    """The compiled FK of frames (numba is loaded at the first FK, not at import)."""
-    from ._kernels import fk_frames
-    from .warmup import announce_if_cold
-
-    announce_if_cold()
-
-    return fk_frames
-
-
-def _fk_one(*args) -> bool:
-    """The compiled FK of one pose (``_fk_kernel.fk_one``) through numba's dispatcher,
-    keeping the entry point it compiled for these argument types in ``_entries`` (the
-    pose's flags are the only part of them that can vary): later calls skip the per-call
-    type dispatch."""
+def _fk_into(*args) -> bool:
+    """The compiled FK (``_fk_kernel.fk_into``) through numba's dispatcher, keeping the
+    entry point it compiled for these argument types in ``_entries`` (the frames' flags
+    are the only part of them that can vary; numba is loaded at the first FK, not at
+    import): later calls skip the per-call type dispatch."""
     import numba
 
-    from ._fk_kernel import fk_one
+    from ._fk_kernel import fk_into
     from .warmup import announce_if_cold
 
     announce_if_cold()
-    ok = fk_one(*args)
-    compiled = fk_one.overloads.get(tuple(numba.typeof(a) for a in args))
+    ok = fk_into(*args)
+    compiled = fk_into.overloads.get(tuple(numba.typeof(a) for a in args))
     if compiled is not None:
         _entries[(args[0].flags.writeable, args[0].flags.aligned)] = compiled.entry_point
     return ok
