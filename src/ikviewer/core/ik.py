@@ -165,6 +165,7 @@ class IKSolver:
         if weights is not None:
             self.set_weights(weights)
         self._pose_shape = (sk.n_dofs,)
+        self._moves = self.columns.size > 0
         # the options and overrides packed last (a fresh object: the first solve packs)
         self._opts: object = object()
         self._kw: dict = {}
@@ -219,14 +220,14 @@ class IKSolver:
         ``max_iterations`` (the budget ran out while still improving: call again from the
         result to go on).
         """
-        sk = self.skeleton
         # the common case (float64 arrays, as the viewer passes) takes no conversions
         if type(pose) is np.ndarray and pose.dtype is _F64 and pose.shape == self._pose_shape:
             q = pose.copy()
         else:
             q = np.array(pose, dtype=np.float64)
             if q.shape != self._pose_shape:
-                raise InputError(f"pose must have shape ({sk.n_dofs},), got {q.shape}")
+                n = self.skeleton.n_dofs
+                raise InputError(f"pose must have shape ({n},), got {q.shape}")
         t = target
         if not (type(t) is np.ndarray and t.dtype is _F64 and t.shape == _S3 and t.strides == _S8):
             try:
@@ -237,7 +238,7 @@ class IKSolver:
                 raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
         if options is not self._opts or overrides != self._kw:
             self._set_options(options, overrides)
-        if self.columns.size == 0:
+        if not self._moves:
             _check_target(t)
             if not np.isfinite(q).all():
                 raise InputError("pose holds NaN or infinite values")
