@@ -7,7 +7,12 @@ seed); both feet pinned (position and orientation, at their start-pose values); 
 with position and orientation goals made by FK of a goal pose: the start pose with the
 trunk and arms of another frame (clamped into the limits), so every goal is reachable with
 the feet where they are; root free; limits on. A second case pushes the right hand's goal
-two body heights away (out of reach).
+two body heights away (out of reach). A third, independent set (issue 17) is made another
+way: start poses straight from the take, so most leave the ASF limits, feet pinned there
+(every solver then starts from that pose clamped into the limits: the feet must first come
+back to their pins), and each hand's goal its start position moved by 0.15 x
+height (normal per axis) with its start orientation turned by 1 to 2.5 rad about a random
+axis: orientation goals far from the start, not all reachable.
 
 Peers, on the URDF that ``urdf.skeleton_urdf`` generates (FK checked equal first), each
 run the way its own docs and examples write the loop:
@@ -26,7 +31,7 @@ run the way its own docs and examples write the loop:
   library's loop; its error check is part of its step and timed.
 
 ikviewer: one ``BodySolver`` kept, ``solve(start, effectors, options)`` timed whole (its
-checks, set-up and stopping test included), same tolerances.
+checks, set-up and stopping test included), same tolerances, the pins given by value.
 
 The contenders are interleaved: problem by problem, each solves it three times in a row,
 the order of the contenders rotating: *after another solver* (the first solve, right after
@@ -56,6 +61,7 @@ import ikviewer as ik
 from ikviewer.core.body import BodySolver
 from ikviewer.core.effectors import Effector
 from ikviewer.core.options import SolverOptions
+from ikviewer.core.rotations import exp_rotation
 
 MAXIT = 100
 WARMUP = 3  # untimed solves per contender before the timed ones
@@ -107,6 +113,26 @@ def problems(sk, mo, n, seed, far=False):
         if far:
             p, r = goals["rhand"]
             goals["rhand"] = (p + np.array([2.0 * h, 0.0, 0.0]), r)
+        out.append(Problem(start, pins, goals))
+    return out
+
+
+def independent_problems(sk, mo, n, seed):
+    """The independent set (see the module docstring)."""
+    rng = np.random.default_rng(seed)
+    h = sk.height()
+    out = []
+    for _ in range(n):
+        start = mo.pose(int(rng.integers(0, mo.n_frames)))
+        f0 = ik.forward_kinematics(sk, start)
+        start = np.clip(start, sk.limits[:, 0], sk.limits[:, 1])
+        pins = {p: (f0.ends[sk.bone_index(p)], f0.rotations[sk.bone_index(p)]) for p in PINS}
+        goals = {}
+        for g in HANDS:
+            b = sk.bone_index(g)
+            axis = rng.normal(size=3)
+            turn = exp_rotation(axis / np.linalg.norm(axis) * rng.uniform(1.0, 2.5))
+            goals[g] = (f0.ends[b] + rng.normal(0.0, 0.15 * h, 3), turn @ f0.rotations[b])
         out.append(Problem(start, pins, goals))
     return out
 
@@ -170,7 +196,7 @@ class IkviewerContender:
 
     def prepare(self, pb: Problem) -> None:
         self.start = pb.start
-        self.effs = [Effector.pin(b) for b in pb.pins]
+        self.effs = [Effector.pin(b, p, r) for b, (p, r) in pb.pins.items()]
         self.effs += [Effector(b, p, r) for b, (p, r) in pb.goals.items()]
 
     def solve(self):
@@ -532,6 +558,7 @@ def main(argv=None):
     ap.add_argument("--problems", type=int, default=None, help="problems per case (50)")
     ap.add_argument("--qp", default="daqp", help="the peers' QP solver (qpsolvers name)")
     ap.add_argument("--cpu", type=int, default=None, help="pin the process to this core")
+    ap.add_argument("--case", choices=("all", "independent"), default="all", help="cases run")
     args = ap.parse_args(argv)
     if args.cpu is not None:
         os.sched_setaffinity(0, {args.cpu})
@@ -550,11 +577,23 @@ def main(argv=None):
         optional("mujoco", "MuJoCo"),
         optional("mink", "mink"),
     )
-    for far, tol in ((False, 1e-3), (False, 1e-6), (True, 1e-3)):
-        probs = problems(sk, mo, n, seed=11, far=far)
+    cases = [(False, 1e-3, None), (False, 1e-6, None), (True, 1e-3, None)]
+    cases.append((False, 1e-3, "independent"))
+    if args.case == "independent":
+        cases = cases[-1:]
+    for far, tol, other in cases:
+        if other:
+            probs = independent_problems(sk, mo, n, seed=17)
+        else:
+            probs = problems(sk, mo, n, seed=11, far=far)
         contenders = contenders_for(sk, tol, probs[0].start, mods, args.qp)
         runs = run_case(sk, contenders, probs, cols)
         what = "right hand two heights out of reach" if far else "all goals reachable"
+        if other:
+            what = (
+                "independent set: starts outside the limits, hands' orientation goals "
+                "1-2.5 rad from the start"
+            )
         print(f"### 4 effectors, {what}, stopping at {tol:g} x height and {tol:g} rad\n")
         print(
             table(

@@ -7,7 +7,9 @@ the time per iteration.
 N problems (default 2000) spread over the skeletons of ``$IKVIEWER_DATA/asf_amc`` (or
 ../shared/data/asf_amc) and the bundled default skeleton. Prints one summary line per
 figure; times are the thread's CPU time (on a loaded machine wall-clock times of short
-calls are mostly preemption) per iteration done (a call's time over max(iterations, 1))
+calls are mostly preemption) per iteration done (a call's time over
+max(iterations_done, 1): with the iterations of retries it did not keep; and, as before,
+over the accepted iterations ``iterations``)
 and per iteration of its budget, p50/p99/max, with the load average.
 """
 
@@ -90,7 +92,7 @@ def main() -> None:
     for _name, sk in sks:  # compile and warm up
         solve_body(sk, sk.rest_pose(), [Effector(sk.names[-1], [0.0, 1.0, 0.0])])
     per_it, escapes, nonfinite, drift, idem, unreach, worst = [], 0, 0, 0.0, 0, 0, (0.0, None)
-    creep, per_budget = 0.0, []
+    creep, per_budget, dearest, gains, per_kept = 0.0, [], [], [], []
     for i in range(n):
         name, sk = sks[i % len(sks)]
         effs, opts, root, pose = problem(sk, rng)
@@ -105,11 +107,15 @@ def main() -> None:
             escapes += 1
             print(f"escape {i} {name}: {type(exc).__name__}: {exc}")
             continue
-        t = dt / max(res.iterations, 1)
+        t = dt / max(res.iterations_done, 1)
         per_it.append(t)
+        per_kept.append(dt / max(res.iterations, 1))
         per_budget.append(dt / opts.max_iterations)
+        dearest = sorted(dearest + [(t, i, name, res.iterations_done, res.status)])[-5:]
         if dt > worst[0]:
             worst = (dt, (i, name, res.iterations, opts.max_iterations, res.status))
+        if res.history[0] > 0:
+            gains.append(np.log10(max(res.error, 1e-300) / res.history[0]))
         if not (np.isfinite(res.pose).all() and np.isfinite(res.error)):
             nonfinite += 1
         if opts.priorities == "strict":
@@ -126,17 +132,32 @@ def main() -> None:
             if far and gain > 1e-4:
                 idem += 1
                 creep = max(creep, float(moved.max()))
+                print(
+                    f"idempotence {i} {name}: moved {moved.max():.3g} gain {gain:.3g} "
+                    f"{opts.priorities} {opts.method} damping {opts.damping} root {root} "
+                    f"limits {opts.use_limits} iterations {res.iterations}/{again.iterations} "
+                    f"again {again.status}"
+                )
     p = np.percentile(np.array(per_it) * 1e3, [50, 99])
     print(f"problems {n} seed {seed} solved {len(per_it)} load {os.getloadavg()}")
     print(f"escapes {escapes} non-finite {nonfinite} unreachable {unreach}")
     print(f"worst strict pin drift (bare pins) {drift:.3g} x height")
+    print(f"mean log10(final error / start error) {np.mean(gains):.4f}")
     print(f"idempotence violations {idem} (largest move {creep:.3g})")
-    print(f"ms per iteration p50 {p[0]:.3f} p99 {p[1]:.3f} max {max(per_it) * 1e3:.3f}")
+    print(f"ms per iteration done p50 {p[0]:.3f} p99 {p[1]:.3f} max {max(per_it) * 1e3:.3f}")
+    k = np.percentile(np.array(per_kept) * 1e3, [50, 99])
+    print(
+        f"ms per accepted iteration (iterations kept) p50 {k[0]:.3f} p99 {k[1]:.3f} "
+        f"max {max(per_kept) * 1e3:.3f}"
+    )
     b = np.percentile(np.array(per_budget) * 1e3, [50, 99])
     print(
         f"ms per budgeted iteration p50 {b[0]:.4f} p99 {b[1]:.3f} max {max(per_budget) * 1e3:.3f}"
     )
     print(f"slowest call {worst[0] * 1e3:.1f} ms: {worst[1]}")
+    print("dearest iterations (ms, problem, skeleton, iterations, status):")
+    for t, *what in dearest[::-1]:
+        print(f"  {t * 1e3:.3f} {what}")
 
 
 if __name__ == "__main__":

@@ -183,6 +183,27 @@ def test_a_full_body_result_said_unreachable_stays_put_when_solved_again(take01)
     assert np.abs(again.pose - first.pose).max() < 1e-6
 
 
+def test_an_unreachable_result_from_which_the_engine_only_wanders_is_returned_unmoved(
+    assets_dir,
+):
+    """Problem 15284 of ``benchmarks/fuzz_body.py 30000 23``: a bare pin and a heavy goal
+    out of reach. Solved again (the pin holding what it held), the result moved and gained
+    more than the stall fraction: its last kernel call had ended no better than its start
+    yet returned where it had wandered. A call that ends unreachable no better than its
+    start gives the start back, so the result is a fixed point."""
+    sk = ik.load_skeleton(assets_dir / "default.asf")
+    goal = [8.667165716251619, -1.8694386089346866, 18.877906234861324]
+    effs = [Effector("head", goal, position_weight=2522.128915844028), Effector.pin(28)]
+    opts = SolverOptions(damping=0.01, max_iterations=513, priorities="strict")
+    first = solve_body(sk, sk.rest_pose(), effs, root="free", options=opts)
+    assert first.status == "unreachable"
+    pin = first.effectors[1]
+    same = [effs[0], Effector.pin(28, pin.target, pin.target_orientation)]
+    again = solve_body(sk, first.pose, same, root="free", options=opts)
+    assert again.status == "unreachable"
+    assert np.array_equal(again.pose, first.pose)
+
+
 # ----- full-body solver refusals (issue 19/24) --------------------------------------------
 def test_a_bone_given_three_times_is_refused_naming_the_effectors(take01):
     sk, values = take01

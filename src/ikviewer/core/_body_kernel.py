@@ -22,13 +22,16 @@ from .solver_constants import (
     CLAMP_LENGTH,
     DRIFT_MERIT,
     EFFECTOR_STALL,
+    JACOBI_SWEEPS,
     LIMIT_ROUNDS,
     LM_DOWN,
     LM_MIN,
     LM_UP,
+    PIN_CORRECTIONS,
     PIN_MERIT,
     PIN_POLISH,
     POSTURE_STEPS,
+    SEARCH_HALVINGS,
     STALL,
 )
 
@@ -304,7 +307,7 @@ def sym_eigen(a, w, v):
     for i in range(m):
         for j in range(m):
             v[i, j] = 1.0 if i == j else 0.0
-    for _sweep in range(60):
+    for _sweep in range(JACOBI_SWEEPS):
         off = 0.0
         tot = 0.0
         for i in range(m):
@@ -886,12 +889,13 @@ def corrected_goal_merit(e, m1, CH):
 
 @nb.njit(cache=True)
 def search(q, qt, dq, alpha, mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH):
-    """Line search along dq from q (merit parts mp, mg): halve alpha (up to 10 times)
-    until the merit falls (with real progress). A trial whose pins drifted is taken as it
-    is when :func:`corrected_goal_merit` says the goals gain much once the pins are back
-    (and the drift is small against the goals' error); otherwise it gets one Newton correction
-    of the pins and is judged after it. Returns (accepted, halvings, pin part, goal part);
-    the trial is in qt, tri."""
+    """Line search along dq from q (merit parts mp, mg): halve alpha (up to SEARCH_HALVINGS
+    times) until the merit falls (with real progress). A trial whose pins drifted is taken
+    as it is when :func:`corrected_goal_merit` says the goals gain much once the pins are
+    back (and the drift is small against the goals' error); otherwise it gets one Newton
+    correction of the pins (at most PIN_CORRECTIONS per iteration, counted in the scratch's
+    meter; past them it is judged as it is) and is judged after it. Returns (accepted,
+    halvings, pin part, goal part); the trial is in qt, tri."""
     cols, _col_of_dof, lo, hi, _sw = dofs
     ef, npins, m1 = task.ef, task.npins, task.m1
     limits = prm[Q_LIMITS] > 0.0
@@ -902,8 +906,8 @@ def search(q, qt, dq, alpha, mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH)
     phi = pin_merit * mp + mg
     band = prm[Q_PINTOL] * prm[Q_PINTOL]
     mgc = corrected_goal_merit(cur.e, m1, CH) if soc else mg
-    J1, t3, dq1 = scratch
-    for half in range(11):
+    J1, t3, dq1, meter = scratch
+    for half in range(SEARCH_HALVINGS + 1):
         set_trial(q, qt, dq, alpha, cols, lo, hi, limits)
         mpt, mgt, _mqt = evaluate(qt, sk, dofs, task, posture, tri)
         if soc and mpt > band:
@@ -911,6 +915,8 @@ def search(q, qt, dq, alpha, mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH)
                 tri.e, m1, CH
             ) < mgc * (1.0 - CHEAP_GAIN):
                 return True, half, mpt, mgt
+        if soc and mpt > band and meter[0] < PIN_CORRECTIONS:
+            meter[0] += 1
             pin_step(qt, tri, sk, dofs, task, prm, J1, t3, dq1)
             set_trial(qt, qt, dq1, 1.0, cols, lo, hi, limits)
             mpt, mgt, _mqt = evaluate(qt, sk, dofs, task, posture, tri)
@@ -920,7 +926,7 @@ def search(q, qt, dq, alpha, mp, mg, cur, tri, sk, dofs, task, prm, scratch, CH)
         ):
             return True, half, mpt, mgt
         alpha *= 0.5
-    return False, 10, 0.0, 0.0
+    return False, SEARCH_HALVINGS, 0.0, 0.0
 
 
 @nb.njit(cache=True)
@@ -962,14 +968,14 @@ def polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch):
     ef, npins = task.ef, task.npins
     limits = prm[Q_LIMITS] > 0.0
     posture = prm[Q_POSTURE] > 0.0
-    J1, t3, dq1 = scratch
+    J1, t3, dq1, _meter = scratch
     for _polish in range(PIN_POLISH):
         if pins_ok(cur.perr, cur.rerr, ef, npins, prm):
             break
         pin_step(q, cur, sk, dofs, task, prm, J1, t3, dq1)
         alpha = 1.0
         ok = False
-        for _half in range(11):
+        for _half in range(SEARCH_HALVINGS + 1):
             set_trial(q, qt, dq1, alpha, cols, lo, hi, limits)
             mpt, mgt, _mqt = evaluate(qt, sk, dofs, task, posture, tri)
             if mpt < mp and math.isfinite(mpt + mgt):
@@ -1033,9 +1039,10 @@ def fill_targets(q, sk, eb, ef, tp, tr, ws):
 
 @nb.njit(cache=True)
 def work_arrays(m1, k, mrows, strict):
-    """The loop's work space (J, ec, dq, scratch (J1, t3, dq1), pins (F1, H1, CH, u1)): see
-    :func:`iterate`, :func:`pin_step` and :func:`priority_step`."""
-    scratch = (np.zeros((m1, k)), np.zeros((3, 3)), np.zeros(k))
+    """The loop's work space (J, ec, dq, scratch (J1, t3, dq1, meter: the pin corrections
+    of this iteration's line searches), pins (F1, H1, CH, u1)): see :func:`iterate`,
+    :func:`pin_step`, :func:`search` and :func:`priority_step`."""
+    scratch = (np.zeros((m1, k)), np.zeros((3, 3)), np.zeros(k), np.zeros(1, dtype=np.int64))
     m1e = m1 if strict else 0
     pins = (np.zeros((m1e, m1e)), np.zeros((m1e, m1e)), np.zeros((mrows - m1e, m1e)), np.zeros(k))
     return (np.zeros((mrows, k)), np.zeros(mrows), np.zeros(k), scratch, pins)
@@ -1105,6 +1112,7 @@ def advance(q, qt, it, mp, mg, lm, lm0, cur, tri, sk, dofs, task, prm, work, his
     pin part, goal part, lm, cur, tri)."""
     cols = dofs.cols
     lm_in = lm
+    work[3][3][0] = 0  # no pin corrections yet in this iteration
     ok, mp_t, mg_t, lm = iterate(q, qt, mp, mg, lm, cur, tri, sk, dofs, task, prm, work)
     if not ok and lm_in != lm0:
         # no step with the damping reached here: the one a call from this pose starts
@@ -1122,23 +1130,45 @@ def advance(q, qt, it, mp, mg, lm, lm0, cur, tri, sk, dofs, task, prm, work, his
 
 
 @nb.njit(cache=True)
-def finish(q, qt, status, mp, mg, cur, tri, sk, dofs, task, prm, scratch, checkpoint, have_cp):
-    """After the loop of :func:`body_solve`: the pins polished, or the checkpoint (have_cp)
-    taken back if they cannot be. Returns (status, pin part, goal part, cur)."""
+def finish(q, qt, status, mp, mg, cur, tri, sk, dofs, task, prm, scratch, cp, start):
+    """After the loop of :func:`body_solve`: the pins polished, or the checkpoint taken
+    back if they cannot be or it is better (cp = (checkpoint, have one, its merit)); an
+    unreachable result no better than the start (see :func:`back_to_start`) gives the
+    start back. Returns (status, pin part, goal part, cur)."""
+    checkpoint, have_cp, phi_cp = cp
     ef, npins = task.ef, task.npins
     posture = prm[Q_POSTURE] > 0.0
     soc = prm[Q_STRICT] > 0.0 and npins > 0
     qt[:] = q
     if soc:
         cur, tri, mp, mg = polish_pins(q, qt, mp, mg, cur, tri, sk, dofs, task, prm, scratch)
-    if have_cp and not pins_ok(cur.perr, cur.rerr, ef, npins, prm):
+    worse = status != STATUS_CONVERGED and PIN_MERIT * mp + mg > phi_cp
+    if have_cp and (worse or not pins_ok(cur.perr, cur.rerr, ef, npins, prm)):
         q[:] = checkpoint
         mp, mg, _mq = evaluate(q, sk, dofs, task, posture, cur)
         if status == STATUS_MAX_ITERATIONS:
             status = STATUS_UNREACHABLE
     if status == STATUS_CONVERGED and not done(cur.perr, cur.rerr, ef, prm):
         status = STATUS_UNREACHABLE
+    if status == STATUS_UNREACHABLE and back_to_start(mp, mg, cur, task, prm, start):
+        q[:] = start[0]
+        mp, mg, _mq = evaluate(q, sk, dofs, task, posture, cur)
     return status, mp, mg, cur
+
+
+@nb.njit(cache=True)
+def back_to_start(mp, mg, cur, task, prm, start):
+    """True when an unreachable result (merit parts mp, mg, FK in cur) should give way to
+    the start ``start`` = (q0, its merit, whether it held the pins): the start held the
+    pins and the result neither lowers the merit by the STALL fraction nor holds the pins
+    better. So a call from a pose it says is unreachable returns that pose unmoved (solving
+    again stays put); with a posture reference (the clip's frames) the result is kept."""
+    _q0, phi0, start_ok = start
+    if prm[Q_POSTURE] > 0.0 or not start_ok:
+        return False
+    strict = prm[Q_STRICT] > 0.0
+    phi = (PIN_MERIT if strict else 1.0) * mp + mg
+    return not phi < phi0 * (1.0 - STALL)
 
 
 @nb.njit(cache=True)
@@ -1146,42 +1176,40 @@ def body_solve(
     q, ip, fp, kind, cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1,
     qref, prm, hist,
 ):  # fmt: skip
-    """Run the full-body loop in place on q (D,). Returns (status, iterations, error,
-    E (B, 3) end points, G (B, 3, 3) rotations, position errors (E,), orientation errors
-    (E,)) of the final pose. hist (max_iterations + 1,) receives the weighted error of all
-    effectors before each iteration and after the last (see :func:`iterate`)."""
+    """Run the full-body loop in place on q (D,). Returns (status, iterations, error, E (B,
+    3) ends, G (B, 3, 3) rotations, position and orientation errors (E,)) of the final pose;
+    hist (max_iterations + 1,) receives the weighted error before each iteration and after
+    the last (see :func:`iterate`)."""
     # FK only along the effectors' paths: the other bones change nothing the loop reads
     sk = Skel(ip, fp, kind, path_bones(anc))
     dofs = Dofs(cols, col_of_dof, lo, hi, sw)
     task = Tasks(eb, ef, er, rw, tp, tr, anc, npins, m1, qref)
-    k, mrows = cols.shape[0], rw.shape[0]
-    posture = prm[Q_POSTURE] > 0.0
-    soc = prm[Q_STRICT] > 0.0 and npins > 0
+    mrows, posture, soc = rw.shape[0], prm[Q_POSTURE] > 0.0, prm[Q_STRICT] > 0.0 and npins > 0
     cur = work_set(ip.shape[0], q.shape[0], mrows, eb.shape[0])
     tri = work_set(ip.shape[0], q.shape[0], mrows, eb.shape[0])
-    work = work_arrays(m1, k, mrows, prm[Q_STRICT] > 0.0)
+    work = work_arrays(m1, cols.shape[0], mrows, prm[Q_STRICT] > 0.0)
     if not prepare(q, sk, dofs, task, prm, cur):
         return STATUS_NOT_FINITE, 0, math.nan, cur.E, cur.G, cur.perr, cur.rerr
     qt = q.copy()
-    # the goals' Levenberg-Marquardt damping (lambda^2): from damping x height, down after
-    # a full step, up after a shortened one
-    lm0 = max(prm[Q_DAMP] * prm[Q_DAMP], LM_MIN * prm[Q_SIGMA0] * prm[Q_SIGMA0])
-    lm = lm0
+    # the goals' Levenberg-Marquardt damping (lambda^2): down after a full step, up after
+    # a shortened one
+    lm = lm0 = max(prm[Q_DAMP] * prm[Q_DAMP], LM_MIN * prm[Q_SIGMA0] * prm[Q_SIGMA0])
     mp, mg, _mq = evaluate(q, sk, dofs, task, posture, cur)
     hist[0] = math.sqrt(mp + mg)
-    it = 0
-    status = STATUS_MAX_ITERATIONS
-    # the last pose with every pin within tolerance: returned if the pins cannot be
-    # polished at the end (a pin held only by dofs at their limits)
+    it, status, extra = 0, STATUS_MAX_ITERATIONS, 0  # extra: posture steps, goals met
+    # the last pose with every pin within tolerance and its merit (see finish); the start
+    # (clamped into the limits), its merit and whether it holds the pins (back_to_start)
     checkpoint = q.copy()
     have_checkpoint = soc and pins_ok(cur.perr, cur.rerr, ef, npins, prm)
-    extra = 0  # posture steps taken after the goals were met
+    phi_cp = (PIN_MERIT if soc else 1.0) * mp + mg
+    start = (q.copy(), phi_cp, have_checkpoint or not soc)
     while it < int(prm[Q_MAXIT]) or done(cur.perr, cur.rerr, ef, prm):
         if done(cur.perr, cur.rerr, ef, prm):
             act, extra, it, mp, mg, cur, tri, pinned = settle(
                 q, qt, lm, extra, it, mp, mg, cur, tri, sk, dofs, task, prm, work, hist, checkpoint
             )
-            have_checkpoint = have_checkpoint or pinned
+            if pinned:
+                have_checkpoint, phi_cp = True, PIN_MERIT * mp + mg
             if act == ACT_CONTINUE:
                 continue
             if act == ACT_CONVERGED:
@@ -1197,8 +1225,9 @@ def body_solve(
             break
         if soc and pins_ok(cur.perr, cur.rerr, ef, npins, prm):
             checkpoint[:] = q
-            have_checkpoint = True
+            have_checkpoint, phi_cp = True, PIN_MERIT * mp + mg
+    cp = (checkpoint, have_checkpoint, phi_cp)
     status, mp, mg, cur = finish(
-        q, qt, status, mp, mg, cur, tri, sk, dofs, task, prm, work[3], checkpoint, have_checkpoint
+        q, qt, status, mp, mg, cur, tri, sk, dofs, task, prm, work[3], cp, start
     )
     return status, it, math.sqrt(mp + mg), cur.E, cur.G, cur.perr, cur.rerr

@@ -146,18 +146,20 @@ class BodySolver:
         task = (cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1, qref)
         start = q.copy()
         status, it, err, ends, rots, perr, rerr, history = self._run(q, task, prm, ef1, o)
+        done = it
         if status == K.STATUS_UNREACHABLE:
             ref = qref if posture is not None else self._rest
             res = (err, ends, rots, perr, rerr, history)
             pins = (flags, npins)
-            status, it, q, res = self._retry(start, q, it, res, task, prm, ef1, o, ref, pins)
+            status, it, q, res, more = self._retry(start, q, it, res, task, prm, ef1, o, ref, pins)
             err, ends, rots, perr, rerr, history = res
+            done += more
         word = _STATUS[status]
         results = partial(
             _effector_results, sk.names, order, bones, flags, npins, tp, tr, ends, rots, perr,
             rerr, o.epsilon, o.angle_epsilon, word,
         )  # fmt: skip
-        return BodyResult(q, word, it, float(err), history, results, self.root)
+        return BodyResult(q, word, it, float(err), history, results, self.root, done)
 
     def _retry(self, start, q, it, res, task, prm, ef1, o, ref, pins):
         """Before saying unreachable: once more from the reference ``ref`` (the posture,
@@ -165,14 +167,17 @@ class BodySolver:
         by more than the STALL fraction; then on from the pose kept until a call from it
         returns it or nothing better (a fixed point: the result solved again stays put).
         The retry and the calls on from there take one budget of iterations each (so a
-        solve does at most three budgets' work). Returns (status, iterations, pose,
-        (error, ends, rotations, position errors, orientation errors, history))."""
+        solve does at most three budgets' work); calls still improving when theirs or
+        RETRY_CALLS runs out end ``max_iterations``. Returns (status, iterations, pose,
+        (error, ends, rotations, position errors, orientation errors, history), iterations
+        run here in all)."""
         cols, (flags, npins) = task[0], pins
         task2 = task[:6] + (ef1,) + task[7:]
         budget = o.max_iterations
         q2 = start
         q2[cols] = ref[cols]
         again = self._run(q2, task2, prm, ef1, o, budget)
+        ran = again[1]
         held = _pin_error(res[3], res[4], flags, npins, self.height)
         status = K.STATUS_UNREACHABLE
         if (
@@ -183,18 +188,28 @@ class BodySolver:
             status, n, *rest = again
             res, it = tuple(rest), it + n
         for _ in range(RETRY_CALLS):
-            if status != K.STATUS_UNREACHABLE or budget <= 0:
+            if status != K.STATUS_UNREACHABLE:
+                break
+            if budget <= 0:  # still improving when this budget ran out
+                status = K.STATUS_MAX_ITERATIONS
                 break
             # on from the pose kept until a call from it returns it (or nothing better)
             q3 = q.copy()
             more = self._run(q3, task2, prm, ef1, o, budget)
+            spent = more[1] >= budget  # the budget ran out before the call could tell
             budget -= more[1]
+            ran += more[1]
             if np.array_equal(q3, q) or not more[2] < res[0]:
+                if spent:
+                    status = K.STATUS_MAX_ITERATIONS
                 break
             q = q3
             status, n, *rest = more
             res, it = tuple(rest), it + n
-        return status, it, q, res
+        else:
+            if status == K.STATUS_UNREACHABLE:  # still improving after RETRY_CALLS calls
+                status = K.STATUS_MAX_ITERATIONS
+        return status, it, q, res, ran
 
     def _run(self, q, task, prm, ef1, o, budget=None):
         """The engine on q (in place) in chunks of HISTORY_CHUNK iterations: (status,

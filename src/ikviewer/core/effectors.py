@@ -102,6 +102,8 @@ class BodyResult:
       improves any more: the closest pose found, pins held) or ``"max_iterations"``
       (the budget ran out while still improving)
     - ``iterations``: accepted steps
+    - ``iterations_done``: every iteration the solve ran, with those of the retries it
+      did not keep (its work: the solve's time is about this x the cost of one)
     - ``error``: the weighted error of all effectors (sqrt of the sum of squares)
     - ``history``: (iterations + 1,) that error before each step and after the last
     - ``effectors``: one :class:`EffectorResult` per effector, in the order given (made
@@ -110,12 +112,18 @@ class BodyResult:
       (pins that miss, and by how much; with the root fixed, that freeing it may help)
     """
 
-    __slots__ = ("pose", "status", "iterations", "error", "history", "_effectors", "root")
+    __slots__ = (
+        "pose", "status", "iterations", "error", "history", "_effectors", "root",
+        "iterations_done",
+    )  # fmt: skip
 
-    def __init__(self, pose, status, iterations, error, history, effectors, root="fixed"):
+    def __init__(
+        self, pose, status, iterations, error, history, effectors, root="fixed", done=None
+    ):
         self.pose: np.ndarray = pose
         self.status: str = status
         self.iterations: int = iterations
+        self.iterations_done: int = iterations if done is None else done
         self.error: float = error
         self.history: np.ndarray = history
         self._effectors = effectors

@@ -62,12 +62,20 @@ LM_MIN = 1e-8
 #: the goals' damping falls by this after a full step and grows by LM_UP per halving
 LM_DOWN = 30.0
 LM_UP = 4.0
-#: rounds of "a dof at its limit leaves the problem, re-solve" per iteration
+#: the caps that bound one iteration's work (so that a solve's time is its budget at
+#: about the usual cost per iteration): rounds of "a dof at its limit leaves the problem,
+#: re-solve" per step; halvings per line search (the step down to 1/1024); Newton
+#: corrections of drifted pins per iteration, over all its line searches (a later drifted
+#: trial is judged as it is); sweeps of the Jacobi eigen decomposition of a level
 LIMIT_ROUNDS = 8
+SEARCH_HALVINGS = 10
+PIN_CORRECTIONS = 3
+JACOBI_SWEEPS = 60
 #: before a solve says unreachable it is run again from the reference pose, then on from
 #: the pose kept, at most this many calls, until a call returns its start or nothing better
 #: (so that a result said unreachable, solved again, stays put); the retry and these calls
-#: take at most one budget of iterations each (a solve: at most three budgets' work)
+#: take at most one budget of iterations each (a solve: at most three budgets' work);
+#: calls still improving when that budget or RETRY_CALLS runs out end "max_iterations"
 RETRY_CALLS = 16
 #: with a posture reference, steps taken after the goals are met that only pull the free
 #: dofs toward it (each must lower the posture's error by STALL and keep the goals met)
