@@ -8,7 +8,7 @@ Formulas (``docs/conventions.md``): the root has ``G = M_root @ O`` and start = 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import sys
 
 import numpy as np
 
@@ -16,7 +16,6 @@ from ..errors import InputError
 from .skeleton import Skeleton
 
 
-@dataclass
 class FKResult:
     """Result of :func:`forward_kinematics`, for one pose or a batch.
 
@@ -25,45 +24,68 @@ class FKResult:
     - ``ends``: (B, 3) or (F, B, 3) float64, file length units
     """
 
-    rotations: np.ndarray
-    starts: np.ndarray
-    ends: np.ndarray
+    __slots__ = ("rotations", "starts", "ends", "_buffers")
+
+    def __init__(self, rotations: np.ndarray, starts: np.ndarray, ends: np.ndarray):
+        self.rotations = rotations
+        self.starts = starts
+        self.ends = ends
+        #: (skeleton, the (15 B,) buffer the kernel wrote) for ``out=``; else None
+        self._buffers = None
+
+    def __repr__(self) -> str:
+        return f"FKResult(rotations={self.rotations.shape}, ends={self.ends.shape})"
 
 
 def kernel_data(skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The skeleton packed for the compiled kernels, cached on the skeleton."""
     if skeleton._kernel_data is None:
-        from ._kernels import pack_skeleton
-        from .warmup import announce_if_cold
+        from ._interpreted import kernels
 
-        announce_if_cold()
-        skeleton._kernel_data = pack_skeleton(skeleton)
+        if "numba" in sys.modules:
+            from .warmup import announce_if_cold
+
+            announce_if_cold()
+        # plain Python: a process without numba yet packs without importing it
+        skeleton._kernel_data = kernels("_kernels").pack_skeleton(skeleton)
     return skeleton._kernel_data
 
 
-def forward_kinematics(skeleton: Skeleton, pose) -> FKResult:
+def forward_kinematics(skeleton: Skeleton, pose, out: FKResult | None = None) -> FKResult:
     """FK of one pose (D,) or of many frames (F, D) in one call (the whole clip at once).
 
     Rotations in radians, translations in file length units; returns an :class:`FKResult`
-    whose arrays have a leading frame axis exactly when ``pose`` has one.
+    whose arrays have a leading frame axis exactly when ``pose`` has one. ``out``: an
+    earlier result of this function for one contiguous (D,) float64 pose of the same
+    skeleton, whose arrays then receive this pose's FK (no new arrays; as Pinocchio's
+    kept ``data``) and which is returned; the pose must then be such an array too.
     """
+    if type(pose) is np.ndarray and pose.dtype is _F64 and pose.strides == _S8:
+        # one contiguous float64 pose, as the viewer and the solvers pass it: no
+        # conversion; the kernel entered without numba's per-call type dispatch
+        iw, fp, b, shape = skeleton._fk_pack or _one_pose_pack(skeleton)
+        if pose.shape == shape:
+            if out is None:
+                buf = np.empty(15 * b)
+            else:
+                bufs = out._buffers if type(out) is FKResult else None
+                if bufs is None or bufs[0] is not skeleton:
+                    raise InputError(_OUT_ONLY)
+                buf = bufs[1]
+            flags = pose.flags
+            entry = _entries.get((flags.writeable, flags.aligned)) or _fk_one
+            if not entry(pose, iw, fp, buf):
+                raise InputError("pose holds NaN or infinite values")
+            if out is not None:
+                return out
+            se = buf[9 * b :].reshape(b, 2, 3)
+            res = FKResult(buf[: 9 * b].reshape(b, 3, 3), se[:, 0], se[:, 1])
+            res._buffers = (skeleton, buf)
+            return res
+    if out is not None:
+        raise InputError(f"out= takes one contiguous float64 pose of shape ({skeleton.n_dofs},)")
     ip, fp, kind = kernel_data(skeleton)
     n, b = skeleton.n_dofs, ip.shape[0]
-    if (
-        type(pose) is np.ndarray
-        and pose.dtype is _F64
-        and pose.strides == (8,)
-        and pose.shape == (n,)
-    ):
-        # one contiguous float64 pose, as the viewer and the solvers pass it: no conversion;
-        # the kernel entered without numba's per-call type dispatch
-        rot = np.empty((1, b, 3, 3))
-        pos = np.empty((1, b, 2, 3))
-        flags = pose.flags
-        entry = _entries.get((flags.writeable, flags.aligned)) or _fk_pose
-        if not entry(pose.reshape(1, n), ip, fp, kind, rot, pos):
-            raise InputError("pose holds NaN or infinite values")
-        return FKResult(rot[0], pos[0, :, 0], pos[0, :, 1])
     values = np.ascontiguousarray(skeleton.check_pose(pose))
     single = values.ndim == 1
     v2 = values.reshape(1 if single else values.shape[0], n)  # -1 is ambiguous for n = 0
@@ -78,25 +100,42 @@ def forward_kinematics(skeleton: Skeleton, pose) -> FKResult:
 
 
 _F64 = np.dtype(np.float64)
+_OUT_ONLY = "out must be a one-pose FKResult of forward_kinematics for this skeleton"
+_S8 = (8,)
 _entries: dict[tuple[bool, bool], object] = {}
+
+
+def _one_pose_pack(skeleton: Skeleton) -> tuple:
+    """(iw, fp, B, (D,)) of ``_fk_kernel.fk_one`` for ``skeleton``, made once."""
+    ip, fp, kind = kernel_data(skeleton)
+    iw = np.concatenate([[ip.shape[0], kind.size], ip.ravel(), kind]).astype(np.int64)
+    pack = skeleton._fk_pack = (iw, fp, ip.shape[0], (skeleton.n_dofs,))
+    return pack
 
 
 def _fk_frames():
     """The compiled FK of frames (numba is loaded at the first FK, not at import)."""
     from ._kernels import fk_frames
+    from .warmup import announce_if_cold
+
+    announce_if_cold()
 
     return fk_frames
 
 
-def _fk_pose(*args) -> bool:
-    """The compiled FK of one (1, D) pose through numba's dispatcher, keeping the entry
-    point it compiled for these argument types in ``_entries`` (the pose's flags are the
-    only part of them that can vary): later calls skip the per-call type dispatch."""
+def _fk_one(*args) -> bool:
+    """The compiled FK of one pose (``_fk_kernel.fk_one``) through numba's dispatcher,
+    keeping the entry point it compiled for these argument types in ``_entries`` (the
+    pose's flags are the only part of them that can vary): later calls skip the per-call
+    type dispatch."""
     import numba
 
-    kernel = _fk_frames()
-    ok = kernel(*args)
-    compiled = kernel.overloads.get(tuple(numba.typeof(a) for a in args))
+    from ._fk_kernel import fk_one
+    from .warmup import announce_if_cold
+
+    announce_if_cold()
+    ok = fk_one(*args)
+    compiled = fk_one.overloads.get(tuple(numba.typeof(a) for a in args))
     if compiled is not None:
         _entries[(args[0].flags.writeable, args[0].flags.aligned)] = compiled.entry_point
     return ok

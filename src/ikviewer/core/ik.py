@@ -25,33 +25,22 @@ import weakref
 import numpy as np
 
 from ..errors import InputError
-from ._ik_kernel import (
-    MAX_COORDINATE,
-    METHOD_DLS,
-    METHOD_DLS_ADAPTIVE,
-    METHOD_PINV,
-    P_CUTOFF,
-    P_DAMP,
-    P_EPS,
-    P_HEIGHT,
-    P_LIMITS,
-    P_MAXANG,
-    P_MAXIT,
-    P_METHOD,
-    P_REACH,
-    P_SIGMA0,
-    P_STEP,
-    P_TOP,
-    STATUS_CONVERGED,
-    STATUS_MAX_ITERATIONS,
-    STATUS_UNREACHABLE,
-    ik_solve_packed,
-    pack_chain,
-)
+from ._interpreted import interpreted, interpreted_call, kernels
 from .fk import kernel_data
 from .options import SolverOptions
 from .skeleton import Skeleton
 from .solver_constants import HISTORY_CHUNK, NATURAL_TRUNK_WEIGHT, SIGMA0
+
+# the constants and the packing are plain Python: taken from the interpreted copy while
+# numba is not loaded (the compiled module is the same source)
+_K = kernels("_ik_kernel")
+MAX_COORDINATE, pack_chain = _K.MAX_COORDINATE, _K.pack_chain
+METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = _K.METHOD_PINV, _K.METHOD_DLS, _K.METHOD_DLS_ADAPTIVE
+STATUS_CONVERGED, STATUS_UNREACHABLE = _K.STATUS_CONVERGED, _K.STATUS_UNREACHABLE
+STATUS_MAX_ITERATIONS = _K.STATUS_MAX_ITERATIONS
+P_STEP, P_EPS, P_DAMP, P_CUTOFF = _K.P_STEP, _K.P_EPS, _K.P_DAMP, _K.P_CUTOFF
+P_METHOD, P_MAXIT, P_LIMITS, P_SIGMA0 = _K.P_METHOD, _K.P_MAXIT, _K.P_LIMITS, _K.P_SIGMA0
+P_HEIGHT, P_TOP, P_REACH, P_MAXANG = _K.P_HEIGHT, _K.P_TOP, _K.P_REACH, _K.P_MAXANG
 
 METHODS = {"pinv": METHOD_PINV, "dls": METHOD_DLS, "dls-adaptive": METHOD_DLS_ADAPTIVE}
 DEFAULT_OPTIONS = SolverOptions()
@@ -176,9 +165,12 @@ class IKSolver:
         if weights is not None:
             self.set_weights(weights)
         self._pose_shape = (sk.n_dofs,)
-        self._key: object = ()  # never equal to a real key: the first solve packs options
+        # the options and overrides packed last (a fresh object: the first solve packs)
+        self._opts: object = object()
+        self._kw: dict = {}
         self.options = DEFAULT_OPTIONS
         self._maxit = 0
+        self._out_size = 0
 
     def set_weights(self, weights: str | dict[str, float] | None) -> None:
         """How readily each bone of the chain moves: the step is the minimum of
@@ -218,8 +210,11 @@ class IKSolver:
           ``max_iterations``, ``method``, ``damping``, ``cutoff``, ``use_limits``,
           ``max_angle``), checked like the options themselves
 
-        With ``use_limits``, a value that starts outside its limits is first clamped into
-        them (only the moving dofs; the rest of the pose is returned as given). A call
+        With ``use_limits``, each moving dof stays within its limits, or, where the start
+        pose is already beyond one (a real take's pose often is), goes no further beyond
+        it than the start; with ``strict_limits`` a value that starts outside its limits
+        is first clamped into them (only the moving dofs; the rest of the pose is returned
+        as given). A call
         ends ``converged``, ``unreachable`` (no step improves any more) or
         ``max_iterations`` (the budget ran out while still improving: call again from the
         result to go on).
@@ -240,38 +235,39 @@ class IKSolver:
                 raise InputError(f"target must be 3 numbers (x, y, z), got {target!r}") from None
             if t.shape != (3,):
                 raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
-        key = (options, *overrides.items()) if overrides else options
-        if key != self._key:
-            self._set_options(options, overrides, key)
+        if options is not self._opts or overrides != self._kw:
+            self._set_options(options, overrides)
         if self.columns.size == 0:
             _check_target(t)
             if not np.isfinite(q).all():
                 raise InputError("pose holds NaN or infinite values")
             status, it, err, out = self._no_dofs(q, t, self._params[P_EPS])
             return IKResult(q, _STATUS[status], it, err, out)
-        maxit = self._maxit
-        chunk = min(maxit, HISTORY_CHUNK)
         # a fresh output array: the result owns it, no copies afterwards
-        out = np.empty(3 + chunk + 1)
-        status, it, err = self._call(q, t, out)
+        out = np.empty(self._out_size)
+        entry = self._entry
+        if entry is not None:
+            status, it, err = entry(q, t, self._iw, self._fw, out)
+        else:
+            status, it, err = self._call(q, t, out)
         if status < 0:
             _check_target(t)
             raise InputError("pose holds NaN or infinite values")
-        if status == STATUS_MAX_ITERATIONS and it < maxit:
-            out, status, it, err = self._go_on(q, t, out, it, maxit)
+        if status == STATUS_MAX_ITERATIONS and it < self._maxit:
+            out, status, it, err = self._go_on(q, t, out, it, self._maxit)
         if status == STATUS_UNREACHABLE:
-            better = self._retry_from_rest(q, t, chunk, err)
+            better = self._retry_from_rest(q, t, err)
             if better is not None:
                 return better
         return IKResult(q, _STATUS[status], it, err, out)
 
-    def _retry_from_rest(self, q, t, chunk: int, err: float) -> IKResult | None:
+    def _retry_from_rest(self, q, t, err: float) -> IKResult | None:
         """Once more from the rest pose before saying unreachable (a drag out of reach and
         back can leave the chain contorted where a fresh start converges): its result
         when it is closer than ``err``, else None (a result solved again stays put)."""
         q2 = q.copy()
         q2[self.columns] = 0.0
-        out2 = np.empty(3 + chunk + 1)
+        out2 = np.empty(self._out_size)
         status2, it2, err2 = self._call(q2, t, out2)
         if err2 < err * (1.0 - 1e-9):
             return IKResult(q2, _STATUS[status2], it2, err2, out2)
@@ -281,6 +277,13 @@ class IKSolver:
         args = (q, t, self._iw, self._fw, out)
         if self._entry is not None:
             return self._entry(*args)
+        if interpreted_call():
+            # a process's first solves, before numba is loaded: the same kernel interpreted
+            return interpreted("_ik_kernel").ik_solve_packed(*args)
+        from ._ik_kernel import ik_solve_packed
+        from .warmup import announce_if_cold
+
+        announce_if_cold()
         res = ik_solve_packed(*args)  # compiles or loads on first use
         self._entry = _entry_point(args)
         return res
@@ -305,8 +308,11 @@ class IKSolver:
         full[3:] = np.concatenate(hist)
         return full, status, it, err
 
-    def _set_options(self, options, overrides, key):
+    def _set_options(self, options, overrides):
         """Check the options and pack them for the kernel (cached between calls)."""
+        if options == self._opts and overrides == self._kw:
+            self._opts = options  # an equal object: nothing to pack
+            return
         base = DEFAULT_OPTIONS if options is None else options
         if not isinstance(base, SolverOptions):
             raise InputError(f"options must be a SolverOptions, got {type(base).__name__}")
@@ -327,15 +333,17 @@ class IKSolver:
         prm[P_CUTOFF] = o.cutoff
         prm[P_METHOD] = METHODS[o.method]
         prm[P_MAXIT] = min(maxit, HISTORY_CHUNK)
-        prm[P_LIMITS] = 1.0 if o.use_limits else 0.0
+        # 1: the ASF limits widened to take in the start pose; 2: strictly the ASF limits
+        prm[P_LIMITS] = (2.0 if o.strict_limits else 1.0) if o.use_limits else 0.0
         prm[P_SIGMA0] = SIGMA0 * self.height
         prm[P_HEIGHT] = self.height
         prm[P_TOP] = self._top
         prm[P_REACH] = self.reach
         prm[P_MAXANG] = o.max_angle
         self._maxit = maxit
+        self._out_size = 3 + min(maxit, HISTORY_CHUNK) + 1
         self.options = o
-        self._key = key
+        self._opts, self._kw = options, dict(overrides)
 
     def jacobian(self, pose) -> np.ndarray:
         """(3, K) float64: d(end point)/d(dof) for the solver's dofs (``columns``) at
@@ -435,6 +443,8 @@ def _entry_point(args: tuple, kernel=None):
     types. Calling it skips numba's per-call type dispatch (about 1 us of a 20 us solve);
     the solver's own arrays keep their types, so it is found once per solver."""
     import numba
+
+    from ._ik_kernel import ik_solve_packed
 
     kernel = ik_solve_packed if kernel is None else kernel
     compiled = kernel.overloads.get(tuple(numba.typeof(a) for a in args))
