@@ -7,6 +7,7 @@ Frames are counted, never timed."""
 from __future__ import annotations
 
 import json
+import threading
 
 import numpy as np
 import pytest
@@ -176,25 +177,38 @@ def test_a_bad_target_is_a_banner_and_the_window_keeps_running(app, tmp_path):
     assert not out["active"] and out["frames"] >= 5
 
 
-def test_a_long_retarget_runs_as_a_job_that_cancel_stops(data_file, g1_dir, tmp_path):
-    st = state_from_files(*short_take(data_file, tmp_path, frames=2700))
-    long_app = ViewerApp(st, size=(1280, 720), settings=Settings(), save_settings=False)
+def test_a_retarget_runs_as_a_job_that_cancel_stops(app, data_file, monkeypatch):
+    """The retarget's first progress report waits until Cancel was clicked (a retarget of a
+    short take is over before a click lands), so the job is stopped at its next report."""
+    from ikviewer.app import retarget_state
+
+    clicked, real = threading.Event(), retarget_state.run_retarget
+
+    def held(source, take, target, mapping, progress=None):
+        def report(f):
+            clicked.wait(60)
+            progress(f)
+
+        return real(source, take, target, mapping, report)
+
+    monkeypatch.setattr(retarget_state, "run_retarget", held)
 
     def test(app, ctx, out):
         ctx.yield_(3)
-        # onto the robot: the longest retarget (about a second of CPU for 2,700 frames;
-        # onto a rig it is over in a few tenths, before the click lands)
-        app.dialog_result("retarget_to", str(g1_dir / G1))
+        app.dialog_result("retarget_to", str(data_file("11.asf")))
         ctx.yield_(2)
         job = app.state.busy
         out["label"] = job.label if job else None
         out["shown"] = ctx.item_exists("##progress/Cancel")
         ctx.item_click("##progress/Cancel")
+        clicked.set()
         wait_for(ctx, lambda: app.state.busy is None)
+        ctx.yield_(2)
         out["outcome"] = app.retarget.outcome
         out["error"] = app.state.error
 
-    out = run(long_app, test)
+    out = run(app, test)
+    clicked.set()
     assert out["label"] == "retarget" and out["shown"]
     assert out["outcome"] is None and out["error"] is None
 
