@@ -20,6 +20,7 @@ from imgui_bundle import imgui  # noqa: E402
 from test_viewer_saving import short_take  # noqa: E402 - 01_01 cut short, in tmp_path
 
 from ikviewer.app.document import state_from_files  # noqa: E402
+from ikviewer.app.jobs import Job  # noqa: E402
 from ikviewer.app.retarget_state import report_lines  # noqa: E402
 from ikviewer.app.settings import Settings  # noqa: E402
 from ikviewer.app.viewer import ViewerApp  # noqa: E402
@@ -177,25 +178,24 @@ def test_a_bad_target_is_a_banner_and_the_window_keeps_running(app, tmp_path):
     assert not out["active"] and out["frames"] >= 5
 
 
-def test_a_retarget_runs_as_a_job_that_cancel_stops(app, data_file, monkeypatch):
-    """The retarget's first progress report waits until Cancel was clicked (a retarget of a
-    short take is over before a click lands), so the job is stopped at its next report."""
-    from ikviewer.app import retarget_state
+def test_a_long_retarget_runs_as_a_job_that_cancel_stops(data_file, g1_dir, tmp_path, monkeypatch):
+    st = state_from_files(*short_take(data_file, tmp_path, frames=2700))
+    long_app = ViewerApp(st, size=(1280, 720), settings=Settings(), save_settings=False)
+    # the retarget's progress reports wait until the Cancel click has landed, so the work
+    # cannot end before it on a fast machine (and the test needs no clock)
+    clicked = threading.Event()
+    report = Job.report
 
-    clicked, real = threading.Event(), retarget_state.run_retarget
+    def held_report(job, f, step=None):
+        if job.label == "retarget":
+            clicked.wait(timeout=60)
+        return report(job, f, step)
 
-    def held(source, take, target, mapping, progress=None):
-        def report(f):
-            clicked.wait(60)
-            progress(f)
-
-        return real(source, take, target, mapping, report)
-
-    monkeypatch.setattr(retarget_state, "run_retarget", held)
+    monkeypatch.setattr(Job, "report", held_report)
 
     def test(app, ctx, out):
         ctx.yield_(3)
-        app.dialog_result("retarget_to", str(data_file("11.asf")))
+        app.dialog_result("retarget_to", str(g1_dir / G1))
         ctx.yield_(2)
         job = app.state.busy
         out["label"] = job.label if job else None
@@ -203,12 +203,10 @@ def test_a_retarget_runs_as_a_job_that_cancel_stops(app, data_file, monkeypatch)
         ctx.item_click("##progress/Cancel")
         clicked.set()
         wait_for(ctx, lambda: app.state.busy is None)
-        ctx.yield_(2)
         out["outcome"] = app.retarget.outcome
         out["error"] = app.state.error
 
-    out = run(app, test)
-    clicked.set()
+    out = run(long_app, test)
     assert out["label"] == "retarget" and out["shown"]
     assert out["outcome"] is None and out["error"] is None
 
@@ -292,3 +290,25 @@ def test_the_target_motion_saves_as_the_command_line_writes_it(data_file, g1_dir
     rig = load_target(data_file("11.asf"))
     with pytest.raises(InputError, match="NPZ and CSV hold a robot's qpos"):
         write_target_motion(rig, outcome.motion, tmp_path / "rig.npz")
+
+
+def test_the_banner_and_the_map_rows_stay_clear_when_the_retarget_window_opens(app, data_file):
+    def test(app, ctx, out):
+        ctx.yield_(3)
+        out["warning"] = app.state.warning
+        out["done"] = retarget_onto(app, ctx, data_file("11.asf"))
+        ctx.yield_(3)
+        banner, window = ctx.get_window_by_ref("##warning"), ctx.get_window_by_ref("Retarget")
+        out["banner_left"] = banner.pos.x
+        out["window_right"] = window.pos.x + window.size.x
+        out["row_before"] = ctx.item_info("**/lfemur##map").rect_full.min.y
+        ctx.item_click("**/lfemur##map")
+        ctx.yield_(2)
+        out["picked"] = app.retarget.selected
+        out["row_after"] = ctx.item_info("**/lfemur##map").rect_full.min.y
+
+    out = run(app, test)
+    assert out["warning"] and out["done"]  # the take leaves its limits: the banner shows
+    assert out["banner_left"] >= out["window_right"]
+    assert out["picked"] == "lfemur"
+    assert out["row_after"] == out["row_before"]  # picking a row moves no row
