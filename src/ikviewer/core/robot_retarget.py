@@ -573,20 +573,37 @@ def robot_report(robot: Robot, g: _Goals, out: np.ndarray, values, src, mapping)
     mapped = [d for d in mapped if src.dof_kind[d] < 3]
     src_step = float(np.abs(np.diff(values[:, mapped], axis=0)).max()) if g.n > 1 else 0.0
     slide, height = 0.0, 0.0
-    first_err = []
+    first_err, errs = [], []
+    slide_before, slide_after = [], []
     for s, runs in zip("lr", g.pins, strict=True):
         b = g.tasks[f"{s}foot"].body
         for a, e in runs:
             p = origin[a : e + 1, b]
             slide = max(slide, float(np.linalg.norm(p[:, [0, 2]] - p[0, [0, 2]], axis=1).max()))
             height = max(height, float(np.abs(p[:, 1] - g.sole[s]).max()))
+            # the rig report's slides: largest distance from the mean over the run, metres
+            goal = g.pos[f"{s}foot"][a : e + 1]
+            slide_before.append(float(np.linalg.norm(goal - goal.mean(axis=0), axis=1).max()))
+            slide_after.append(float(np.linalg.norm(p - p.mean(axis=0), axis=1).max()))
     for key, t in g.tasks.items():
         if key in g.pos and t.role in ("pelvis", "foot", "hand"):
             err = np.linalg.norm(origin[:, t.body] - g.pos[key], axis=1)
             first_err.append((err[0], float(np.median(err))))
+            errs.append(err)
+    at_limit = (np.abs(q - lo) < 1e-9) | (np.abs(q - hi) < 1e-9)
+    driven = set(mapping.values())
+    tall = max(float(sk.height()), 1e-9)
+    every = np.concatenate(errs) / tall if errs else np.zeros(1)
     return {
         "frames": int(g.n),
         "bone_map": dict(mapping),
+        # the rig retargeting's keys (docs/retargeting.md), in the robot's metres
+        "unmapped": [n for n in robot.body_names if n not in driven],
+        "slide_before": slide_before,
+        "slide_after": slide_after,
+        "effector_error": {"median": float(np.median(every)), "max": float(every.max())},
+        "limit_clamps": int(at_limit.sum()),
+        "max_dof_step_deg": float(np.degrees(step)),
         "joints": list(robot.joint_names),
         "contacts": [c.as_dict() for c in g.contacts],
         "foot_contacts": {
