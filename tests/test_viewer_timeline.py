@@ -326,8 +326,11 @@ def test_the_timeline_tooltip_fits_in_a_small_window(data_file):
     def test(app, ctx, out):
         ctx.yield_(3)
         ctx.item_click("Playback/Add")
+        ctx.yield_(2)
         rect = ctx.item_info("Playback/##timeline").rect_full
-        ctx.mouse_move_to_pos((rect.min.x + 140, rect.max.y - 0.5 * ROW_HEIGHT))
+        # over the new constraint's row (the rows edited come first)
+        row = [r for r, (kind, _) in enumerate(rows_of(app.clip)) if kind == "constraint"][0]
+        ctx.mouse_move_to_pos((rect.min.x + 140, rect.min.y + (row + 0.5) * ROW_HEIGHT))
         ctx.yield_(20)
         from imgui_bundle import imgui
 
