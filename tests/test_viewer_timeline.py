@@ -331,15 +331,15 @@ def test_the_timeline_tooltip_fits_in_a_small_window(data_file):
         # over the new constraint's row (the rows edited come first)
         row = [r for r, (kind, _) in enumerate(rows_of(app.clip)) if kind == "constraint"][0]
         ctx.mouse_move_to_pos((rect.min.x + 140, rect.min.y + (row + 0.5) * ROW_HEIGHT))
-        ctx.yield_(20)
         from imgui_bundle import imgui
 
-        tips = [
-            w
-            for w in imgui.get_current_context().windows
-            if w.name.startswith("##Tooltip") and w.active
-        ]
-        out["widths"] = [w.size.x for w in tips]
+        def tips():
+            windows = imgui.get_current_context().windows
+            return [w for w in windows if w.name.startswith("##Tooltip") and w.active]
+
+        # the tooltip shows once the mouse has rested (ImGui's delay, counted in frames)
+        wait_for(ctx, lambda: bool(tips()), 120)
+        out["widths"] = [w.size.x for w in tips()]
 
     out = run(app, test)
     assert out["widths"] and max(out["widths"]) < 800 - 20
