@@ -15,13 +15,8 @@ def test_no_class_or_function_in_app_and_render_is_over_its_limit(repo_root, cap
 
 #: over the limits today and being split (take an entry off when it is split)
 PENDING = {
-    "src/ikviewer/core/amc.py:parse_amc",
-    "src/ikviewer/core/amc.py:_parse_careful",
     "src/ikviewer/core/body.py:BodySolver.solve",
-    "src/ikviewer/core/bvh_write.py:format_bvh",
     "src/ikviewer/core/clip/_frames.py:frame_tasks",
-    "src/ikviewer/core/ik.py:IKSolver.__init__",
-    "src/ikviewer/core/ik.py:IKSolver.solve",
 }
 
 

@@ -64,11 +64,7 @@ def parse_amc(
             raise error(1, "empty file: expected an AMC header and frames")
         raise error(len(lines), "expected a frame number after the header, found end of file")
 
-    global _careful_chars
-    if fast is None:
-        fast = "numba" in sys.modules or _careful_chars + len(text) >= SCANNER_MIN_CHARS
-    if not fast:
-        _careful_chars += len(text)
+    fast = _use_scanner(fast, len(text))
     layout = _regular_layout(text, lines, i, skeleton)
     regular = None
     if layout is not None:
@@ -93,6 +89,17 @@ def parse_amc(
         warnings=warnings,
         path=where,
     )
+
+
+def _use_scanner(fast: bool | None, n_chars: int) -> bool:
+    """Whether parse_amc may use the compiled scanner (see its ``fast``) for a text of
+    ``n_chars`` characters; counts the characters read without it."""
+    global _careful_chars
+    if fast is None:
+        fast = "numba" in sys.modules or _careful_chars + n_chars >= SCANNER_MIN_CHARS
+    if not fast:
+        _careful_chars += n_chars
+    return fast
 
 
 def _read_header(lines: list[str], angle_unit: str, warn) -> tuple[int, list[str], str]:
@@ -121,14 +128,10 @@ def _read_header(lines: list[str], angle_unit: str, warn) -> tuple[int, list[str
 def _parse_careful(lines: list[str], i: int, skeleton: Skeleton, error, warn, progress):
     """The line-by-line reader: any layout the format allows, and a precise message for
     every error. Returns (values (F, D) in file units, frame numbers (F,))."""
-    nb = skeleton.n_bones
-    counts = [int(c) for c in skeleton.dof_count]
     starts = [int(s) for s in skeleton.dof_start]
     exact = {n: k for k, n in enumerate(skeleton.names)}
-    lower = skeleton._index
-    expected = sum(1 for c in counts if c)
     n_dofs = skeleton.n_dofs
-    stamp = [-1] * nb
+    stamp = [-1] * skeleton.n_bones
     tokens: list[str] = []
     dest: list[int] = []
     ncount: list[int] = []
@@ -141,29 +144,18 @@ def _parse_careful(lines: list[str], i: int, skeleton: Skeleton, error, warn, pr
     step = max(total // 50, 1)
 
     def close_frame(end_of_file: bool) -> None:
-        if cur >= 0 and in_frame != expected:
-            missing = [skeleton.names[b] for b in range(nb) if counts[b] and stamp[b] != cur]
-            more = " (truncated file?)" if end_of_file else ""
-            raise error(
-                frame_lines[-1],
-                f"frame {frame_numbers[-1]}: expected values for "
-                f"{expected} bones, found {in_frame}; missing "
-                f"{', '.join(missing[:6])}" + ("..." if len(missing) > 6 else "") + more,
-            )
+        if cur >= 0:
+            frame = (frame_numbers[-1], frame_lines[-1], cur, in_frame)
+            _check_frame(skeleton, stamp, frame, end_of_file, error)
 
     for ln in range(i, total):
         line = lines[ln]
-        if "#" in line:
-            line = line.split("#", 1)[0]
-        toks = line.split()
+        toks = (line.split("#", 1)[0] if "#" in line else line).split()
         if not toks:
             continue
         t0 = toks[0]
         if len(toks) == 1 and _FRAME_NUMBER.fullmatch(t0):
-            number = int(t0) if len(t0) <= 20 else None  # int() refuses 4,300+ digits
-            if number is None or abs(number) > _MAX_FRAME:
-                shown = t0 if len(t0) <= 24 else t0[:20] + "..."
-                raise error(ln + 1, f"frame number {shown} out of range (at most 18 digits)")
+            number = _frame_number(t0, ln + 1, error)
             close_frame(False)
             cur += 1
             in_frame = 0
@@ -173,32 +165,12 @@ def _parse_careful(lines: list[str], i: int, skeleton: Skeleton, error, warn, pr
                 progress(ln / total)
             continue
         b = exact.get(t0)
-        if b is None:
-            b = lower.get(t0.lower())
-            if b is None:
-                if t0.startswith(":"):
-                    warn(ln + 1, f"keyword {t0!r} after the header ignored")
-                    continue
-                if len(toks) == 1 and (parse_float(t0) is not None or t0.lstrip("+-").isdigit()):
-                    raise error(ln + 1, f"expected an integer frame number, found {t0[:40]!r}")
-                raise error(
-                    ln + 1,
-                    f"unknown bone {t0!r} (not in the skeleton"
-                    f"{' ' + skeleton.path if skeleton.path else ''})",
-                )
+        if b is None and (b := _bone_by_name(skeleton, toks, ln + 1, error, warn)) is None:
+            continue  # a keyword line
         if cur < 0:
             raise error(ln + 1, f"expected a frame number before bone data, found {t0!r}")
         n = len(toks) - 1
-        if n != counts[b]:
-            dofs = " ".join(skeleton.dofs[b]) or "none"
-            raise error(
-                ln + 1,
-                f"bone {skeleton.names[b]!r}: expected {counts[b]} values (dof {dofs}), found {n}",
-            )
-        if stamp[b] == cur:
-            raise error(
-                ln + 1, f"bone {skeleton.names[b]!r} appears twice in frame {frame_numbers[-1]}"
-            )
+        _check_entry(skeleton, b, n, stamp[b] == cur, frame_numbers, ln + 1, error)
         stamp[b] = cur
         if n:
             in_frame += 1
@@ -212,6 +184,62 @@ def _parse_careful(lines: list[str], i: int, skeleton: Skeleton, error, warn, pr
 
     values = _place_values(tokens, dest, ncount, entry_line, (cur + 1, n_dofs), error)
     return values, np.asarray(frame_numbers, dtype=np.int64)
+
+
+def _check_frame(skeleton: Skeleton, stamp: list[int], frame, end_of_file: bool, error) -> None:
+    """A frame that ended: every bone with dofs had its line. ``frame`` = (its number, its
+    line, its index, how many bone lines with values it had); ``stamp[b]``: the index of
+    the last frame bone b had a line in."""
+    number, line, index, found = frame
+    counts = skeleton.dof_count
+    expected = int(np.count_nonzero(counts))
+    if found == expected:
+        return
+    missing = [n for b, n in enumerate(skeleton.names) if counts[b] and stamp[b] != index]
+    more = " (truncated file?)" if end_of_file else ""
+    raise error(
+        line,
+        f"frame {number}: expected values for {expected} bones, found {found}; missing "
+        f"{', '.join(missing[:6])}" + ("..." if len(missing) > 6 else "") + more,
+    )
+
+
+def _frame_number(t0: str, line: int, error) -> int:
+    """The frame number a line of one integer token ``t0`` gives, range-checked."""
+    number = int(t0) if len(t0) <= 20 else None  # int() refuses 4,300+ digits
+    if number is None or abs(number) > _MAX_FRAME:
+        shown = t0 if len(t0) <= 24 else t0[:20] + "..."
+        raise error(line, f"frame number {shown} out of range (at most 18 digits)")
+    return number
+
+
+def _bone_by_name(skeleton: Skeleton, toks: list[str], line: int, error, warn) -> int | None:
+    """The bone a data line names when its exact name is not a bone's: the name in any
+    case, or None for a keyword line (warned of and skipped); anything else is an error."""
+    t0 = toks[0]
+    b = skeleton._index.get(t0.lower())
+    if b is not None:
+        return b
+    if t0.startswith(":"):
+        warn(line, f"keyword {t0!r} after the header ignored")
+        return None
+    if len(toks) == 1 and (parse_float(t0) is not None or t0.lstrip("+-").isdigit()):
+        raise error(line, f"expected an integer frame number, found {t0[:40]!r}")
+    where = " " + skeleton.path if skeleton.path else ""
+    raise error(line, f"unknown bone {t0!r} (not in the skeleton{where})")
+
+
+def _check_entry(skeleton: Skeleton, b: int, n: int, seen: bool, frame_numbers, line, error):
+    """A bone line of ``n`` values: as many as the bone's dofs, once a frame (``seen``: the
+    bone had a line in this frame already)."""
+    count = int(skeleton.dof_count[b])
+    if n != count:
+        dofs = " ".join(skeleton.dofs[b]) or "none"
+        raise error(
+            line, f"bone {skeleton.names[b]!r}: expected {count} values (dof {dofs}), found {n}"
+        )
+    if seen:
+        raise error(line, f"bone {skeleton.names[b]!r} appears twice in frame {frame_numbers[-1]}")
 
 
 def _place_values(tokens, dest, ncount, entry_line, shape, error) -> np.ndarray:

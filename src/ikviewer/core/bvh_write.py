@@ -189,11 +189,7 @@ def format_bvh(
     (False: the compact form without them)."""
     order = _check(skeleton, order, decimals)
     sk = skeleton
-    if motion is not None and motion.skeleton is not sk:
-        sk.check_pose(motion.values, "motion values")
-    values = sk.rest_pose()[None] if motion is None else motion.values
-    rate = frame_rate if frame_rate is not None else (motion.frame_rate if motion else None)
-    rate = check_frame_rate(DEFAULT_FRAME_RATE if rate is None else rate)
+    values, rate = _frames_and_rate(sk, motion, frame_rate)
     written, parent, offset, vec = _layout(sk, keep_empty_joints, exact=order is None)
     num = _fmt(decimals) if order is not None or decimals is not None else number_text
     out = ["HIERARCHY"]
@@ -230,6 +226,16 @@ def format_bvh(
     out += ["MOTION", f"Frames: {values.shape[0]}", f"Frame Time: {_frame_time(rate)}"]
     out += _frame_lines(columns, values.shape[0], decimals)
     return "\n".join(out) + "\n"
+
+
+def _frames_and_rate(sk: Skeleton, motion: Motion | None, frame_rate: float | None):
+    """(values (F, D), frames per second) format_bvh writes: the motion's (one rest-pose
+    frame without one), at ``frame_rate``, else the motion's rate, else the default."""
+    if motion is not None and motion.skeleton is not sk:
+        sk.check_pose(motion.values, "motion values")
+    values = sk.rest_pose()[None] if motion is None else motion.values
+    rate = frame_rate if frame_rate is not None else (motion.frame_rate if motion else None)
+    return values, check_frame_rate(DEFAULT_FRAME_RATE if rate is None else rate)
 
 
 def _joint_offset(sk: Skeleton, i: int, channels: list[str], offset: np.ndarray, plain: bool):

@@ -93,6 +93,39 @@ class IKResult:
         )
 
 
+def _as_pose(pose, n_dofs: int) -> np.ndarray:
+    """A new float64 (D,) copy of ``pose``, or InputError."""
+    q = np.array(pose, dtype=np.float64)
+    if q.shape != (n_dofs,):
+        raise InputError(f"pose must have shape ({n_dofs},), got {q.shape}")
+    return q
+
+
+def _as_target(target) -> np.ndarray:
+    """``target`` as a float64 (3,) array, or InputError."""
+    try:
+        t = np.array(target, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"target must be 3 numbers (x, y, z), got {target!r}") from None
+    if t.shape != (3,):
+        raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
+    return t
+
+
+def _chain_bones(sk: Skeleton, start: int, end: int) -> tuple[list[int], list[int]]:
+    """(the chain from ``end`` to ``start``, the bones a solve of it may move: ``end``'s
+    ancestors up to ``start``, or up to the bone the two paths to the root share)."""
+    up = sk.ancestors(end)
+    start_up = sk.ancestors(start)
+    if start in up:
+        moving = up[: up.index(start) + 1]
+        return list(moving), moving
+    common = next(b for b in up if b in start_up)
+    moving = up[: up.index(common) + 1]
+    down = start_up[: start_up.index(common)]
+    return list(moving) + list(reversed(down)), moving
+
+
 class IKSolver:
     """The solver for one chain of one skeleton.
 
@@ -124,15 +157,7 @@ class IKSolver:
             )
         self.include_root = bool(include_root)
         up = sk.ancestors(self.end)
-        start_up = sk.ancestors(self.start)
-        if self.start in up:
-            moving = up[: up.index(self.start) + 1]
-            chain = list(moving)
-        else:
-            common = next(b for b in up if b in start_up)
-            moving = up[: up.index(common) + 1]
-            down = start_up[: start_up.index(common)]
-            chain = list(moving) + list(reversed(down))
+        chain, moving = _chain_bones(sk, self.start, self.end)
         self.chain: tuple[int, ...] = tuple(chain)
         self.moving: tuple[int, ...] = tuple(b for b in moving if b != 0 or self.include_root)
         cols = [
@@ -215,8 +240,7 @@ class IKSolver:
         pose is already beyond one (a real take's pose often is), goes no further beyond
         it than the start; with ``strict_limits`` a value that starts outside its limits
         is first clamped into them (only the moving dofs; the rest of the pose is returned
-        as given). A call
-        ends ``converged``, ``unreachable`` (no step improves any more) or
+        as given). A call ends ``converged``, ``unreachable`` (no step improves any more) or
         ``max_iterations`` (the budget ran out while still improving: call again from the
         result to go on).
         """
@@ -224,18 +248,10 @@ class IKSolver:
         if type(pose) is np.ndarray and pose.dtype is _F64 and pose.shape == self._pose_shape:
             q = pose.copy()
         else:
-            q = np.array(pose, dtype=np.float64)
-            if q.shape != self._pose_shape:
-                n = self.skeleton.n_dofs
-                raise InputError(f"pose must have shape ({n},), got {q.shape}")
+            q = _as_pose(pose, self.skeleton.n_dofs)
         t = target
         if not (type(t) is np.ndarray and t.dtype is _F64 and t.shape == _S3 and t.strides == _S8):
-            try:
-                t = np.array(target, dtype=np.float64)
-            except (TypeError, ValueError):
-                raise InputError(f"target must be 3 numbers (x, y, z), got {target!r}") from None
-            if t.shape != (3,):
-                raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
+            t = _as_target(target)
         if options is not self._opts or overrides != self._kw:
             self._set_options(options, overrides)
         if not self._moves:
