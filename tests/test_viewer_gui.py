@@ -23,7 +23,8 @@ from imgui_bundle import imgui  # noqa: E402
 
 from ikviewer.app import imgui_internals, solver_settings  # noqa: E402
 from ikviewer.app.document import state_from_files  # noqa: E402
-from ikviewer.app.scene_view import framing_points  # noqa: E402
+from ikviewer.app.scene_view import bone_radius, framing_points  # noqa: E402
+from ikviewer.app.screen_pick import MIN_PICK_PX  # noqa: E402
 from ikviewer.app.settings import Settings  # noqa: E402
 from ikviewer.app.viewer import ViewerApp  # noqa: E402
 
@@ -1244,32 +1245,49 @@ def test_one_escape_closes_the_bone_combo_while_typing_in_its_filter(app):
     assert out["open"] and out["closed"]
 
 
+def _segment_distance(q, a, e):
+    """Screen distance (px) from point q to the segment a-e; all shape (2,)."""
+    d = e - a
+    t = np.clip(np.dot(q - a, d) / max(np.dot(d, d), 1e-12), 0.0, 1.0)
+    return float(np.linalg.norm(q - (a + t * d)))
+
+
 def test_a_small_bone_is_picked_by_a_click_a_few_pixels_off_it(data_file):
-    """On a skeleton framed ~190 px tall, rhand is a few pixels long and thinner than a
-    pixel: a click 4 px beside it (on the side away from the other bones) takes it, and
-    the hover shows it before the click."""
+    """On a skeleton framed ~190 px tall, lhand (away from the target ball on the right
+    hand) is a few pixels long and drawn ~5 px thick: a click beside it, outside its
+    drawn width but within MIN_PICK_PX, where every other bone is clearly further (by
+    segment, not by midpoint), takes it, and the hover shows it before the click."""
     st = state_from_files(data_file("01.asf"), data_file("01_01.amc"))
     app = ViewerApp(st, size=SIZE, settings=Settings(), save_settings=False)
 
     def test(app, ctx, out):
         ctx.yield_(40)  # framed
-        app.view.show_gizmo = False  # the ball's gizmo sits on the right hand at start
-        cam = app.view.camera
-        cam.distance *= 2.6  # ~190 px tall
-        ctx.yield_(2)
+        app.view.show_gizmo = False  # the ball and its gizmo sit on the right hand
         st = app.state
-        fk, b = st.fk, st.skeleton.bone_index("rhand")
+        fk, b = st.fk, st.skeleton.bone_index("lhand")
         px = lambda p: np.array(app.screen_position(p))  # noqa: E731
-        a, e = px(fk.starts[b]), px(fk.ends[b])
-        out["height"] = float(np.ptp([px(p)[1] for p in fk.ends]))
+        tall = lambda: float(np.ptp([px(p)[1] for p in fk.ends]))  # noqa: E731
+        for _ in range(3):  # the framing's height scales ~ 1 / distance
+            app.view.camera.distance *= tall() / 190.0
+            ctx.yield_(2)
+        out["height"] = tall()
+        segs = [(px(fk.starts[i]), px(fk.ends[i])) for i in range(st.skeleton.n_bones)]
+        a, e = segs[b]
         n = np.array([-(e - a)[1], (e - a)[0]]) / max(np.linalg.norm(e - a), 1e-9)
-        mid = 0.5 * (a + e)
+        mid = 0.5 * (fk.starts[b] + fk.ends[b])  # the bone's drawn radius on screen, px
+        right = app.view.camera.basis()[0] * bone_radius(st)
+        drawn = float(np.linalg.norm(px(mid + right) - px(mid)))
 
-        def nearest_other(q):
-            others = [i for i in range(st.skeleton.n_bones) if i != b]
-            return min(np.linalg.norm(q - (px(fk.starts[i]) + px(fk.ends[i])) / 2) for i in others)
+        def margin(q):  # how much further the nearest other bone is than lhand
+            other = min(_segment_distance(q, *s) for i, s in enumerate(segs) if i != b)
+            return other - _segment_distance(q, a, e)
 
-        q = max((mid + 4 * n, mid - 4 * n), key=nearest_other)
+        # points outside the drawn width, inside the pick radius, along the bone's length:
+        # the one clearest of the other bones
+        offs = np.linspace(drawn + 0.5, MIN_PICK_PX - 0.5, 3)
+        beside = [a + t * (e - a) + k * n for t in (0.25, 0.5, 0.75) for k in (*offs, *-offs)]
+        q = max(beside, key=margin)
+        out["margin"], out["off"], out["drawn"] = margin(q), _segment_distance(q, a, e), drawn
         ctx.mouse_move_to_pos(tuple(q))
         ctx.yield_(2)
         out["hover"] = app.view.hover_bone
@@ -1280,11 +1298,13 @@ def test_a_small_bone_is_picked_by_a_click_a_few_pixels_off_it(data_file):
         ctx.key_up(imgui.Key.mod_alt)
         ctx.yield_()
         out["end"] = st.skeleton.names[st.end_bone]
-        out["rhand"] = b
+        out["lhand"] = b
 
     out = run(app, test)
-    assert out["height"] < 260
-    assert out["hover"] == out["rhand"] and out["end"] == "rhand", out["dbg"]
+    assert 150 < out["height"] < 230
+    assert out["drawn"] < out["off"] < MIN_PICK_PX  # beside the drawn bone, not on it
+    assert out["margin"] > 0.25, "the test's click point is not clearly nearest lhand"
+    assert out["hover"] == out["lhand"] and out["end"] == "lhand", out["dbg"]
 
 
 def test_the_panel_controls_stay_put_when_status_lines_come_and_go(app, tmp_path):
