@@ -59,6 +59,14 @@ def test_print_map_prints_json_to_pass_back(short_take, data_file):
     assert json.loads(proc.stdout)["map"] == doc["map"]
 
 
+def test_print_map_names_the_files_not_this_machines_paths(short_take, data_file):
+    """The map is a file to share: it names the skeletons as the viewer's Save map does."""
+    proc = run_ikviewer("retarget", "--print-map", short_take / "01.asf", "--to",
+                        data_file("HDM_dg.asf"))  # fmt: skip
+    doc = json.loads(proc.stdout)
+    assert (doc["source"], doc["target"]) == ("01.asf", "HDM_dg.asf")
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [

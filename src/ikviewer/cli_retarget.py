@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import time
+from pathlib import Path
 
 from .errors import InputError
 
@@ -68,7 +69,8 @@ def cmd_retarget(args) -> int:
             raise InputError("retarget: --print-map prints the map only; leave out --out")
         sk, _, tk = load_pair(args.source, args.motion, args.to, need_motion=False)
         mapping = load_map(args.map, sk, tk) if args.map else auto_map(sk, tk)
-        print(json.dumps(map_document(mapping, args.source, args.to), indent=2))
+        names = Path(args.source).name, Path(args.to).name  # as the viewer's Save map writes
+        print(json.dumps(map_document(mapping, *names), indent=2))
         return 0
     if not args.out:
         raise InputError("retarget: give --out OUT.amc or OUT.bvh (or --print-map)")
