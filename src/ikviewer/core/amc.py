@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import AmcError, InputError
+from . import _aot
 from .defaults import DEFAULT_FRAME_RATE
 from .files import write_atomic
 from .floattext import fallback_text, texts
@@ -467,7 +468,7 @@ def format_amc(motion: Motion, angle_unit: str | None = None, *, fast: bool | No
     deg = sk.rotation_mask if unit == "deg" else np.zeros(sk.n_dofs, dtype=bool)
     bones = [i for i in sk.file_order if sk.dof_count[i]]
     if fast is None:
-        fast = "numba" in sys.modules
+        fast = "numba" in sys.modules or _aot.available("write_frames")
     if fast and motion.values.size:
         return "\n".join(head) + "\n" + _frames_compiled(motion, deg, bones)
     n = sk.n_dofs
@@ -483,18 +484,15 @@ def format_amc(motion: Motion, angle_unit: str | None = None, *, fast: bool | No
 
 
 def _frames_compiled(motion: Motion, deg: np.ndarray, bones: list[int]) -> str:
-    """The frame lines of :func:`format_amc` from the compiled writer."""
-    from ._amc_kernel import decimal_parts, write_frames
-    from .warmup import announce_if_cold
-
-    announce_if_cold()
+    """The frame lines of :func:`format_amc` from the compiled writer (ahead-of-time
+    compiled when the cache holds it: ``_aot``)."""
     sk = motion.skeleton
     values = np.ascontiguousarray(motion.values, dtype=np.float64)
     m = np.empty(values.shape, dtype=np.int64)
     k = np.empty(values.shape, dtype=np.int64)
     slot = np.zeros(values.shape, dtype=np.int64)
     extra: list[bytes] = []  # texts of the values outside the plain range, rare
-    if decimal_parts(values, deg, m, k):
+    if _kernel("decimal_parts", (values, deg, m, k)):
         for f, j in zip(*np.nonzero(k < 0), strict=True):
             slot[f, j] = len(extra)
             extra.append(fallback_text(float(values[f, j]), bool(deg[j])).encode())
@@ -502,7 +500,7 @@ def _frames_compiled(motion: Motion, deg: np.ndarray, bones: list[int]) -> str:
     widest = max([27] + [len(e) + 1 for e in extra])
     size = values.shape[0] * (22 + sum(len(n) + 1 for n in names) + values.shape[1] * widest)
     out = np.empty(size, dtype=np.uint8)
-    end = write_frames(
+    args = (
         values,
         m,
         k,
@@ -516,7 +514,21 @@ def _frames_compiled(motion: Motion, deg: np.ndarray, bones: list[int]) -> str:
         np.ascontiguousarray(motion.frame_numbers, dtype=np.int64),
         out,
     )
+    end = _kernel("write_frames", args)
     return out[:end].tobytes().decode()
+
+
+def _kernel(name: str, args: tuple):
+    """``_amc_kernel.<name>(*args)``: ahead-of-time compiled when the cache holds it for
+    these types, else numba's."""
+    aot = _aot.entry(name, args)
+    if aot is not None:
+        return aot(*args)
+    from . import _amc_kernel
+    from .warmup import announce_if_cold
+
+    announce_if_cold()
+    return getattr(_amc_kernel, name)(*args)
 
 
 def _bytes(parts: list[bytes]) -> np.ndarray:

@@ -19,6 +19,7 @@ import numpy as np
 from ..errors import InputError
 from . import _body_kernel as K
 from .effectors import BodyResult, Effector, EffectorResult
+from .engine_params import engine_params
 from .fk import kernel_data
 from .ik import _entry_point, dof_weights
 from .options import SolverOptions
@@ -26,15 +27,12 @@ from .skeleton import Skeleton
 from .solver_constants import (
     HISTORY_CHUNK,
     ORIENTATION_LENGTH,
-    PIN_TOLERANCE,
     RETRY_CALLS,
-    SIGMA0,
     STALL,
 )
 
 #: the root modes: the root holds still, may rotate, or may rotate and translate
 ROOT_MODES: tuple[str, ...] = ("fixed", "rotate", "free")
-_METHOD = {"pinv": K.METHOD_PINV, "dls": K.METHOD_DLS, "dls-adaptive": K.METHOD_DLS_ADAPTIVE}
 _STATUS = ("converged", "unreachable", "max_iterations")
 _DEFAULT = SolverOptions()
 
@@ -336,28 +334,6 @@ class BodySolver:
             np.ones(cols.size), jac, np.zeros((3, 3)),
         )  # fmt: skip
         return jac
-
-
-def engine_params(o: SolverOptions, height: float, posture: bool) -> np.ndarray:
-    """The engine's parameter vector for options ``o`` on a skeleton of ``height``: every
-    length option is a fraction of the height (see :class:`SolverOptions`)."""
-    prm = np.zeros(K.Q_SIZE)
-    prm[K.Q_EPS] = o.epsilon
-    prm[K.Q_AEPS] = o.angle_epsilon
-    prm[K.Q_DAMP] = o.damping * height
-    prm[K.Q_SIGMA0] = SIGMA0 * height
-    prm[K.Q_HEIGHT] = height
-    prm[K.Q_CUTOFF] = o.cutoff
-    prm[K.Q_METHOD] = _METHOD[o.method]
-    prm[K.Q_LIMITS] = 1.0 if o.use_limits else 0.0
-    prm[K.Q_MAXANG] = o.max_angle
-    prm[K.Q_STRICT] = 1.0 if o.priorities == "strict" else 0.0
-    prm[K.Q_PINTOL] = PIN_TOLERANCE * height
-    prm[K.Q_PINATOL] = PIN_TOLERANCE
-    prm[K.Q_POSTURE] = 1.0 if posture else 0.0
-    prm[K.Q_STEP] = o.step
-    prm[K.Q_MAXIT] = min(o.max_iterations, HISTORY_CHUNK)
-    return prm
 
 
 def _pin_error(perr, rerr, flags, npins, height) -> float:

@@ -13,6 +13,7 @@ import sys
 import numpy as np
 
 from ..errors import InputError
+from . import _aot
 from .skeleton import Skeleton
 
 
@@ -119,7 +120,12 @@ def _fk_into(*args) -> bool:
     """The compiled FK (``_fk_kernel.fk_into``) through numba's dispatcher, keeping the
     entry point it compiled for these argument types in ``_entries`` (the frames' flags
     are the only part of them that can vary; numba is loaded at the first FK, not at
-    import): later calls skip the per-call type dispatch."""
+    import): later calls skip the per-call type dispatch. The ahead-of-time kernel
+    (``_aot``) instead when its cache holds it for these types: numba is then not loaded."""
+    aot = _aot.entry("fk_into", args)
+    if aot is not None:
+        _entries[(args[0].flags.writeable, args[0].flags.aligned)] = aot
+        return aot(*args)
     import numba
 
     from ._fk_kernel import fk_into

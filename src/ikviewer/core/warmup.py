@@ -4,7 +4,8 @@ The first call of a kernel in a fresh install compiles it (several seconds for t
 loop); after that numba's cache makes it a fraction of a second. ``scripts/setup`` runs
 ``python -m ikviewer.core.warmup`` so that the viewer's first frame never waits for the
 compiler. The work is a tiny two-bone skeleton read from text, so every kernel is compiled
-for exactly the argument types the package uses.
+for exactly the argument types the package uses. Then it builds the ahead-of-time cache
+of the kernels a one-shot command runs (``core/_aot.py``), when it is not fresh.
 """
 
 from __future__ import annotations
@@ -173,4 +174,9 @@ def compile_all() -> float:
 
 
 if __name__ == "__main__":
-    print(f"ikviewer kernels ready in {compile_all():.2f} s")
+    from . import _aot
+    from .aot_build import build
+
+    with _aot.jit_only():  # numba's own cache complete, whatever the ahead-of-time one holds
+        print(f"ikviewer kernels ready in {compile_all():.2f} s")
+    build()  # the ahead-of-time cache of the kernels a one-shot command runs (core/_aot.py)

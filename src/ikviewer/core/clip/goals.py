@@ -20,8 +20,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from ...errors import Cancelled, InputError
-from .. import _body_kernel as BK
-from ..body import engine_params
+from .. import _aot
+from ..engine_params import K as BK
+from ..engine_params import engine_params
 from ..fk import kernel_data
 from ..ik import dof_weights
 from ..options import SolverOptions
@@ -34,7 +35,6 @@ from ..solver_constants import (
     VELOCITY_FACTOR,
     VELOCITY_LENGTH,
 )
-from . import _frames as K
 
 
 def take_limits(skeleton: Skeleton, source: np.ndarray, columns: np.ndarray, strict: bool):
@@ -165,9 +165,8 @@ class GoalSolver:
         step = n if progress is None else CLIP_CHUNK
         for n0 in range(0, n, max(step, 1)):
             n1 = min(n, n0 + step)
-            steps += K.solve_frames(
-                src, fr, self._lay, lo, hi, vmax, goals, self._prm, disp, err, n0, n1
-            )
+            args = (src, fr, self._lay, lo, hi, vmax, goals, self._prm, disp, err, n0, n1)
+            steps += _solve_frames(args)(*args)
             if progress is not None and progress(n1 / n) is False:
                 raise Cancelled(f"stopped after {n1} of {n} frames")
         return disp, err, int(steps)
@@ -185,3 +184,16 @@ class GoalSolver:
         wp = np.ones((n, e)) if wpos is None else np.asarray(wpos, float).reshape(n, e)
         wr = np.ones((n, e)) if wori is None else np.asarray(wori, float).reshape(n, e)
         return gp, gr, wp, wr
+
+
+def _solve_frames(args):
+    """The frame loop ``_frames.solve_frames`` for ``args``: the ahead-of-time one when
+    the cache holds it for their types (no numba loaded), else numba's."""
+    aot = _aot.entry("solve_frames", args)
+    if aot is not None:
+        return aot
+    from ..warmup import announce_if_cold
+    from ._frames import solve_frames
+
+    announce_if_cold()
+    return solve_frames
