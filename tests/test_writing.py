@@ -162,6 +162,17 @@ def test_the_compiled_amc_writer_gives_the_same_text_for_odd_values():
         assert ik.format_amc(mo, unit, fast=True) == ik.format_amc(mo, unit, fast=False)
 
 
+def test_the_fallback_texts_at_once_are_those_made_one_by_one():
+    from ikviewer.core.floattext import fallback_text, fallback_texts
+
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=4000) * 10.0 ** rng.integers(-30, 30, size=4000)
+    x[:11] = [0.0, -0.0, 1e-300, 5e-324, -1e20, 1e-4, 9.99e-5, 1e15, np.inf, -np.inf, np.nan]
+    deg = rng.random(4000) < 0.7
+    one_by_one = [fallback_text(float(v), bool(d)) for v, d in zip(x, deg, strict=True)]
+    assert fallback_texts(x, deg) == one_by_one
+
+
 def test_a_non_normalised_direction_is_stable_after_one_save(tmp_path):
     text = (ASSETS_DIR / "default.asf").read_text()
     sk = ik.load_skeleton(ASSETS_DIR / "default.asf")

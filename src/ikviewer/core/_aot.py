@@ -23,6 +23,7 @@ import os
 import platform
 import sys
 import sysconfig
+import threading
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -45,6 +46,7 @@ _HERE = Path(__file__).resolve().parent
 EXTRA_SOURCES = ("solver_constants", "rotations", "_aot", "aot_build")
 
 _loaded: dict | None = None  # name -> (function, spec), once looked for
+_LOCK = threading.Lock()
 
 
 def enabled() -> bool:
@@ -130,26 +132,31 @@ def find() -> Path | None:
 
 
 def _load() -> dict:
+    """name -> (function, argument types) of the cache's kernels (empty without one);
+    looked for once per process, by one thread."""
     global _loaded
     if _loaded is not None:
         return _loaded
-    _loaded = {}
-    if not enabled():
-        return _loaded
+    with _LOCK:
+        if _loaded is None:
+            _loaded = _read() if enabled() else {}
+    return _loaded
+
+
+def _read() -> dict:
     try:
         path = find()
         if path is None:
-            return _loaded
+            return {}
         import ast
 
         types = ast.literal_eval(path.with_suffix(".types").read_text())
         spec = importlib.util.spec_from_file_location(f"{__package__}.{MODULE}", path)
         mod = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(mod)
-        _loaded = {n: (getattr(mod, n), t) for n, t in types.items() if hasattr(mod, n)}
+        return {n: (getattr(mod, n), t) for n, t in types.items() if hasattr(mod, n)}
     except Exception:  # a broken or foreign file: the JIT kernels, as without a cache
-        _loaded = {}
-    return _loaded
+        return {}
 
 
 @contextmanager

@@ -15,7 +15,7 @@ from ..errors import AmcError, InputError
 from . import _aot
 from .defaults import DEFAULT_FRAME_RATE
 from .files import write_atomic
-from .floattext import fallback_text, texts
+from .floattext import fallback_texts, texts
 from .lexer import parse_float, read_text
 from .skeleton import Motion, Skeleton
 
@@ -491,11 +491,11 @@ def _frames_compiled(motion: Motion, deg: np.ndarray, bones: list[int]) -> str:
     m = np.empty(values.shape, dtype=np.int64)
     k = np.empty(values.shape, dtype=np.int64)
     slot = np.zeros(values.shape, dtype=np.int64)
-    extra: list[bytes] = []  # texts of the values outside the plain range, rare
+    extra: list[bytes] = []  # texts of the values outside the plain range (edited ones)
     if _kernel("decimal_parts", (values, deg, m, k)):
-        for f, j in zip(*np.nonzero(k < 0), strict=True):
-            slot[f, j] = len(extra)
-            extra.append(fallback_text(float(values[f, j]), bool(deg[j])).encode())
+        rows, cols = np.nonzero(k < 0)
+        slot[rows, cols] = np.arange(rows.size)
+        extra = [t.encode() for t in fallback_texts(values[rows, cols], deg[cols])]
     names = [sk.names[i].encode() for i in bones]
     widest = max([27] + [len(e) + 1 for e in extra])
     size = values.shape[0] * (22 + sum(len(n) + 1 for n in names) + values.shape[1] * widest)

@@ -51,8 +51,9 @@ def texts(values, to_degrees: np.ndarray | bool = False) -> list[str]:
     m, k = exact_decimals(x, mask)
     found = k >= 0
     out = number_texts(np.copysign(m / POW10[np.where(found, k, 0)], x))
-    for i in np.flatnonzero(~found).tolist():
-        out[i] = fallback_text(float(x[i]), bool(mask[i]))
+    missing = np.flatnonzero(~found)
+    for i, t in zip(missing.tolist(), fallback_texts(x[missing], mask[missing]), strict=True):
+        out[i] = t
     return out
 
 
@@ -102,6 +103,25 @@ def fallback_text(x: float, to_degrees: bool) -> str:
         if d != 0 and 1e-4 <= abs(d) < 1e15:
             return f"{d:.17g}"
     return other_text(x, to_degrees)
+
+
+def fallback_texts(x: np.ndarray, to_degrees: np.ndarray) -> list[str]:
+    """:func:`fallback_text` of each value of ``x`` (N,) (``to_degrees`` (N,) bool), the
+    common cases made for all values at once: a length is its shortest repr, and so is
+    an angle whose degree value reads back to it and is written with an exponent (a
+    tiny or huge one), when that text is short (at most 12 characters)."""
+    x = np.asarray(x, dtype=np.float64)
+    with np.errstate(over="ignore", invalid="ignore"):
+        d = np.where(to_degrees, x * RAD2DEG, x)
+        a = np.abs(d)
+        bare = ~to_degrees | ((d * DEG2RAD == x) & (d != 0) & ~((a >= 1e-4) & (a < 1e15)))
+    out = [""] * x.size
+    easy = np.flatnonzero(bare)
+    for i, t in zip(easy.tolist(), number_texts(d[easy]), strict=True):
+        out[i] = t if len(t) <= 12 or not to_degrees[i] else fallback_text(float(x[i]), True)
+    for i in np.flatnonzero(~bare).tolist():
+        out[i] = fallback_text(float(x[i]), bool(to_degrees[i]))
+    return out
 
 
 def other_text(x: float, to_degrees: bool) -> str:
