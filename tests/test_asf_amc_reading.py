@@ -307,6 +307,65 @@ def test_the_numpy_and_line_by_line_amc_readers_agree(data_file, asf, amc):
     assert plain.warnings == lines.warnings
 
 
+def _bulk_and_line_by_line(text: str, sk) -> list:
+    """What a first read (the bulk reader, or the careful reader it hands a file to) and
+    the line-by-line reader (a comment line at the end sends any file there) make of
+    ``text``: (values, numbers, warnings) or the error text."""
+    out = []
+    for t in (text, text + "# a comment sends the file line by line\n"):
+        try:
+            mo = ik.parse_amc(t, sk, "m.amc", fast=False)
+            out.append((mo.values.tobytes(), mo.frame_numbers.tolist(), mo.warnings))
+        except AmcError as exc:
+            out.append(str(exc))
+    return out
+
+
+@pytest.mark.parametrize(
+    "old,new",
+    [
+        ("a 1 2 3\n", "a\t1 2 3\n"),  # a tab after the name
+        ("a 1 2 3\n", "a 1\t2  3  \n"),  # tabs and spaces between numbers
+        ("a 1 2 3\n", " a 1 2 3\n"),  # a blank before the name
+        ("b 4\n2", "b 4\n\n2"),  # a blank line
+        ("\n2\n", "\n+2\n"),  # a signed frame number
+        ("\n2\n", "\n02\n"),
+        ("\n2\n", "\n2.0\n"),
+        ("\n2\n", "\n1234567890123456\n"),
+        ("a 1 2 3\n", "a 1e5 -2.5E-3 +.5\n"),
+        ("a 1 2 3\n", "a 1.2345678901234567 0.30000000000000004 123456789012345678\n"),
+        ("a 1 2 3\n", "a 1e-400 4.9e-324 1e+0000000000000005\n"),
+        ("a 1 2 3\n", "a 0.00000000000000000000001 -0 -0.0\n"),
+        ("a 1 2 3\n", "a 1.2.3 2 3\n"),
+        ("a 1 2 3\n", "a 1e 2 3\n"),
+        ("a 1 2 3\n", "a 1e5e5 2 3\n"),
+        ("a 1 2 3\n", "a -- 2 3\n"),
+        ("a 1 2 3\n", "a 1_0 2 3\n"),
+        ("a 1 2 3\n", "a inf 2 3\n"),
+        ("a 1 2 3\n", "a 1e999 2 3\n"),
+        ("a 1 2 3\n", "a 1 2\n"),
+        ("a 1 2 3\n", "a 1 2 3 4\n"),
+        ("a 1 2 3\nb 4\n2", "b 4\na 1 2 3\n2"),  # bones in another order in frame 1
+        ("2\nroot 0 0 0 0 0 0\na 1 2 3\nb 4", "2\nroot 0 0 0 0 0 0\nb 4\na 1 2 3"),
+        ("a 1 2 3\n", "A 1 2 3\n"),  # a name in another case
+        ("a 1 2 3\n", "a 1 2 3\r\n"),  # one CRLF among LFs
+        ("a 1 2 3\n", "a 1 2 3\r"),  # a lone CR
+        ("a 1 2 3\n", "a 1 2 3 # note\n"),
+        ("a 1 2 3\n", ":keyword\na 1 2 3\n"),
+        ("a 1 2 3\n", "a 1 2 \u00b3\n"),
+        ("b 4\n", "b 4\n\n\n"),
+        ("b 4\n2", "b 4\n2\n"),  # an empty frame
+    ],
+)
+def test_a_first_read_agrees_with_the_line_by_line_reader_on_irregular_files(old, new):
+    sk = _two_bone_skeleton()
+    text = GOOD_AMC.replace(old, new, 1)
+    assert text != GOOD_AMC
+    for t in (text, text.replace("\n", "\r\n")):
+        bulk, lines = _bulk_and_line_by_line(t, sk)
+        assert bulk == lines
+
+
 @pytest.mark.parametrize(
     "value",
     [

@@ -173,3 +173,33 @@ def _skeleton(text: str):
     if text not in _SKELETONS:
         _SKELETONS[text] = ik.parse_asf(text)
     return _SKELETONS[text]
+
+
+def _line_by_line(text: str, sk):
+    """What the line-by-line reader makes of ``text``: a comment line at the end sends
+    any file to it (and changes nothing else)."""
+    return _read(text + "\n# read line by line\n", sk, fast=False)
+
+
+_NUMBER_CHARS = st.sampled_from(list("0123456789.+-eE") + ["e-0", "9" * 17, "1e30", " "])
+
+
+@FUZZ
+@given(data=st.data())
+def test_every_number_mutant_reads_the_same_in_bulk_and_line_by_line(data):
+    # the numbers of a regular take rewritten: the bulk reader (numpy, a first read) gives
+    # the careful reader's frames, or sends the file to it (which then names the error)
+    asf, amc = data.draw(st.sampled_from(AMC_PAIRS))
+    sk = _skeleton(asf)
+    lines = amc.splitlines(keepends=True)
+    for _ in range(data.draw(st.integers(1, 5))):
+        k = data.draw(st.integers(0, len(lines) - 1))
+        toks = lines[k].split(" ")
+        if len(toks) < 2:
+            continue
+        j = data.draw(st.integers(1, len(toks) - 1))
+        new = "".join(data.draw(st.lists(_NUMBER_CHARS, min_size=1, max_size=12)))
+        toks[j] = new + ("\n" if toks[j].endswith("\n") else "")
+        lines[k] = " ".join(toks)
+    text = "".join(lines)
+    assert _read(text, sk, fast=False) == _line_by_line(text, sk)

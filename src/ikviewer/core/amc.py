@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import operator
 import re
 import sys
 from collections.abc import Callable
@@ -12,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import AmcError, InputError
+from .amc_bulk import header_lines, pose_columns, read_frames
 from .defaults import DEFAULT_FRAME_RATE
 from .files import write_atomic
 from .floattext import fallback_text, texts
@@ -56,23 +56,13 @@ def parse_amc(
     def warn(line: int, msg: str) -> None:
         warnings.append(f"{where or '<input>'}:{line}: {msg}")
 
-    lines = text.splitlines()
     warnings: list[str] = []
-    i, header, angle_unit = _read_header(lines, skeleton.angle_unit, warn)
-    if i >= len(lines):
-        if not any(line.strip() for line in lines):
-            raise error(1, "empty file: expected an AMC header and frames")
-        raise error(len(lines), "expected a frame number after the header, found end of file")
-
     fast = _use_scanner(fast, len(text))
-    layout = _regular_layout(text, lines, i, skeleton)
-    regular = None
-    if layout is not None:
-        regular = _parse_regular(layout, skeleton) if fast else _parse_split(text, layout, skeleton)
-    if regular is not None:
-        values, nums = regular
+    bulk = None if fast else _read_bulk(text, skeleton, warn)
+    if bulk is not None:
+        header, angle_unit, values, nums = bulk
     else:
-        values, nums = _parse_careful(lines, i, skeleton, error, warn, progress)
+        header, angle_unit, values, nums = _read_lines(text, skeleton, fast, error, warn, progress)
     if angle_unit == "deg":
         values[:, skeleton.rotation_mask] *= math.pi / 180.0
     if values.shape[0] > 1 and not np.all(np.diff(nums) == 1):
@@ -89,6 +79,41 @@ def parse_amc(
         warnings=warnings,
         path=where,
     )
+
+
+def _read_bulk(text: str, skeleton: Skeleton, warn):
+    """(header lines, angle unit, values (F, D) in file units, frame numbers) of a usual
+    file read in bulk (:mod:`.amc_bulk`), or None."""
+    head = header_lines(text)
+    if head is None:
+        return None
+    lines, start = head
+    try:
+        body = text[start:].encode("ascii")
+    except UnicodeEncodeError:
+        return None
+    frames = read_frames(body, skeleton)
+    if frames is None:
+        return None
+    _, header, angle_unit = _read_header(lines, skeleton.angle_unit, warn)
+    return header, angle_unit, *frames
+
+
+def _read_lines(text: str, skeleton: Skeleton, fast: bool, error, warn, progress):
+    """(header lines, angle unit, values (F, D) in file units, frame numbers) read line
+    by line: the compiled scanner when ``fast`` and the file is regular, else the careful
+    reader."""
+    lines = text.splitlines()
+    i, header, angle_unit = _read_header(lines, skeleton.angle_unit, warn)
+    if i >= len(lines):
+        if not any(line.strip() for line in lines):
+            raise error(1, "empty file: expected an AMC header and frames")
+        raise error(len(lines), "expected a frame number after the header, found end of file")
+    layout = _regular_layout(text, lines, i, skeleton) if fast else None
+    regular = _parse_regular(layout, skeleton) if layout is not None else None
+    if regular is not None:
+        return header, angle_unit, *regular
+    return header, angle_unit, *_parse_careful(lines, i, skeleton, error, warn, progress)
 
 
 def _use_scanner(fast: bool | None, n_chars: int) -> bool:
@@ -298,14 +323,6 @@ def _regular_layout(text: str, lines: list[str], first: int, skeleton: Skeleton)
     return names, bones, buf
 
 
-def _pose_columns(skeleton: Skeleton, bones: list[int]) -> np.ndarray:
-    """The pose column of each value of a frame, in file order."""
-    return np.array(
-        [skeleton.dof_start[b] + k for b in bones for k in range(skeleton.dof_count[b])],
-        dtype=np.int64,
-    )
-
-
 def _parse_regular(layout, skeleton: Skeleton):
     """Fast path for the usual file (:func:`_regular_layout`): a compiled scanner
     (``_amc_kernel``). Returns (values (F, D) in file units, frame numbers) or None when
@@ -327,78 +344,13 @@ def _parse_regular(layout, skeleton: Skeleton):
         np.frombuffer(b"".join(encoded), dtype=np.uint8),
         name_off,
         counts,
-        _pose_columns(skeleton, bones),
+        pose_columns(skeleton, bones),
         values,
         nums,
     )
     if nf <= 0:
         return None
     return values[:nf], nums[:nf]
-
-
-def _parse_split(text: str, layout, skeleton: Skeleton):
-    """The usual file (:func:`_regular_layout`) without numba: every token at its place
-    (``str.split``, names checked at the start of their lines in the bytes), the numbers
-    converted in one ``np.array`` call as the careful reader does. Returns (values (F, D)
-    in file units, frame numbers) or None when anything differs from the layout, a frame
-    number is not plain digits, or a number does not convert to a finite float (the
-    careful reader then reads the file and names any error)."""
-    names, bones, buf = layout
-    if b"#"[0] in buf:
-        return None
-    toks = text[len(text) - buf.size :].split()
-    counts = [int(skeleton.dof_count[b]) for b in bones]
-    per_frame = 1 + len(names) + sum(counts)
-    nf = len(toks) // per_frame
-    if nf == 0 or len(toks) != nf * per_frame or not _lines_start_with(buf, names, nf):
-        return None
-    place = 1
-    numbers = []
-    for name, c in zip(names, counts, strict=True):
-        if toks[place::per_frame].count(name) != nf:
-            return None
-        numbers.extend(range(place + 1, place + 1 + c))
-        place += 1 + c
-    frames = toks[0::per_frame]
-    if not all(t.isdigit() and len(t) <= 15 for t in frames):
-        return None
-    idx = (np.arange(nf)[:, None] * per_frame + np.asarray(numbers)[None, :]).ravel()
-    try:
-        flat = np.array(operator.itemgetter(*idx.tolist())(toks), dtype=np.float64)
-    except ValueError:
-        return None
-    if not np.all(np.isfinite(flat)):
-        return None
-    values = np.zeros((nf, skeleton.n_dofs))
-    values[:, _pose_columns(skeleton, bones)] = flat.reshape(nf, -1)
-    return values, np.array([int(t) for t in frames], dtype=np.int64)
-
-
-def _lines_start_with(buf: np.ndarray, names: list[str], nf: int) -> bool:
-    """The body ``buf`` has exactly ``nf`` frames of lines: a frame number line (starts
-    with a digit), then one line per name, each starting with its name and a blank."""
-    stride = 1 + len(names)
-    ends = np.flatnonzero(buf == 10)
-    if ends.size and ends[-1] == buf.size - 1:
-        ends = ends[:-1]  # the last line's LF
-    starts = np.concatenate(([0], ends + 1))
-    if starts.size != nf * stride:
-        return False
-    guard = np.concatenate((buf, np.zeros(64, np.uint8)))
-    first = guard[starts[0::stride]]
-    if not np.all((first >= 48) & (first <= 57)):
-        return False
-    for j, name in enumerate(names):
-        at = starts[j + 1 :: stride]
-        if len(name) > 63:
-            return False
-        for i, ch in enumerate(name.encode("ascii")):
-            if not np.all(guard[at + i] == ch):
-                return False
-        after = guard[at + len(name)]
-        if not np.all((after == 32) | (after == 9)):
-            return False
-    return True
 
 
 def _plain_lines(buf: np.ndarray) -> bool:
