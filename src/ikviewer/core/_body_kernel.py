@@ -15,7 +15,7 @@ import numba as nb
 import numpy as np
 
 from ._kernels import bone_step, cholesky_substitute, rotate_right_cs
-from ._rotations_kernel import log_into
+from .limits.joint import fix_limits, set_trial
 from .solver_constants import (
     CHEAP_GAIN,
     CLAMP_ANGLE,
@@ -34,6 +34,10 @@ from .solver_constants import (
     SEARCH_HALVINGS,
     STALL,
 )
+from .tasks.orientation import orientation_error, orientation_rows
+from .tasks.pin import within
+from .tasks.position import position_error, position_rows, translation_row
+from .tasks.posture import posture_merit, posture_pull
 
 #: the records the loop passes around (numba named tuples): one pose's FK and task errors
 #: (A, G (B, 3, 3): parent-side and world rotations, S, E (B, 3): bone starts and ends, C
@@ -124,38 +128,26 @@ def path_bones(anc):
 @nb.njit(cache=True)
 def task_errors(G, E, eb, ef, er, tp, tr, rw, e, perr, rerr, t3, v3):
     """The weighted error vector e (M,) and each effector's position error perr (E,)
-    (length) and orientation error rerr (E,) (radians, the angle of R_goal R^T)."""
+    (length) and orientation error rerr (E,) (radians, the angle of R_goal R^T): the
+    position and orientation tasks (``tasks/position.py``, ``tasks/orientation.py``)."""
     for k in range(eb.shape[0]):
         b = eb[k]
         r = er[k]
         perr[k] = 0.0
         rerr[k] = 0.0
         if ef[k] & 1:
-            d0 = tp[k, 0] - E[b, 0]
-            d1 = tp[k, 1] - E[b, 1]
-            d2 = tp[k, 2] - E[b, 2]
-            perr[k] = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-            e[r] = rw[r] * d0
-            e[r + 1] = rw[r + 1] * d1
-            e[r + 2] = rw[r + 2] * d2
+            perr[k] = position_error(tp, k, E, b, rw, r, e)
             r += 3
         if ef[k] & 2:
-            for i in range(3):
-                for j in range(3):
-                    t3[i, j] = tr[k, i, 0] * G[b, j, 0] + tr[k, i, 1] * G[b, j, 1]
-                    t3[i, j] += tr[k, i, 2] * G[b, j, 2]
-            log_into(t3, v3)
-            rerr[k] = math.sqrt(v3[0] * v3[0] + v3[1] * v3[1] + v3[2] * v3[2])
-            e[r] = rw[r] * v3[0]
-            e[r + 1] = rw[r + 1] * v3[1]
-            e[r + 2] = rw[r + 2] * v3[2]
+            rerr[k] = orientation_error(tr, k, G, b, rw, r, e, t3, v3)
 
 
 @nb.njit(cache=True)
 def body_jacobian(cs, A, S, E, ip, kind, col_of_dof, eb, ef, er, rw, anc, sw, J, t):
-    """J (M, K): d(weighted error)/d(scaled dof), position rows ``a x (p - joint)``,
-    orientation rows the world axis ``a`` (rotation dofs); root translations move every
-    position by their world axis. Columns are scaled by sw (sqrt of the dof weights)."""
+    """J (M, K): the tasks' rows (``tasks/``) per scaled dof, position rows ``a x (p -
+    joint)``, orientation rows the world axis ``a`` (rotation dofs); root translations
+    move every position by their world axis. Columns are scaled by sw (sqrt of the dof
+    weights)."""
     J[:, :] = 0.0
     for j in range(ip.shape[0]):
         k0 = ip[j, 1]
@@ -170,8 +162,7 @@ def body_jacobian(cs, A, S, E, ip, kind, col_of_dof, eb, ef, er, rw, anc, sw, J,
                 if col >= 0 and code <= 5 and j == 0:
                     for k in range(eb.shape[0]):
                         if anc[k, j] and ef[k] & 1:
-                            rr = er[k] + code - 3
-                            J[rr, col] = rw[rr] * sw[col]
+                            translation_row(J, er[k], code - 3, col, sw[col], rw)
                 continue
             if col >= 0:
                 ax0 = t[0, code]
@@ -188,18 +179,10 @@ def body_jacobian(cs, A, S, E, ip, kind, col_of_dof, eb, ef, er, rw, anc, sw, J,
                         continue
                     rr = er[k]
                     if ef[k] & 1:
-                        b = eb[k]
-                        r0 = E[b, 0] - S[j, 0]
-                        r1 = E[b, 1] - S[j, 1]
-                        r2 = E[b, 2] - S[j, 2]
-                        J[rr, col] = rw[rr] * s * (ax1 * r2 - ax2 * r1)
-                        J[rr + 1, col] = rw[rr + 1] * s * (ax2 * r0 - ax0 * r2)
-                        J[rr + 2, col] = rw[rr + 2] * s * (ax0 * r1 - ax1 * r0)
+                        position_rows(J, rr, col, s, ax0, ax1, ax2, E, eb[k], S, j, rw)
                         rr += 3
                     if ef[k] & 2:
-                        J[rr, col] = rw[rr] * s * ax0
-                        J[rr + 1, col] = rw[rr + 1] * s * ax1
-                        J[rr + 2, col] = rw[rr + 2] * s * ax2
+                        orientation_rows(J, rr, col, s, ax0, ax1, ax2, rw)
             rotate_right_cs(code, cs[kk, 0], cs[kk, 1], t)  # t <- t @ R_code(q)
 
 
@@ -634,8 +617,7 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
     eres = e.copy()
     u = np.zeros(k)
     upost = np.zeros(k)
-    for c in range(k):
-        upost[c] = (qref[cols[c]] - q[cols[c]]) / sw[c]
+    posture_pull(q, qref, cols, sw, upost)
     X = J.copy()
     G = np.empty((J.shape[0], J.shape[0]))
     gram(X, 0, G)
@@ -675,32 +657,6 @@ def limited_step(q, J, e, m1, cols, lo, hi, sw, qref, prm, posture, method, lm, 
 
 
 @nb.njit(cache=True)
-def fix_limits(q, J, u, m1e, cols, lo, hi, sw, free, fixed, eres, X):
-    """One round of :func:`limited_step`'s limits: each free dof that u (K,) pushes past a
-    limit is set onto it (fixed), leaves the problem (free, its column of X zeroed) and its
-    move is taken out of the errors eres. Returns (changed, reuse: no pin row changed)."""
-    changed = False
-    reuse = True
-    for c in range(cols.shape[0]):
-        if not free[c]:
-            continue
-        d = cols[c]
-        v = q[d] + sw[c] * u[c]
-        if v < lo[c] or v > hi[c]:
-            lim = lo[c] if v < lo[c] else hi[c]
-            free[c] = 0
-            fixed[c] = lim - q[d]
-            changed = True
-            uf = fixed[c] / sw[c]
-            for r in range(eres.shape[0]):
-                eres[r] -= J[r, c] * uf
-                if r < m1e and J[r, c] != 0.0:
-                    reuse = False
-            X[:, c] = 0.0
-    return changed, reuse
-
-
-@nb.njit(cache=True)
 def merits(e, m1, q, qref, cols, sw, posture):
     """(pin part, goal part, posture part) of the squared errors."""
     mp = 0.0
@@ -710,24 +666,8 @@ def merits(e, m1, q, qref, cols, sw, posture):
             mp += e[r] * e[r]
         else:
             mg += e[r] * e[r]
-    mq = 0.0
-    if posture:
-        for c in range(cols.shape[0]):
-            x = (qref[cols[c]] - q[cols[c]]) / sw[c]
-            mq += x * x
+    mq = posture_merit(q, qref, cols, sw) if posture else 0.0
     return mp, mg, mq
-
-
-@nb.njit(cache=True)
-def within(perr, rerr, ef, n, tol, atol):
-    """True when each of the first n effectors is within tol (position, length) and atol
-    (orientation, radians) of the goals it has."""
-    for k in range(n):
-        if (ef[k] & 1) and not perr[k] < tol:
-            return False
-        if (ef[k] & 2) and not rerr[k] < atol:
-            return False
-    return True
 
 
 @nb.njit(cache=True)
@@ -838,14 +778,6 @@ def work_set(nb_, nd, mrows, ne):
         np.zeros(ne),
         np.zeros(ne),
     )
-
-
-@nb.njit(cache=True)
-def set_trial(q, qt, dq, alpha, cols, lo, hi, limits):
-    """qt <- q + alpha dq on the moving dofs, clamped into the limits."""
-    for c in range(cols.shape[0]):
-        v = q[cols[c]] + alpha * dq[c]
-        qt[cols[c]] = min(max(v, lo[c]), hi[c]) if limits else v
 
 
 @nb.njit(cache=True)

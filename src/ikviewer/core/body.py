@@ -21,6 +21,7 @@ from . import _body_kernel as K
 from .effectors import BodyResult, Effector, EffectorResult
 from .fk import kernel_data
 from .ik import _entry_point, dof_weights
+from .limits.joint import widen
 from .options import SolverOptions
 from .skeleton import Skeleton
 from .solver_constants import (
@@ -143,7 +144,7 @@ class BodySolver:
         if o.use_limits and not o.strict_limits:
             # one limits policy (docs/ik.md): no dof goes further beyond a limit than the
             # start pose does (a real take's pose often is beyond its own ASF limits)
-            lo, hi = np.minimum(lo, q[cols]), np.maximum(hi, q[cols])
+            lo, hi = widen(lo, hi, q[cols])
         rw = self._row_weights(flags, weights, rows)
         m1 = rows[npins]
         prm = self._params(o, posture is not None)

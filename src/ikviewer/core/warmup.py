@@ -27,6 +27,12 @@ KERNEL_MODULES = (
     "_rotations_kernel",
     "clip/_frames",
     "retarget/_kernel",
+    "tasks/position",
+    "tasks/orientation",
+    "tasks/pin",
+    "tasks/posture",
+    "limits/joint",
+    "limits/velocity",
 )
 _announced = False
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from .. import _body_kernel as K
 from .._rotations_kernel import exp_into, log_into
+from ..limits.velocity import velocity_bounds
 
 
 @nb.njit(cache=True)
@@ -180,9 +181,7 @@ def solve_frames(src, frames, lay, lo, hi, vmax, goals, prm, disp, err, n0, n1):
             for k in range(nk):
                 c = cols[k]
                 q[c] += disp[n - 1, k]
-                prev = src[f - 1, c] + disp[n - 1, k]
-                lo_f[k] = max(lo[k], prev - vmax[k])
-                hi_f[k] = min(hi[k], prev + vmax[k])
+                lo_f[k], hi_f[k] = velocity_bounds(lo, hi, vmax, k, src[f - 1, c] + disp[n - 1, k])
         partial = False
         for k in range(ne):
             full[k] = bw[n, k] >= 1.0 and (wp[n, k] > 0.0 or wr[n, k] > 0.0)

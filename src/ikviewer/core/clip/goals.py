@@ -24,42 +24,15 @@ from .. import _body_kernel as BK
 from ..body import engine_params
 from ..fk import kernel_data
 from ..ik import dof_weights
+from ..limits import take_limits, velocity_limits
 from ..options import SolverOptions
 from ..skeleton import Skeleton
 from ..solver_constants import (
     CLIP_CHUNK,
     ORIENTATION_LENGTH,
     ROOT_WEIGHT,
-    VELOCITY_ANGLE,
-    VELOCITY_FACTOR,
-    VELOCITY_LENGTH,
 )
 from . import _frames as K
-
-
-def take_limits(skeleton: Skeleton, source: np.ndarray, columns: np.ndarray, strict: bool):
-    """(lo, hi) (K,) limits of the dofs ``columns`` for solving frames of ``source`` (F, D):
-    the ASF limits, each widened to the range the take itself goes through (a real take
-    leaves its own limits in nearly every frame; no solve takes a dof further beyond a
-    limit than the source goes), or the ASF limits alone with ``strict``."""
-    lo = skeleton.limits[columns, 0].copy()
-    hi = skeleton.limits[columns, 1].copy()
-    if not strict and source.shape[0]:
-        lo = np.minimum(lo, source[:, columns].min(axis=0))
-        hi = np.maximum(hi, source[:, columns].max(axis=0))
-    return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
-
-
-def velocity_limits(skeleton: Skeleton, source: np.ndarray, columns: np.ndarray) -> np.ndarray:
-    """(K,) the most each dof of ``columns`` may move from one solved frame to the next:
-    VELOCITY_FACTOR x the source's largest step of that dof, plus VELOCITY_ANGLE radians
-    (rotations) or VELOCITY_LENGTH x height (translations)."""
-    steps = np.zeros(columns.size)
-    if source.shape[0] > 1:
-        steps = np.abs(np.diff(source[:, columns], axis=0)).max(axis=0)
-    rot = skeleton.rotation_mask[columns]
-    extra = np.where(rot, VELOCITY_ANGLE, VELOCITY_LENGTH * skeleton.height())
-    return VELOCITY_FACTOR * steps + extra
 
 
 class GoalSolver:

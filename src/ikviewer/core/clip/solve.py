@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..fk import forward_kinematics
+from ..limits import take_limits
 from ..options import SolverOptions
 from ..rotations import exp_rotation, log_rotation
 from ..skeleton import Skeleton
@@ -36,7 +37,7 @@ from .constraints import (
     held_track,
     smoothstep,
 )
-from .goals import GoalSolver, take_limits
+from .goals import GoalSolver
 
 
 @dataclass

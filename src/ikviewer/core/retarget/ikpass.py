@@ -10,9 +10,9 @@ engine; the root translates, its rotation follows the transfer).
   directions where the goals leave them free); the start is the previous frame's
   solution moved by the transfer's change since then.
 - Limits and the velocity limit are the clip solve's (one policy with the rest of the
-  package's editing: :func:`~ikviewer.core.clip.goals.take_limits`, each dof as far as
+  package's editing: :func:`~ikviewer.core.limits.take_limits`, each dof as far as
   its ASF limits or as far as the transferred take itself goes, whichever is wider; and
-  :func:`~ikviewer.core.clip.goals.velocity_limits`, a dof moves between two frames at
+  :func:`~ikviewer.core.limits.velocity_limits`, a dof moves between two frames at
   most a little more than the transfer's own largest step of that dof). Both are hard
   bounds inside every frame's solve, pins included: a contact's first frame cannot pop.
 """
@@ -25,7 +25,8 @@ from collections.abc import Callable
 import numpy as np
 
 from ..clip.constraints import smoothstep
-from ..clip.goals import GoalSolver, take_limits
+from ..clip.goals import GoalSolver
+from ..limits import take_limits
 from ..options import SolverOptions
 from ..skeleton import Skeleton
 
