@@ -118,3 +118,39 @@ def test_the_cache_key_follows_the_sources_and_the_cpu(cache, monkeypatch):
     monkeypatch.undo()
     monkeypatch.setattr(_aot, "EXTRA_SOURCES", (*_aot.EXTRA_SOURCES, "options"))
     assert _aot.cache_key() != key
+
+
+def _relative_imports(path: Path, package: str) -> set[str]:
+    """The ikviewer.core modules (as ``tasks/position``) a file imports relatively."""
+    import ast
+
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            base = package.split(".")[: len(package.split(".")) - node.level + 1]
+            names = [node.module] if node.module else [a.name for a in node.names]
+            for n in names:
+                out.add(".".join([*base, n]).removeprefix("ikviewer.core.").replace(".", "/"))
+    return out
+
+
+def test_the_cache_key_covers_every_kernel_module_and_what_they_import():
+    # a kernel module missing from the key would leave a stale cache in use
+    import ast
+
+    from ikviewer.core.warmup import KERNEL_MODULES
+
+    core = Path(_aot.__file__).parent
+    numba_users = {
+        p.relative_to(core).with_suffix("").as_posix()
+        for p in core.rglob("*.py")
+        for node in ast.parse(p.read_text()).body  # numba imported at module level
+        if isinstance(node, ast.Import) and any(a.name == "numba" for a in node.names)
+    }
+    assert numba_users <= set(KERNEL_MODULES)
+    hashed = {*KERNEL_MODULES, *_aot.EXTRA_SOURCES}
+    for m in KERNEL_MODULES:
+        package = "ikviewer.core." + m.replace("/", ".").rpartition(".")[0]
+        imported = _relative_imports(core / f"{m}.py", package.rstrip("."))
+        imported = {i for i in imported if (core / f"{i}.py").is_file()}
+        assert imported <= hashed, (m, imported - hashed)

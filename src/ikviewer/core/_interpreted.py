@@ -49,16 +49,33 @@ NUMBA_STANDIN = types.SimpleNamespace(njit=_njit, prange=range)
 
 def _import(name, globals=None, locals=None, fromlist=(), level=0):
     """``__import__`` inside an interpreted copy: numba is the stand-in, a relative
-    import of a kernel module (``_kernels``, ``_rotations_kernel``...) its copy."""
+    import of a kernel module (one of ``warmup.KERNEL_MODULES``: ``_kernels``,
+    ``tasks.position``...) its copy."""
     if level == 0 and name.split(".")[0] == "numba":
         return NUMBA_STANDIN
-    if level == 1 and name.startswith("_") and "kernel" in name and "." not in name:
-        return interpreted(name)
+    if level > 0 and name and fromlist:
+        kernel = _kernel_module(name, (globals or {}).get("__package__") or "", level)
+        if kernel is not None:
+            return interpreted(kernel)
     return builtins.__import__(name, globals, locals, fromlist, level)
 
 
+def _kernel_module(name: str, package: str, level: int) -> str | None:
+    """The kernel module (as ``tasks.position``) that ``from <level dots><name> import``
+    in ``package`` names, or None."""
+    from .warmup import KERNEL_MODULES
+
+    base = package.split(".")
+    if level > len(base):
+        return None
+    absolute = ".".join(base[: len(base) - level + 1] + [name])
+    rel = absolute.removeprefix(f"{__package__}.")
+    return rel if rel.replace(".", "/") in KERNEL_MODULES else None
+
+
 def interpreted(name: str) -> types.ModuleType:
-    """The interpreted copy of the kernel module ``ikviewer.core.<name>`` (made once)."""
+    """The interpreted copy of the kernel module ``ikviewer.core.<name>`` (made once;
+    ``name`` dotted for one in a subpackage: ``limits.joint``)."""
     mod = _COPIES.get(name)
     if mod is not None:
         return mod
@@ -69,11 +86,12 @@ def interpreted(name: str) -> types.ModuleType:
 
 def _make_copy(name: str) -> types.ModuleType:
     full = f"{__package__}.{name}"
-    loader = importlib.machinery.SourceFileLoader(full, str(_HERE / f"{name}.py"))
+    path = _HERE / f"{name.replace('.', '/')}.py"
+    loader = importlib.machinery.SourceFileLoader(full, str(path))
     mod = types.ModuleType(full)
     mod.__dict__.update(
         __file__=loader.path,
-        __package__=__package__,
+        __package__=full.rpartition(".")[0],
         __builtins__=dict(vars(builtins), __import__=_import),
     )
     _COPIES[name] = mod  # before it runs: the kernel modules it imports may import it

@@ -21,11 +21,11 @@ import numpy as np
 
 from ...errors import Cancelled, InputError
 from .. import _aot
+from .._interpreted import kernels
 from ..engine_params import K as BK
 from ..engine_params import engine_params
 from ..fk import kernel_data
 from ..ik import dof_weights
-from ..limits import take_limits, velocity_limits
 from ..options import SolverOptions
 from ..skeleton import Skeleton
 from ..solver_constants import (
@@ -33,6 +33,11 @@ from ..solver_constants import (
     ORIENTATION_LENGTH,
     ROOT_WEIGHT,
 )
+
+# the limits' plain-numpy policy (``core/limits``) without importing numba while it is not
+# loaded (their modules hold kernels too): the interpreted copies' functions, same source
+take_limits = kernels("limits.joint").take_limits
+velocity_limits = kernels("limits.velocity").velocity_limits
 
 
 class GoalSolver:

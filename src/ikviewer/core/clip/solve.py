@@ -26,7 +26,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..fk import forward_kinematics
-from ..limits import take_limits
 from ..options import SolverOptions
 from ..rotations import exp_rotation, log_rotation
 from ..skeleton import Skeleton
@@ -37,7 +36,7 @@ from .constraints import (
     held_track,
     smoothstep,
 )
-from .goals import GoalSolver
+from .goals import GoalSolver, take_limits
 
 
 @dataclass
