@@ -12,11 +12,11 @@ import numpy as np
 
 from ..errors import AmcError, InputError
 from . import _aot
-from .amc_bulk import header_lines, pose_columns, read_frames
+from .amc_bulk import PAD, header_lines, pose_columns, read_frames
 from .defaults import DEFAULT_FRAME_RATE
 from .files import write_atomic
 from .floattext import fallback_text, texts
-from .lexer import parse_float, read_text
+from .lexer import decode_text, parse_float, read_bytes
 from .skeleton import Motion, Skeleton
 
 #: once a process has read this many characters of AMC (this file included), regular
@@ -49,6 +49,12 @@ def parse_amc(
     or, by default, once numba is imported or the process has read ``SCANNER_MIN_CHARS``
     of AMC text: a one-shot read of a usual file is quicker without loading it. The result
     (frames or error) is the same either way."""
+    return _parse(text, None, skeleton, path, frame_rate, progress, fast)
+
+
+def _parse(text, data, skeleton, path, frame_rate, progress, fast) -> Motion:
+    """:func:`parse_amc`; ``data``: the file's bytes when they are ASCII (the bulk reader
+    then reads them as they are), else None."""
     where = str(path) if path is not None else None
 
     def error(line: int, msg: str) -> AmcError:
@@ -59,7 +65,7 @@ def parse_amc(
 
     warnings: list[str] = []
     fast = _use_scanner(fast, len(text))
-    bulk = None if fast else _read_bulk(text, skeleton, warn)
+    bulk = None if fast else _read_bulk(text, data, skeleton, warn)
     if bulk is not None:
         header, angle_unit, values, nums = bulk
     else:
@@ -82,18 +88,21 @@ def parse_amc(
     )
 
 
-def _read_bulk(text: str, skeleton: Skeleton, warn):
+def _read_bulk(text: str, data: bytes | None, skeleton: Skeleton, warn):
     """(header lines, angle unit, values (F, D) in file units, frame numbers) of a usual
-    file read in bulk (:mod:`.amc_bulk`), or None."""
+    file read in bulk (:mod:`.amc_bulk`; ``data``: its bytes if ASCII), or None."""
     head = header_lines(text)
     if head is None:
         return None
     lines, start = head
-    try:
-        body = text[start:].encode("ascii")
-    except UnicodeEncodeError:
-        return None
-    frames = read_frames(body, skeleton)
+    if data is not None:
+        padded = b"".join((PAD, memoryview(data)[start:], PAD))
+    else:
+        try:
+            padded = "".join((PAD.decode(), text[start:], PAD.decode())).encode("ascii")
+        except UnicodeEncodeError:
+            return None
+    frames = read_frames(padded, skeleton)
     if frames is None:
         return None
     _, header, angle_unit = _read_header(lines, skeleton.angle_unit, warn)
@@ -393,10 +402,11 @@ def load_motion(
     on bad input; odd but legal content loads, with messages in ``motion.warnings``.
     ``fast``: as for :func:`parse_amc`."""
     try:
-        text = read_text(path)
+        data = read_bytes(path)
     except OSError as exc:
         raise AmcError(f"cannot read file: {exc.strerror or exc}", path) from None
-    return parse_amc(text, skeleton, path, frame_rate, progress, fast=fast)
+    ascii_data = data if data.isascii() else None
+    return _parse(decode_text(data), ascii_data, skeleton, path, frame_rate, progress, fast)
 
 
 def format_amc(motion: Motion, angle_unit: str | None = None, *, fast: bool | None = None) -> str:

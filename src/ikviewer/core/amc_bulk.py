@@ -47,15 +47,18 @@ def header_lines(text: str) -> tuple[list[str], int] | None:
     return lines, pos
 
 
-def read_frames(body: bytes, skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray] | None:
-    """(values (F, D) in file units, frame numbers (F,) int64) of the frames ``body``
-    (the text from the first frame line on, ASCII) holds when it has the usual layout;
-    else None."""
-    data = body.rstrip(b" \t\r\n")
-    layout = _first_frame(data, skeleton)
+#: what the text read in bulk has before and after it (the reads of 16 bytes before a
+#: token's end and after a name's start stay inside)
+PAD = b" " * 16
+
+
+def read_frames(padded: bytes, skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray] | None:
+    """(values (F, D) in file units, frame numbers (F,) int64) of the frames the text
+    from the first frame line on holds (ASCII, with :data:`PAD` before and after it:
+    ``padded``) when it has the usual layout; else None."""
+    layout = _first_frame(padded, skeleton)
     if layout is None:
         return None
-    padded = b" " * 16 + data + b" " * 16
     coded = codes(padded)
     if _BAD in coded:
         return None
@@ -69,7 +72,8 @@ def read_frames(body: bytes, skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray
         return None
     in_frame = np.arange(nf)[:, None] * per_frame
     first = np.concatenate(([0], np.cumsum(per_line)[:-1]))
-    if not _on_their_lines(code, raw, starts[(in_frame + first[None, :]).ravel()[1:]]):
+    line_starts = starts[(in_frame + first[None, :]).ravel()[1:]]
+    if not _on_their_lines(code[: ends[-1]], raw, line_starts):
         return None
     if not _names_match(padded, starts[in_frame + first[None, 1:]], names):
         return None
@@ -89,17 +93,17 @@ def read_frames(body: bytes, skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray
     return out, values[:, 0].astype(np.int64)
 
 
-def _first_frame(data: bytes, skeleton: Skeleton):
+def _first_frame(padded: bytes, skeleton: Skeleton):
     """(the bone names of the first frame in file order, the pose column of each value
     of a frame, tokens on each line of a frame (1 + bones,) int64), or None unless the
     first frame names every bone with dofs once (exactly as the skeleton spells them)
     and only those."""
-    end = -1
+    end = len(PAD) - 1
     for _ in range(skeleton.n_bones + 2):
-        end = data.find(b"\n", end + 1)
+        end = padded.find(b"\n", end + 1)
         if end < 0:
             break
-    lines = data[: end if end >= 0 else len(data)].split(b"\n")
+    lines = padded[len(PAD) : end if end >= 0 else len(padded)].split(b"\n")
     if not lines[0].strip().isdigit():
         return None
     names = []
@@ -127,8 +131,9 @@ def pose_columns(skeleton: Skeleton, bones: list[int]) -> np.ndarray:
 
 def _on_their_lines(code, raw, line_starts) -> bool:
     """Whether the tokens lie on their lines: each line's first token (``line_starts``,
-    the first line's left out) right after an LF or CRLF, and no other line ends (so no
-    blank lines, no blanks before a line's first token, no lone CR)."""
+    the first line's left out) right after an LF or CRLF, and no other line ends up to
+    the last token (``code`` ends there; so no blank lines, no blanks before a line's
+    first token, no lone CR)."""
     if not np.all(raw[line_starts - 1] == 10):
         return False
     ends = np.count_nonzero(code == LF)  # LF and CR

@@ -98,64 +98,63 @@ def _bytes(flag: int) -> np.uint64:
     return _U(flag * 0x0101010101010101)
 
 
-#: tokens converted at a time: their arrays (~128 kB) are reused from one block to the
-#: next instead of being new memory each time (whose page faults cost more than the work)
-BLOCK = 32768
+#: tokens converted at a time: their arrays (~64 kB) stay in the core's cache and are
+#: reused from one block to the next instead of being new memory each time
+BLOCK = 8192
+#: by the place of a one-word token's dot (0-7; 8: no dot): the digits after it; what
+#: the digits read with the dot as a 0 are divided by to give those before the dot; and
+#: what those, times the power, are to take off (the dot's 0 removed:
+#: m - 9 * (m // 10**(f+1)) * 10**f)
+_FRAC = np.array([7 - p for p in range(8)] + [0], dtype=np.int64)
+_HIGH = np.array([10 ** (8 - p) for p in range(8)] + [1 << 63], dtype=_U)
+_NINES = np.array([9 * 10 ** (7 - p) for p in range(8)] + [0], dtype=_U)
+_SCALE = 10.0**_FRAC
 
 
 def decimals(win: Windows, raw: np.ndarray, starts: np.ndarray, ends: np.ndarray):
     """Values (T,) float64 of the tokens ``[starts, ends)`` (of the codes ``win`` reads,
     :func:`codes` of the bytes ``raw`` (N,) uint8), or None when one is not a decimal
     (``1.2.3``, ``-``, ``1e``, ``e5``, ``1x``). Values may be infinite (``1e999``), as
-    from float()."""
+    from float(). Tokens of at most 8 characters without an exponent (most) are read from
+    one word, a block at a time; the others all at once from two (:func:`_long`)."""
     out = np.empty(starts.size)
+    longs = []
     for i in range(0, starts.size, BLOCK):
-        block = _block(win, raw, starts[i : i + BLOCK], ends[i : i + BLOCK])
-        if block is None:
+        long = _short(win, starts[i : i + BLOCK], ends[i : i + BLOCK], out[i : i + BLOCK])
+        if long is None:
             return None
-        out[i : i + BLOCK] = block
-    return out
-
-
-def _block(win: Windows, raw: np.ndarray, starts: np.ndarray, ends: np.ndarray):
-    """:func:`decimals` of some tokens: those of at most 8 characters without an exponent
-    (most) from one word, the others from two (:func:`_long`)."""
-    length = ends - starts
-    n = np.minimum(length, 8)
-    keep = _KEEP1[n]
-    w = win.second(ends) & keep
-    if np.any(w & _bytes(OTHER)):
-        return None
-    long = np.flatnonzero((length > 8) | ((w & _bytes(EXP)) != 0))
-    m, frac, bad = _short(w, keep, n)
-    bad[long] = False
-    if np.any(bad):
-        return None
-    values = m.astype(np.float64)
-    values /= _POW10[frac]
+        longs.append(long + i)
+    long = np.concatenate(longs) if longs else np.zeros(0, dtype=np.int64)
     if long.size:
         got = _long(win, raw, starts[long], ends[long])
         if got is None:
             return None
-        values[long] = got
-    np.negative(values, out=values, where=raw[starts] == 45)
-    return values
+        out[long] = got
+    np.negative(out, out=out, where=raw[starts] == 45)
+    return out
 
 
-def _short(w, keep, n):
-    """(m (T,) uint64: the digits of the last ``n`` (at most 8) characters of the words
-    ``w`` (mask ``keep``), dot removed; the digits after the dot (T,) int64; whether the
-    token is not ``[+-] digits [. digits]`` with a digit (T,) bool)."""
-    sign, dot = _bytes(SIGN), _bytes(DOT)
-    late = w & (keep << _U(8)) & sign  # a sign after the first character
-    d = w & dot
-    dots = np.bitwise_count(d)
-    bad = (late != 0) | (dots > 1) | (n <= dots + np.bitwise_count(w & sign))
+def _short(win: Windows, starts: np.ndarray, ends: np.ndarray, out: np.ndarray):
+    """Write the values (without signs) of the tokens ``[starts, ends)`` that are at most
+    8 characters long into ``out``; return the indices of the others (longer, or with an
+    exponent letter), or None when one is not ``[+-] digits [. digits]`` with a digit."""
+    length = ends - starts
+    n = np.minimum(length, 8)
+    keep = _KEEP1[n]
+    w = win.second(ends) & keep
+    long = np.flatnonzero((length > 8) | ((w & _bytes(EXP)) != 0))
+    d = w & _bytes(DOT)
+    bad = (w & _bytes(OTHER)) | (w & (keep << _U(8)) & _bytes(SIGN))  # or a late sign
+    bad = (bad != 0) | (np.bitwise_count(d) > 1)
+    bad |= n <= np.bitwise_count(w & _bytes(DOT | SIGN))  # no digit
+    bad[long] = False
+    if np.any(bad):
+        return None
     m = _eight_digits(w & _LOW)
-    has = dots != 0
-    frac = np.where(has, 7 - np.bitwise_count(d - _U(1)) // 8, 0)
-    r = m % _IPOW10[frac]
-    return np.where(has, (m - r) // _U(10) + r, m), frac, bad
+    place = np.bitwise_count(d - _U(1)) >> 3  # the dot's place, 8 for none
+    m -= (m // _HIGH[place]) * _NINES[place]
+    np.divide(m, _SCALE[place], out=out)
+    return long
 
 
 def _long(win: Windows, raw: np.ndarray, starts: np.ndarray, ends: np.ndarray):

@@ -55,7 +55,12 @@ def size_text(n: int) -> str:
 def read_text(path: str | Path) -> str:
     """The file's text: UTF-8, or Latin-1 where it is not valid UTF-8. Raises OSError for
     what is not a regular file of at most :data:`MAX_FILE_BYTES` (see :func:`read_bytes`)."""
-    data = read_bytes(path)
+    return decode_text(read_bytes(path))
+
+
+def decode_text(data: bytes) -> str:
+    """The text of a file's bytes: UTF-8 (a byte-order mark dropped), or Latin-1 where it
+    is not valid UTF-8."""
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError:
