@@ -16,7 +16,7 @@ from .amc_bulk import PAD, header_lines, pose_columns, read_frames
 from .defaults import DEFAULT_FRAME_RATE
 from .files import write_atomic
 from .floattext import fallback_text, texts
-from .lexer import decode_text, parse_float, read_bytes
+from .lexer import decode_text, parse_float, read_padded
 from .skeleton import Motion, Skeleton
 
 #: once a process has read this many characters of AMC (this file included), regular
@@ -52,9 +52,9 @@ def parse_amc(
     return _parse(text, None, skeleton, path, frame_rate, progress, fast)
 
 
-def _parse(text, data, skeleton, path, frame_rate, progress, fast) -> Motion:
-    """:func:`parse_amc`; ``data``: the file's bytes when they are ASCII (the bulk reader
-    then reads them as they are), else None."""
+def _parse(text, padded, skeleton, path, frame_rate, progress, fast) -> Motion:
+    """:func:`parse_amc` of ``text``, or (``text`` None) of the ASCII file between
+    :data:`~.amc_bulk.PAD` s in ``padded`` (the bulk reader reads it as it is)."""
     where = str(path) if path is not None else None
 
     def error(line: int, msg: str) -> AmcError:
@@ -64,14 +64,16 @@ def _parse(text, data, skeleton, path, frame_rate, progress, fast) -> Motion:
         warnings.append(f"{where or '<input>'}:{line}: {msg}")
 
     warnings: list[str] = []
-    fast = _use_scanner(fast, len(text))
-    bulk = None if fast else _read_bulk(text, data, skeleton, warn)
+    fast = _use_scanner(fast, len(text) if text is not None else len(padded) - 2 * len(PAD))
+    bulk = None if fast else _read_bulk(text, padded, skeleton, warn)
     if bulk is not None:
         header, angle_unit, values, nums = bulk
     else:
+        if text is None:
+            text = padded[len(PAD) : len(padded) - len(PAD)].decode("ascii")
         header, angle_unit, values, nums = _read_lines(text, skeleton, fast, error, warn, progress)
-    if angle_unit == "deg":
-        values[:, skeleton.rotation_mask] *= math.pi / 180.0
+    if angle_unit == "deg":  # (x * 1.0 is x: the other columns keep their values)
+        values *= np.where(skeleton.rotation_mask, math.pi / 180.0, 1.0)
     if values.shape[0] > 1 and not np.all(np.diff(nums) == 1):
         warnings.append(f"{where or '<input>'}: frame numbers are not consecutive")
     if progress is not None:
@@ -88,25 +90,40 @@ def _parse(text, data, skeleton, path, frame_rate, progress, fast) -> Motion:
     )
 
 
-def _read_bulk(text: str, data: bytes | None, skeleton: Skeleton, warn):
+def _read_bulk(text: str | None, padded: bytearray | None, skeleton: Skeleton, warn):
     """(header lines, angle unit, values (F, D) in file units, frame numbers) of a usual
-    file read in bulk (:mod:`.amc_bulk`; ``data``: its bytes if ASCII), or None."""
-    head = header_lines(text)
-    if head is None:
-        return None
-    lines, start = head
-    if data is not None:
-        padded = b"".join((PAD, memoryview(data)[start:], PAD))
+    file read in bulk (:mod:`.amc_bulk`), or None. ``padded``: the file's bytes (ASCII)
+    between :data:`~.amc_bulk.PAD` s, read from there; else ``text``'s."""
+    if padded is not None:
+        head = header_lines(_ascii_head(padded))
+        if head is None:
+            return None
+        lines, start = head
+        start += len(PAD)
     else:
+        head = header_lines(text)
+        if head is None:
+            return None
+        lines, start = head
         try:
             padded = "".join((PAD.decode(), text[start:], PAD.decode())).encode("ascii")
         except UnicodeEncodeError:
             return None
-    frames = read_frames(padded, skeleton)
+        start = len(PAD)
+    frames = read_frames(padded, start, skeleton)
     if frames is None:
         return None
     _, header, angle_unit = _read_header(lines, skeleton.angle_unit, warn)
     return header, angle_unit, *frames
+
+
+def _ascii_head(padded: bytearray, size: int = 1 << 16) -> str:
+    """The text of the first ``size`` bytes of an ASCII file between pads (all of it when
+    the first frame line may not be in them)."""
+    text = padded[len(PAD) : len(PAD) + size].decode("ascii")
+    if len(padded) - 2 * len(PAD) > size and header_lines(text) is None:
+        return padded[len(PAD) : len(padded) - len(PAD)].decode("ascii")
+    return text
 
 
 def _read_lines(text: str, skeleton: Skeleton, fast: bool, error, warn, progress):
@@ -402,11 +419,13 @@ def load_motion(
     on bad input; odd but legal content loads, with messages in ``motion.warnings``.
     ``fast``: as for :func:`parse_amc`."""
     try:
-        data = read_bytes(path)
+        padded = read_padded(path, len(PAD))
     except OSError as exc:
         raise AmcError(f"cannot read file: {exc.strerror or exc}", path) from None
-    ascii_data = data if data.isascii() else None
-    return _parse(decode_text(data), ascii_data, skeleton, path, frame_rate, progress, fast)
+    if padded.isascii():
+        return _parse(None, padded, skeleton, path, frame_rate, progress, fast)
+    text = decode_text(padded[len(PAD) : len(padded) - len(PAD)])
+    return _parse(text, None, skeleton, path, frame_rate, progress, fast)
 
 
 def format_amc(motion: Motion, angle_unit: str | None = None, *, fast: bool | None = None) -> str:

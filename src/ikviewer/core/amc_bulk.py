@@ -17,7 +17,7 @@ import re
 
 import numpy as np
 
-from .decimals import BAD, LF, Windows, codes, decimals, digits_only, tokens
+from .decimals import BAD, Windows, codes, decimals, digits_only, tokens
 from .skeleton import Skeleton
 
 #: line breaks ``str.splitlines`` knows but the reader's header scan does not
@@ -47,24 +47,27 @@ def header_lines(text: str) -> tuple[list[str], int] | None:
     return lines, pos
 
 
-#: what the text read in bulk has before and after it (the reads of 16 bytes before a
-#: token's end and after a name's start stay inside)
+#: what the text read in bulk has after it, and at least before it (the reads of 16
+#: bytes before a token's end and after a name's start stay inside)
 PAD = b" " * 16
 
 
-def read_frames(padded: bytes, skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray] | None:
+def read_frames(
+    padded: bytes | bytearray, start: int, skeleton: Skeleton
+) -> tuple[np.ndarray, np.ndarray] | None:
     """(values (F, D) in file units, frame numbers (F,) int64) of the frames the text
-    from the first frame line on holds (ASCII, with :data:`PAD` before and after it:
-    ``padded``) when it has the usual layout; else None."""
-    layout = _first_frame(padded, skeleton)
+    from the first frame line on holds (ASCII: ``padded[start:-16]``, with at least 16
+    bytes before it and :data:`PAD` after it) when it has the usual layout; else None."""
+    layout = _first_frame(padded, start, skeleton)
     if layout is None:
         return None
     coded = codes(padded)
-    if _BAD in coded:
+    if coded.find(_BAD, start, len(coded) - len(PAD)) >= 0:
         return None
     padded_code = np.frombuffer(coded, dtype=np.uint8)
-    code, raw = padded_code[16:-16], np.frombuffer(padded, dtype=np.uint8)[16:-16]
-    starts, ends = tokens(code)
+    code = padded_code[start : -len(PAD)]
+    raw = np.frombuffer(padded, dtype=np.uint8)[start : -len(PAD)]
+    starts, ends, line_ends = tokens(code)
     names, columns, per_line = layout
     per_frame = int(per_line.sum())
     nf = starts.size // per_frame
@@ -72,15 +75,14 @@ def read_frames(padded: bytes, skeleton: Skeleton) -> tuple[np.ndarray, np.ndarr
         return None
     in_frame = np.arange(nf)[:, None] * per_frame
     first = np.concatenate(([0], np.cumsum(per_line)[:-1]))
-    line_starts = starts[(in_frame + first[None, :]).ravel()[1:]]
-    if not _on_their_lines(code[: ends[-1]], raw, line_starts):
+    if not _on_their_lines(raw, starts[(in_frame + first[None, :]).ravel()[1:]], line_ends):
         return None
-    if not _names_match(padded, starts[in_frame + first[None, 1:]], names):
+    if not _names_match(padded, start, starts[in_frame + first[None, 1:]], names):
         return None
     number = np.ones(per_frame, dtype=bool)
     number[first[1:]] = False
     at = (in_frame + np.flatnonzero(number)[None, :]).ravel()
-    win = Windows(padded_code)
+    win = Windows(padded_code, start)
     values = decimals(win, raw, starts[at], ends[at])
     if values is None or not np.all(np.isfinite(values)):
         return None
@@ -93,17 +95,17 @@ def read_frames(padded: bytes, skeleton: Skeleton) -> tuple[np.ndarray, np.ndarr
     return out, values[:, 0].astype(np.int64)
 
 
-def _first_frame(padded: bytes, skeleton: Skeleton):
+def _first_frame(padded: bytes | bytearray, start: int, skeleton: Skeleton):
     """(the bone names of the first frame in file order, the pose column of each value
     of a frame, tokens on each line of a frame (1 + bones,) int64), or None unless the
     first frame names every bone with dofs once (exactly as the skeleton spells them)
     and only those."""
-    end = len(PAD) - 1
+    end = start - 1
     for _ in range(skeleton.n_bones + 2):
         end = padded.find(b"\n", end + 1)
         if end < 0:
             break
-    lines = padded[len(PAD) : end if end >= 0 else len(padded)].split(b"\n")
+    lines = bytes(padded[start : end if end >= 0 else len(padded)]).split(b"\n")
     if not lines[0].strip().isdigit():
         return None
     names = []
@@ -129,25 +131,23 @@ def pose_columns(skeleton: Skeleton, bones: list[int]) -> np.ndarray:
     )
 
 
-def _on_their_lines(code, raw, line_starts) -> bool:
+def _on_their_lines(raw, line_starts, line_ends: int) -> bool:
     """Whether the tokens lie on their lines: each line's first token (``line_starts``,
-    the first line's left out) right after an LF or CRLF, and no other line ends up to
-    the last token (``code`` ends there; so no blank lines, no blanks before a line's
+    the first line's left out) right after an LF or CRLF, and no other line ends before
+    the last token (``line_ends`` of them: so no blank lines, no blanks before a line's
     first token, no lone CR)."""
     if not np.all(raw[line_starts - 1] == 10):
         return False
-    ends = np.count_nonzero(code == LF)  # LF and CR
-    if ends == line_starts.size:
+    if line_ends == line_starts.size:
         return True
-    return ends == 2 * line_starts.size and bool(np.all(raw[line_starts - 2] == 13))
+    return line_ends == 2 * line_starts.size and bool(np.all(raw[line_starts - 2] == 13))
 
 
-def _names_match(padded: bytes, name_starts, names) -> bool:
-    """Whether the tokens starting at ``name_starts`` (F, B) (of the bytes ``padded``
-    holds after 16 pad bytes, with 16 after them) are ``names`` (B,), each followed by
-    a space."""
+def _names_match(padded, start: int, name_starts, names) -> bool:
+    """Whether the tokens starting at ``name_starts`` (F, B) (of the bytes from ``start``
+    on in ``padded``, with 16 after them) are ``names`` (B,), each followed by a space."""
     out = []
-    for offset in (16, 24):
+    for offset in (start, start + 8):
         size = len(padded) - offset - 7
         words = np.ndarray(buffer=padded, dtype="<u8", shape=(size,), strides=(1,), offset=offset)
         out.append(words[name_starts])

@@ -21,10 +21,11 @@ import re
 import numpy as np
 
 #: byte codes (:func:`codes`): a digit is its value; the other characters of numbers are
-#: one flag bit; BLANK (space, tab), LF (LF and CR), WORD (other printable ASCII) and BAD
-#: (``#``, other control characters, non-ASCII) have the OTHER bit
+#: one flag bit; WORD (other printable ASCII), BAD (``#``, other control characters,
+#: non-ASCII), BLANK (space, tab) and LF (LF and CR) have the OTHER bit (the last two are
+#: the highest codes: a token is a run of codes below BLANK)
 DOT, SIGN, EXP, OTHER = 0x10, 0x20, 0x40, 0x80
-BLANK, LF, WORD, BAD = OTHER | 1, OTHER | 2, OTHER | 4, OTHER | 8
+WORD, BAD, BLANK, LF = OTHER | 4, OTHER | 8, 0xFE, 0xFF
 _CODE = bytearray([BAD] * 256)
 _CODE[33:127] = bytes([WORD]) * 94
 _CODE[48:58] = bytes(range(10))
@@ -60,18 +61,22 @@ def codes(text: bytes) -> bytes:
     return text.translate(_CODE)
 
 
-def tokens(code: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(starts, ends) (T,) int64 of the runs of codes that are not BLANK or LF."""
+def tokens(code: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """(starts, ends) (T,) int64 of the runs of codes below BLANK, and the number of line
+    ends (LF codes) before the last token's end."""
     inside = np.zeros(code.size + 2, dtype=bool)
-    np.greater_equal(code - np.uint8(BLANK), 2, out=inside[1:-1])
+    np.less(code, BLANK, out=inside[1:-1])
     edges = np.flatnonzero(inside[1:] != inside[:-1])
-    return edges[0::2], edges[1::2]
+    starts, ends = edges[0::2], edges[1::2]
+    last = int(ends[-1]) if ends.size else 0
+    line_ends = np.equal(code[:last], LF, out=inside[:last])
+    return starts, ends, int(np.count_nonzero(line_ends))
 
 
 class Windows:
-    """The 16 codes before any position of ``code`` (N,) uint8 as two uint64 words (the
-    first code in the lowest byte of the first word); ``code`` must have 16 codes before
-    its first position and 8 after its last (``padded``: the array with them)."""
+    """The 16 codes before any position of the codes from ``offset`` on in ``padded``
+    (uint8) as two uint64 words (the first code in the lowest byte of the first word);
+    ``padded`` must have 16 codes before ``offset`` and 8 after the last position read."""
 
     def __init__(self, padded: np.ndarray, offset: int = _WIDTH):
         size = padded.size - offset - 7
@@ -166,6 +171,8 @@ def _long(win: Windows, raw: np.ndarray, starts: np.ndarray, ends: np.ndarray):
     w0, w1, k0, k1 = win.before(ends, n)
     slow = np.flatnonzero(length > _WIDTH)
     w0[slow] = w1[slow] = 0  # read by float() below
+    if np.any((w0 | w1) & _bytes(OTHER)):
+        return None
     k = np.flatnonzero((w0 | w1) & _bytes(EXP))
     e10 = np.zeros(ends.size, dtype=np.int64)
     if k.size:

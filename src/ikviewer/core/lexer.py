@@ -10,6 +10,7 @@ import errno
 import math
 import os
 import stat
+from contextlib import contextmanager
 from pathlib import Path
 
 #: the largest file the readers take (512 MiB; the biggest real AMC files are ~50 MB)
@@ -23,6 +24,31 @@ def read_bytes(path: str | Path, limit: int = MAX_FILE_BYTES) -> bytes:
     the package reads (skeletons, motions, BVH, constraints, effector sets, settings). A
     FIFO, a device, a folder or a larger file raises OSError saying so, at once, without
     blocking or reading it (FileNotFoundError for a missing file)."""
+    with _opened(path, limit) as (fd, _):
+        return b"".join(_chunks(fd, [], limit))
+
+
+def read_padded(path: str | Path, pad: int, limit: int = MAX_FILE_BYTES) -> bytearray:
+    """:func:`read_bytes` with ``pad`` spaces before and after the file's bytes, read in
+    place (a reader that looks a few bytes around each token then needs no copy)."""
+    with _opened(path, limit) as (fd, size):
+        buf = bytearray(size + 2 * pad)
+        buf[:pad] = buf[size + pad :] = b" " * pad
+        with memoryview(buf) as view:
+            total = 0
+            while total < size and (got := os.readv(fd, [view[pad + total : pad + size]])):
+                total += got
+            if total == size and not (more := os.read(fd, 1)):
+                return buf
+            head = [bytes(view[pad : pad + total])] + ([more] if total == size else [])
+        data = b"".join(_chunks(fd, head, limit))  # the file changed while read
+        return bytearray(b" " * pad + data + b" " * pad)
+
+
+@contextmanager
+def _opened(path: str | Path, limit: int):
+    """(file descriptor, size) of a regular file of at most ``limit`` bytes, opened for
+    reading without blocking; closed afterwards."""
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
     except IsADirectoryError:
@@ -35,16 +61,23 @@ def read_bytes(path: str | Path, limit: int = MAX_FILE_BYTES) -> bytes:
             raise OSError(errno.EINVAL, "not a regular file (a FIFO, socket or device)")
         if st.st_size > limit:
             raise OSError(errno.EFBIG, f"larger than {size_text(limit)}, the limit for it")
-        chunks = []
-        total = 0
-        while chunk := os.read(fd, min(1 << 22, limit + 1)):
-            total += len(chunk)
-            if total > limit:  # grew while read
-                raise OSError(errno.EFBIG, f"larger than {size_text(limit)}, the limit for it")
-            chunks.append(chunk)
-        return b"".join(chunks)
+        yield fd, st.st_size
     finally:
         os.close(fd)
+
+
+def _chunks(fd: int, chunks: list[bytes], limit: int) -> list[bytes]:
+    """``chunks`` and the rest of the file, refusing more than ``limit`` bytes in all (a
+    file that grew while read)."""
+    total = sum(map(len, chunks))
+    while chunk := os.read(fd, min(1 << 22, limit + 1)):
+        total += len(chunk)
+        if total > limit:
+            raise OSError(errno.EFBIG, f"larger than {size_text(limit)}, the limit for it")
+        chunks.append(chunk)
+    if total > limit:
+        raise OSError(errno.EFBIG, f"larger than {size_text(limit)}, the limit for it")
+    return chunks
 
 
 def size_text(n: int) -> str:
