@@ -14,8 +14,8 @@ import ikviewer as ik
 from ikviewer.core.body import BodySolver
 from ikviewer.core.effectors import Effector
 from ikviewer.core.limits import take_limits, velocity_limits
+from ikviewer.core.limits._velocity_kernel import velocity_bounds
 from ikviewer.core.limits.joint import widen
-from ikviewer.core.limits.velocity import velocity_bounds
 from ikviewer.core.tasks.orientation import orientation_error
 from ikviewer.core.tasks.pin import within
 from ikviewer.core.tasks.position import position_error

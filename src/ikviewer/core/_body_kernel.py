@@ -15,7 +15,7 @@ import numba as nb
 import numpy as np
 
 from ._kernels import bone_step, cholesky_substitute, rotate_right_cs
-from .limits.joint import fix_limits, set_trial
+from .limits._joint_kernel import fix_limits, set_trial
 from .solver_constants import (
     CHEAP_GAIN,
     CLAMP_ANGLE,

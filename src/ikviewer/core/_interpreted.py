@@ -52,13 +52,32 @@ def _import(name, globals=None, locals=None, fromlist=(), level=0):
     import of a kernel module (``_kernels``, ``_rotations_kernel``...) its copy."""
     if level == 0 and name.split(".")[0] == "numba":
         return NUMBA_STANDIN
-    if level == 1 and name.startswith("_") and "kernel" in name and "." not in name:
-        return interpreted(name)
+    kernel = _kernel_module(name, globals, level)
+    if kernel is not None:
+        return interpreted(kernel)
     return builtins.__import__(name, globals, locals, fromlist, level)
 
 
+def _kernel_module(name: str, globals, level: int) -> str | None:
+    """The kernel module (a path under ``core/`` without ``.py``, as in
+    ``warmup.KERNEL_MODULES``: ``_kernels``, ``tasks/position``...) that a relative
+    import inside a copy names, or None."""
+    if level == 0:
+        return None
+    from .warmup import KERNEL_MODULES
+
+    parts = ((globals or {}).get("__package__") or "").split(".")
+    parts = parts[: len(parts) - (level - 1)] + (name.split(".") if name else [])
+    head = __package__.split(".")
+    if parts[: len(head)] != head:
+        return None
+    rel = "/".join(parts[len(head) :])
+    return rel if rel in KERNEL_MODULES else None
+
+
 def interpreted(name: str) -> types.ModuleType:
-    """The interpreted copy of the kernel module ``ikviewer.core.<name>`` (made once)."""
+    """The interpreted copy of the kernel module ``ikviewer.core.<name>`` (made once;
+    ``name`` a path under ``core/`` such as ``_ik_kernel`` or ``tasks/position``)."""
     mod = _COPIES.get(name)
     if mod is not None:
         return mod
@@ -68,12 +87,12 @@ def interpreted(name: str) -> types.ModuleType:
 
 
 def _make_copy(name: str) -> types.ModuleType:
-    full = f"{__package__}.{name}"
+    full = f"{__package__}.{name.replace('/', '.')}"
     loader = importlib.machinery.SourceFileLoader(full, str(_HERE / f"{name}.py"))
     mod = types.ModuleType(full)
     mod.__dict__.update(
         __file__=loader.path,
-        __package__=__package__,
+        __package__=full.rpartition(".")[0],
         __builtins__=dict(vars(builtins), __import__=_import),
     )
     _COPIES[name] = mod  # before it runs: the kernel modules it imports may import it

@@ -32,8 +32,8 @@ KERNEL_MODULES = (
     "tasks/orientation",
     "tasks/pin",
     "tasks/posture",
-    "limits/joint",
-    "limits/velocity",
+    "limits/_joint_kernel",
+    "limits/_velocity_kernel",
 )
 _announced = False
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import _body_kernel as K
 from .._rotations_kernel import exp_into, log_into
-from ..limits.velocity import velocity_bounds
+from ..limits._velocity_kernel import velocity_bounds
 
 
 @nb.njit(cache=True)

@@ -1,14 +1,15 @@
 """The joint-limit: each moving dof within its range (see ``limits/__init__.py``).
 
-The policy (numpy, at the solve's set-up): :func:`take_limits` and :func:`widen`. Inside
-the engine's step (numba): :func:`fix_limits` sets a dof the step would push past a limit
-onto it and takes it out of the problem; :func:`set_trial` clamps a line-search trial.
+The policy (numpy, at the solve's set-up; no numba, so that a one-shot command running
+ahead-of-time kernels never imports it): :func:`take_limits` and :func:`widen`. Inside
+the engine's step (numba, ``_joint_kernel.py``): ``fix_limits`` sets a dof the step
+would push past a limit onto it and takes it out of the problem; ``set_trial`` clamps a
+line-search trial.
 Shapes: ``lo``, ``hi`` (K,) per moving dof, radians (rotations) or file units.
 """
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
 
@@ -32,38 +33,3 @@ def take_limits(skeleton, source: np.ndarray, columns: np.ndarray, strict: bool)
     if not strict:
         lo, hi = widen(lo, hi, source[:, columns])
     return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
-
-
-@nb.njit(cache=True)
-def set_trial(q, qt, dq, alpha, cols, lo, hi, limits):
-    """qt <- q + alpha dq on the moving dofs, clamped into the limits."""
-    for c in range(cols.shape[0]):
-        v = q[cols[c]] + alpha * dq[c]
-        qt[cols[c]] = min(max(v, lo[c]), hi[c]) if limits else v
-
-
-@nb.njit(cache=True)
-def fix_limits(q, J, u, m1e, cols, lo, hi, sw, free, fixed, eres, X):
-    """One round of the engine's limited step: each free dof that u (K,) (scaled dofs)
-    pushes past a limit is set onto it (fixed), leaves the problem (free, its column of X
-    zeroed) and its move is taken out of the errors eres. Returns (changed, reuse: no pin
-    row changed)."""
-    changed = False
-    reuse = True
-    for c in range(cols.shape[0]):
-        if not free[c]:
-            continue
-        d = cols[c]
-        v = q[d] + sw[c] * u[c]
-        if v < lo[c] or v > hi[c]:
-            lim = lo[c] if v < lo[c] else hi[c]
-            free[c] = 0
-            fixed[c] = lim - q[d]
-            changed = True
-            uf = fixed[c] / sw[c]
-            for r in range(eres.shape[0]):
-                eres[r] -= J[r, c] * uf
-                if r < m1e and J[r, c] != 0.0:
-                    reuse = False
-            X[:, c] = 0.0
-    return changed, reuse

@@ -3,12 +3,12 @@ solved frame to the next, a hard bound inside every frame's solve (pins included
 narrows the joint range around the previous frame (see ``limits/__init__.py``).
 
 Shapes: ``vmax``, ``lo``, ``hi`` (K,) per moving dof, radians (rotations) or file units
-(translations) per frame.
+(translations) per frame. The per-frame bounds inside the frame loop (numba) are
+``_velocity_kernel.py``.
 """
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
 from ..solver_constants import VELOCITY_ANGLE, VELOCITY_FACTOR, VELOCITY_LENGTH
@@ -24,10 +24,3 @@ def velocity_limits(skeleton, source: np.ndarray, columns: np.ndarray) -> np.nda
     rot = skeleton.rotation_mask[columns]
     extra = np.where(rot, VELOCITY_ANGLE, VELOCITY_LENGTH * skeleton.height())
     return VELOCITY_FACTOR * steps + extra
-
-
-@nb.njit(cache=True)
-def velocity_bounds(lo, hi, vmax, k, prev):
-    """(lo, hi) of dof k this frame: its joint range narrowed to ``prev`` (its value in
-    the previous solved frame) +- vmax[k]."""
-    return max(lo[k], prev - vmax[k]), min(hi[k], prev + vmax[k])
