@@ -49,33 +49,35 @@ NUMBA_STANDIN = types.SimpleNamespace(njit=_njit, prange=range)
 
 def _import(name, globals=None, locals=None, fromlist=(), level=0):
     """``__import__`` inside an interpreted copy: numba is the stand-in, a relative
-    import of a kernel module (one of ``warmup.KERNEL_MODULES``: ``_kernels``,
-    ``tasks.position``...) its copy."""
+    import of a kernel module (``_kernels``, ``_rotations_kernel``...) its copy."""
     if level == 0 and name.split(".")[0] == "numba":
         return NUMBA_STANDIN
-    if level > 0 and name and fromlist:
-        kernel = _kernel_module(name, (globals or {}).get("__package__") or "", level)
-        if kernel is not None:
-            return interpreted(kernel)
+    kernel = _kernel_module(name, globals, level)
+    if kernel is not None:
+        return interpreted(kernel)
     return builtins.__import__(name, globals, locals, fromlist, level)
 
 
-def _kernel_module(name: str, package: str, level: int) -> str | None:
-    """The kernel module (as ``tasks.position``) that ``from <level dots><name> import``
-    in ``package`` names, or None."""
+def _kernel_module(name: str, globals, level: int) -> str | None:
+    """The kernel module (a path under ``core/`` without ``.py``, as in
+    ``warmup.KERNEL_MODULES``: ``_kernels``, ``tasks/position``...) that a relative
+    import inside a copy names, or None."""
+    if level == 0:
+        return None
     from .warmup import KERNEL_MODULES
 
-    base = package.split(".")
-    if level > len(base):
+    parts = ((globals or {}).get("__package__") or "").split(".")
+    parts = parts[: len(parts) - (level - 1)] + (name.split(".") if name else [])
+    head = __package__.split(".")
+    if parts[: len(head)] != head:
         return None
-    absolute = ".".join(base[: len(base) - level + 1] + [name])
-    rel = absolute.removeprefix(f"{__package__}.")
-    return rel if rel.replace(".", "/") in KERNEL_MODULES else None
+    rel = "/".join(parts[len(head) :])
+    return rel if rel in KERNEL_MODULES else None
 
 
 def interpreted(name: str) -> types.ModuleType:
     """The interpreted copy of the kernel module ``ikviewer.core.<name>`` (made once;
-    ``name`` dotted for one in a subpackage: ``limits.joint``)."""
+    ``name`` a path under ``core/`` such as ``_ik_kernel`` or ``tasks/position``)."""
     mod = _COPIES.get(name)
     if mod is not None:
         return mod
@@ -85,9 +87,8 @@ def interpreted(name: str) -> types.ModuleType:
 
 
 def _make_copy(name: str) -> types.ModuleType:
-    full = f"{__package__}.{name}"
-    path = _HERE / f"{name.replace('.', '/')}.py"
-    loader = importlib.machinery.SourceFileLoader(full, str(path))
+    full = f"{__package__}.{name.replace('/', '.')}"
+    loader = importlib.machinery.SourceFileLoader(full, str(_HERE / f"{name}.py"))
     mod = types.ModuleType(full)
     mod.__dict__.update(
         __file__=loader.path,

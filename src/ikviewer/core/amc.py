@@ -12,11 +12,11 @@ import numpy as np
 
 from ..errors import AmcError, InputError
 from . import _aot
-from .amc_bulk import header_lines, pose_columns, read_frames
+from .amc_bulk import PAD, header_lines, pose_columns, read_frames
 from .defaults import DEFAULT_FRAME_RATE
 from .files import write_atomic
 from .floattext import fallback_texts, texts
-from .lexer import parse_float, read_text
+from .lexer import decode_text, parse_float, read_padded
 from .skeleton import Motion, Skeleton
 
 #: once a process has read this many characters of AMC (this file included), regular
@@ -49,6 +49,12 @@ def parse_amc(
     or, by default, once numba is imported or the process has read ``SCANNER_MIN_CHARS``
     of AMC text: a one-shot read of a usual file is quicker without loading it. The result
     (frames or error) is the same either way."""
+    return _parse(text, None, skeleton, path, frame_rate, progress, fast)
+
+
+def _parse(text, padded, skeleton, path, frame_rate, progress, fast) -> Motion:
+    """:func:`parse_amc` of ``text``, or (``text`` None) of the ASCII file between
+    :data:`~.amc_bulk.PAD` s in ``padded`` (the bulk reader reads it as it is)."""
     where = str(path) if path is not None else None
 
     def error(line: int, msg: str) -> AmcError:
@@ -58,14 +64,16 @@ def parse_amc(
         warnings.append(f"{where or '<input>'}:{line}: {msg}")
 
     warnings: list[str] = []
-    fast = _use_scanner(fast, len(text))
-    bulk = None if fast else _read_bulk(text, skeleton, warn)
+    fast = _use_scanner(fast, len(text) if text is not None else len(padded) - 2 * len(PAD))
+    bulk = None if fast else _read_bulk(text, padded, skeleton, warn)
     if bulk is not None:
         header, angle_unit, values, nums = bulk
     else:
+        if text is None:
+            text = padded[len(PAD) : len(padded) - len(PAD)].decode("ascii")
         header, angle_unit, values, nums = _read_lines(text, skeleton, fast, error, warn, progress)
-    if angle_unit == "deg":
-        values[:, skeleton.rotation_mask] *= math.pi / 180.0
+    if angle_unit == "deg":  # (x * 1.0 is x: the other columns keep their values)
+        values *= np.where(skeleton.rotation_mask, math.pi / 180.0, 1.0)
     if values.shape[0] > 1 and not np.all(np.diff(nums) == 1):
         warnings.append(f"{where or '<input>'}: frame numbers are not consecutive")
     if progress is not None:
@@ -82,22 +90,40 @@ def parse_amc(
     )
 
 
-def _read_bulk(text: str, skeleton: Skeleton, warn):
+def _read_bulk(text: str | None, padded: bytearray | None, skeleton: Skeleton, warn):
     """(header lines, angle unit, values (F, D) in file units, frame numbers) of a usual
-    file read in bulk (:mod:`.amc_bulk`), or None."""
-    head = header_lines(text)
-    if head is None:
-        return None
-    lines, start = head
-    try:
-        body = text[start:].encode("ascii")
-    except UnicodeEncodeError:
-        return None
-    frames = read_frames(body, skeleton)
+    file read in bulk (:mod:`.amc_bulk`), or None. ``padded``: the file's bytes (ASCII)
+    between :data:`~.amc_bulk.PAD` s, read from there; else ``text``'s."""
+    if padded is not None:
+        head = header_lines(_ascii_head(padded))
+        if head is None:
+            return None
+        lines, start = head
+        start += len(PAD)
+    else:
+        head = header_lines(text)
+        if head is None:
+            return None
+        lines, start = head
+        try:
+            padded = "".join((PAD.decode(), text[start:], PAD.decode())).encode("ascii")
+        except UnicodeEncodeError:
+            return None
+        start = len(PAD)
+    frames = read_frames(padded, start, skeleton)
     if frames is None:
         return None
     _, header, angle_unit = _read_header(lines, skeleton.angle_unit, warn)
     return header, angle_unit, *frames
+
+
+def _ascii_head(padded: bytearray, size: int = 1 << 16) -> str:
+    """The text of the first ``size`` bytes of an ASCII file between pads (all of it when
+    the first frame line may not be in them)."""
+    text = padded[len(PAD) : len(PAD) + size].decode("ascii")
+    if len(padded) - 2 * len(PAD) > size and header_lines(text) is None:
+        return padded[len(PAD) : len(padded) - len(PAD)].decode("ascii")
+    return text
 
 
 def _read_lines(text: str, skeleton: Skeleton, fast: bool, error, warn, progress):
@@ -393,10 +419,13 @@ def load_motion(
     on bad input; odd but legal content loads, with messages in ``motion.warnings``.
     ``fast``: as for :func:`parse_amc`."""
     try:
-        text = read_text(path)
+        padded = read_padded(path, len(PAD))
     except OSError as exc:
         raise AmcError(f"cannot read file: {exc.strerror or exc}", path) from None
-    return parse_amc(text, skeleton, path, frame_rate, progress, fast=fast)
+    if padded.isascii():
+        return _parse(None, padded, skeleton, path, frame_rate, progress, fast)
+    text = decode_text(padded[len(PAD) : len(padded) - len(PAD)])
+    return _parse(text, None, skeleton, path, frame_rate, progress, fast)
 
 
 def format_amc(motion: Motion, angle_unit: str | None = None, *, fast: bool | None = None) -> str:
