@@ -44,6 +44,9 @@ from .tasks.posture import posture_merit, posture_pull
 #: (D, 2) cosines and sines, m, t3, v3 scratch, e (M,) weighted errors, perr, rerr (E,)
 #: each effector's position and orientation error)
 WorkSet = namedtuple("WorkSet", "A G S E C m t3 v3 e perr rerr")
+#: the skeleton as a solve is given it (:func:`body_solve`): parent/offset table ip, frames
+#: fp, dof kinds (``fk.kernel_data``)
+Body = namedtuple("Body", "ip fp kind")
 #: the skeleton as the kernels take it, and the bones FK visits (fkb)
 Skel = namedtuple("Skel", "ip fp kind fkb")
 #: the moving dofs: pose index per column, column per dof (-1: fixed), limits, sqrt weights
@@ -1104,18 +1107,17 @@ def back_to_start(mp, mg, cur, task, prm, start):
 
 
 @nb.njit(cache=True)
-def body_solve(
-    q, ip, fp, kind, cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1,
-    qref, prm, hist,
-):  # fmt: skip
-    """Run the full-body loop in place on q (D,). Returns (status, iterations, error, E (B,
-    3) ends, G (B, 3, 3) rotations, position and orientation errors (E,)) of the final pose;
+def body_solve(q, body, dofs, task, prm, hist):
+    """Run the full-body loop in place on q (D,) for the skeleton ``body`` (:data:`Body`),
+    the moving dofs ``dofs`` (:data:`Dofs`) and the tasks ``task`` (:data:`Tasks`), with
+    the parameters ``prm`` (``Q_*`` slots). Returns (status, iterations, error, E (B, 3)
+    ends, G (B, 3, 3) rotations, position and orientation errors (E,)) of the final pose;
     hist (max_iterations + 1,) receives the weighted error before each iteration and after
     the last (see :func:`iterate`)."""
     # FK only along the effectors' paths: the other bones change nothing the loop reads
-    sk = Skel(ip, fp, kind, path_bones(anc))
-    dofs = Dofs(cols, col_of_dof, lo, hi, sw)
-    task = Tasks(eb, ef, er, rw, tp, tr, anc, npins, m1, qref)
+    ip, cols, eb, ef, npins, m1 = body.ip, dofs.cols, task.eb, task.ef, task.npins, task.m1
+    sk = Skel(ip, body.fp, body.kind, path_bones(task.anc))
+    rw = task.rw
     mrows, posture, soc = rw.shape[0], prm[Q_POSTURE] > 0.0, prm[Q_STRICT] > 0.0 and npins > 0
     cur = work_set(ip.shape[0], q.shape[0], mrows, eb.shape[0])
     tri = work_set(ip.shape[0], q.shape[0], mrows, eb.shape[0])

@@ -146,15 +146,16 @@ class BodySolver:
         rw = self._row_weights(flags, weights, rows)
         m1 = rows[npins]
         prm = self._params(o, posture is not None)
-        task = (cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1, qref)
+        dofs = K.Dofs(cols, col_of_dof, lo, hi, sw)
+        task = K.Tasks(eb, ef, er, rw, tp, tr, anc, npins, m1, qref)
         start = q.copy()
-        status, it, err, ends, rots, perr, rerr, history = self._run(q, task, prm, ef1, o)
+        status, it, err, ends, rots, perr, rerr, history = self._run(q, dofs, task, prm, ef1, o)
         done = it
         if status == K.STATUS_UNREACHABLE:
             ref = qref if posture is not None else self._rest
             res = (err, ends, rots, perr, rerr, history)
-            pins = (flags, npins)
-            status, it, q, res, more = self._retry(start, q, it, res, task, prm, ef1, o, ref, pins)
+            problem = (dofs, task, flags)
+            status, it, q, res, more = self._retry(start, q, it, res, problem, prm, ef1, o, ref)
             err, ends, rots, perr, rerr, history = res
             done += more
         word = _STATUS[status]
@@ -164,7 +165,7 @@ class BodySolver:
         )  # fmt: skip
         return BodyResult(q, word, it, float(err), history, results, self.root, done)
 
-    def _retry(self, start, q, it, res, task, prm, ef1, o, ref, pins):
+    def _retry(self, start, q, it, res, problem, prm, ef1, o, ref):
         """Before saying unreachable: once more from the reference ``ref`` (the posture,
         else the rest pose), kept only when it holds the pins as well and lowers the error
         by more than the STALL fraction; then on from the pose kept until a call from it
@@ -173,13 +174,15 @@ class BodySolver:
         solve does at most three budgets' work); calls still improving when theirs or
         RETRY_CALLS runs out end ``max_iterations``. Returns (status, iterations, pose,
         (error, ends, rotations, position errors, orientation errors, history), iterations
-        run here in all)."""
-        cols, (flags, npins) = task[0], pins
-        task2 = task[:6] + (ef1,) + task[7:]
+        run here in all). ``problem`` = (dofs, task) as :meth:`_run` takes them, and the
+        effectors' flags."""
+        dofs, task, flags = problem
+        cols, npins = dofs.cols, task.npins
+        task2 = task._replace(ef=ef1)
         budget = o.max_iterations
         q2 = start
         q2[cols] = ref[cols]
-        again = self._run(q2, task2, prm, ef1, o, budget)
+        again = self._run(q2, dofs, task2, prm, ef1, o, budget)
         ran = again[1]
         held = _pin_error(res[3], res[4], flags, npins, self.height)
         status = K.STATUS_UNREACHABLE
@@ -198,7 +201,7 @@ class BodySolver:
                 break
             # on from the pose kept until a call from it returns it (or nothing better)
             q3 = q.copy()
-            more = self._run(q3, task2, prm, ef1, o, budget)
+            more = self._run(q3, dofs, task2, prm, ef1, o, budget)
             spent = more[1] >= budget  # the budget ran out before the call could tell
             budget -= more[1]
             ran += more[1]
@@ -214,19 +217,19 @@ class BodySolver:
                 status = K.STATUS_MAX_ITERATIONS
         return status, it, q, res, ran
 
-    def _run(self, q, task, prm, ef1, o, budget=None):
+    def _run(self, q, dofs, task, prm, ef1, o, budget=None):
         """The engine on q (in place) in chunks of HISTORY_CHUNK iterations: (status,
         iterations, error, ends, rotations, position errors, orientation errors, history).
-        ``task`` = (cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1,
-        qref); ``ef1`` the flags after the first call (bare pins' goals taken)."""
+        ``dofs``, ``task``: the kernel's ``Dofs`` and ``Tasks`` records; ``ef1`` the flags
+        after the first call (bare pins' goals taken)."""
         hist_parts, it = [], 0
-        ip, fp, kind = self._ip, self._fp, self._kind
+        body = K.Body(self._ip, self._fp, self._kind)
         budget = o.max_iterations if budget is None else budget
         while True:
             chunk = min(budget - it, HISTORY_CHUNK)
             prm[K.Q_MAXIT] = chunk
             hist = np.empty(chunk + 1)
-            status, n, err, ends, rots, perr, rerr = _call((q, ip, fp, kind, *task, prm, hist))
+            status, n, err, ends, rots, perr, rerr = _call((q, body, dofs, task, prm, hist))
             if status == K.STATUS_NOT_FINITE:
                 raise InputError("pose holds NaN or infinite values")
             it += n
@@ -235,7 +238,7 @@ class BodySolver:
                 history = hist[: n + 1]  # the usual case: one call did it all
                 break
             hist_parts.append(hist[: n + 1] if not hist_parts else hist[1 : n + 1])
-            task = task[:6] + (ef1,) + task[7:]  # pins keep the goals the first call took
+            task = task._replace(ef=ef1)  # pins keep the goals the first call took
             if last:
                 history = np.concatenate(hist_parts)
                 break

@@ -138,10 +138,9 @@ def solve_one(q, ref, lo, hi, sel, pin, lay, gp, gr, wp, wr, prm, err):
         sel, pin, eff, anc_all, gp, gr, wp, wr, olen
     )
     hist = np.empty(int(prm[K.Q_MAXIT]) + 1)
-    _status, it, _err, _ends, _rots, perr, rerr = K.body_solve(
-        q, ip, fp, kind, cols, col_of_dof, lo, hi, sw, eb, ef, er, rw, tp, tr, anc, npins, m1,
-        ref, prm, hist,
-    )  # fmt: skip
+    body, dofs = K.Body(ip, fp, kind), K.Dofs(cols, col_of_dof, lo, hi, sw)
+    task = K.Tasks(eb, ef, er, rw, tp, tr, anc, npins, m1, ref)
+    _status, it, _err, _ends, _rots, perr, rerr = K.body_solve(q, body, dofs, task, prm, hist)
     err[0] = 0.0
     err[1] = 0.0
     for j in range(idx.shape[0]):
