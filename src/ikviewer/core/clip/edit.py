@@ -57,7 +57,7 @@ def edit_clip(
     cons = list(constraints)
     if cleanup:
         cons = contact_constraints(skeleton, src, contacts, frame_rate, blend, fk) + cons
-    edit = solve_clip(skeleton, src, cons, options, move_root=MOVE_ROOT, progress=progress)
+    edit = solve_clip(skeleton, src, cons, options, move_root=MOVE_ROOT, progress=progress, fk=fk)
     after = forward_kinematics(skeleton, edit.values) if contacts else fk
     return Cleanup(
         edit,

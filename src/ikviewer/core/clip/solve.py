@@ -66,11 +66,14 @@ def solve_clip(
     options: SolverOptions | None = None,
     move_root: bool = True,
     progress=None,
+    fk=None,
 ) -> ClipEdit:
     """The edited motion of ``source`` (F, D) under ``constraints``; see the module doc.
 
     ``progress(fraction) -> bool | None``, if given, is called as the solve goes (for a
-    progress bar); returning False stops it (:class:`~ikviewer.errors.Cancelled`)."""
+    progress bar); returning False stops it (:class:`~ikviewer.errors.Cancelled`).
+    ``fk``: the source's :func:`~ikviewer.core.fk.forward_kinematics` if the caller has
+    it (else it is computed)."""
     sk = skeleton
     src = np.ascontiguousarray(sk.check_pose(source), dtype=np.float64).reshape(-1, sk.n_dofs)
     n = src.shape[0]
@@ -83,7 +86,7 @@ def solve_clip(
     bones = sorted({sk.bone_index(c.bone) for c in cons})
     any_pin = any(c.kind == "pin" for c in cons)
     solver = GoalSolver(sk, bones, move_root=move_root and any_pin, options=options)
-    fk = forward_kinematics(sk, src)
+    fk = fk if fk is not None else forward_kinematics(sk, src)
     full = weights >= 1.0
     gp, gr, wp, wr, bw, held = _goal_tracks(sk, cons, weights, bones, fk)
     frames = np.nonzero(full.any(axis=0))[0]
