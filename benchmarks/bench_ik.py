@@ -1,6 +1,7 @@
 """Benchmark 2: the IK solver vs peers (ikpy, Pinocchio from Python, pybullet).
 
     python benchmarks/bench_ik.py [--quick] [--targets N]
+    python benchmarks/bench_ik.py --kept [--old CHECKOUT] [--targets N] [--repeats R]
 
 Chains (ASF-style bones: axis frame, direction, length, ``dof rx ry rz``): ``arm15``
 (5 bones, lengths 0, 2, 1.5, 1.2, 0.5), ``chain30`` (10 bones), ``chain63`` (21 bones), and
@@ -49,9 +50,10 @@ class Case:
     target_poses: np.ndarray  # (N, D)
     length: float
     columns: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    pkg: object = ikviewer  # the ikviewer package the skeleton was made with
 
 
-def synthetic_chain(n_bones: int, lengths=None, seed: int = 7) -> Skeleton:
+def synthetic_chain(n_bones: int, lengths=None, seed: int = 7, pkg=ikviewer) -> Skeleton:
     """A serial chain of ``n_bones`` ASF-style bones of ``dof rx ry rz`` under a root with
     no dofs: directions near -x (an arm), non-trivial axis angles, no limits."""
     rng = np.random.default_rng(seed)
@@ -63,7 +65,7 @@ def synthetic_chain(n_bones: int, lengths=None, seed: int = 7) -> Skeleton:
     )
     dirs[1:] /= np.linalg.norm(dirs[1:], axis=1, keepdims=True)
     axis = np.vstack([[0.0, 0.0, 0.0], rng.uniform(-np.pi / 3, np.pi / 3, size=(n_bones, 3))])
-    return Skeleton(
+    return pkg.Skeleton(
         names=tuple(names),
         parents=np.arange(-1, n_bones),
         directions=dirs,
@@ -76,16 +78,16 @@ def synthetic_chain(n_bones: int, lengths=None, seed: int = 7) -> Skeleton:
     )
 
 
-def make_case(name, sk, start, end, start_pose, n_targets, seed=2024) -> Case:
-    solver = ikviewer.IKSolver(sk, start, end)
+def make_case(name, sk, start, end, start_pose, n_targets, seed=2024, pkg=ikviewer) -> Case:
+    solver = pkg.IKSolver(sk, start, end)
     cols = solver.columns
     rng = np.random.default_rng(seed)
     lo = np.clip(sk.limits[cols, 0], -np.pi / 2, np.pi / 2)
     hi = np.clip(sk.limits[cols, 1], -np.pi / 2, np.pi / 2)
     poses = np.repeat(start_pose[None], n_targets, axis=0)
     poses[:, cols] = rng.uniform(lo, hi, size=(n_targets, cols.size))
-    ends = ikviewer.forward_kinematics(sk, poses).ends[:, solver.end]
-    return Case(name, sk, start, end, start_pose.copy(), ends, poses, solver.reach, cols)
+    ends = pkg.forward_kinematics(sk, poses).ends[:, solver.end]
+    return Case(name, sk, start, end, start_pose.copy(), ends, poses, solver.reach, cols, pkg)
 
 
 def cases(n_targets: int, only=None) -> list[Case]:
@@ -116,7 +118,7 @@ def cases(n_targets: int, only=None) -> list[Case]:
 
 
 def final_error(case: Case, pose) -> float:
-    e = ikviewer.forward_kinematics(case.sk, pose).ends[case.sk.bone_index(case.end)]
+    e = case.pkg.forward_kinematics(case.sk, pose).ends[case.sk.bone_index(case.end)]
     return float(np.linalg.norm(e - case.target_now))
 
 
@@ -162,7 +164,7 @@ HEAD = [
 
 # ----- solvers -------------------------------------------------------------------------
 def run_ikviewer(case: Case, n: int, **kw) -> Run:
-    solver = ikviewer.IKSolver(case.sk, case.start, case.end)
+    solver = case.pkg.IKSolver(case.sk, case.start, case.end)
     opts = dict(epsilon=TOL * case.length, max_iterations=MAXIT)
     opts.update(kw)
     solver.solve(case.start_pose, case.targets[0], **opts)  # compile / load cache
@@ -244,9 +246,10 @@ def run_pinocchio(case: Case, n: int, pin) -> Run:
     run = Run("Pinocchio from Python, lean DLS", note=f"FK check {worst:.0e}")
     for k in range(n):
         tgt = case.targets[k]
-        t0 = time.perf_counter()
+        c0, t0 = time.thread_time(), time.perf_counter()
         q, it = solve(q0.copy(), tgt)
         run.times.append(time.perf_counter() - t0)
+        run.cpu.append(time.thread_time() - c0)
         run.iters.append(it)
         pose = case.start_pose.copy()
         pose[dofs] = q[qi]
@@ -255,7 +258,7 @@ def run_pinocchio(case: Case, n: int, pin) -> Run:
     return run
 
 
-def run_pybullet(case: Case, n: int, pb, use_limits: bool = True) -> Run:
+def run_pybullet(case: Case, n: int, pb, use_limits: bool = True, iterations=True) -> Run:
     ex = export(case)
     cid = pb.connect(pb.DIRECT)
     try:
@@ -323,6 +326,8 @@ def run_pybullet(case: Case, n: int, pb, use_limits: bool = True) -> Run:
             pose[dof_of] = sol
             case.target_now = tgt
             run.errors.append(final_error(case, pose))
+            if not iterations:
+                continue
             # iterations (untimed): the smallest budget that gives the same answer
             lo_it, hi_it = 0, MAXIT
             ref = np.array(sol)
@@ -452,36 +457,96 @@ def overhead_rows(case: Case, n: int) -> list:
     ]
 
 
-# ----- a kept solver against pybullet, taking turns ----------------------------------------
-def kept_vs_pybullet(n: int, pb, repeats: int = 3) -> list:
-    """CMU 01.asf lowerback->rhand: a kept IKSolver and pybullet (limits ignored: its
-    limited variant is another algorithm) over the same targets, taking turns ``repeats``
-    times; the median per-solve thread CPU time of each run, then the median over runs."""
+# ----- kept solvers against the peers and an older ikviewer, taking turns -----------------
+def load_old(checkout: str):
+    """The ``ikviewer`` package of another checkout (``CHECKOUT/src/ikviewer``), imported
+    as ``ikviewer_old`` beside this tree's (its kernels compile into numba's cache under
+    their own file names)."""
+    import importlib.util
+    from pathlib import Path
+
+    pkg = Path(checkout).resolve() / "src" / "ikviewer"
+    spec = importlib.util.spec_from_file_location(
+        "ikviewer_old", pkg / "__init__.py", submodule_search_locations=[str(pkg)]
+    )
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["ikviewer_old"] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def kept_cases(n: int, pkg=ikviewer) -> list[Case]:
+    """arm15 and CMU 01.asf lowerback->rhand (from 01_01's first frame, clamped into the
+    limits), built with ``pkg`` (this tree's ikviewer or an older one)."""
+    arm = synthetic_chain(5, [0.0, 2.0, 1.5, 1.2, 0.5], pkg=pkg)
+    start = np.random.default_rng(11).uniform(-0.3, 0.3, arm.n_dofs)
     d = data_dir()
-    sk = ikviewer.load_skeleton(d / "01.asf")
-    start = ikviewer.load_motion(d / "01_01.amc", sk).pose(0)
-    c = ikviewer.IKSolver(sk, "lowerback", "rhand").columns
-    start[c] = np.clip(start[c], sk.limits[c, 0], sk.limits[c, 1])
-    case = make_case("01.asf lowerback->rhand", sk, "lowerback", "rhand", start, n)
-    ik_cpu, pb_cpu, ik_wall, pb_wall = [], [], [], []
-    for _ in range(repeats):
-        r = run_ikviewer(case, n)
-        ik_cpu.append(np.median(r.cpu))
-        ik_wall.append(np.median(r.times))
-        with contextlib.redirect_stdout(io.StringIO()):
-            r = run_pybullet(case, n, pb, use_limits=False)
-        pb_cpu.append(np.median(r.cpu))
-        pb_wall.append(np.median(r.times))
-    ik, pbm = float(np.median(ik_cpu)), float(np.median(pb_cpu))
+    sk = pkg.load_skeleton(d / "01.asf")
+    pose = pkg.load_motion(d / "01_01.amc", sk).pose(0)
+    c = pkg.IKSolver(sk, "lowerback", "rhand").columns
+    pose[c] = np.clip(pose[c], sk.limits[c, 0], sk.limits[c, 1])
     return [
-        ["ikviewer IKSolver, kept", fmt(ik * 1e6), fmt(np.median(ik_wall) * 1e6), "-"],
-        [
-            "pybullet calculateInverseKinematics (limits ignored)",
-            fmt(pbm * 1e6),
-            fmt(np.median(pb_wall) * 1e6),
-            f"{pbm / ik:.2f}x (goal >= 5x)",
-        ],
+        make_case("arm15", arm, "b1", "b5", start, n, pkg=pkg),
+        make_case("01.asf lowerback->rhand", sk, "lowerback", "rhand", pose, n, pkg=pkg),
     ]
+
+
+def kept_rows(n: int, pb, pin, old=None, repeats: int = 5) -> list:
+    """Per chain: a kept IKSolver of this tree (and of ``old``, when given), pybullet
+    (limits ignored: its limited variant is another algorithm) and Pinocchio's lean loop
+    over the same targets, taking turns ``repeats`` times; the median per-solve thread
+    CPU time of each turn, then the median and range over turns."""
+    news = kept_cases(n)
+    olds = kept_cases(n, pkg=old) if old is not None else [None] * len(news)
+    rows = []
+    for case, ocase in zip(news, olds, strict=True):
+        runs = {"ikviewer (this tree)": lambda c=case: run_ikviewer(c, n)}
+        if ocase is not None:
+            runs["ikviewer (old checkout)"] = lambda c=ocase: run_ikviewer(c, n)
+        if pb is not None:
+            runs["pybullet (limits ignored)"] = lambda c=case: run_pybullet(
+                c, n, pb, use_limits=False, iterations=False
+            )
+        if pin is not None:
+            runs["Pinocchio, lean DLS loop"] = lambda c=case: run_pinocchio(c, n, pin)
+        cpu: dict[str, list] = {k: [] for k in runs}
+        its: dict[str, list] = {k: [] for k in runs}
+        for _ in range(repeats):
+            for name, fn in runs.items():
+                with contextlib.redirect_stdout(io.StringIO()):
+                    r = fn()
+                cpu[name].append(np.median(r.cpu) * 1e6)
+                its[name] = r.iters
+        ref = np.median(cpu["ikviewer (this tree)"])
+        for name in runs:
+            med = float(np.median(cpu[name]))
+            rows.append(
+                [
+                    case.name,
+                    name,
+                    f"{np.median(its[name]):.0f}" if len(its[name]) else "-",
+                    f"{fmt(med)} ({fmt(min(cpu[name]))}-{fmt(max(cpu[name]))})",
+                    "-" if name.startswith("ikviewer (this") else f"{med / ref:.2f}x",
+                ]
+            )
+    return rows
+
+
+KEPT_HEAD = ["chain", "solver", "iterations med", "thread CPU us med (range)", "its time / ours"]
+
+
+def kept_main(n: int, args) -> None:
+    """``--kept``: the kept-solver table alone, with the load average before and after."""
+    old = load_old(args.old) if args.old else None
+    pin = optional("pinocchio", "Pinocchio IK")
+    pb = optional("pybullet", "pybullet IK")
+    print(f"Machine: {machine()}\n")
+    print(f"load average before: {os.getloadavg()[0]:.2f}")
+    rows = kept_rows(n, pb, pin, old=old, repeats=args.repeats)
+    print(f"load average after: {os.getloadavg()[0]:.2f}\n")
+    what = f"{args.repeats} turns of {n} targets, 1e-6 x chain length, max {MAXIT} iterations"
+    print(f"### Kept solvers, taking turns ({what}); old checkout: {args.old or '-'}\n")
+    print(table(KEPT_HEAD, rows))
 
 
 # ----- compile time ----------------------------------------------------------------------
@@ -530,8 +595,15 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="few targets, smoke run")
     ap.add_argument("--targets", type=int, default=None, help="targets per chain (200)")
+    ap.add_argument(
+        "--kept", action="store_true", help="only the kept solvers against the peers, in turns"
+    )
+    ap.add_argument("--old", metavar="CHECKOUT", help="--kept: also an older checkout's solver")
+    ap.add_argument("--repeats", type=int, default=5, help="--kept: turns (5)")
     args = ap.parse_args(argv)
     n = args.targets or (20 if args.quick else 200)
+    if args.kept:
+        return kept_main(n, args)
     t_start = time.perf_counter()
     print(f"## bench_ik ({'quick' if args.quick else 'full'} run, {n} targets per chain)\n")
     print(f"Machine: {machine()}\n")
@@ -609,13 +681,11 @@ def main(argv=None):
     except Exception as exc:  # internals changed: not worth failing the run
         print(f"\nSKIP time breakdown: solver internals changed ({type(exc).__name__}: {exc})")
 
-    if pb is not None:
-        print(
-            "\n### A kept solver vs pybullet, 01.asf lowerback->rhand, taking turns "
-            f"(3 runs of {n} targets; us per solve, medians)\n"
-        )
-        head = ["solver", "thread CPU us", "wall us", "pybullet / ikviewer (CPU)"]
-        print(table(head, kept_vs_pybullet(n, pb)))
+    print(
+        f"\n### Kept solvers against the peers, taking turns (3 turns of {n} targets; "
+        "thread CPU per solve; goals: pybullet >= 5x, Pinocchio >= 10x)\n"
+    )
+    print(table(KEPT_HEAD, kept_rows(n, pb, pin, repeats=3)))
 
     print("\n### ikviewer numba compile (subprocess; skeleton.asf lowerback->rfingers)\n")
     print(

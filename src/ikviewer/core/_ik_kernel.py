@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numba as nb
 import numpy as np
@@ -33,6 +34,21 @@ STATUS_MAX_ITERATIONS = 2
 ) = range(12)
 METHOD_PINV, METHOD_DLS, METHOD_DLS_ADAPTIVE = 0, 1, 2
 P_SIZE = 12
+
+#: the chain a solve works on (read-only during it): ``path`` (P,) its bones from the
+#: root to the end bone; ``ip``, ``fp``, ``kind`` the packed skeleton; ``col_of_dof`` (D,)
+#: the Jacobian column of each dof (-1: none) and ``col_dof`` (K,) the dof of each column;
+#: ``lo``, ``hi`` (K,) the solve's limits; ``sw`` (K,) square roots of the dof weights;
+#: ``params`` (P_SIZE,) the options (``P_*``)
+Chain = namedtuple("Chain", "path ip fp kind col_of_dof col_dof lo hi sw params")
+#: FK of one pose along the path: world rotations ``A`` (G_p @ L) and ``G`` (P, 3, 3),
+#: starts ``S`` and ends ``E`` (P, 3), cosines and sines of the dofs ``C`` (D, 2)
+FKSet = namedtuple("FKSet", "A G S E C")
+#: a solve's scratch: the Jacobian ``J`` (3, K); per column ``dq`` (Gauss-Newton step),
+#: ``dq2`` (gradient step), ``qkeep``, ``active`` (1: free, 0: held at a limit),
+#: ``qstart``; the trial pose ``qt`` (D,); 3 x 3 ``m``, ``a3``, ``v3``, ``t3``; ``w3`` (3,)
+#: eigenvalues; ``e`` (3,) the current error vector
+Work = namedtuple("Work", "J dq dq2 qkeep active qstart qt m a3 v3 t3 w3 e")
 
 
 @nb.njit(cache=True)
@@ -286,36 +302,16 @@ def target_ok(t):
 
 
 @nb.njit(cache=True)
-def line_search(
-    q,
-    qt,
-    dq,
-    step,
-    scale,
-    err,
-    target,
-    path,
-    ip,
-    fp,
-    kind,
-    col_dof,
-    lo,
-    hi,
-    limits,
-    A2,
-    G2,
-    S2,
-    E2,
-    m,
-    C2,
-    j0,
-):
-    """Try q + step * scale * dq (clamped), halving scale until the error drops.
+def line_search(q, qt, dq, step, scale, err, target, ch, limits, F, m, j0):
+    """Try q + step * scale * dq (clamped into ``ch``'s limits), halving scale until the
+    error drops.
 
-    Returns (accepted, scale, error); the trial pose is in qt and its FK in A2..E2, from
-    path position ``j0`` on (the entries before it are the same for every pose)."""
+    Returns (accepted, scale, error); the trial pose is in qt and its FK in the set ``F``,
+    from path position ``j0`` on (the entries before it are the same for every pose)."""
+    col_dof, lo, hi = ch.col_dof, ch.lo, ch.hi
     k = col_dof.shape[0]
-    npath = path.shape[0]
+    npath = ch.path.shape[0]
+    E = F.E
     while True:
         s = step * scale
         for c in range(k):
@@ -327,10 +323,10 @@ def line_search(
                 elif v > hi[c]:
                     v = hi[c]
             qt[d] = v
-        chain_fk(qt, path, ip, fp, kind, A2, G2, S2, E2, m, C2, j0)
-        e0 = target[0] - E2[npath - 1, 0]
-        e1 = target[1] - E2[npath - 1, 1]
-        e2 = target[2] - E2[npath - 1, 2]
+        chain_fk(qt, ch.path, ch.ip, ch.fp, ch.kind, F.A, F.G, F.S, E, m, F.C, j0)
+        e0 = target[0] - E[npath - 1, 0]
+        e1 = target[1] - E[npath - 1, 1]
+        e2 = target[2] - E[npath - 1, 2]
         errt = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
         if errt < err * (1.0 - 1e-12) and math.isfinite(errt):
             return True, scale, errt
@@ -340,26 +336,25 @@ def line_search(
 
 
 @nb.njit(cache=True)
-def plain_loop(
-    q, qt, qstart, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
-    A, G, S, E, m, C, J, t3, dq, active, a3, w3, v3, e, err0,
-):  # fmt: skip
+def plain_loop(q, target, ch, F, W, err0):
     """The plain clamped loop (full damped least-squares step, clamped, no line search)
-    from ``qstart`` (K,) for PLAIN_ITERATIONS iterations at most. Writes its best pose
-    into q when it beats ``err0`` and returns that best error (else err0). ``qt`` (D,)
-    is scratch holding the rest of the pose."""
+    from ``W.qstart`` (K,) for PLAIN_ITERATIONS iterations at most, its FK in the set
+    ``F``. Writes its best pose into q when it beats ``err0`` and returns that best error
+    (else err0). ``W.qt`` (D,) is scratch holding the rest of the pose."""
+    path, col_dof, lo, hi, params = ch.path, ch.col_dof, ch.lo, ch.hi, ch.params
+    qt, e, active, dq, J = W.qt, W.e, W.active, W.dq, W.J
     npath = path.shape[0]
     k = col_dof.shape[0]
     eps = params[P_EPS]
     damp2 = (PLAIN_DAMPING * params[P_HEIGHT]) ** 2
     for c in range(k):
-        qt[col_dof[c]] = qstart[c]
+        qt[col_dof[c]] = W.qstart[c]
         active[c] = 1.0
     best = err0
     for _ in range(PLAIN_ITERATIONS):
-        chain_fk(qt, path, ip, fp, kind, A, G, S, E, m, C)
+        chain_fk(qt, path, ch.ip, ch.fp, ch.kind, F.A, F.G, F.S, F.E, W.m, F.C)
         for r in range(3):
-            e[r] = target[r] - E[npath - 1, r]
+            e[r] = target[r] - F.E[npath - 1, r]
         err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
         if err < best:
             best = err
@@ -367,8 +362,8 @@ def plain_loop(
                 q[col_dof[c]] = qt[col_dof[c]]
         if err < eps:
             break
-        jacobian(C, path, ip, kind, col_of_dof, A, S, E[npath - 1], J, t3)
-        solve_dq(J, active, e, METHOD_DLS, damp2, 0.0, 0.0, dq, a3, w3, v3)
+        jacobian(F.C, path, ch.ip, ch.kind, ch.col_of_dof, F.A, F.S, F.E[npath - 1], J, W.t3)
+        solve_dq(J, active, e, METHOD_DLS, damp2, 0.0, 0.0, dq, W.a3, W.w3, W.v3)
         for c in range(k):
             d = col_dof[c]
             qt[d] = min(max(qt[d] + dq[c], lo[c]), hi[c])
@@ -377,75 +372,62 @@ def plain_loop(
     return best
 
 
-@nb.njit(cache=True)
-def carve_work(wk, npath, k, nd, need):
-    """The blocks of :func:`ik_solve`'s scratch space ``wk``, in the order
-    :func:`work_size` counts them."""
+@nb.njit(cache=True, inline="always")
+def fk_set(wk, o, npath, nd):
+    """An :data:`FKSet` carved from ``wk`` at offset ``o``, and the offset after it."""
     m9 = npath * 9
     m3 = npath * 3
-    A = wk[0:m9].reshape((npath, 3, 3))
-    A2 = wk[m9 : 2 * m9].reshape((npath, 3, 3))
-    A3 = wk[2 * m9 : 3 * m9].reshape((npath, 3, 3))
-    G = wk[3 * m9 : 4 * m9].reshape((npath, 3, 3))
-    G2 = wk[4 * m9 : 5 * m9].reshape((npath, 3, 3))
-    G3 = wk[5 * m9 : 6 * m9].reshape((npath, 3, 3))
-    o = 6 * m9
+    A = wk[o : o + m9].reshape((npath, 3, 3))
+    G = wk[o + m9 : o + 2 * m9].reshape((npath, 3, 3))
+    o += 2 * m9
     S = wk[o : o + m3].reshape((npath, 3))
-    S2 = wk[o + m3 : o + 2 * m3].reshape((npath, 3))
-    S3 = wk[o + 2 * m3 : o + 3 * m3].reshape((npath, 3))
-    E = wk[o + 3 * m3 : o + 4 * m3].reshape((npath, 3))
-    E2 = wk[o + 4 * m3 : o + 5 * m3].reshape((npath, 3))
-    E3 = wk[o + 5 * m3 : o + 6 * m3].reshape((npath, 3))
-    o += 6 * m3
+    E = wk[o + m3 : o + 2 * m3].reshape((npath, 3))
+    o += 2 * m3
     C = wk[o : o + 2 * nd].reshape((nd, 2))
-    C2 = wk[o + 2 * nd : o + 4 * nd].reshape((nd, 2))
-    C3 = wk[o + 4 * nd : o + 6 * nd].reshape((nd, 2))
-    o += 6 * nd
+    return FKSet(A, G, S, E, C), o + 2 * nd
+
+
+@nb.njit(cache=True, inline="always")
+def carve_work(wk, npath, k, nd, need):
+    """The blocks of :func:`ik_solve`'s scratch space ``wk``, in the order
+    :func:`work_size` counts them: three FK sets, the :data:`Work`, then lo_w, hi_w."""
+    F1, o = fk_set(wk, 0, npath, nd)
+    F2, o = fk_set(wk, o, npath, nd)
+    F3, o = fk_set(wk, o, npath, nd)
     J = wk[o : o + 3 * k].reshape((3, k))
     o += 3 * k
     dq = wk[o : o + k]
-    o += k
-    dq2 = wk[o : o + k]
-    o += k
-    qkeep = wk[o : o + k]
-    o += k
-    active = wk[o : o + k]
-    o += k
-    qstart = wk[o : o + k]
-    o += k
-    lo_w = wk[o : o + k]
-    o += k
-    hi_w = wk[o : o + k]
-    o += k
+    dq2 = wk[o + k : o + 2 * k]
+    qkeep = wk[o + 2 * k : o + 3 * k]
+    active = wk[o + 3 * k : o + 4 * k]
+    qstart = wk[o + 4 * k : o + 5 * k]
+    lo_w = wk[o + 5 * k : o + 6 * k]
+    hi_w = wk[o + 6 * k : o + 7 * k]
+    o += 7 * k
     qt = wk[o : o + nd]
     o += nd
     m = wk[o : o + 9].reshape((3, 3))
-    o += 9
-    a3 = wk[o : o + 9].reshape((3, 3))
-    o += 9
-    v3 = wk[o : o + 9].reshape((3, 3))
-    o += 9
-    t3 = wk[o : o + 9].reshape((3, 3))
-    o += 9
+    a3 = wk[o + 9 : o + 18].reshape((3, 3))
+    v3 = wk[o + 18 : o + 27].reshape((3, 3))
+    t3 = wk[o + 27 : o + 36].reshape((3, 3))
+    o += 36
     w3 = wk[o : o + 3]
-    o += 3
-    e = wk[o : o + 3]
-    o += 3
-    if o != need:
+    e = wk[o + 3 : o + 6]
+    o += 6
+    if o != need or wk.shape[0] < need:
         raise RuntimeError("IK workspace: work_size() and the blocks carved disagree")
-    return (
-        A, A2, A3, G, G2, G3, S, S2, S3, E, E2, E3, C, C2, C3,
-        J, dq, dq2, qkeep, active, qstart, lo_w, hi_w, qt, m, a3, v3, t3, w3, e,
-    )  # fmt: skip
+    W = Work(J, dq, dq2, qkeep, active, qstart, qt, m, a3, v3, t3, w3, e)
+    return F1, F2, F3, W, lo_w, hi_w
 
 
-@nb.njit(cache=True)
-def start_pose(q, qt, J, active, qstart, col_dof, lo, hi, limits, strict, lo_w, hi_w):
-    """Scratch set up for a solve and the start pose of the moving dofs kept in qstart.
+@nb.njit(cache=True, inline="always")
+def start_pose(q, W, col_dof, lo, hi, limits, strict, lo_w, hi_w):
+    """Scratch set up for a solve and the start pose of the moving dofs kept in W.qstart.
     The limits of the solve, lo_w/hi_w (K,): the ASF limits ``lo``/``hi`` widened to take
     in the start (a real take's pose is often beyond its own limits; the solve takes no
     dof further beyond one than the start is), or, with ``strict``, the ASF limits with q
     clamped into them."""
+    qt, J, active, qstart = W.qt, W.J, W.active, W.qstart
     nd = q.shape[0]
     k = col_dof.shape[0]
     for d in range(nd):
@@ -470,36 +452,37 @@ def start_pose(q, qt, J, active, qstart, col_dof, lo, hi, limits, strict, lo_w, 
         qstart[c] = q[d]
 
 
-@nb.njit(cache=True)
-def share_top(jt, A, A2, A3, G, G2, G3, S, S2, S3, E, E2, E3, C, C2, C3):
-    """The bones above path position ``jt`` and the cosines and sines go into the two
-    trial sets (they do not move during the solve)."""
-    nd = C.shape[0]
+@nb.njit(cache=True, inline="always")
+def share_top(jt, F1, F2, F3):
+    """The bones above path position ``jt`` and the cosines and sines of the set ``F1``
+    go into the two trial sets (they do not move during the solve)."""
+    nd = F1.C.shape[0]
     for j in range(jt):
         for r in range(3):
-            S2[j, r] = S3[j, r] = S[j, r]
-            E2[j, r] = E3[j, r] = E[j, r]
+            F2.S[j, r] = F3.S[j, r] = F1.S[j, r]
+            F2.E[j, r] = F3.E[j, r] = F1.E[j, r]
             for c in range(3):
-                A2[j, r, c] = A3[j, r, c] = A[j, r, c]
-                G2[j, r, c] = G3[j, r, c] = G[j, r, c]
+                F2.A[j, r, c] = F3.A[j, r, c] = F1.A[j, r, c]
+                F2.G[j, r, c] = F3.G[j, r, c] = F1.G[j, r, c]
     for d in range(nd):
-        C2[d, 0] = C3[d, 0] = C[d, 0]
-        C2[d, 1] = C3[d, 1] = C[d, 1]
+        F2.C[d, 0] = F3.C[d, 0] = F1.C[d, 0]
+        F2.C[d, 1] = F3.C[d, 1] = F1.C[d, 1]
 
 
-@nb.njit(cache=True)
-def gn_direction(
-    q, e, C, path, ip, kind, col_of_dof, col_dof, lo, hi, sw, params, A, S, p, J, t3, active,
-    dq, a3, w3, v3,
-):  # fmt: skip
-    """One iteration's Gauss-Newton direction dq (K,), with the active set of the limits."""
+@nb.njit(cache=True, inline="always")
+def gn_direction(q, ch, F, W):
+    """One iteration's Gauss-Newton direction W.dq (K,) at the pose whose FK is ``F``,
+    with the active set of the limits in W.active."""
+    col_dof, lo, hi, sw, params = ch.col_dof, ch.lo, ch.hi, ch.sw, ch.params
+    J, e, active, dq = W.J, W.e, W.active, W.dq
     k = col_dof.shape[0]
     damp2 = params[P_DAMP] * params[P_DAMP]
     cutoff = params[P_CUTOFF]
     method = int(params[P_METHOD])
     limits = params[P_LIMITS] > 0.0
     sigma0 = params[P_SIGMA0]
-    jacobian(C, path, ip, kind, col_of_dof, A, S, p, J, t3)
+    p = F.E[ch.path.shape[0] - 1]
+    jacobian(F.C, ch.path, ch.ip, ch.kind, ch.col_of_dof, F.A, F.S, p, J, W.t3)
     # weighted minimum norm: solve in the scaled variables dq' = dq / sqrt(w)
     for c in range(k):
         J[0, c] *= sw[c]
@@ -515,7 +498,7 @@ def gn_direction(
                 if (q[d] <= lo[c] and g < 0.0) or (q[d] >= hi[c] and g > 0.0):
                     active[c] = 0.0
     for _round in range(4):
-        solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, a3, w3, v3)
+        solve_dq(J, active, e, method, damp2, cutoff, sigma0, dq, W.a3, W.w3, W.v3)
         if not limits:
             break
         changed = False
@@ -531,14 +514,14 @@ def gn_direction(
         dq[c] *= sw[c]
 
 
-@nb.njit(cache=True)
-def gradient_try(
-    q, qt, e, err, errt, accepted, target, path, ip, fp, kind, col_dof, lo, hi, sw, params,
-    within, J, active, dq2, qkeep, A3, G3, S3, E3, m, C3, jt,
-):  # fmt: skip
+@nb.njit(cache=True, inline="always")
+def gradient_try(q, err, errt, accepted, target, ch, within, W, F3, jt):
     """The steepest-descent (Cauchy) step, tried when the Gauss-Newton step failed or
-    barely helps. Returns (accepted, errt, swapped): swapped when the gradient trial (in
-    the third FK set) is kept; else qt holds the Gauss-Newton trial (if it was accepted)."""
+    barely helps, its trial FK in the set ``F3``. Returns (accepted, errt, swapped):
+    swapped when the gradient trial is kept; else W.qt holds the Gauss-Newton trial (if
+    it was accepted)."""
+    col_dof, sw, params = ch.col_dof, ch.sw, ch.params
+    J, e, active, dq2, qkeep, qt = W.J, W.e, W.active, W.dq2, W.qkeep, W.qt
     k = col_dof.shape[0]
     limits = params[P_LIMITS] > 0.0
     maxang = params[P_MAXANG]
@@ -568,10 +551,7 @@ def gradient_try(
             # keep the Gauss-Newton trial in case the gradient does worse
             for c in range(k):
                 qkeep[c] = qt[col_dof[c]]
-        ok2, _sc, err2 = line_search(
-            q, qt, dq2, 1.0, 1.0, err, target, path, ip, fp, kind, col_dof, lo, hi, limits,
-            A3, G3, S3, E3, m, C3, jt,
-        )  # fmt: skip
+        ok2, _sc, err2 = line_search(q, qt, dq2, 1.0, 1.0, err, target, ch, limits, F3, W.m, jt)
         if ok2 and (not accepted or err2 < errt):
             accepted = True
             errt = err2
@@ -582,65 +562,52 @@ def gradient_try(
     return accepted, errt, swapped
 
 
-@nb.njit(cache=True)
-def one_step(
-    q, qt, e, err, scale, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params,
-    within, A, S, E, A2, G2, S2, E2, C2, A3, G3, S3, E3, C3, C, m, J, t3, dq, dq2, qkeep,
-    active, a3, w3, v3, jt,
-):  # fmt: skip
-    """One iteration's trial: the Gauss-Newton step and its line search, then the gradient
-    step when that fails or barely helps. Returns (accepted, scale, errt, swapped)."""
-    npath = path.shape[0]
+@nb.njit(cache=True, inline="always")
+def one_step(q, err, scale, target, ch, within, F1, F2, F3, W, jt):
+    """One iteration's trial from the pose ``q`` whose FK is ``F1``: the Gauss-Newton step
+    and its line search (its FK in ``F2``), then the gradient step (in ``F3``) when that
+    fails or barely helps. Returns (accepted, scale, errt, swapped)."""
+    params = ch.params
     step = params[P_STEP]
     maxang = params[P_MAXANG]
     limits = params[P_LIMITS] > 0.0
-    p = E[npath - 1]
-    gn_direction(
-        q, e, C, path, ip, kind, col_of_dof, col_dof, lo, hi, sw, params, A, S, p, J, t3, active,
-        dq, a3, w3, v3,
-    )  # fmt: skip
+    gn_direction(q, ch, F1, W)
     if within:
         # a linear model asking for big turns is far from the target: a trust region.
         # A target beyond reach is left to the line search (the chain stretches out
         # toward it along a path of its own, which a bound would only slow down)
-        clamp_step(dq, step, maxang)
+        clamp_step(W.dq, step, maxang)
     accepted, scale, errt = line_search(
-        q, qt, dq, step, scale, err, target, path, ip, fp, kind, col_dof, lo, hi, limits,
-        A2, G2, S2, E2, m, C2, jt,
-    )  # fmt: skip
+        q, W.qt, W.dq, step, scale, err, target, ch, limits, F2, W.m, jt
+    )
     swapped = False
     if not accepted or errt > err * (1.0 - STALL):
         # the Gauss-Newton direction failed or barely helps (near a singular pose or
         # a limit): try the steepest-descent (Cauchy) step as well, keep the better
         accepted, errt, swapped = gradient_try(
-            q, qt, e, err, errt, accepted, target, path, ip, fp, kind, col_dof, lo, hi, sw,
-            params, within, J, active, dq2, qkeep, A3, G3, S3, E3, m, C3, jt,
-        )  # fmt: skip
+            q, err, errt, accepted, target, ch, within, W, F3, jt
+        )
     return accepted, scale, errt, swapped
 
 
-@nb.njit(cache=True)
-def retry_plain(
-    q, qt, qstart, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params, hist,
-    A, G, S, E, C, A2, G2, S2, E2, C2, m, J, t3, dq, active, a3, w3, v3, e, status, it, err,
-    within, limits,
-):  # fmt: skip
-    """The final status: the plain clamped loop retried after a stall or a crawl.
-    Returns (status, iterations, error)."""
+@nb.njit(cache=True, inline="always")
+def retry_plain(q, target, ch, hist, F1, F2, W, status, it, err, within):
+    """The final status: the plain clamped loop (its FK in the spare set ``F2``) retried
+    after a stall or a crawl; ``F1`` receives the FK of the pose kept. Returns (status,
+    iterations, error)."""
+    params = ch.params
     eps = params[P_EPS]
     maxit = int(params[P_MAXIT])
+    limits = params[P_LIMITS] > 0.0
     crawling = status == STATUS_MAX_ITERATIONS and it >= 20 and err > 0.99 * hist[it - 10]
     if (status == STATUS_UNREACHABLE or crawling) and within and limits:
         # the monotone loop can stall (or crawl: < 1 % in its last 10 iterations) against
         # the limits where the plain clamped loop,
         # free to make things worse on the way, gets through: try it from the start pose
         # and keep its best pose when that is closer
-        best = plain_loop(
-            q, qt, qstart, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params,
-            A2, G2, S2, E2, m, C2, J, t3, dq, active, a3, w3, v3, e, err,
-        )  # fmt: skip
+        best = plain_loop(q, target, ch, F2, W, err)
         if best < err:
-            chain_fk(q, path, ip, fp, kind, A, G, S, E, m, C)
+            chain_fk(q, ch.path, ch.ip, ch.fp, ch.kind, F1.A, F1.G, F1.S, F1.E, W.m, F1.C)
             err = best
             if it < maxit:
                 it += 1
@@ -650,18 +617,17 @@ def retry_plain(
     return status, it, err
 
 
-@nb.njit(cache=True)
-def iterate(
-    q, qt, e, err, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params, hist,
-    within, A, G, S, E, C, A2, G2, S2, E2, C2, A3, G3, S3, E3, C3, m, J, t3, dq, dq2, qkeep,
-    active, a3, w3, v3, jt,
-):  # fmt: skip
-    """The monotone loop: one step per iteration, its error into ``hist``. Returns (status,
-    iterations, error, then the current and the spare FK sets A..C and A2..C2)."""
-    npath = path.shape[0]
+@nb.njit(cache=True, inline="always")
+def iterate(q, err, target, ch, hist, within, F1, F2, F3, W, jt):
+    """The monotone loop from the pose ``q`` whose FK is ``F1``: one step per iteration,
+    its error into ``hist``. Returns (status, iterations, error, the FK set of the pose
+    reached, the spare set)."""
+    col_dof = ch.col_dof
+    qt, e = W.qt, W.e
+    npath = ch.path.shape[0]
     k = col_dof.shape[0]
-    eps = params[P_EPS]
-    maxit = int(params[P_MAXIT])
+    eps = ch.params[P_EPS]
+    maxit = int(ch.params[P_MAXIT])
     it = 0
     status = STATUS_MAX_ITERATIONS
     scale = 1.0
@@ -673,19 +639,13 @@ def iterate(
             status = STATUS_MAX_ITERATIONS
             break
         accepted, scale, errt, swapped = one_step(
-            q, qt, e, err, scale, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw,
-            params, within, A, S, E, A2, G2, S2, E2, C2, A3, G3, S3, E3, C3, C, m, J, t3, dq,
-            dq2, qkeep, active, a3, w3, v3, jt,
-        )  # fmt: skip
+            q, err, scale, target, ch, within, F1, F2, F3, W, jt
+        )
         if swapped:
-            A2, A3 = A3, A2
-            G2, G3 = G3, G2
-            S2, S3 = S3, S2
-            E2, E3 = E3, E2
-            C2, C3 = C3, C2
-        e0 = target[0] - E2[npath - 1, 0]
-        e1 = target[1] - E2[npath - 1, 1]
-        e2 = target[2] - E2[npath - 1, 2]
+            F2, F3 = F3, F2
+        e0 = target[0] - F2.E[npath - 1, 0]
+        e1 = target[1] - F2.E[npath - 1, 1]
+        e2 = target[2] - F2.E[npath - 1, 2]
         if not accepted or errt > err * (1.0 - STALL):
             # no step makes real progress: the closest pose (within the limits) is found
             for c in range(k):
@@ -695,11 +655,7 @@ def iterate(
         for c in range(k):
             d = col_dof[c]
             q[d] = qt[d]
-        A, A2 = A2, A
-        G, G2 = G2, G
-        S, S2 = S2, S
-        E, E2 = E2, E
-        C, C2 = C2, C
+        F1, F2 = F2, F1
         e[0] = e0
         e[1] = e1
         e[2] = e2
@@ -708,7 +664,7 @@ def iterate(
         hist[it] = err
         if scale < 1.0:
             scale = min(1.0, scale * 2.0)
-    return status, it, err, A, G, S, E, C, A2, G2, S2, E2, C2
+    return status, it, err, F1, F2
 
 
 @nb.njit(cache=True)
@@ -728,45 +684,37 @@ def ik_solve(
     jt = int(params[P_TOP])
     nd = q.shape[0]
     need = work_size(npath, k, nd)
-    wk = fw_work if fw_work.shape[0] >= need else np.empty(need)
-    (
-        A, A2, A3, G, G2, G3, S, S2, S3, E, E2, E3, C, C2, C3,
-        J, dq, dq2, qkeep, active, qstart, lo_w, hi_w, qt, m, a3, v3, t3, w3, e,
-    ) = carve_work(wk, npath, k, nd, need)  # fmt: skip
+    F1, F2, F3, W, lo_w, hi_w = carve_work(fw_work, npath, k, nd, need)
     strict = params[P_LIMITS] > 1.5
-    start_pose(q, qt, J, active, qstart, col_dof, lo, hi, limits, strict, lo_w, hi_w)
-    lo, hi = lo_w, hi_w
-    chain_fk(q, path, ip, fp, kind, A, G, S, E, m, C)
-    share_top(jt, A, A2, A3, G, G2, G3, S, S2, S3, E, E2, E3, C, C2, C3)
+    start_pose(q, W, col_dof, lo, hi, limits, strict, lo_w, hi_w)
+    ch = Chain(path, ip, fp, kind, col_of_dof, col_dof, lo_w, hi_w, sw, params)
+    chain_fk(q, path, ip, fp, kind, F1.A, F1.G, F1.S, F1.E, W.m, F1.C)
+    share_top(jt, F1, F2, F3)
+    e = W.e
     for r in range(3):
-        e[r] = target[r] - E[npath - 1, r]
+        e[r] = target[r] - F1.E[npath - 1, r]
     err = math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
     hist[0] = err
-    d0 = target[0] - S[jt, 0]
-    d1 = target[1] - S[jt, 1]
-    d2 = target[2] - S[jt, 2]
+    d0 = target[0] - F1.S[jt, 0]
+    d1 = target[1] - F1.S[jt, 1]
+    d2 = target[2] - F1.S[jt, 2]
     # the end point stays within `reach` of the top moving joint, which is fixed
     within = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) <= params[P_REACH]
-    status, it, err, A, G, S, E, C, A2, G2, S2, E2, C2 = iterate(
-        q, qt, e, err, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, sw, params, hist,
-        within, A, G, S, E, C, A2, G2, S2, E2, C2, A3, G3, S3, E3, C3, m, J, t3, dq, dq2, qkeep,
-        active, a3, w3, v3, jt,
-    )  # fmt: skip
-    status, it, err = retry_plain(
-        q, qt, qstart, target, path, ip, fp, kind, col_of_dof, col_dof, lo, hi, params, hist,
-        A, G, S, E, C, A2, G2, S2, E2, C2, m, J, t3, dq, active, a3, w3, v3, e, status, it, err,
-        within, limits,
-    )  # fmt: skip
+    status, it, err, F1, F2 = iterate(q, err, target, ch, hist, within, F1, F2, F3, W, jt)
+    status, it, err = retry_plain(q, target, ch, hist, F1, F2, W, status, it, err, within)
     for r in range(3):
-        pout[r] = E[npath - 1, r]
+        pout[r] = F1.E[npath - 1, r]
     return status, it, err
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, _nrt=False)
 def ik_solve_packed(q, target, iw, fw, out):
     """:func:`ik_solve` with its index and float data packed into two arrays (see
     :func:`pack_chain`) and one output array ``out`` (3 + max_iterations + 1,): the end
     position, then the error history. Fewer arguments make the per-call dispatch cheaper.
+    Compiled without numba's reference counting (``_nrt=False``; the loop allocates
+    nothing, every array is a view of the caller's, which outlive the call): counting the
+    views' references took a quarter of a solve's time.
     Returns status -1 when the pose holds NaN or infinite values or the target is not
     finite or beyond +-MAX_COORDINATE (the pose is then untouched)."""
     if not (all_finite(q) and target_ok(target)):
