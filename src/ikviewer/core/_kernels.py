@@ -111,11 +111,12 @@ def bone_step(i, q, ip, fp, kind, gparent, sparent, m, a, g, s, e, cs):
 
 
 @nb.njit(cache=True)
-def fk_frames(values, ip, fp, kind, rot, pos):
+def fk_frames(values, ip, fp, kind, rot, pos, m, a, cs):
     """Forward kinematics of every frame.
 
     values (F, D); writes rot (F, B, 3, 3) world rotations and pos (F, B, 2, 3) start
-    and end points. Returns False (and writes nothing) if a value is NaN or infinite.
+    and end points; ``m``, ``a`` (3, 3) and ``cs`` (D, 2) are scratch. Returns False (and
+    writes nothing) if a value is NaN or infinite.
     """
     nf = values.shape[0]
     nb_ = ip.shape[0]
@@ -123,9 +124,6 @@ def fk_frames(values, ip, fp, kind, rot, pos):
         for k in range(values.shape[1]):
             if not math.isfinite(values[fr, k]):
                 return False
-    m = np.empty((3, 3))
-    a = np.empty((3, 3))
-    cs = np.empty((values.shape[1], 2))
     for fr in range(nf):
         q = values[fr]
         for i in range(nb_):

@@ -25,14 +25,16 @@ class FKResult:
     - ``ends``: (B, 3) or (F, B, 3) float64, file length units
     """
 
-    __slots__ = ("rotations", "starts", "ends", "_buffers")
+    __slots__ = ("rotations", "starts", "ends", "_layout")
 
     def __init__(self, rotations: np.ndarray, starts: np.ndarray, ends: np.ndarray):
         self.rotations = rotations
         self.starts = starts
         self.ends = ends
-        #: (skeleton, the (15 B,) buffer the kernel wrote) for ``out=``; else None
-        self._buffers = None
+        #: one-pose results: (skeleton, the pose's shape, the kernel's entry point, its
+        #: packed skeleton iw and fp, the buffer the arrays view), checked once, for
+        #: ``out=``; else None
+        self._layout = None
 
     def __repr__(self) -> str:
         return f"FKResult(rotations={self.rotations.shape}, ends={self.ends.shape})"
@@ -61,51 +63,91 @@ def forward_kinematics(skeleton: Skeleton, pose, out: FKResult | None = None) ->
     skeleton, whose arrays then receive this pose's FK (no new arrays; as Pinocchio's
     kept ``data``) and which is returned; the pose must then be such an array too.
     """
-    if type(pose) is np.ndarray and pose.dtype is _F64 and pose.strides == _S8:
-        # one contiguous float64 pose, as the viewer and the solvers pass it: no
-        # conversion; the kernel entered without numba's per-call type dispatch
-        iw, fp, b, shape = skeleton._fk_pack or _pack(skeleton)
-        if pose.shape == shape:
-            if out is None:
-                buf = np.empty(15 * b)
-            else:
-                bufs = out._buffers if type(out) is FKResult else None
-                if bufs is None or bufs[0] is not skeleton:
-                    raise InputError(_OUT_ONLY)
-                buf = bufs[1]
-            flags = pose.flags
-            entry = _entries.get((flags.writeable, flags.aligned)) or _fk_into
-            if not entry(pose[None], iw, fp, buf):
-                raise InputError("pose holds NaN or infinite values")
-            if out is not None:
-                return out
-            se = buf[9 * b :].reshape(b, 2, 3)
-            res = FKResult(buf[: 9 * b].reshape(b, 3, 3), se[:, 0], se[:, 1])
-            res._buffers = (skeleton, buf)
-            return res
     if out is not None:
-        raise InputError(f"out= takes one contiguous float64 pose of shape ({skeleton.n_dofs},)")
-    iw, fp, b, (n,) = skeleton._fk_pack or _pack(skeleton)
+        lay = out._layout if type(out) is FKResult else None
+        # a kept one-pose result and a contiguous aligned float64 pose of its shape: the
+        # kernel straight into the result's buffer (its layout was checked when made)
+        if (
+            lay is not None
+            and lay[0] is skeleton
+            and type(pose) is np.ndarray
+            and pose.dtype is _F64
+            and pose.strides == _S8
+            and pose.shape == lay[1]
+            and pose.flags.aligned
+        ):
+            if lay[2](pose, lay[3], lay[4], lay[5]):
+                return out
+            raise InputError("pose holds NaN or infinite values")
+        return _into_checked(skeleton, pose, out)
+    iw, fp, b, shape = skeleton._fk_pack or _pack(skeleton)
+    if type(pose) is np.ndarray and pose.dtype is _F64 and pose.strides == _S8:
+        if pose.shape == shape and pose.flags.aligned:
+            # one pose as the viewer and the solvers pass it: no conversion, and the
+            # kernel entered without numba's per-call type dispatch
+            buf = np.empty(15 * b + 18 + 2 * shape[0])
+            entry = _pose_entry(pose, iw, fp, buf)
+            if not entry(pose, iw, fp, buf):
+                raise InputError("pose holds NaN or infinite values")
+            se = buf[9 * b : 15 * b].reshape(b, 2, 3)
+            res = FKResult(buf[: 9 * b].reshape(b, 3, 3), se[:, 0], se[:, 1])
+            res._layout = (skeleton, shape, entry, iw, fp, buf)
+            return res
     values = np.ascontiguousarray(skeleton.check_pose(pose))
     single = values.ndim == 1
-    v2 = values.reshape(1 if single else values.shape[0], n)  # -1 is ambiguous for n = 0
-    nf = v2.shape[0]
-    buf = np.empty(15 * b * nf)
-    flags = v2.flags
-    entry = _entries.get((flags.writeable, flags.aligned)) or _fk_into
-    if not entry(v2, iw, fp, buf):
+    nf = 1 if single else values.shape[0]
+    flat = values.reshape(-1)
+    buf = np.empty(15 * b * nf + 18 + 2 * shape[0])
+    flags = flat.flags
+    if flags.aligned:  # the one entry point of an aligned pose, read-only or not
+        entry = _pose_entry(flat, iw, fp, buf)
+    else:
+        entry = _entries.get((flags.writeable, False)) or _fk_into
+    if not entry(flat, iw, fp, buf):
         raise InputError("pose holds NaN or infinite values")
     rot = buf[: 9 * b * nf].reshape(nf, b, 3, 3)
-    pos = buf[9 * b * nf :].reshape(nf, b, 2, 3)
+    pos = buf[9 * b * nf : 15 * b * nf].reshape(nf, b, 2, 3)
     if single:
         return FKResult(rot[0], pos[0, :, 0], pos[0, :, 1])
     return FKResult(rot, pos[:, :, 0], pos[:, :, 1])
 
 
+def _into_checked(skeleton: Skeleton, pose, out) -> FKResult:
+    """``forward_kinematics(skeleton, pose, out)`` when the fast path does not apply: the
+    InputError that says why, or (a misaligned pose) the FK of an aligned copy."""
+    lay = out._layout if type(out) is FKResult else None
+    if lay is None or lay[0] is not skeleton:
+        raise InputError(_OUT_ONLY)
+    if not (
+        type(pose) is np.ndarray
+        and pose.dtype is _F64
+        and pose.strides == _S8
+        and pose.shape == lay[1]
+    ):
+        raise InputError(f"out= takes one contiguous float64 pose of shape ({skeleton.n_dofs},)")
+    if not lay[2](np.array(pose), lay[3], lay[4], lay[5]):
+        raise InputError("pose holds NaN or infinite values")
+    return out
+
+
+def _pose_entry(pose, iw, fp, buf):
+    """The kernel's entry point for aligned contiguous frames, read-only or not: the one
+    compiled for read-only frames (writable ones are the same memory to it; the types
+    differ in typing only; one compiled variant to load), found at the first call."""
+    entry = _entries.get(_READ_ONLY)
+    if entry is None:
+        ro = pose.view()
+        ro.flags.writeable = False
+        _fk_into(ro, iw, fp, buf)
+        entry = _entries.get(_READ_ONLY) or _fk_into
+    return entry
+
+
 _F64 = np.dtype(np.float64)
 _OUT_ONLY = "out must be a one-pose FKResult of forward_kinematics for this skeleton"
 _S8 = (8,)
-_entries: dict[tuple[bool, bool], object] = {}
+_entries: dict[tuple[bool, bool], object] = {}  # (writeable, aligned) of the frames -> entry
+_READ_ONLY = (False, True)
 
 
 def _pack(skeleton: Skeleton) -> tuple:
