@@ -491,11 +491,22 @@ def kept_cases(n: int, pkg=ikviewer) -> list[Case]:
     ]
 
 
+def clock_cost(samples: int = 20000) -> float:
+    """The median thread CPU time, seconds, between two back-to-back ``time.thread_time()``
+    calls: what timing one solve adds to its figure (a system call: 0.3-1.6 us on a VM)."""
+    d = np.empty(samples)
+    for i in range(samples):
+        c0 = time.thread_time()
+        d[i] = time.thread_time() - c0
+    return float(np.median(d))
+
+
 def kept_rows(n: int, pb, pin, old=None, repeats: int = 5) -> list:
     """Per chain: a kept IKSolver of this tree (and of ``old``, when given), pybullet
     (limits ignored: its limited variant is another algorithm) and Pinocchio's lean loop
     over the same targets, taking turns ``repeats`` times; the median per-solve thread
-    CPU time of each turn, then the median and range over turns."""
+    CPU time of each turn less the clock's own cost (:func:`clock_cost`, the same for
+    every solver), then the median and range over turns."""
     news = kept_cases(n)
     olds = kept_cases(n, pkg=old) if old is not None else [None] * len(news)
     rows = []
@@ -512,10 +523,11 @@ def kept_rows(n: int, pb, pin, old=None, repeats: int = 5) -> list:
         cpu: dict[str, list] = {k: [] for k in runs}
         its: dict[str, list] = {k: [] for k in runs}
         for _ in range(repeats):
+            clock = clock_cost()
             for name, fn in runs.items():
                 with contextlib.redirect_stdout(io.StringIO()):
                     r = fn()
-                cpu[name].append(np.median(r.cpu) * 1e6)
+                cpu[name].append((np.median(r.cpu) - clock) * 1e6)
                 its[name] = r.iters
         ref = np.median(cpu["ikviewer (this tree)"])
         for name in runs:
@@ -542,6 +554,7 @@ def kept_main(n: int, args) -> None:
     pb = optional("pybullet", "pybullet IK")
     print(f"Machine: {machine()}\n")
     print(f"load average before: {os.getloadavg()[0]:.2f}")
+    print(f"the clock's own cost, taken off every solve's time: {clock_cost() * 1e6:.2f} us")
     rows = kept_rows(n, pb, pin, old=old, repeats=args.repeats)
     print(f"load average after: {os.getloadavg()[0]:.2f}\n")
     what = f"{args.repeats} turns of {n} targets, 1e-6 x chain length, max {MAXIT} iterations"

@@ -301,7 +301,7 @@ def target_ok(t):
     return True
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def line_search(q, qt, dq, step, scale, err, target, ch, limits, F, m, j0):
     """Try q + step * scale * dq (clamped into ``ch``'s limits), halving scale until the
     error drops.

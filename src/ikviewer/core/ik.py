@@ -267,6 +267,12 @@ class IKSolver:
             status, it, err = entry(q, t, self._iw, self._fw, out)
         else:
             status, it, err = self._call(q, t, out)
+        if status:  # not converged: checks, chunks beyond HISTORY_CHUNK, the retry
+            return self._not_converged(q, t, out, status, it, err)
+        return IKResult(q, "converged", it, err, out)
+
+    def _not_converged(self, q, t, out, status: int, it: int, err: float) -> IKResult:
+        """The rest of :meth:`solve` after a kernel call that did not converge."""
         if status < 0:
             _check_target(t)
             raise InputError("pose holds NaN or infinite values")
