@@ -38,3 +38,28 @@ def test_out_refuses_other_skeletons_batches_and_bad_poses(data_file):
     ):
         with pytest.raises(InputError):
             ik.forward_kinematics(skel, pose, out=out)
+
+
+def _misaligned(values: np.ndarray) -> np.ndarray:
+    """A contiguous float64 copy of ``values`` whose data is not 8-byte aligned."""
+    raw = np.zeros(values.nbytes + 1, dtype=np.uint8)[1:]
+    a = raw.view(np.float64).reshape(values.shape)
+    a[...] = values
+    assert not a.flags.aligned
+    return a
+
+
+def test_read_only_and_misaligned_poses_give_the_same_numbers(data_file):
+    sk = ik.load_skeleton(data_file("01.asf"))
+    mo = ik.load_motion(data_file("01_01.amc"), sk)
+    pose = np.ascontiguousarray(mo.values[300])
+    ref = ik.forward_kinematics(sk, pose)
+    frozen = pose.copy()
+    frozen.flags.writeable = False
+    res = ik.forward_kinematics(sk, mo.values[0].copy())
+    for p in (frozen, _misaligned(pose)):
+        for got in (ik.forward_kinematics(sk, p), ik.forward_kinematics(sk, p, out=res)):
+            for name in ("rotations", "starts", "ends"):
+                assert np.array_equal(getattr(got, name), getattr(ref, name))
+    clip = ik.forward_kinematics(sk, _misaligned(mo.values[:5]))
+    assert np.array_equal(clip.ends, ik.forward_kinematics(sk, mo.values[:5]).ends)
