@@ -178,9 +178,12 @@ def bench_fk(d, quick):
 
     # the bare compiled kernel on one frame (the entry point a one-pose result keeps, as
     # forward_kinematics calls it), to split wrapper overhead from compute
-    lay = ikviewer.forward_kinematics(sk, poses[0])._layout
-    entry, iw, fp, buf = lay[2:]
-    t_kernel = per_frame_loop(lambda p: entry(p, iw, fp, buf), poses, repeats)
+    entry, iw, fp, buf = ikviewer.forward_kinematics(sk, poses[0])._layout[2:]
+
+    def kernel():
+        return [entry(p, iw, fp, buf) for p in poses]
+
+    t_kernel = interleaved({"kernel": kernel}, repeats)["kernel"][1] / len(poses)
 
     npfk = NumpyFK(sk)
     ref = ikviewer.forward_kinematics(sk, values[100])
@@ -192,7 +195,7 @@ def bench_fk(d, quick):
     rows = [
         ["ikviewer, one pose per call", f"{t_single * 1e6:.2f}"],
         ["ikviewer, whole clip in one call (per frame)", f"{t_batch * 1e6:.2f}"],
-        ["ikviewer's compiled kernel alone (its entry point), one pose", f"{t_kernel * 1e6:.2f}"],
+        ["ikviewer's compiled kernel alone (entry point), one pose; CPU", f"{t_kernel * 1e6:.2f}"],
         ["numpy loop over bones", f"{t_np * 1e6:.0f}"],
     ]
     ratios = []
@@ -234,12 +237,14 @@ def bench_fk(d, quick):
                 "ik_out": lambda: [ikviewer.forward_kinematics(sk, p, out=kept) for p in poses],
                 "pin": lambda: [pin.forwardKinematics(model, data, q) for q in qlist],
                 "batch": lambda: ikviewer.forward_kinematics(sk, values),
+                "kernel": kernel,
             },
             repeats,
         )
         t_single, t_pin = tt["ik"][1] / len(poses), tt["pin"][1] / len(qlist)
         t_out = tt["ik_out"][1] / len(poses)
         t_batch = tt["batch"][1] / len(values)
+        t_kernel = tt["kernel"][1] / len(poses)
         rows[1] = [
             "ikviewer, whole clip in one call (per frame; CPU, interleaved)",
             f"{t_batch * 1e6:.2f}",

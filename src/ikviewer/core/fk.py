@@ -67,18 +67,14 @@ def forward_kinematics(skeleton: Skeleton, pose, out: FKResult | None = None) ->
         lay = out._layout if type(out) is FKResult else None
         # a kept one-pose result and a contiguous aligned float64 pose of its shape: the
         # kernel straight into the result's buffer (its layout was checked when made)
-        if (
-            lay is not None
-            and lay[0] is skeleton
-            and type(pose) is np.ndarray
-            and pose.dtype is _F64
-            and pose.strides == _S8
-            and pose.shape == lay[1]
-            and pose.flags.aligned
-        ):
-            if lay[2](pose, lay[3], lay[4], lay[5]):
-                return out
-            raise InputError("pose holds NaN or infinite values")
+        if lay is not None and type(pose) is np.ndarray and pose.dtype is _F64:
+            sk, shape, entry, iw, fp, buf = lay
+            if sk is skeleton and pose.shape == shape:
+                fl = pose.flags
+                if fl.c_contiguous and fl.aligned:
+                    if entry(pose, iw, fp, buf):
+                        return out
+                    raise InputError("pose holds NaN or infinite values")
         return _into_checked(skeleton, pose, out)
     iw, fp, b, shape = skeleton._fk_pack or _pack(skeleton)
     if type(pose) is np.ndarray and pose.dtype is _F64 and pose.strides == _S8:
@@ -86,7 +82,7 @@ def forward_kinematics(skeleton: Skeleton, pose, out: FKResult | None = None) ->
             # one pose as the viewer and the solvers pass it: no conversion, and the
             # kernel entered without numba's per-call type dispatch
             buf = np.empty(15 * b + 18 + 2 * shape[0])
-            entry = _pose_entry(pose, iw, fp, buf)
+            entry = _entries.get(_READ_ONLY) or _pose_entry(pose, iw, fp, buf)
             if not entry(pose, iw, fp, buf):
                 raise InputError("pose holds NaN or infinite values")
             se = buf[9 * b : 15 * b].reshape(b, 2, 3)
