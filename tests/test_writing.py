@@ -276,3 +276,23 @@ def test_saving_over_a_folder_is_a_package_error(tmp_path):
     (tmp_path / "dir.asf").mkdir()
     with pytest.raises(IkViewerError, match="cannot write"):
         ik.save_skeleton(sk, tmp_path / "dir.asf")
+
+
+def test_values_without_a_short_decimal_get_the_texts_one_value_at_a_time_gives():
+    # the writer makes the texts of values with no short decimal (computed in radians,
+    # tiny, huge, non-finite) for a whole take at once: the same text as value by value
+    from ikviewer.core.floattext import fallback_text, fallback_texts
+
+    rng = np.random.default_rng(5)
+    x = np.concatenate(
+        [
+            rng.normal(0, 2, 3000),
+            rng.normal(0, 1e-7, 300),
+            np.radians(rng.normal(0, 1e-10, 300)),
+            rng.normal(0, 1e14, 300),
+            [0.0, -0.0, np.inf, -np.inf, 1e-300, 5e-324, 1e300],
+        ]
+    )
+    deg = rng.random(x.size) < 0.7
+    expected = [fallback_text(float(v), bool(d)) for v, d in zip(x, deg, strict=True)]
+    assert fallback_texts(x, deg) == expected

@@ -15,17 +15,18 @@ from . import _aot
 from .amc_bulk import PAD, header_lines, pose_columns, read_frames
 from .defaults import DEFAULT_FRAME_RATE
 from .files import write_atomic
-from .floattext import fallback_text, texts
+from .floattext import fallback_texts, texts
 from .lexer import decode_text, parse_float, read_padded
 from .skeleton import Motion, Skeleton
 
 #: once a process has read this many characters of AMC (this file included), regular
-#: files go to the compiled scanner: loading numba and the cached kernel costs ~0.3 s,
-#: the careful reader ~35 ms per MB more than the scanner, so a one-shot read of a usual
-#: file is quicker without the scanner and a batch of files soon pays for loading it.
-#: Once numba is imported (the process runs kernels: the viewer, ``edit``, ``batch``)
-#: the scanner is used at once: only its cached code is left to load (~10 ms).
-SCANNER_MIN_CHARS = 8_000_000
+#: files go to the compiled scanner: loading numba and the cached kernel costs ~0.3-0.5 s,
+#: the bulk numpy reader (``amc_bulk``) 2-7 ms per MB more than the scanner (01_01, 2.2
+#: MB: 23-36 against 20-22 ms), so files are read without numba until a process has read
+#: ~200 MB. Once numba is imported (the
+#: process runs kernels: the viewer, ``batch``) the scanner is used at once: only its
+#: cached code is left to load (~10 ms).
+SCANNER_MIN_CHARS = 200_000_000
 _careful_chars = 0
 
 #: a frame-number line: ASCII digits only (``int()`` would also take "²" or "١")
@@ -472,11 +473,11 @@ def _frames_compiled(motion: Motion, deg: np.ndarray, bones: list[int]) -> str:
     m = np.empty(values.shape, dtype=np.int64)
     k = np.empty(values.shape, dtype=np.int64)
     slot = np.zeros(values.shape, dtype=np.int64)
-    extra: list[bytes] = []  # texts of the values outside the plain range, rare
+    extra: list[str] = []  # texts of the values outside the plain range (ASCII)
     if _kernel("decimal_parts", (values, deg, m, k)):
-        for f, j in zip(*np.nonzero(k < 0), strict=True):
-            slot[f, j] = len(extra)
-            extra.append(fallback_text(float(values[f, j]), bool(deg[j])).encode())
+        rows, cols = np.nonzero(k < 0)
+        slot[rows, cols] = np.arange(rows.size)
+        extra = fallback_texts(values[rows, cols], deg[cols])
     names = [sk.names[i].encode() for i in bones]
     widest = max([27] + [len(e) + 1 for e in extra])
     size = values.shape[0] * (22 + sum(len(n) + 1 for n in names) + values.shape[1] * widest)
@@ -486,7 +487,7 @@ def _frames_compiled(motion: Motion, deg: np.ndarray, bones: list[int]) -> str:
         m,
         k,
         slot,
-        _bytes(extra),
+        np.frombuffer("".join(extra).encode() or b" ", dtype=np.uint8),
         _offsets(extra),
         np.concatenate([np.arange(sk.n_dofs)[sk.dof_slice(i)] for i in bones]).astype(np.int64),
         np.array([sk.dof_count[i] for i in bones], dtype=np.int64),
@@ -516,7 +517,7 @@ def _bytes(parts: list[bytes]) -> np.ndarray:
     return np.frombuffer(b"".join(parts) or b" ", dtype=np.uint8)
 
 
-def _offsets(parts: list[bytes]) -> np.ndarray:
+def _offsets(parts: list[bytes] | list[str]) -> np.ndarray:
     return np.cumsum([0] + [len(p) for p in parts]).astype(np.int64)
 
 

@@ -51,8 +51,9 @@ def texts(values, to_degrees: np.ndarray | bool = False) -> list[str]:
     m, k = exact_decimals(x, mask)
     found = k >= 0
     out = number_texts(np.copysign(m / POW10[np.where(found, k, 0)], x))
-    for i in np.flatnonzero(~found).tolist():
-        out[i] = fallback_text(float(x[i]), bool(mask[i]))
+    rest = np.flatnonzero(~found)
+    for i, text in zip(rest.tolist(), fallback_texts(x[rest], mask[rest]), strict=True):
+        out[i] = text
     return out
 
 
@@ -102,6 +103,42 @@ def fallback_text(x: float, to_degrees: bool) -> str:
         if d != 0 and 1e-4 <= abs(d) < 1e15:
             return f"{d:.17g}"
     return other_text(x, to_degrees)
+
+
+def fallback_texts(x: np.ndarray, to_degrees: np.ndarray) -> list[str]:
+    """:func:`fallback_text` of each value of ``x`` (N,) float64 (``to_degrees`` (N,)
+    bool), the degree preimages searched for all at once."""
+    x = np.asarray(x, dtype=np.float64)
+    deg = np.asarray(to_degrees, dtype=bool) & np.isfinite(x)
+    d = np.where(deg, x * RAD2DEG, x)
+    todo = deg & (d * DEG2RAD != x)
+    lo, hi = d.copy(), d.copy()
+    for _ in range(8):  # as _degree_preimage: the upper neighbour first at each step
+        if not todo.any():
+            break
+        hi, lo = np.nextafter(hi, np.inf), np.nextafter(lo, -np.inf)
+        for near in (hi, lo):
+            hit = todo & (near * DEG2RAD == x)
+            d[hit] = near[hit]
+            todo &= ~hit
+    a = np.abs(d)
+    plain = deg & (d != 0) & (a >= 1e-4) & (a < 1e15)
+    out = [""] * x.size
+    _put(out, plain, map("{:.17g}".format, d[plain].tolist()))
+    # the others as other_text makes them: radians as they are, degrees as the degree
+    # value found (its shortest reading-back form when that text is long)
+    rad = ~plain & ~np.asarray(to_degrees, dtype=bool)
+    _put(out, rad, number_texts(x[rad]))
+    rest = np.flatnonzero(~plain & ~rad)
+    for i, text in zip(rest.tolist(), number_texts(d[rest]), strict=True):
+        out[i] = number_text(_shortest(float(x[i]), float(d[i]))) if len(text) > 12 else text
+    return out
+
+
+def _put(out: list[str], where: np.ndarray, texts) -> None:
+    """``out[i] = text`` for each True ``where[i]``, the texts in order."""
+    for i, text in zip(np.flatnonzero(where).tolist(), texts, strict=False):
+        out[i] = text
 
 
 def other_text(x: float, to_degrees: bool) -> str:
