@@ -1,6 +1,6 @@
 """Benchmark: ``ikviewer batch --cleanup-feet`` of 6 takes with ``--jobs 1`` and ``--jobs 2``.
 
-    python benchmarks/bench_batch.py [--repeats N]
+    python benchmarks/bench_batch.py [--repeats N] [--jit]
 
 Six takes (01_01, 11_01, HDM_dg_06-03_03_120, walk, running and a second 01_01) in a
 CMU-layout folder, cleaned by the command as a user runs it (process start, reading and
@@ -9,6 +9,7 @@ both. Per run: wall seconds, CPU seconds of the command (its children's rusage),
 batch's own summary of how many cores were busy, and the load average beside it. The
 speed-up of 2 jobs is set against the cores that were free: ``min(2, cores - load)`` at
 the start of the run, which is what "near-linear in free cores" is measured against.
+``--jit`` adds 1 and 2 jobs with the ahead-of-time kernel cache off (numba loaded first).
 """
 
 from __future__ import annotations
@@ -46,15 +47,18 @@ def make_tree(d: Path, root: Path) -> None:
         shutil.copy(d / amc, f / amc)
 
 
-def run_batch(root: Path, out: Path, jobs: int) -> dict:
-    """One batch: wall and CPU seconds, the summary line's busy cores, the load before."""
+def run_batch(root: Path, out: Path, jobs: int, jit: bool = False) -> dict:
+    """One batch: wall and CPU seconds, the summary line's busy cores, the load before.
+    ``jit``: with the ahead-of-time kernel cache turned off (``IKVIEWER_AOT=0``: numba's
+    import and cache loading before the first take, as before that cache)."""
     shutil.rmtree(out, ignore_errors=True)
     load = os.getloadavg()[0]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     cmd = [sys.executable, "-m", "ikviewer", "batch", str(root), "--cleanup-feet"]
     cmd += ["--out", str(out), "--jobs", str(jobs)]
     t = time.perf_counter()
-    proc = subprocess.run(cmd, check=True, capture_output=True, text=True)
+    env = dict(os.environ, IKVIEWER_AOT="0") if jit else None
+    proc = subprocess.run(cmd, check=True, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -66,32 +70,39 @@ def run_batch(root: Path, out: Path, jobs: int) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument(
+        "--jit", action="store_true", help="also 1 and 2 jobs without the ahead-of-time cache"
+    )
     args = ap.parse_args()
     d = data_dir()
     cores = len(os.sched_getaffinity(0))
     print(machine())
-    runs: dict[int, list[dict]] = {1: [], 2: []}
+    kinds = [(1, False), (2, False)] + ([(1, True), (2, True)] if args.jit else [])
+    runs: dict[tuple, list[dict]] = {k: [] for k in kinds}
     with tempfile.TemporaryDirectory() as tmp:
         root, out = Path(tmp) / "in", Path(tmp) / "out"
         make_tree(d, root)
         for _ in range(args.repeats):
-            for jobs in (1, 2):
-                runs[jobs].append(run_batch(root, out, jobs))
-                print(f"jobs {jobs}: {runs[jobs][-1]['summary']}", flush=True)
+            for jobs, jit in kinds:
+                runs[jobs, jit].append(run_batch(root, out, jobs, jit))
+                print(f"jobs {jobs}{' JIT' if jit else ''}: {runs[jobs, jit][-1]['summary']}")
     rows = []
-    for jobs, rs in runs.items():
+    for (jobs, jit), rs in runs.items():
         med = statistics.median(r["wall"] for r in rs)
-        rows.append([jobs, f"{med:.1f}", f"{statistics.median(r['cpu'] for r in rs):.1f}",
+        label = f"{jobs}{' (JIT: IKVIEWER_AOT=0)' if jit else ''}"
+        rows.append([label, f"{med:.1f}", f"{statistics.median(r['cpu'] for r in rs):.1f}",
                      f"{statistics.median(r['busy'] for r in rs):.2f}",
                      f"{statistics.median(r['load'] for r in rs):.1f}"])  # fmt: skip
     print("\n### `ikviewer batch --cleanup-feet`, 6 takes\n")
     print(table(["jobs", "wall s (median)", "CPU s", "cores busy (summary)", "load avg"], rows))
-    speedups = [a["wall"] / b["wall"] for a, b in zip(runs[1], runs[2], strict=True)]
-    free = [max(0.0, min(2.0, cores - r["load"])) for r in runs[2]]
-    print(f"\nspeed-up of --jobs 2 over --jobs 1, per interleaved pair: "
-          f"{', '.join(f'{s:.2f}' for s in speedups)} (median {statistics.median(speedups):.2f}); "
-          f"free cores at the start of each 2-job run: {', '.join(f'{f:.1f}' for f in free)} "
-          f"of {cores}")  # fmt: skip
+    for jit in sorted({jit for _, jit in kinds}):
+        one, two = runs[1, jit], runs[2, jit]
+        speedups = [a["wall"] / b["wall"] for a, b in zip(one, two, strict=True)]
+        free = [max(0.0, min(2.0, cores - r["load"])) for r in two]
+        print(f"\nspeed-up of --jobs 2 over --jobs 1{' (JIT)' if jit else ''}, per interleaved "
+              f"pair: {', '.join(f'{s:.2f}' for s in speedups)} "
+              f"(median {statistics.median(speedups):.2f}); free cores at the start of each "
+              f"2-job run: {', '.join(f'{f:.1f}' for f in free)} of {cores}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -12,7 +12,11 @@ times from the signal to the last worker's end. The speed-up of 2 copies is
 ``2 x (1 copy's wall) / (2 copies' wall)``: 2.0 when the second process has a free core of
 its own, less when the two share something (a busy machine, hyperthreads of one physical
 core, the memory bus). Beside it: each copy's CPU time against its wall time (1.0: it ran
-all the time it waited), and the load average at the start and end. Prints a markdown table.
+all the time it waited; less: other processes had the cores), the CPU time one copy's work
+takes when two run against when one runs (1.0: a second process does not slow the first
+down; ~1.3: two hyperthreads of one physical core, or a shared memory bus), and the load
+average at the start and end. Only a quiet machine gives the hardware's figure: on a busy
+one a second process mostly waits for a core. Prints a markdown table.
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ import time
 from _common import machine, table
 
 #: iterations of each job for about one second of one core, scaled by --seconds
-JOBS = {"python": 6_000_000, "numba": 200_000_000, "numpy": 60}
+JOBS = {"python": 6_000_000, "numba": 200_000_000, "numpy": 400}
 
 
 def python_job(n: int) -> int:
@@ -77,8 +81,9 @@ def worker(kind: str, n: int) -> None:
     print(f"{time.perf_counter() - t} {time.process_time() - c}", flush=True)
 
 
-def run(kind: str, n: int, copies: int) -> tuple[float, list[float]]:
-    """(wall s from the start signal to the last end, each copy's CPU / wall)."""
+def run(kind: str, n: int, copies: int) -> tuple[float, list[float], list[float]]:
+    """(wall s from the start signal to the last end, each copy's CPU / wall, each
+    copy's CPU s)."""
     procs = [
         subprocess.Popen(
             [sys.executable, __file__, "--worker", kind, str(n)],
@@ -95,12 +100,13 @@ def run(kind: str, n: int, copies: int) -> tuple[float, list[float]]:
     for p in procs:
         p.stdin.write("go\n")
         p.stdin.flush()
-    shares = []
+    shares, cpus = [], []
     for p in procs:
         wall, cpu = map(float, p.stdout.readline().split())
         shares.append(cpu / wall)
+        cpus.append(cpu)
         p.wait()
-    return time.perf_counter() - t, shares
+    return time.perf_counter() - t, shares, cpus
 
 
 def main() -> None:
@@ -116,27 +122,40 @@ def main() -> None:
     rows = []
     for kind, base in JOBS.items():
         n = max(1, int(base * args.seconds))
-        speedups, one, two, shares = [], [], [], []
+        speedups, one, two, shares1, shares2, cpu1, cpu2 = ([] for _ in range(7))
         for _ in range(args.rounds):
-            w1, s1 = run(kind, n, 1)
-            w2, s2 = run(kind, n, 2)
+            w1, s1, c1 = run(kind, n, 1)
+            w2, s2, c2 = run(kind, n, 2)
             one.append(w1)
             two.append(w2)
             speedups.append(2 * w1 / w2)
-            shares += s2
+            shares1 += s1
+            shares2 += s2
+            cpu1 += c1
+            cpu2 += c2
+        med = statistics.median
         rows.append(
             [
                 kind,
-                f"{statistics.median(one):.2f}",
-                f"{statistics.median(two):.2f}",
-                f"{statistics.median(speedups):.2f}x",
+                f"{med(one):.2f}",
+                f"{med(two):.2f}",
+                f"{med(speedups):.2f}x",
                 f"{min(speedups):.2f}-{max(speedups):.2f}x",
-                f"{statistics.median(shares):.2f}",
+                f"{med(shares1):.2f} / {med(shares2):.2f}",
+                f"{med(cpu2) / med(cpu1):.2f}",
             ]
         )
     load1 = os.getloadavg()
     print(f"\n### Two processes against one ({args.rounds} rounds, interleaved)\n")
-    head = ["job", "1 copy wall s", "2 copies wall s", "speed-up", "range", "CPU/wall (2)"]
+    head = [
+        "job",
+        "1 copy wall s",
+        "2 copies wall s",
+        "speed-up",
+        "range",
+        "CPU/wall, 1 / 2 copies",
+        "CPU s a copy, 2 over 1",
+    ]
     print(table(head, rows))
     print(f"\n{machine()}; load {load0[0]:.1f} at the start, {load1[0]:.1f} at the end")
 

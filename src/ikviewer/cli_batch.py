@@ -204,10 +204,20 @@ def _size(path: str) -> int:
         return 0
 
 
-def load_kernels() -> None:
-    """Load the compiled kernels a take needs (AMC scanner and writer, FK, clip solver) from
-    numba's cache, before the clock starts and before workers are forked (so that each
-    starts with them): about 1 s that is not the takes' time."""
+def load_kernels(cleanup: bool = True) -> None:
+    """Load the compiled kernels a take needs before the clock starts and before workers
+    are forked (so that each starts with them): for a cleanup, the ahead-of-time cache
+    when it holds them all (a take then runs without numba, as a one-shot ``edit``: no
+    ~1 s of numba import and cache loading before the first take); else numba's cache
+    (AMC scanner and writer, FK, clip solver)."""
+    from .core import _aot
+
+    if cleanup and all(_aot.available(name) for name in _aot.KERNELS):
+        # what a take imports, imported before the workers are forked
+        from .core import amc, asf, clip  # noqa: F401
+        from .core.clip import solve  # noqa: F401
+
+        return
     from .core.amc import format_amc, parse_amc
     from .core.asf import parse_asf
     from .core.clip import warm_up
@@ -238,7 +248,7 @@ def cmd_batch(args) -> int:
         print(f"nothing to clean under {root}: {tail}")
         return _list_failed(failed)
     workers = min(jobs, len(tasks))
-    load_kernels()
+    load_kernels(cleanup=retarget is None)
     frames, done = 0, 0
     t0, cpu0 = time.perf_counter(), _cpu_seconds()
     progress = Progress(len(tasks))
