@@ -110,17 +110,18 @@ def fallback_texts(x: np.ndarray, to_degrees: np.ndarray) -> list[str]:
     bool), the degree preimages searched for all at once."""
     x = np.asarray(x, dtype=np.float64)
     deg = np.asarray(to_degrees, dtype=bool) & np.isfinite(x)
-    d = np.where(deg, x * RAD2DEG, x)
-    todo = deg & (d * DEG2RAD != x)
-    lo, hi = d.copy(), d.copy()
-    for _ in range(8):  # as _degree_preimage: the upper neighbour first at each step
-        if not todo.any():
-            break
-        hi, lo = np.nextafter(hi, np.inf), np.nextafter(lo, -np.inf)
-        for near in (hi, lo):
-            hit = todo & (near * DEG2RAD == x)
-            d[hit] = near[hit]
-            todo &= ~hit
+    with np.errstate(over="ignore", invalid="ignore"):
+        d = np.where(deg, x * RAD2DEG, x)
+        todo = deg & (d * DEG2RAD != x)
+        lo, hi = d.copy(), d.copy()
+        for _ in range(8):  # as _degree_preimage: the upper neighbour first at each step
+            if not todo.any():
+                break
+            hi, lo = np.nextafter(hi, np.inf), np.nextafter(lo, -np.inf)
+            for near in (hi, lo):
+                hit = todo & (near * DEG2RAD == x)
+                d[hit] = near[hit]
+                todo &= ~hit
     a = np.abs(d)
     plain = deg & (d != 0) & (a >= 1e-4) & (a < 1e15)
     out = [""] * x.size
