@@ -127,7 +127,11 @@ def build(force: bool = False, verbose: bool = True) -> Path | None:
     try:
         return _build(verbose)
     except Exception as exc:  # no C compiler, a numba without pycc...: the JIT stays
-        print(f"ikviewer: ahead-of-time kernels not built ({exc})", file=sys.stderr)
+        why = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        print(
+            f"ikviewer: ahead-of-time kernels not built ({why}); the JIT kernels run",
+            file=sys.stderr,
+        )
         return None
 
 
