@@ -5,6 +5,7 @@ new file and no temporary beside it."""
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -118,4 +119,31 @@ while True:
     proc.wait()
     proc.stdout.close()
     assert path.read_bytes() in (OLD, ref.read_bytes())
+    # a kill between naming the finished file and renaming it (two system calls in a
+    # row) may leave that hidden name; the next save of the same file removes it
+    left = {p.name for p in tmp_path.iterdir()} - {path.name, "ref"}
+    assert all(n.startswith(f".{path.name}.{proc.pid}.") and n.endswith(".tmp") for n in left)
+    again = subprocess.run(
+        [sys.executable, "-c", _script(kind, f"write({str(path)!r})")], capture_output=True
+    )
+    assert again.returncode == 0, again.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([path.name, "ref"])
+
+
+@pytest.mark.parametrize("kind", list(WRITERS))
+def test_the_next_save_removes_what_a_killed_save_left_and_keeps_a_live_ones(kind, tmp_path):
+    """The hidden name a kill between naming and renaming leaves (made here by hand, its
+    writer's process gone) is removed by the next save of that file; a temporary of a
+    save still running in another process is left alone."""
+    path = _target(tmp_path, kind)
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True).stdout.strip()  # fmt: skip
+    stale = tmp_path / f".{path.name}.{dead}.0a1b2c3d.tmp"
+    live = tmp_path / f".{path.name}.{os.getpid()}.0a1b2c3d.tmp"  # this test: alive
+    stale.write_bytes(b"half")
+    live.write_bytes(b"busy")
+    done = subprocess.run(
+        [sys.executable, "-c", _script(kind, f"write({str(path)!r})")], capture_output=True
+    )
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([path.name, live.name])

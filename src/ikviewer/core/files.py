@@ -43,8 +43,11 @@ def write_atomic(
 def open_atomic(path: str | Path, *, unnamed: bool = True) -> Iterator[BinaryIO]:
     """A binary file (seekable) whose content replaces ``path`` atomically when the
     ``with`` block ends without an exception; on an exception, or if the process is
-    killed, ``path`` is left as it was and nothing is left behind. Raises IkViewerError
-    naming the file (for writers that need a file object, e.g. a video muxer)."""
+    killed, ``path`` is left as it was and nothing is left behind, but for one case: a
+    kill that lands between the two system calls that name the finished file and rename
+    it leaves that hidden ``.NAME.PID.*.tmp`` name, which the next save of ``path``
+    removes. Raises IkViewerError naming the file (for writers that need a file object,
+    e.g. a video muxer)."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     try:
@@ -60,12 +63,12 @@ def open_atomic(path: str | Path, *, unnamed: bool = True) -> Iterator[BinaryIO]
             with os.fdopen(fd, "w+b", closefd=False) as f:
                 yield f
             os.fsync(fd)
-            if tmp is None:  # unnamed: give it a temporary name, then rename
+            if tmp is None:  # unnamed: give it a temporary name, then rename at once
                 tmp = _link_unnamed(fd, folder, path.name)
+            os.replace(tmp, path)
+            tmp = None
         finally:
             os.close(fd)
-        os.replace(tmp, path)
-        tmp = None
         _sync_folder(folder)
     except OSError as exc:
         raise IkViewerError(f"{path}: cannot write: {exc.strerror or exc}") from None
@@ -107,21 +110,14 @@ def _open_temporary(folder: Path, name: str, unnamed: bool) -> tuple[int, str | 
 
 
 def _link_unnamed(fd: int, folder: Path, name: str) -> str:
-    """Name the unnamed file ``fd`` (linkat through /proc/self/fd); where that is refused,
-    copy it to a named temporary instead."""
+    """Name the unnamed file ``fd`` (linkat of /proc/self/fd/FD, the last system call
+    before the rename); where that is refused, copy it to a named temporary instead."""
     tmp = _temporary_name(folder, name)
     try:
-        proc = os.open("/proc/self/fd", os.O_RDONLY)
+        os.link(f"/proc/self/fd/{fd}", tmp, follow_symlinks=True)
+        return tmp
     except OSError:
-        proc = None
-    if proc is not None:
-        try:
-            os.link(str(fd), tmp, src_dir_fd=proc, follow_symlinks=True)
-            return tmp
-        except OSError:
-            pass
-        finally:
-            os.close(proc)
+        pass
     out = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     try:
         os.fchmod(out, stat.S_IMODE(os.fstat(fd).st_mode))
