@@ -103,9 +103,9 @@ def _bytes(flag: int) -> np.uint64:
     return _U(flag * 0x0101010101010101)
 
 
-#: tokens converted at a time: their arrays (~64 kB) stay in the core's cache and are
+#: tokens converted at a time: their arrays (~128 kB) stay in the core's cache and are
 #: reused from one block to the next instead of being new memory each time
-BLOCK = 8192
+BLOCK = 16384
 #: by the place of a one-word token's dot (0-7; 8: no dot): the digits after it; what
 #: the digits read with the dot as a 0 are divided by to give those before the dot; and
 #: what those, times the power, are to take off (the dot's 0 removed:
@@ -148,23 +148,32 @@ def _short(win: Windows, starts: np.ndarray, ends: np.ndarray, out: np.ndarray):
     keep = _KEEP1[n]
     w = win.second(ends) & keep
     long = np.flatnonzero((length > 8) | ((w & _bytes(EXP)) != 0))
-    d = w & _bytes(DOT)
-    bad = (w & _bytes(OTHER)) | (w & (keep << _U(8)) & _bytes(SIGN))  # or a late sign
-    bad = (bad != 0) | (np.bitwise_count(d) > 1)
-    bad |= n <= np.bitwise_count(w & _bytes(DOT | SIGN))  # no digit
+    bad, m, place = _word(w, keep, n)
     bad[long] = False
     if np.any(bad):
         return None
-    m = _eight_digits(w & _LOW)
-    place = np.bitwise_count(d - _U(1)) >> 3  # the dot's place, 8 for none
-    m -= (m // _HIGH[place]) * _NINES[place]
     np.divide(m, _SCALE[place], out=out)
     return long
 
 
+def _word(w, keep, n):
+    """(whether the token is not ``[+-] digits [. digits]`` with a digit, m: its digits
+    with the dot removed (T,) uint64, the dot's place (8 for none)) of one-word tokens:
+    their last ``n`` (at most 8) codes ``w`` (mask ``keep``)."""
+    d = w & _bytes(DOT)
+    bad = (w & _bytes(OTHER)) | (w & (keep << _U(8)) & _bytes(SIGN))  # or a late sign
+    bad = (bad != 0) | (np.bitwise_count(d) > 1)
+    bad |= n <= np.bitwise_count(w & _bytes(DOT | SIGN))  # no digit
+    m = _eight_digits(w & _LOW)
+    place = np.bitwise_count(d - _U(1)) >> 3  # the dot's place, 8 for none
+    m -= (m // _HIGH[place]) * _NINES[place]
+    return bad, m, place
+
+
 def _long(win: Windows, raw: np.ndarray, starts: np.ndarray, ends: np.ndarray):
-    """Values (without their signs) of tokens of more characters or an exponent, read
-    from two words; those of more than 16 characters before the exponent or outside
+    """Values (without their signs) of tokens of more characters or an exponent: the
+    exponent from the last word, a mantissa of up to 8 characters from one word, a
+    longer one from two; those of more than 16 characters before the exponent or outside
     Clinger's range by ``float()``; or None when one is not a decimal."""
     length = ends - starts
     n = np.minimum(length, _WIDTH)
@@ -173,23 +182,35 @@ def _long(win: Windows, raw: np.ndarray, starts: np.ndarray, ends: np.ndarray):
     w0[slow] = w1[slow] = 0  # read by float() below
     if np.any((w0 | w1) & _bytes(OTHER)):
         return None
+    m = np.zeros(ends.size, dtype=_U)
+    t = np.zeros(ends.size, dtype=np.int64)  # the decimal exponent
+    two = np.ones(ends.size, dtype=bool)  # the mantissa read from two words
     k = np.flatnonzero((w0 | w1) & _bytes(EXP))
-    e10 = np.zeros(ends.size, dtype=np.int64)
     if k.size:
         got = _exponents(w0[k], w1[k], raw, ends[k])
         if got is None:
             return None
-        after, e10[k], long_exp = got
+        after, t[k], long_exp = got
         slow = np.concatenate((slow, k[long_exp]))
         n[k] -= after + 1
-        w0[k], w1[k], k0[k], k1[k] = win.before(ends[k] - after - 1, n[k])
-    if np.any((w0 | w1) & _bytes(OTHER)):
+        mend = ends[k] - after - 1
+        one = n[k] <= 8
+        if one.any():
+            ko, keep = k[one], _KEEP1[n[k[one]]]
+            bad, m[ko], place = _word(win.second(mend[one]) & keep, keep, n[ko])
+            if np.any(bad):
+                return None
+            t[ko] -= _FRAC[place]
+            two[ko] = False
+        kt = k[~one]
+        w0[kt], w1[kt], k0[kt], k1[kt] = win.before(mend[~one], n[kt])
+    r = np.flatnonzero(two)
+    mr, frac = _mantissas(w0[r], w1[r], k0[r], k1[r], n[r])
+    if mr is None:
         return None
-    m, frac = _mantissas(w0, w1, k0, k1, n)
-    if m is None:
-        return None
+    m[r] = mr
+    t[r] -= frac
     values = m.astype(np.float64)
-    t = e10 - frac
     big = (m >= _U(2**53)) | ((np.abs(t) > 22) & (m != 0))
     _scale(values, t)
     for i in np.concatenate((slow, np.flatnonzero(big))).tolist():
