@@ -1,6 +1,7 @@
 """Benchmark 3: full-body IK (pins, orientation goals, root free, limits) vs peers.
 
     python benchmarks/bench_fullbody.py [--quick] [--problems N] [--qp daqp] [--cpu K]
+        [--case all|standard|independent]
 
 The problem: CMU ``01.asf`` with start poses from ``01_01.amc`` (random frames, fixed
 seed); both feet pinned (position and orientation, at their start-pose values); both hands
@@ -558,7 +559,12 @@ def main(argv=None):
     ap.add_argument("--problems", type=int, default=None, help="problems per case (50)")
     ap.add_argument("--qp", default="daqp", help="the peers' QP solver (qpsolvers name)")
     ap.add_argument("--cpu", type=int, default=None, help="pin the process to this core")
-    ap.add_argument("--case", choices=("all", "independent"), default="all", help="cases run")
+    ap.add_argument(
+        "--case",
+        choices=("all", "standard", "independent"),
+        default="all",
+        help="cases run (standard: the reachable set at 1e-3 alone)",
+    )
     args = ap.parse_args(argv)
     if args.cpu is not None:
         os.sched_setaffinity(0, {args.cpu})
@@ -581,6 +587,8 @@ def main(argv=None):
     cases.append((False, 1e-3, "independent"))
     if args.case == "independent":
         cases = cases[-1:]
+    elif args.case == "standard":
+        cases = cases[:1]
     for far, tol, other in cases:
         if other:
             probs = independent_problems(sk, mo, n, seed=17)

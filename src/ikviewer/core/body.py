@@ -37,6 +37,9 @@ ROOT_MODES: tuple[str, ...] = ("fixed", "rotate", "free")
 _METHOD = {"pinv": K.METHOD_PINV, "dls": K.METHOD_DLS, "dls-adaptive": K.METHOD_DLS_ADAPTIVE}
 _STATUS = ("converged", "unreachable", "max_iterations")
 _DEFAULT = SolverOptions()
+#: what an effector without a position (orientation) goal puts in the kernel's goal arrays
+_NO_POSITION = np.zeros(3)
+_NO_ORIENTATION = np.zeros((3, 3))
 
 
 class BodySolver:
@@ -143,7 +146,8 @@ class BodySolver:
         if o.use_limits and not o.strict_limits:
             # one limits policy (docs/ik.md): no dof goes further beyond a limit than the
             # start pose does (a real take's pose often is beyond its own ASF limits)
-            lo, hi = np.minimum(lo, q[cols]), np.maximum(hi, q[cols])
+            qc = q[cols]
+            lo, hi = np.minimum(lo, qc), np.maximum(hi, qc)
         rw = self._row_weights(flags, weights, rows)
         m1 = rows[npins]
         prm = self._params(o, posture is not None)
@@ -255,8 +259,7 @@ class BodySolver:
             (pins if e.kind == "pin" else goals).append(i)
         order = pins + goals
         n, npins, index = len(order), len(pins), self._bone_of
-        tp, tr = np.zeros((n, 3)), np.zeros((n, 3, 3))
-        bones, flags, weights, bare = [], [], [], 0
+        bones, flags, weights, bare, ps, rs = [], [], [], 0, [], []
         for k, i in enumerate(order):
             e = effectors[i]
             b = index.get(e.bone)
@@ -264,10 +267,8 @@ class BodySolver:
                 b = index[e.bone] = self.skeleton.bone_index(e.bone)
             bones.append(b)
             p, r = e.position, e.orientation
-            if p is not None:
-                tp[k] = p
-            if r is not None:
-                tr[k] = r
+            ps.append(_NO_POSITION if p is None else p)
+            rs.append(_NO_ORIENTATION if r is None else r)
             f = (p is not None) | (r is not None) << 1
             if not f:  # a bare pin: it holds both where they are in the start pose
                 f = 3
@@ -280,6 +281,9 @@ class BodySolver:
             raise InputError(
                 f"bone {self.skeleton.names[b]!r} is given twice (effectors {first} and {second})"
             )
+        # one array each, built at once (unset goals zero)
+        tp = np.array(ps, dtype=np.float64).reshape(n, 3)
+        tr = np.array(rs, dtype=np.float64).reshape(n, 3, 3)
         return order, tuple(bones), tuple(flags), bare, npins, tp, tr, tuple(weights)
 
     def _row_weights(self, flags, weights, rows) -> np.ndarray:
