@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import operator
 import re
 import sys
 from collections.abc import Callable
@@ -12,19 +11,22 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import AmcError, InputError
+from . import _aot
+from .amc_bulk import PAD, header_lines, pose_columns, read_frames
 from .defaults import DEFAULT_FRAME_RATE
 from .files import write_atomic
-from .floattext import fallback_text, texts
-from .lexer import parse_float, read_text
+from .floattext import fallback_texts, texts
+from .lexer import decode_text, parse_float, read_padded
 from .skeleton import Motion, Skeleton
 
 #: once a process has read this many characters of AMC (this file included), regular
-#: files go to the compiled scanner: loading numba and the cached kernel costs ~0.3 s,
-#: the careful reader ~35 ms per MB more than the scanner, so a one-shot read of a usual
-#: file is quicker without the scanner and a batch of files soon pays for loading it.
-#: Once numba is imported (the process runs kernels: the viewer, ``edit``, ``batch``)
-#: the scanner is used at once: only its cached code is left to load (~10 ms).
-SCANNER_MIN_CHARS = 8_000_000
+#: files go to the compiled scanner: loading numba and the cached kernel costs ~0.3-0.5 s,
+#: the bulk numpy reader (``amc_bulk``) 2-7 ms per MB more than the scanner (01_01, 2.2
+#: MB: 23-36 against 20-22 ms), so files are read without numba until a process has read
+#: ~200 MB. Once numba is imported (the
+#: process runs kernels: the viewer, ``batch``) the scanner is used at once: only its
+#: cached code is left to load (~10 ms).
+SCANNER_MIN_CHARS = 200_000_000
 _careful_chars = 0
 
 #: a frame-number line: ASCII digits only (``int()`` would also take "²" or "١")
@@ -48,6 +50,12 @@ def parse_amc(
     or, by default, once numba is imported or the process has read ``SCANNER_MIN_CHARS``
     of AMC text: a one-shot read of a usual file is quicker without loading it. The result
     (frames or error) is the same either way."""
+    return _parse(text, None, skeleton, path, frame_rate, progress, fast)
+
+
+def _parse(text, padded, skeleton, path, frame_rate, progress, fast) -> Motion:
+    """:func:`parse_amc` of ``text``, or (``text`` None) of the ASCII file between
+    :data:`~.amc_bulk.PAD` s in ``padded`` (the bulk reader reads it as it is)."""
     where = str(path) if path is not None else None
 
     def error(line: int, msg: str) -> AmcError:
@@ -56,25 +64,17 @@ def parse_amc(
     def warn(line: int, msg: str) -> None:
         warnings.append(f"{where or '<input>'}:{line}: {msg}")
 
-    lines = text.splitlines()
     warnings: list[str] = []
-    i, header, angle_unit = _read_header(lines, skeleton.angle_unit, warn)
-    if i >= len(lines):
-        if not any(line.strip() for line in lines):
-            raise error(1, "empty file: expected an AMC header and frames")
-        raise error(len(lines), "expected a frame number after the header, found end of file")
-
-    fast = _use_scanner(fast, len(text))
-    layout = _regular_layout(text, lines, i, skeleton)
-    regular = None
-    if layout is not None:
-        regular = _parse_regular(layout, skeleton) if fast else _parse_split(text, layout, skeleton)
-    if regular is not None:
-        values, nums = regular
+    fast = _use_scanner(fast, len(text) if text is not None else len(padded) - 2 * len(PAD))
+    bulk = None if fast else _read_bulk(text, padded, skeleton, warn)
+    if bulk is not None:
+        header, angle_unit, values, nums = bulk
     else:
-        values, nums = _parse_careful(lines, i, skeleton, error, warn, progress)
-    if angle_unit == "deg":
-        values[:, skeleton.rotation_mask] *= math.pi / 180.0
+        if text is None:
+            text = padded[len(PAD) : len(padded) - len(PAD)].decode("ascii")
+        header, angle_unit, values, nums = _read_lines(text, skeleton, fast, error, warn, progress)
+    if angle_unit == "deg":  # (x * 1.0 is x: the other columns keep their values)
+        values *= np.where(skeleton.rotation_mask, math.pi / 180.0, 1.0)
     if values.shape[0] > 1 and not np.all(np.diff(nums) == 1):
         warnings.append(f"{where or '<input>'}: frame numbers are not consecutive")
     if progress is not None:
@@ -89,6 +89,59 @@ def parse_amc(
         warnings=warnings,
         path=where,
     )
+
+
+def _read_bulk(text: str | None, padded: bytearray | None, skeleton: Skeleton, warn):
+    """(header lines, angle unit, values (F, D) in file units, frame numbers) of a usual
+    file read in bulk (:mod:`.amc_bulk`), or None. ``padded``: the file's bytes (ASCII)
+    between :data:`~.amc_bulk.PAD` s, read from there; else ``text``'s."""
+    if padded is not None:
+        head = header_lines(_ascii_head(padded))
+        if head is None:
+            return None
+        lines, start = head
+        start += len(PAD)
+    else:
+        head = header_lines(text)
+        if head is None:
+            return None
+        lines, start = head
+        try:
+            padded = "".join((PAD.decode(), text[start:], PAD.decode())).encode("ascii")
+        except UnicodeEncodeError:
+            return None
+        start = len(PAD)
+    frames = read_frames(padded, start, skeleton)
+    if frames is None:
+        return None
+    _, header, angle_unit = _read_header(lines, skeleton.angle_unit, warn)
+    return header, angle_unit, *frames
+
+
+def _ascii_head(padded: bytearray, size: int = 1 << 16) -> str:
+    """The text of the first ``size`` bytes of an ASCII file between pads (all of it when
+    the first frame line may not be in them)."""
+    text = padded[len(PAD) : len(PAD) + size].decode("ascii")
+    if len(padded) - 2 * len(PAD) > size and header_lines(text) is None:
+        return padded[len(PAD) : len(padded) - len(PAD)].decode("ascii")
+    return text
+
+
+def _read_lines(text: str, skeleton: Skeleton, fast: bool, error, warn, progress):
+    """(header lines, angle unit, values (F, D) in file units, frame numbers) read line
+    by line: the compiled scanner when ``fast`` and the file is regular, else the careful
+    reader."""
+    lines = text.splitlines()
+    i, header, angle_unit = _read_header(lines, skeleton.angle_unit, warn)
+    if i >= len(lines):
+        if not any(line.strip() for line in lines):
+            raise error(1, "empty file: expected an AMC header and frames")
+        raise error(len(lines), "expected a frame number after the header, found end of file")
+    layout = _regular_layout(text, lines, i, skeleton) if fast else None
+    regular = _parse_regular(layout, skeleton) if layout is not None else None
+    if regular is not None:
+        return header, angle_unit, *regular
+    return header, angle_unit, *_parse_careful(lines, i, skeleton, error, warn, progress)
 
 
 def _use_scanner(fast: bool | None, n_chars: int) -> bool:
@@ -298,14 +351,6 @@ def _regular_layout(text: str, lines: list[str], first: int, skeleton: Skeleton)
     return names, bones, buf
 
 
-def _pose_columns(skeleton: Skeleton, bones: list[int]) -> np.ndarray:
-    """The pose column of each value of a frame, in file order."""
-    return np.array(
-        [skeleton.dof_start[b] + k for b in bones for k in range(skeleton.dof_count[b])],
-        dtype=np.int64,
-    )
-
-
 def _parse_regular(layout, skeleton: Skeleton):
     """Fast path for the usual file (:func:`_regular_layout`): a compiled scanner
     (``_amc_kernel``). Returns (values (F, D) in file units, frame numbers) or None when
@@ -327,78 +372,13 @@ def _parse_regular(layout, skeleton: Skeleton):
         np.frombuffer(b"".join(encoded), dtype=np.uint8),
         name_off,
         counts,
-        _pose_columns(skeleton, bones),
+        pose_columns(skeleton, bones),
         values,
         nums,
     )
     if nf <= 0:
         return None
     return values[:nf], nums[:nf]
-
-
-def _parse_split(text: str, layout, skeleton: Skeleton):
-    """The usual file (:func:`_regular_layout`) without numba: every token at its place
-    (``str.split``, names checked at the start of their lines in the bytes), the numbers
-    converted in one ``np.array`` call as the careful reader does. Returns (values (F, D)
-    in file units, frame numbers) or None when anything differs from the layout, a frame
-    number is not plain digits, or a number does not convert to a finite float (the
-    careful reader then reads the file and names any error)."""
-    names, bones, buf = layout
-    if b"#"[0] in buf:
-        return None
-    toks = text[len(text) - buf.size :].split()
-    counts = [int(skeleton.dof_count[b]) for b in bones]
-    per_frame = 1 + len(names) + sum(counts)
-    nf = len(toks) // per_frame
-    if nf == 0 or len(toks) != nf * per_frame or not _lines_start_with(buf, names, nf):
-        return None
-    place = 1
-    numbers = []
-    for name, c in zip(names, counts, strict=True):
-        if toks[place::per_frame].count(name) != nf:
-            return None
-        numbers.extend(range(place + 1, place + 1 + c))
-        place += 1 + c
-    frames = toks[0::per_frame]
-    if not all(t.isdigit() and len(t) <= 15 for t in frames):
-        return None
-    idx = (np.arange(nf)[:, None] * per_frame + np.asarray(numbers)[None, :]).ravel()
-    try:
-        flat = np.array(operator.itemgetter(*idx.tolist())(toks), dtype=np.float64)
-    except ValueError:
-        return None
-    if not np.all(np.isfinite(flat)):
-        return None
-    values = np.zeros((nf, skeleton.n_dofs))
-    values[:, _pose_columns(skeleton, bones)] = flat.reshape(nf, -1)
-    return values, np.array([int(t) for t in frames], dtype=np.int64)
-
-
-def _lines_start_with(buf: np.ndarray, names: list[str], nf: int) -> bool:
-    """The body ``buf`` has exactly ``nf`` frames of lines: a frame number line (starts
-    with a digit), then one line per name, each starting with its name and a blank."""
-    stride = 1 + len(names)
-    ends = np.flatnonzero(buf == 10)
-    if ends.size and ends[-1] == buf.size - 1:
-        ends = ends[:-1]  # the last line's LF
-    starts = np.concatenate(([0], ends + 1))
-    if starts.size != nf * stride:
-        return False
-    guard = np.concatenate((buf, np.zeros(64, np.uint8)))
-    first = guard[starts[0::stride]]
-    if not np.all((first >= 48) & (first <= 57)):
-        return False
-    for j, name in enumerate(names):
-        at = starts[j + 1 :: stride]
-        if len(name) > 63:
-            return False
-        for i, ch in enumerate(name.encode("ascii")):
-            if not np.all(guard[at + i] == ch):
-                return False
-        after = guard[at + len(name)]
-        if not np.all((after == 32) | (after == 9)):
-            return False
-    return True
 
 
 def _plain_lines(buf: np.ndarray) -> bool:
@@ -440,10 +420,13 @@ def load_motion(
     on bad input; odd but legal content loads, with messages in ``motion.warnings``.
     ``fast``: as for :func:`parse_amc`."""
     try:
-        text = read_text(path)
+        padded = read_padded(path, len(PAD))
     except OSError as exc:
         raise AmcError(f"cannot read file: {exc.strerror or exc}", path) from None
-    return parse_amc(text, skeleton, path, frame_rate, progress, fast=fast)
+    if padded.isascii():
+        return _parse(None, padded, skeleton, path, frame_rate, progress, fast)
+    text = decode_text(padded[len(PAD) : len(padded) - len(PAD)])
+    return _parse(text, None, skeleton, path, frame_rate, progress, fast)
 
 
 def format_amc(motion: Motion, angle_unit: str | None = None, *, fast: bool | None = None) -> str:
@@ -467,7 +450,7 @@ def format_amc(motion: Motion, angle_unit: str | None = None, *, fast: bool | No
     deg = sk.rotation_mask if unit == "deg" else np.zeros(sk.n_dofs, dtype=bool)
     bones = [i for i in sk.file_order if sk.dof_count[i]]
     if fast is None:
-        fast = "numba" in sys.modules
+        fast = "numba" in sys.modules or _aot.available("write_frames")
     if fast and motion.values.size:
         return "\n".join(head) + "\n" + _frames_compiled(motion, deg, bones)
     n = sk.n_dofs
@@ -483,31 +466,28 @@ def format_amc(motion: Motion, angle_unit: str | None = None, *, fast: bool | No
 
 
 def _frames_compiled(motion: Motion, deg: np.ndarray, bones: list[int]) -> str:
-    """The frame lines of :func:`format_amc` from the compiled writer."""
-    from ._amc_kernel import decimal_parts, write_frames
-    from .warmup import announce_if_cold
-
-    announce_if_cold()
+    """The frame lines of :func:`format_amc` from the compiled writer (ahead-of-time
+    compiled when the cache holds it: ``_aot``)."""
     sk = motion.skeleton
     values = np.ascontiguousarray(motion.values, dtype=np.float64)
     m = np.empty(values.shape, dtype=np.int64)
     k = np.empty(values.shape, dtype=np.int64)
     slot = np.zeros(values.shape, dtype=np.int64)
-    extra: list[bytes] = []  # texts of the values outside the plain range, rare
-    if decimal_parts(values, deg, m, k):
-        for f, j in zip(*np.nonzero(k < 0), strict=True):
-            slot[f, j] = len(extra)
-            extra.append(fallback_text(float(values[f, j]), bool(deg[j])).encode())
+    extra: list[str] = []  # texts of the values outside the plain range (ASCII)
+    if _kernel("decimal_parts", (values, deg, m, k)):
+        rows, cols = np.nonzero(k < 0)
+        slot[rows, cols] = np.arange(rows.size)
+        extra = fallback_texts(values[rows, cols], deg[cols])
     names = [sk.names[i].encode() for i in bones]
     widest = max([27] + [len(e) + 1 for e in extra])
     size = values.shape[0] * (22 + sum(len(n) + 1 for n in names) + values.shape[1] * widest)
     out = np.empty(size, dtype=np.uint8)
-    end = write_frames(
+    args = (
         values,
         m,
         k,
         slot,
-        _bytes(extra),
+        np.frombuffer("".join(extra).encode() or b" ", dtype=np.uint8),
         _offsets(extra),
         np.concatenate([np.arange(sk.n_dofs)[sk.dof_slice(i)] for i in bones]).astype(np.int64),
         np.array([sk.dof_count[i] for i in bones], dtype=np.int64),
@@ -516,14 +496,28 @@ def _frames_compiled(motion: Motion, deg: np.ndarray, bones: list[int]) -> str:
         np.ascontiguousarray(motion.frame_numbers, dtype=np.int64),
         out,
     )
+    end = _kernel("write_frames", args)
     return out[:end].tobytes().decode()
+
+
+def _kernel(name: str, args: tuple):
+    """``_amc_kernel.<name>(*args)``: ahead-of-time compiled when the cache holds it for
+    these types, else numba's."""
+    aot = _aot.entry(name, args)
+    if aot is not None:
+        return aot(*args)
+    from . import _amc_kernel
+    from .warmup import announce_if_cold
+
+    announce_if_cold()
+    return getattr(_amc_kernel, name)(*args)
 
 
 def _bytes(parts: list[bytes]) -> np.ndarray:
     return np.frombuffer(b"".join(parts) or b" ", dtype=np.uint8)
 
 
-def _offsets(parts: list[bytes]) -> np.ndarray:
+def _offsets(parts: list[bytes] | list[str]) -> np.ndarray:
     return np.cumsum([0] + [len(p) for p in parts]).astype(np.int64)
 
 
