@@ -36,6 +36,9 @@ from .solver_constants import (
 ROOT_MODES: tuple[str, ...] = ("fixed", "rotate", "free")
 _STATUS = ("converged", "unreachable", "max_iterations")
 _DEFAULT = SolverOptions()
+#: what an effector without a position (orientation) goal puts in the kernel's goal arrays
+_NO_POSITION = np.zeros(3)
+_NO_ORIENTATION = np.zeros((3, 3))
 
 
 class BodySolver:
@@ -257,8 +260,7 @@ class BodySolver:
             (pins if e.kind == "pin" else goals).append(i)
         order = pins + goals
         n, npins, index = len(order), len(pins), self._bone_of
-        tp, tr = np.zeros((n, 3)), np.zeros((n, 3, 3))
-        bones, flags, weights, bare = [], [], [], 0
+        bones, flags, weights, bare, ps, rs = [], [], [], 0, [], []
         for k, i in enumerate(order):
             e = effectors[i]
             b = index.get(e.bone)
@@ -266,10 +268,8 @@ class BodySolver:
                 b = index[e.bone] = self.skeleton.bone_index(e.bone)
             bones.append(b)
             p, r = e.position, e.orientation
-            if p is not None:
-                tp[k] = p
-            if r is not None:
-                tr[k] = r
+            ps.append(_NO_POSITION if p is None else p)
+            rs.append(_NO_ORIENTATION if r is None else r)
             f = (p is not None) | (r is not None) << 1
             if not f:  # a bare pin: it holds both where they are in the start pose
                 f = 3
@@ -282,6 +282,9 @@ class BodySolver:
             raise InputError(
                 f"bone {self.skeleton.names[b]!r} is given twice (effectors {first} and {second})"
             )
+        # one array each, built at once (unset goals zero)
+        tp = np.array(ps, dtype=np.float64).reshape(n, 3)
+        tr = np.array(rs, dtype=np.float64).reshape(n, 3, 3)
         return order, tuple(bones), tuple(flags), bare, npins, tp, tr, tuple(weights)
 
     def _row_weights(self, flags, weights, rows) -> np.ndarray:
