@@ -61,6 +61,7 @@ class BodySolver:
         self.weights = weights
         self.height = max(float(skeleton.height()), 1e-9)
         self._ip, self._fp, self._kind = kernel_data(skeleton)
+        self._body = K.Body(self._ip, self._fp, self._kind)  # the kernel's skeleton record
         self._layout_key: tuple | None = None
         self._bone_of: dict = {}
         self._prm_key: tuple | None = None
@@ -226,7 +227,7 @@ class BodySolver:
         ``dofs``, ``task``: the kernel's ``Dofs`` and ``Tasks`` records; ``ef1`` the flags
         after the first call (bare pins' goals taken)."""
         hist_parts, it = [], 0
-        body = K.Body(self._ip, self._fp, self._kind)
+        body = self._body
         budget = o.max_iterations if budget is None else budget
         while True:
             chunk = min(budget - it, HISTORY_CHUNK)
@@ -282,7 +283,6 @@ class BodySolver:
             raise InputError(
                 f"bone {self.skeleton.names[b]!r} is given twice (effectors {first} and {second})"
             )
-        # one array each, built at once (unset goals zero)
         tp = np.array(ps, dtype=np.float64).reshape(n, 3)
         tr = np.array(rs, dtype=np.float64).reshape(n, 3, 3)
         return order, tuple(bones), tuple(flags), bare, npins, tp, tr, tuple(weights)
