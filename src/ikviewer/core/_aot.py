@@ -22,12 +22,15 @@ import importlib.util
 import os
 import platform
 import sys
-import sysconfig
 import threading
 from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
+
+#: this Python's extension module suffix (what sysconfig's EXT_SUFFIX says, without
+#: importing sysconfig: ~5 ms of a one-shot command)
+_EXT_SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]
 
 #: exported name -> (module under ``core/``, function, the arguments it only reads): the
 #: kernels the cache holds. An argument it only reads may also be a read-only array (numba
@@ -112,13 +115,13 @@ def cache_key() -> str:
     for package in ("numba", "llvmlite"):
         h.update(_version_file(package))
     h.update(np.__version__.encode())
-    h.update(f"{sys.version} {sysconfig.get_config_var('EXT_SUFFIX')}".encode())
+    h.update(f"{sys.version} {_EXT_SUFFIX}".encode())
     h.update(cpu_identity().encode())
     return h.hexdigest()[:20]
 
 
 def file_name(key: str) -> str:
-    return f"{MODULE}-{key}{sysconfig.get_config_var('EXT_SUFFIX') or '.so'}"
+    return f"{MODULE}-{key}{_EXT_SUFFIX}"
 
 
 def find() -> Path | None:

@@ -15,6 +15,7 @@ contacts of one bone are closed.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -98,8 +99,27 @@ def contact_signals(
     h = max(skeleton.height(), 1e-12)
     p = ends[:, skeleton.bone_index(bone)]
     y = p[:, 1]
-    ground = np.percentile(y, t.ground_percentile)
+    ground = percentile(y, t.ground_percentile)
     return (y - ground) / h, point_speed(p, frame_rate) / h
+
+
+def percentile(values: np.ndarray, q: float) -> float:
+    """``np.percentile(values, q)`` of (F,) values, its default linear method to the same
+    bits, NaN if any value is NaN or there are none; without importing ``numpy.ma``,
+    which ``np.percentile`` does (10-13 ms of a one-shot ``edit``)."""
+    n = values.shape[0]
+    if n == 0 or np.isnan(values).any():
+        return math.nan
+    x = (n - 1) * (q / 100.0)
+    # numpy's steps: partition at the first, last and neighbouring places (the same
+    # places, so that equal values such as 0.0 and -0.0 land where numpy puts them),
+    # "index -1" twice past the end, then its two-sided interpolation
+    lo = -1 if x >= n - 1 else int(math.floor(x))
+    hi = -1 if lo == -1 else lo + 1
+    part = np.partition(values, sorted({0, -1, lo, hi}))  # np.unique would import numpy.ma
+    a, b, t = part[lo], part[hi], x - lo
+    d = b - a
+    return float(b - d * (1.0 - t)) if t >= 0.5 else float(a + d * t)
 
 
 def detect_contacts(
