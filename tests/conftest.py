@@ -18,6 +18,14 @@ ASSETS_DIR = REPO_ROOT / "assets" / "asf_amc"
 _SKIP_MSG = "real ASF/AMC data not found: set IKVIEWER_DATA or put it at ../shared/data/asf_amc"
 
 
+def pytest_sessionstart(session) -> None:
+    """numba caches made from other kernel sources would run old code in an edited
+    checkout: ``warmup.drop_stale_caches`` removes them before any test compiles."""
+    from ikviewer.core.warmup import drop_stale_caches
+
+    drop_stale_caches()
+
+
 def _find_data_dir() -> Path | None:
     env = os.environ.get("IKVIEWER_DATA")
     candidate = Path(env) if env else REPO_ROOT.parent / "shared" / "data" / "asf_amc"

@@ -63,6 +63,77 @@ def cache_is_cold() -> bool:
     return False
 
 
+#: the file beside the numba caches that records which kernel sources they were made from
+STAMP = "ikviewer-kernels.stamp"
+
+
+def kernel_sources_digest() -> str:
+    """A hash of every kernel module's source and of the plain modules they take
+    constants from (the ahead-of-time cache's list of sources), 20 hex digits."""
+    import hashlib
+
+    from ._aot import _sources
+
+    h = hashlib.sha256()
+    for p in _sources():
+        h.update(p.name.encode())
+        try:
+            h.update(p.read_bytes())
+        except OSError:
+            h.update(b"missing")
+    return h.hexdigest()[:20]
+
+
+def _cache_files(name: str) -> list[Path]:
+    """numba's cache files (index and data) of the kernel module ``name`` (a path under
+    ``core/``): in ``NUMBA_CACHE_DIR`` when it is set (numba then uses it alone, one
+    folder per source folder, named ``FOLDER_<sha1 of its path>``), else in the module's
+    ``__pycache__``."""
+    import hashlib
+
+    src = Path(__file__).parent / f"{name}.py"
+    pattern = f"{src.stem}.*.nb[ic]"
+    root = os.environ.get("NUMBA_CACHE_DIR")
+    if not root:
+        return sorted((src.parent / "__pycache__").glob(pattern))
+    folder = os.path.dirname(os.path.abspath(src))
+    sub = f"{os.path.basename(folder)}_{hashlib.sha1(folder.encode()).hexdigest()}"
+    return sorted((Path(root) / sub).glob(pattern))
+
+
+def drop_stale_caches() -> int:
+    """numba checks a cached kernel against its own file only, so a kernel compiled with
+    another module's code in it (the clip loop with the engine's, every kernel with
+    ``solver_constants``) keeps running the old code when only that module changes, in a
+    checkout being edited. When the kernel sources differ from what the stamp beside the
+    caches says they were made from, this removes every kernel module's numba cache (the
+    kernels compile again at their next call) and writes the new stamp. Run by the
+    warm-up and at the start of the tests; an installed package never changes its
+    sources. Returns how many cache files it removed."""
+    root = os.environ.get("NUMBA_CACHE_DIR")
+    stamp = Path(root or Path(__file__).parent / "__pycache__") / STAMP
+    digest = kernel_sources_digest()
+    try:
+        if stamp.read_text(encoding="ascii").strip() == digest:
+            return 0
+    except (OSError, UnicodeDecodeError):
+        pass
+    removed = 0
+    for name in KERNEL_MODULES:
+        for f in _cache_files(name):
+            try:
+                f.unlink()
+                removed += 1
+            except OSError:
+                pass
+    try:
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        stamp.write_text(digest + "\n", encoding="ascii")
+    except OSError:
+        pass
+    return removed
+
+
 def _mtime(p: Path) -> float:
     try:
         return p.stat().st_mtime
@@ -150,6 +221,7 @@ def compile_all() -> float:
     from .fk import forward_kinematics
     from .ik import IKSolver
 
+    drop_stale_caches()
     t0 = time.perf_counter()
     sk = parse_asf(_ASF)
     mo = parse_amc(_AMC * 1, sk, fast=True)
