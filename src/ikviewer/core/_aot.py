@@ -46,7 +46,8 @@ MODULE = "_ikviewer_aot"
 _HERE = Path(__file__).resolve().parent
 #: sources whose change makes the cache stale besides the kernel modules (constants the
 #: kernels fold in, and the two halves of this cache)
-EXTRA_SOURCES = ("solver_constants", "rotations", "_aot", "aot_build")
+PLAIN_SOURCES = ("solver_constants", "rotations")
+EXTRA_SOURCES = (*PLAIN_SOURCES, "_aot", "aot_build")
 
 _loaded: dict | None = None  # name -> (function, spec), once looked for
 _LOCK = threading.Lock()
@@ -67,10 +68,24 @@ def cache_dirs() -> list[Path]:
     return [_HERE / "__pycache__", Path(base) / "ikviewer"]
 
 
-def _sources() -> list[Path]:
+def _sources(extra: tuple[str, ...] | None = None) -> list[Path]:
+    """The kernel modules' files and the ``extra`` ones (names under ``core/``; default
+    EXTRA_SOURCES)."""
     from .warmup import KERNEL_MODULES
 
-    return [_HERE / f"{m}.py" for m in (*KERNEL_MODULES, *EXTRA_SOURCES)]
+    return [_HERE / f"{m}.py" for m in (*KERNEL_MODULES, *(extra or EXTRA_SOURCES))]
+
+
+def hash_sources(h, paths: list[Path] | None = None):
+    """``h`` (a hashlib object) updated with the name and text of each of ``paths``
+    (default: every source the cache is made from)."""
+    for p in _sources() if paths is None else paths:
+        h.update(p.name.encode())
+        try:
+            h.update(p.read_bytes())
+        except OSError:
+            h.update(b"missing")
+    return h
 
 
 def _version_file(package: str) -> bytes:
@@ -105,13 +120,7 @@ def cpu_identity() -> str:
 
 def cache_key() -> str:
     """The hash naming today's module (20 hex digits)."""
-    h = hashlib.sha256()
-    for p in _sources():
-        h.update(p.name.encode())
-        try:
-            h.update(p.read_bytes())
-        except OSError:
-            h.update(b"missing")
+    h = hash_sources(hashlib.sha256())
     for package in ("numba", "llvmlite"):
         h.update(_version_file(package))
     h.update(np.__version__.encode())

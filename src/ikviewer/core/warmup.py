@@ -69,19 +69,12 @@ STAMP = "ikviewer-kernels.stamp"
 
 def kernel_sources_digest() -> str:
     """A hash of every kernel module's source and of the plain modules they take
-    constants from (the ahead-of-time cache's list of sources), 20 hex digits."""
+    constants from (``_aot.PLAIN_SOURCES``), 20 hex digits."""
     import hashlib
 
-    from ._aot import _sources
+    from ._aot import PLAIN_SOURCES, _sources, hash_sources
 
-    h = hashlib.sha256()
-    for p in _sources():
-        h.update(p.name.encode())
-        try:
-            h.update(p.read_bytes())
-        except OSError:
-            h.update(b"missing")
-    return h.hexdigest()[:20]
+    return hash_sources(hashlib.sha256(), _sources(PLAIN_SOURCES)).hexdigest()[:20]
 
 
 def _cache_files(name: str) -> list[Path]:
