@@ -166,19 +166,30 @@ class BodyResult:
 def check_position(value, what: str) -> np.ndarray:
     """(3,) float64 from ``value``; InputError unless 3 finite numbers within
     +-MAX_COORDINATE."""
+    p = as_point(value, what)
+    check_point(p, what)
+    return p
+
+
+def as_point(value, what: str) -> np.ndarray:
+    """A new (3,) float64 array of ``value``; InputError unless it is 3 numbers."""
     try:
         p = np.array(value, dtype=np.float64)
     except (TypeError, ValueError):
         raise InputError(f"{what} must be 3 numbers (x, y, z), got {value!r}") from None
     if p.shape != (3,):
         raise InputError(f"{what} must be 3 numbers (x, y, z), got shape {p.shape}")
+    return p
+
+
+def check_point(p: np.ndarray, what: str) -> None:
+    """InputError unless the (3,) ``p`` is finite and within +-MAX_COORDINATE."""
     if not np.isfinite(p).all():
         raise InputError(f"{what} must be finite, got {p.tolist()}")
     if np.abs(p).max() > MAX_COORDINATE:
         raise InputError(
             f"{what} coordinates must be within +-{MAX_COORDINATE:g} file units, got {p.tolist()}"
         )
-    return p
 
 
 def check_orientation(value, what: str) -> np.ndarray:

@@ -26,6 +26,7 @@ import numpy as np
 
 from ..errors import InputError
 from ._interpreted import interpreted, interpreted_call, kernels
+from .effectors import as_point, check_point
 from .fk import kernel_data
 from .options import SolverOptions
 from .skeleton import Skeleton
@@ -99,17 +100,6 @@ def _as_pose(pose, n_dofs: int) -> np.ndarray:
     if q.shape != (n_dofs,):
         raise InputError(f"pose must have shape ({n_dofs},), got {q.shape}")
     return q
-
-
-def _as_target(target) -> np.ndarray:
-    """``target`` as a float64 (3,) array, or InputError."""
-    try:
-        t = np.array(target, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"target must be 3 numbers (x, y, z), got {target!r}") from None
-    if t.shape != (3,):
-        raise InputError(f"target must be 3 numbers (x, y, z), got shape {t.shape}")
-    return t
 
 
 def _chain_bones(sk: Skeleton, start: int, end: int) -> tuple[list[int], list[int]]:
@@ -251,11 +241,11 @@ class IKSolver:
             q = _as_pose(pose, self.skeleton.n_dofs)
         t = target
         if not (type(t) is np.ndarray and t.dtype is _F64 and t.shape == _S3 and t.strides == _S8):
-            t = _as_target(target)
+            t = as_point(target, "target")
         if options is not self._opts or overrides != self._kw:
             self._set_options(options, overrides)
         if not self._moves:
-            _check_target(t)
+            check_point(t, "target")
             if not np.isfinite(q).all():
                 raise InputError("pose holds NaN or infinite values")
             status, it, err, out = self._no_dofs(q, t, self._params[P_EPS])
@@ -274,7 +264,7 @@ class IKSolver:
     def _not_converged(self, q, t, out, status: int, it: int, err: float) -> IKResult:
         """The rest of :meth:`solve` after a kernel call that did not converge."""
         if status < 0:
-            _check_target(t)
+            check_point(t, "target")
             raise InputError("pose holds NaN or infinite values")
         if status == STATUS_MAX_ITERATIONS and it < self._maxit:
             out, status, it, err = self._go_on(q, t, out, it, self._maxit)
@@ -449,16 +439,6 @@ def dof_weights(skeleton: Skeleton, columns: np.ndarray, weights) -> np.ndarray:
 def _is_trunk(name: str) -> bool:
     n = name.lower()
     return n in _TRUNK or "spine" in n or "clavicle" in n or "neck" in n
-
-
-def _check_target(t: np.ndarray) -> None:
-    """Raise InputError for a target that is not finite or beyond +-MAX_COORDINATE."""
-    if not np.isfinite(t).all():
-        raise InputError(f"target must be finite, got {t.tolist()}")
-    if np.abs(t).max() > MAX_COORDINATE:
-        raise InputError(
-            f"target coordinates must be within +-{MAX_COORDINATE:g} file units, got {t.tolist()}"
-        )
 
 
 def _entry_point(args: tuple, kernel=None):
