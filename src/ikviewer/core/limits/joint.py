@@ -17,11 +17,10 @@ def widen(lo: np.ndarray, hi: np.ndarray, values: np.ndarray):
     """(lo, hi) (K,) each widened to take in ``values`` ((N, K) frames, or (K,) one pose):
     no solve takes a dof further beyond a limit than what it starts from already goes."""
     v = np.asarray(values, dtype=np.float64)
-    if v.ndim == 1 and v.shape == lo.shape:  # one pose (every full-body solve): no reductions
+    if v.ndim == 1:  # one pose (every full-body solve): no reductions
         return np.minimum(lo, v), np.maximum(hi, v)
-    if v.size == 0:  # no frames, or no moving dofs
+    if v.shape[0] == 0:  # no frames
         return lo, hi
-    v = v.reshape(-1, lo.shape[0])
     return np.minimum(lo, v.min(axis=0)), np.maximum(hi, v.max(axis=0))
 
 
