@@ -109,8 +109,10 @@ def transfer_frames(src_rot, src_vals, driver, left, parent, cpc, o_t, naxes, ax
     """Fill the rotation dofs of ``out`` (F, Dt). Per target bone: ``driver`` source bone
     (-1: none, the bone keeps its rest rotation), ``left`` (3, 3) ``L_b``, ``parent``,
     ``cpc`` ``C_p^-1 @ C_b``, ``naxes``/``axes`` its rotation axes, ``didx`` their pose
-    indices, ``refidx`` the source dof indices of the same axes (-1: none; the previous
-    frame's angles are the reference then). ``src_rot``: (F, Bs, 3, 3) source FK."""
+    indices, ``refidx`` the source dof indices of the same axes (the first frame's
+    reference; -1: none, zero); after the first frame the previous frame's angles are the
+    reference, so a rig whose frames differ from the source's (a BVH) never flips between
+    its two Euler solutions. ``src_rot``: (F, Bs, 3, 3) source FK."""
     nb_ = driver.shape[0]
     g = np.empty((nb_, 3, 3))
     ref = np.zeros(3)
@@ -133,10 +135,12 @@ def transfer_frames(src_rot, src_vals, driver, left, parent, cpc, o_t, naxes, ax
                 else:
                     _mul_tn(pp, want, m)
                 for k in range(n):
-                    if refidx[b, 0] >= 0:
+                    if f > 0:  # continuity: of the solutions, the one nearest the last frame
+                        ref[k] = out[f - 1, didx[b, k]]
+                    elif refidx[b, 0] >= 0:
                         ref[k] = src_vals[f, refidx[b, k]]
                     else:
-                        ref[k] = out[f - 1, didx[b, k]] if f > 0 else 0.0
+                        ref[k] = 0.0
                 decompose(m, axes[b], n, ref, ang, scratch)
                 for k in range(n):
                     out[f, didx[b, k]] = ang[k]
